@@ -1,0 +1,2 @@
+//! uavca-agent.
+fn main() {}

@@ -1,0 +1,20 @@
+//! The pure core of uavca: geometry, dynamics, the avoidance laws, the per-pair
+//! mode machine, the link model, metrics, the scenario schema, the wire format
+//! and the world's tick loop. No tokio, no zenoh, no I/O, no clock.
+
+pub mod dynamics;
+pub mod geometry;
+pub mod link;
+pub mod messages;
+pub mod metrics;
+pub mod modes;
+pub mod params;
+pub mod pilot;
+pub mod policy;
+pub mod record;
+pub mod rng;
+pub mod scenario;
+pub mod summary;
+pub mod world_core;
+
+pub use scenario::Scenario;

@@ -1,0 +1,254 @@
+//! The emulated radio link (SPEC 7): which state reaches which vehicle, and when.
+//!
+//! Every draw is made per (source, destination, tick) by the counter-based
+//! generator, so the fate of a message is the same whichever process asks,
+//! in whatever order.
+
+use crate::messages::StateReport;
+use crate::rng::{draw_unit, Stream};
+use crate::scenario::Scenario;
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// The link's parameters, from `[link]`, `params.r_detect`, `sim.dt` and `sim.seed`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinkModel {
+    pub seed: u64,
+    pub delay: f64,
+    pub jitter: f64,
+    pub loss: f64,
+    pub r_detect: f64,
+    pub dt: f64,
+}
+
+/// What becomes of one state sent from `src` to `dst` at `tick`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Fate {
+    /// The receiver was beyond `R_d` at the send tick: never delivered (3).
+    OutOfRange,
+    /// Dropped with the loss probability.
+    Lost,
+    /// Delivered after `delay` seconds; in lockstep after `ticks` whole ticks.
+    Delivered { delay: f64, ticks: u64 },
+}
+
+impl LinkModel {
+    pub fn from_scenario(s: &Scenario) -> Self {
+        LinkModel {
+            seed: s.sim.seed,
+            delay: s.link.delay,
+            jitter: s.link.jitter,
+            loss: s.link.loss,
+            r_detect: s.params.r_detect,
+            dt: s.sim.dt,
+        }
+    }
+
+    /// Delay in whole ticks for a delay in seconds (lockstep rounds to the nearest tick).
+    pub fn ticks_for(&self, delay: f64) -> u64 {
+        (delay / self.dt).round().max(0.0) as u64
+    }
+
+    /// The smallest delay any message can have, in ticks. At 1 or more,
+    /// picture(k) holds only states of earlier ticks, so the two phases of a
+    /// lockstep tick can merge (SPEC 7).
+    pub fn min_delay_ticks(&self) -> u64 {
+        self.ticks_for(self.delay)
+    }
+
+    /// The fate of the state `src` sends `dst` at `tick`, at distance `distance`.
+    pub fn fate(&self, src: u32, dst: u32, tick: u64, distance: f64) -> Fate {
+        if distance >= self.r_detect {
+            return Fate::OutOfRange;
+        }
+        if self.loss > 0.0
+            && draw_unit(self.seed, Stream::LinkLoss, src as u64, dst as u64, tick) < self.loss
+        {
+            return Fate::Lost;
+        }
+        let delay = if self.jitter > 0.0 {
+            self.delay
+                + self.jitter
+                    * draw_unit(self.seed, Stream::LinkJitter, src as u64, dst as u64, tick)
+        } else {
+            self.delay
+        };
+        Fate::Delivered {
+            delay,
+            ticks: self.ticks_for(delay),
+        }
+    }
+}
+
+/// Link counters for `summary.json`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct LinkStats {
+    /// (source, destination) sends attempted.
+    pub sent: u64,
+    pub delivered: u64,
+    /// Dropped by the loss draw.
+    pub dropped: u64,
+    /// Not sent: the receiver was beyond `R_d`.
+    pub out_of_range: u64,
+    /// Ages of delivered states at delivery [s], for the percentiles.
+    #[serde(skip)]
+    pub ages: Vec<f64>,
+}
+
+/// Percentiles of delivered age [s].
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct AgePercentiles {
+    pub p50: Option<f64>,
+    pub p90: Option<f64>,
+    pub p99: Option<f64>,
+    pub max: Option<f64>,
+}
+
+impl LinkStats {
+    pub fn age_percentiles(&self) -> AgePercentiles {
+        let mut a = self.ages.clone();
+        a.sort_by(f64::total_cmp);
+        let pick = |q: f64| (!a.is_empty()).then(|| a[((a.len() - 1) as f64 * q).round() as usize]);
+        AgePercentiles {
+            p50: pick(0.5),
+            p90: pick(0.9),
+            p99: pick(0.99),
+            max: a.last().copied(),
+        }
+    }
+}
+
+/// The lockstep relay: states in flight, keyed by delivery tick.
+#[derive(Debug, Clone)]
+pub struct RelayBuffer {
+    pub model: LinkModel,
+    in_flight: BTreeMap<u64, Vec<(u32, StateReport)>>,
+    pub stats: LinkStats,
+}
+
+impl RelayBuffer {
+    pub fn new(model: LinkModel) -> Self {
+        RelayBuffer {
+            model,
+            in_flight: BTreeMap::new(),
+            stats: LinkStats::default(),
+        }
+    }
+
+    /// Sends each state of `tick` to each receiver in `receivers`
+    /// (`(id, x, y)` of vehicles that fly an agent), applying the link model.
+    pub fn send(&mut self, tick: u64, states: &[StateReport], receivers: &[(u32, f64, f64)]) {
+        for s in states {
+            for &(dst, x, y) in receivers {
+                if dst == s.id {
+                    continue;
+                }
+                let distance = ((s.kin.x - x).powi(2) + (s.kin.y - y).powi(2)).sqrt();
+                self.stats.sent += 1;
+                match self.model.fate(s.id, dst, tick, distance) {
+                    Fate::OutOfRange => self.stats.out_of_range += 1,
+                    Fate::Lost => self.stats.dropped += 1,
+                    Fate::Delivered { ticks, .. } => self
+                        .in_flight
+                        .entry(tick + ticks)
+                        .or_default()
+                        .push((dst, *s)),
+                }
+            }
+        }
+    }
+
+    /// The states delivered at `tick`, per receiver, sorted by (source, tick).
+    pub fn deliver(&mut self, tick: u64, now: f64) -> BTreeMap<u32, Vec<StateReport>> {
+        let mut out: BTreeMap<u32, Vec<StateReport>> = BTreeMap::new();
+        // Anything due at or before `tick` (a receiver that left keeps nothing).
+        let due: Vec<u64> = self.in_flight.range(..=tick).map(|(k, _)| *k).collect();
+        for k in due {
+            for (dst, s) in self.in_flight.remove(&k).unwrap_or_default() {
+                self.stats.delivered += 1;
+                self.stats.ages.push(now - s.t);
+                out.entry(dst).or_default().push(s);
+            }
+        }
+        for v in out.values_mut() {
+            v.sort_by_key(|s| (s.id, s.tick));
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamics::Kinematics;
+    use crate::modes::Mode;
+
+    fn report(id: u32, tick: u64, x: f64) -> StateReport {
+        StateReport {
+            tick,
+            t: tick as f64 * 0.01,
+            id,
+            kin: Kinematics {
+                x,
+                y: 0.0,
+                psi: 0.0,
+                v: 5.0,
+            },
+            omega: 0.0,
+            mode: Mode::Safe,
+        }
+    }
+
+    fn model(delay: f64, jitter: f64, loss: f64) -> LinkModel {
+        LinkModel {
+            seed: 9,
+            delay,
+            jitter,
+            loss,
+            r_detect: 3.0,
+            dt: 0.01,
+        }
+    }
+
+    #[test]
+    fn delay_in_whole_ticks_and_range_cut() {
+        let mut r = RelayBuffer::new(model(0.03, 0.0, 0.0));
+        r.send(
+            5,
+            &[report(1, 5, 0.0), report(2, 5, 2.0), report(3, 5, 10.0)],
+            &[(1, 0.0, 0.0), (2, 2.0, 0.0), (3, 10.0, 0.0)],
+        );
+        assert!(r.deliver(7, 0.07).is_empty());
+        let got = r.deliver(8, 0.08);
+        assert_eq!(got[&1].iter().map(|s| s.id).collect::<Vec<_>>(), vec![2]);
+        assert_eq!(got[&2].iter().map(|s| s.id).collect::<Vec<_>>(), vec![1]);
+        assert!(!got.contains_key(&3));
+        assert_eq!(r.stats.out_of_range, 4);
+        assert_eq!(r.stats.delivered, 2);
+        assert!((r.stats.age_percentiles().p50.unwrap() - 0.03).abs() < 1e-12);
+    }
+
+    #[test]
+    fn fates_are_order_independent_and_loss_matches_probability() {
+        let m = model(0.0, 0.05, 0.2);
+        let a: Vec<Fate> = (0..1000).map(|k| m.fate(1, 2, k, 1.0)).collect();
+        let b: Vec<Fate> = (0..1000)
+            .rev()
+            .map(|k| m.fate(1, 2, k, 1.0))
+            .collect::<Vec<_>>()
+            .into_iter()
+            .rev()
+            .collect();
+        assert_eq!(a, b);
+        let lost = a.iter().filter(|f| matches!(f, Fate::Lost)).count();
+        assert!((150..250).contains(&lost), "lost {lost}");
+        for f in &a {
+            if let Fate::Delivered { delay, ticks } = f {
+                assert!((0.0..=0.05).contains(delay));
+                assert!(*ticks <= 5);
+            }
+        }
+        assert_ne!(m.fate(1, 2, 3, 1.0), Fate::OutOfRange);
+        assert_eq!(m.fate(1, 2, 3, 3.0), Fate::OutOfRange);
+    }
+}

@@ -1,0 +1,125 @@
+//! The avoidance parameters: one struct whose `Default` is the paper's values.
+//!
+//! Every default of a scenario's `[params]` table is documented here, once.
+
+use serde::{Deserialize, Serialize};
+
+/// Which vector (23)'s `gamma` is measured from (SPEC 4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GammaReference {
+    /// From the line of sight `L = p_j - p_i`: `gamma = 0` on a collision
+    /// course. The reading under which Theorem 1 and (28) hold.
+    LineOfSight,
+    /// From `P_ij = p_i - p_j` as (23) prints it: `gamma = pi` on a collision
+    /// course. Affects only the maneuver (23), not the clear test.
+    Literal,
+}
+
+/// How the per-pair maneuvers are combined (30)–(31).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Influence {
+    /// `k_hat_j = k_j / sum k`, so a single conflict gets its full maneuver.
+    Normalized,
+    /// (31) as printed: `U = sum k_j u_j`, no normalisation.
+    Literal,
+}
+
+/// The avoidance law an agent runs (SPEC 9).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PolicyName {
+    /// Mission law only: the baseline.
+    None,
+    /// The paper's law, sections 4–5 of SPEC.
+    Paper,
+}
+
+impl PolicyName {
+    /// Every accepted name, for error messages.
+    pub const ALL: &'static [&'static str] = &["none", "paper"];
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            PolicyName::None => "none",
+            PolicyName::Paper => "paper",
+        }
+    }
+}
+
+/// The scenario's `[params]`: what every agent and the world agree on.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Params {
+    /// Avoidance law; default `paper`.
+    pub policy: PolicyName,
+    /// Cruise speed `v` [m/s]; default 5.0 (section 5 of the paper).
+    pub speed: f64,
+    /// `v_min` of (2) [m/s]; default 5.0 (constant speed).
+    pub v_min: f64,
+    /// `v_max` of (2) [m/s]; default 5.0.
+    pub v_max: f64,
+    /// `omega_max` of (2) [rad/s]; default 5.0, so `R_s = v / omega_max` meets Theorem 1 2).
+    pub omega_max: f64,
+    /// `R_d`, the detection radius (3) [m]; default 3.0.
+    pub r_detect: f64,
+    /// `R_c^i`, the conflict radius for entering danger (4.2) [m]; default 1.5.
+    pub r_conflict_in: f64,
+    /// `R_c^o`, the conflict radius for leaving danger (4.2) [m]; default 2.0.
+    pub r_conflict_out: f64,
+    /// `R_s`, the required separation (5) [m]; default 1.0. SPEC 3: the
+    /// separation is `R_s`, not `2 R_s`.
+    pub r_safe: f64,
+    /// `R_c^a`, the influence distance of (30) [m]; default 1.7.
+    pub r_influence: f64,
+    /// Wingspan `l_ws` [m]: a distance below it is a collision; default 0.4.
+    pub wingspan: f64,
+    /// `K_psi`, the heading gain [1/s]; default 10.0.
+    pub k_heading: f64,
+    /// A vehicle within this distance of its goal has arrived and leaves the airspace [m]; default 0.3.
+    pub goal_radius: f64,
+    /// Extrapolate neighbours from their stamped sim time (SPEC 7); default false.
+    pub compensate: bool,
+    /// Combination of (31); default `normalized`.
+    pub influence: Influence,
+    /// Reference of (23)'s `gamma`; default `line_of_sight`.
+    pub gamma_reference: GammaReference,
+    /// A neighbour not heard from for this long is forgotten [s]; default 0.5.
+    pub stale_after: f64,
+    /// Optional horizon `T_h` of the clear test [s]: a closest approach later
+    /// than this counts as clear; default infinite (no horizon).
+    pub horizon: f64,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Params {
+            policy: PolicyName::Paper,
+            speed: 5.0,
+            v_min: 5.0,
+            v_max: 5.0,
+            omega_max: 5.0,
+            r_detect: 3.0,
+            r_conflict_in: 1.5,
+            r_conflict_out: 2.0,
+            r_safe: 1.0,
+            r_influence: 1.7,
+            wingspan: 0.4,
+            k_heading: 10.0,
+            goal_radius: 0.3,
+            compensate: false,
+            influence: Influence::Normalized,
+            gamma_reference: GammaReference::LineOfSight,
+            stale_after: 0.5,
+            horizon: f64::INFINITY,
+        }
+    }
+}
+
+impl Params {
+    /// The minimum turning radius `v / omega_max` at cruise speed.
+    pub fn min_turn_radius(&self) -> f64 {
+        self.speed / self.omega_max
+    }
+}

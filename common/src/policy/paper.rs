@@ -1,0 +1,196 @@
+//! The paper's law: per-pair modes with the conflict buffer (4.2), the latched
+//! emergency maneuver (23) with `rho` from (26), and the influence-weighted sum (30)–(31).
+
+use super::{mission_omega, Memory, Policy, Situation};
+use crate::dynamics::Command;
+use crate::geometry::{gamma, is_clear, wrap_angle, Vec2};
+use crate::messages::{Decision, PairEvent, PairEventKind};
+use crate::modes::{step_pair, Latched, Mode, Other, Transition};
+use crate::params::{Influence, Params};
+use std::f64::consts::FRAC_PI_4;
+
+/// One pair as seen from the deciding vehicle.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Contact {
+    pub other: Other,
+    /// `P = p_i - p_j` (9), from the obstacle's centre for an obstacle.
+    pub p: Vec2,
+    /// `W = V_i - V_j`.
+    pub w: Vec2,
+    /// Distance: centre to centre, or to an obstacle's surface [m].
+    pub d: f64,
+    /// Obstacle radius, 0 for vehicles: the clear test keeps `R_s` from the surface.
+    pub radius: f64,
+    /// `rho` of (26): -1 for the smaller id of a cooperative pair and for
+    /// every non-cooperative neighbour, +1 for the larger id.
+    pub rho: f64,
+}
+
+/// Every neighbour and obstacle within `R_d`, vehicles by id, then obstacles by index.
+pub(crate) fn contacts(s: &Situation<'_>) -> Vec<Contact> {
+    let own_p = s.own.position();
+    let own_v = s.own.velocity();
+    let r_d = s.params.r_detect;
+    let mut out = Vec::new();
+    for n in s.neighbours {
+        let p = own_p - n.kin.position();
+        let d = p.norm();
+        if d < r_d {
+            let rho = if n.cooperative && s.id > n.id {
+                1.0
+            } else {
+                -1.0
+            };
+            out.push(Contact {
+                other: Other::Vehicle(n.id),
+                p,
+                w: own_v - n.kin.velocity(),
+                d,
+                radius: 0.0,
+                rho,
+            });
+        }
+    }
+    for (k, o) in s.obstacles.iter().enumerate() {
+        let p = own_p - o.center();
+        let d = p.norm() - o.radius;
+        if d < r_d {
+            out.push(Contact {
+                other: Other::Obstacle(k as u32),
+                p,
+                w: own_v,
+                d,
+                radius: o.radius,
+                rho: -1.0,
+            });
+        }
+    }
+    out
+}
+
+/// (30): `k = ((R_c^a - d) / (R_c^a - R_s))^2` clipped to [0, 1]; then (31)
+/// normalised so the weights sum to 1 (equal weights when every `k` is 0), or
+/// as printed (`influence = "literal"`).
+pub fn influence_weights(distances: &[f64], params: &Params) -> Vec<f64> {
+    let k: Vec<f64> = distances
+        .iter()
+        .map(|&d| {
+            if d >= params.r_influence {
+                0.0
+            } else if d <= params.r_safe {
+                1.0
+            } else {
+                ((params.r_influence - d) / (params.r_influence - params.r_safe)).powi(2)
+            }
+        })
+        .collect();
+    match params.influence {
+        Influence::Literal => k,
+        Influence::Normalized => {
+            let sum: f64 = k.iter().sum();
+            if sum > 0.0 {
+                k.iter().map(|x| x / sum).collect()
+            } else {
+                vec![1.0 / k.len() as f64; k.len()]
+            }
+        }
+    }
+}
+
+/// Steps every pair's mode machine and returns the active maneuvers
+/// `(distance, latched)` plus the pair events of this tick.
+pub(crate) fn step_pairs(
+    s: &Situation<'_>,
+    memory: &mut Memory,
+    contacts: &[Contact],
+) -> (Vec<(f64, Latched)>, Vec<PairEvent>) {
+    let p = s.params;
+    let mut events = Vec::new();
+    // Forget pairs whose other party is no longer seen (stale or beyond R_d).
+    let seen: Vec<Other> = contacts.iter().map(|c| c.other).collect();
+    memory.pairs.retain(|other, _| {
+        let keep = seen.contains(other);
+        if !keep {
+            events.push(PairEvent {
+                other: *other,
+                kind: PairEventKind::Forgotten,
+            });
+        }
+        keep
+    });
+    let close_limit = 2.0 * p.speed / p.omega_max;
+    let mut active = Vec::new();
+    for c in contacts {
+        let clear = is_clear(c.p, c.w, p.r_safe + c.radius, p.horizon);
+        let current = memory.pairs.get(&c.other).copied();
+        let (next, transition) = step_pair(
+            current,
+            c.d,
+            clear,
+            p.r_conflict_in,
+            p.r_conflict_out,
+            || {
+                // (23) with rho of (26), gamma from the values at entry (SPEC 5).
+                let u = wrap_angle(FRAC_PI_4 + c.rho * gamma(c.p, c.w, p.gamma_reference));
+                Latched {
+                    target_heading: wrap_angle(s.own.psi + u),
+                }
+            },
+        );
+        match transition {
+            Transition::Entered => events.push(PairEvent {
+                other: c.other,
+                kind: PairEventKind::EnterDanger {
+                    distance: c.d,
+                    close: c.d < close_limit,
+                },
+            }),
+            Transition::Exited => events.push(PairEvent {
+                other: c.other,
+                kind: PairEventKind::ExitDanger { distance: c.d },
+            }),
+            Transition::Stay => {}
+        }
+        match next {
+            Some(l) => {
+                memory.pairs.insert(c.other, l);
+                active.push((c.d, l));
+            }
+            None => {
+                memory.pairs.remove(&c.other);
+            }
+        }
+    }
+    (active, events)
+}
+
+/// `paper`: sections 4–5 of SPEC exactly.
+pub struct PaperPolicy;
+
+impl Policy for PaperPolicy {
+    fn decide(&self, s: &Situation<'_>, memory: &mut Memory) -> Decision {
+        let p = s.params;
+        let contacts = contacts(s);
+        let (active, events) = step_pairs(s, memory, &contacts);
+        let (omega, mode) = if active.is_empty() {
+            (mission_omega(s), Mode::Safe)
+        } else {
+            let distances: Vec<f64> = active.iter().map(|(d, _)| *d).collect();
+            let weights = influence_weights(&distances, p);
+            let u: f64 = active
+                .iter()
+                .zip(&weights)
+                .map(|((_, l), w)| w * wrap_angle(l.target_heading - s.own.psi))
+                .sum();
+            (
+                (p.k_heading * u).clamp(-p.omega_max, p.omega_max),
+                Mode::Danger,
+            )
+        };
+        Decision {
+            command: Command { omega, v: p.speed },
+            mode,
+            events,
+        }
+    }
+}

@@ -1,0 +1,264 @@
+//! The scenario schema (SPEC 8): parsed once, validated once, then trusted.
+//!
+//! A scenario file is TOML; unknown keys are refused, and every default lives
+//! in one place: the `Default` impls here and in [`crate::params`].
+
+mod generate;
+mod overrides;
+mod validate;
+
+pub use generate::{circle, random_crossings, CircleSpec, RandomSpec};
+pub use validate::Warning;
+
+use crate::geometry::Vec2;
+use crate::params::Params;
+use serde::{Deserialize, Serialize};
+
+/// Intruders without an explicit `id` get `INTRUDER_ID_BASE + index`.
+pub const INTRUDER_ID_BASE: u32 = 1000;
+
+/// Why a scenario was refused. Every variant names the key.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ScenarioError {
+    #[error("scenario is not valid TOML: {0}")]
+    Syntax(String),
+    #[error("{key}: {message}")]
+    Schema { key: String, message: String },
+    #[error("{key} = {value}: {expected}")]
+    Invalid {
+        key: String,
+        value: String,
+        expected: String,
+    },
+    #[error("override `{0}`: expected KEY=VALUE, e.g. params.policy=none")]
+    OverrideSyntax(String),
+}
+
+/// The clock a run is paced by (SPEC 7).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Clock {
+    /// Deterministic two-phase ticks; the default for experiments.
+    Lockstep,
+    /// The world ticks on the wall clock at `dt`.
+    Realtime,
+}
+
+/// How neighbour states travel (SPEC 7).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LinkMode {
+    /// Through the world, with injected delay, jitter and loss.
+    Relay,
+    /// Agent to agent over Zenoh (realtime only): the real network is the delay.
+    Direct,
+}
+
+/// `[sim]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sim {
+    /// Tick length [s]; required.
+    pub dt: f64,
+    /// Stop after this much sim time, or when every cooperative vehicle arrived [s]; required.
+    pub duration: f64,
+    /// Default `lockstep`.
+    #[serde(default = "default_clock")]
+    pub clock: Clock,
+    /// Seed of the link model and generators; default 1.
+    #[serde(default = "default_seed")]
+    pub seed: u64,
+}
+
+fn default_clock() -> Clock {
+    Clock::Lockstep
+}
+fn default_seed() -> u64 {
+    1
+}
+
+/// `[link]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Link {
+    /// Default `relay`.
+    pub mode: LinkMode,
+    /// Constant delay [s]; lockstep rounds to whole ticks; default 0.
+    pub delay: f64,
+    /// Uniform extra delay in `[0, jitter]` [s]; default 0.
+    pub jitter: f64,
+    /// Probability that a state is dropped; default 0.
+    pub loss: f64,
+}
+
+impl Default for Link {
+    fn default() -> Self {
+        Link {
+            mode: LinkMode::Relay,
+            delay: 0.0,
+            jitter: 0.0,
+            loss: 0.0,
+        }
+    }
+}
+
+/// `[[vehicles]]`: a cooperative UAV, flown by its own agent.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleSpec {
+    pub id: u32,
+    pub start: [f64; 2],
+    /// The goal; give either this or `waypoints`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub goal: Option<[f64; 2]>,
+    /// Waypoints flown in order, the last one the goal.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub waypoints: Option<Vec<[f64; 2]>>,
+    /// Initial heading [rad]; default: towards the first waypoint.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub heading: Option<f64>,
+}
+
+impl VehicleSpec {
+    /// The waypoints in order; the last is the goal. Never empty once validated.
+    pub fn route(&self) -> Vec<Vec2> {
+        match (&self.waypoints, &self.goal) {
+            (Some(w), _) => w.iter().map(|p| Vec2::new(p[0], p[1])).collect(),
+            (None, Some(g)) => vec![Vec2::new(g[0], g[1])],
+            (None, None) => Vec::new(),
+        }
+    }
+}
+
+/// `[[obstacles]]`: a static disc.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Obstacle {
+    pub center: [f64; 2],
+    /// Default 0: a point obstacle, as in the paper.
+    #[serde(default)]
+    pub radius: f64,
+}
+
+impl Obstacle {
+    pub fn center(&self) -> Vec2 {
+        Vec2::new(self.center[0], self.center[1])
+    }
+}
+
+/// `[[intruders]]`: scripted, non-cooperative, straight from start to goal.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IntruderSpec {
+    /// Default `1000 + index`; filled in on validation.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub id: Option<u32>,
+    pub start: [f64; 2],
+    pub goal: [f64; 2],
+    /// Default `params.speed`; filled in on validation.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed: Option<f64>,
+}
+
+/// A validated scenario. Build it with [`Scenario::parse`]; after that nothing re-checks.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    pub name: String,
+    pub sim: Sim,
+    #[serde(default)]
+    pub params: Params,
+    #[serde(default)]
+    pub link: Link,
+    pub vehicles: Vec<VehicleSpec>,
+    #[serde(default)]
+    pub obstacles: Vec<Obstacle>,
+    #[serde(default)]
+    pub intruders: Vec<IntruderSpec>,
+}
+
+impl Scenario {
+    /// Parses TOML text, applies `KEY=VALUE` overrides, deserializes and
+    /// validates. Returns the scenario and the premise warnings (SPEC 4).
+    pub fn parse(
+        text: &str,
+        overrides: &[String],
+    ) -> Result<(Scenario, Vec<Warning>), ScenarioError> {
+        let mut table: toml::Table = toml::from_str(text)
+            .map_err(|e| ScenarioError::Syntax(e.to_string().trim().to_string()))?;
+        for o in overrides {
+            overrides::apply(&mut table, o)?;
+        }
+        let mut scenario: Scenario =
+            serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(schema_error)?;
+        let warnings = validate::validate(&mut scenario)?;
+        Ok((scenario, warnings))
+    }
+
+    /// The scenario as TOML with every default written out: what `scenario.toml` holds.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a validated scenario always serializes")
+    }
+
+    /// Number of ticks the run lasts at most.
+    pub fn ticks(&self) -> u64 {
+        (self.sim.duration / self.sim.dt - 1e-9).ceil().max(0.0) as u64
+    }
+
+    /// Ids of the cooperative vehicles, in scenario order.
+    pub fn vehicle_ids(&self) -> Vec<u32> {
+        self.vehicles.iter().map(|v| v.id).collect()
+    }
+
+    pub fn vehicle(&self, id: u32) -> Option<&VehicleSpec> {
+        self.vehicles.iter().find(|v| v.id == id)
+    }
+
+    /// The resolved id of intruder `index` (validated scenarios have it set).
+    pub fn intruder_id(&self, index: usize) -> u32 {
+        self.intruders[index]
+            .id
+            .unwrap_or(INTRUDER_ID_BASE + index as u32)
+    }
+
+    /// Is this id a scripted, non-cooperative intruder?
+    pub fn is_intruder(&self, id: u32) -> bool {
+        (0..self.intruders.len()).any(|i| self.intruder_id(i) == id)
+    }
+}
+
+fn schema_error(e: serde_path_to_error::Error<toml::de::Error>) -> ScenarioError {
+    let path = e.path().to_string();
+    let message = e.inner().to_string().trim().to_string();
+    // serde reports a missing key at its parent: name the key itself.
+    if let Some(rest) = message.strip_prefix("missing field `") {
+        let field = rest.split('`').next().unwrap_or(rest);
+        let key = if path == "." || path.is_empty() {
+            field.to_string()
+        } else {
+            format!("{path}.{field}")
+        };
+        return ScenarioError::Schema {
+            key,
+            message: "required key is missing".into(),
+        };
+    }
+    if let Some(rest) = message.strip_prefix("unknown field `") {
+        let field = rest.split('`').next().unwrap_or(rest);
+        let key = if path == "." || path.is_empty() {
+            field.to_string()
+        } else if path.ends_with(field) {
+            path
+        } else {
+            format!("{path}.{field}")
+        };
+        return ScenarioError::Schema {
+            key,
+            message: format!("unknown key ({message})"),
+        };
+    }
+    ScenarioError::Schema { key: path, message }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,178 @@
+//! Scenario parsing and validation: every refusal names its key.
+
+use super::*;
+
+const BASE: &str = r#"
+name = "t"
+[sim]
+dt = 0.01
+duration = 2.0
+[[vehicles]]
+id = 0
+start = [0.0, 0.0]
+goal = [10.0, 10.0]
+[[vehicles]]
+id = 1
+start = [10.0, 0.0]
+goal = [0.0, 10.0]
+"#;
+
+fn err(text: &str, overrides: &[&str]) -> String {
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    match Scenario::parse(text, &o) {
+        Ok(_) => panic!("accepted: {text} {overrides:?}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+fn refused_naming(overrides: &[&str], key: &str) {
+    let m = err(BASE, overrides);
+    assert!(
+        m.contains(key),
+        "error for {overrides:?} does not name `{key}`: {m}"
+    );
+}
+
+#[test]
+fn base_parses_with_paper_defaults() {
+    let (s, w) = Scenario::parse(BASE, &[]).unwrap();
+    assert_eq!(s.params, Params::default());
+    assert!(w.is_empty());
+    assert_eq!(s.ticks(), 200);
+    assert_eq!(s.sim.seed, 1);
+}
+
+#[test]
+fn validation_errors_name_the_key() {
+    refused_naming(&["params.r_safe=0"], "params.r_safe");
+    refused_naming(&["params.r_safe=-1"], "params.r_safe");
+    refused_naming(&["params.r_detect=0"], "params.r_detect");
+    refused_naming(&["params.r_conflict_out=1.5"], "params.r_conflict_out");
+    refused_naming(&["params.r_conflict_out=1.0"], "params.r_conflict_out");
+    refused_naming(&["params.r_safe=1.6"], "params.r_safe");
+    refused_naming(&["sim.dt=0"], "sim.dt");
+    refused_naming(&["sim.dt=-0.01"], "sim.dt");
+    refused_naming(&["vehicles.1.id=0"], "vehicles[1].id");
+    refused_naming(&["vehicles.0.goal=[0.0, 0.0]"], "vehicles[0].goal");
+    refused_naming(&["params.r_safe=\"abc\""], "params.r_safe");
+    refused_naming(&["params.r_safe=abc"], "params.r_safe");
+    refused_naming(&["params.policy=warp"], "params.policy");
+    refused_naming(&["params.colour=1"], "params.colour");
+    refused_naming(&["link.loss=1.5"], "link.loss");
+    refused_naming(&["vehicles.5.id=3"], "vehicles.5.id");
+}
+
+#[test]
+fn messages_say_value_and_expectation() {
+    let m = err(BASE, &["params.r_conflict_out=1.0"]);
+    assert!(
+        m.contains("1") && m.contains("greater than params.r_conflict_in (1.5)"),
+        "{m}"
+    );
+    let m = err(BASE, &["params.policy=warp"]);
+    assert!(m.contains("warp") && m.contains("paper"), "{m}");
+}
+
+#[test]
+fn missing_required_keys_are_named() {
+    for (cut, key) in [
+        ("dt = 0.01\n", "sim.dt"),
+        ("name = \"t\"\n", "name"),
+        ("duration = 2.0\n", "sim.duration"),
+    ] {
+        let text = BASE.replacen(cut, "", 1);
+        let m = err(&text, &[]);
+        assert!(m.contains(key) && m.contains("missing"), "{m}");
+    }
+    let text = BASE.replacen("start = [0.0, 0.0]\n", "", 1);
+    let m = err(&text, &[]);
+    assert!(m.contains("vehicles[0].start"), "{m}");
+}
+
+#[test]
+fn unknown_keys_in_the_file_are_refused() {
+    let m = err(&BASE.replace("[sim]\n", "[sim]\nspeed_of_light = 3\n"), &[]);
+    assert!(m.contains("sim.speed_of_light"), "{m}");
+    let m = err(&format!("{BASE}\n[extra]\nx = 1\n"), &[]);
+    assert!(m.contains("extra"), "{m}");
+    let m = err("name = \"t\"\n[sim\n", &[]);
+    assert!(m.contains("TOML"), "{m}");
+}
+
+#[test]
+fn overrides_apply_and_validate() {
+    let o = vec![
+        "params.policy=none".to_string(),
+        "link.delay=0.05".into(),
+        "vehicles.1.start=[9.0, 1.0]".into(),
+    ];
+    let (s, _) = Scenario::parse(BASE, &o).unwrap();
+    assert_eq!(s.params.policy, crate::params::PolicyName::None);
+    assert_eq!(s.link.delay, 0.05);
+    assert_eq!(s.vehicles[1].start, [9.0, 1.0]);
+    assert!(err(BASE, &["nokey"]).contains("KEY=VALUE"));
+}
+
+#[test]
+fn premise_warning_names_the_numbers() {
+    let (_, w) = Scenario::parse(BASE, &["params.omega_max=2".to_string()]).unwrap();
+    assert_eq!(w.len(), 1);
+    assert!(
+        w[0].0.contains("r_safe = 1") && w[0].0.contains("2.5"),
+        "{}",
+        w[0]
+    );
+}
+
+#[test]
+fn written_scenario_reads_back_identical() {
+    let text = format!("{BASE}\n[[obstacles]]\ncenter = [2.0, 3.0]\n[[intruders]]\nstart = [12.0, 0.1]\ngoal = [0.0, 12.0]\n");
+    let (s, _) = Scenario::parse(
+        &text,
+        &[
+            "params.speed=5.000000000000001".into(),
+            "params.v_max=6".into(),
+        ],
+    )
+    .unwrap();
+    assert_eq!(s.intruder_id(0), 1000);
+    let (back, _) = Scenario::parse(&s.to_toml(), &[]).unwrap();
+    assert_eq!(back, s);
+    assert_eq!(back.to_toml(), s.to_toml());
+}
+
+#[test]
+fn intruder_ids_must_not_clash() {
+    let text = format!("{BASE}\n[[intruders]]\nid = 1\nstart = [12.0, 0.0]\ngoal = [0.0, 12.0]\n");
+    assert!(err(&text, &[]).contains("intruders[0].id"));
+}
+
+#[test]
+fn generators_are_valid_and_seeded() {
+    let c = circle(&CircleSpec {
+        n: 8,
+        radius: 10.0,
+        dt: 0.01,
+        duration: None,
+        seed: 1,
+        jitter: 0.0,
+        params: Params::default(),
+    })
+    .unwrap();
+    assert_eq!(c.vehicles.len(), 8);
+    let v = &c.vehicles[2];
+    assert!((v.start[0] + v.goal.unwrap()[0]).abs() < 1e-12);
+    let spec = RandomSpec {
+        n: 5,
+        size: 20.0,
+        dt: 0.01,
+        duration: None,
+        seed: 3,
+        params: Params::default(),
+    };
+    let a = random_crossings(&spec).unwrap();
+    let b = random_crossings(&spec).unwrap();
+    assert_eq!(a, b);
+    let c2 = random_crossings(&RandomSpec { seed: 4, ..spec }).unwrap();
+    assert_ne!(a.vehicles, c2.vehicles);
+}

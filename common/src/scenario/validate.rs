@@ -1,0 +1,286 @@
+//! Validation of a deserialized scenario: every error names the key, the value and what was expected.
+
+use super::{Clock, LinkMode, Scenario, ScenarioError, INTRUDER_ID_BASE};
+use crate::geometry::Vec2;
+use std::collections::BTreeSet;
+
+/// A scenario that runs but breaks a premise of Theorem 1 (SPEC 4).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Warning(pub String);
+
+impl std::fmt::Display for Warning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+fn invalid(
+    key: impl Into<String>,
+    value: impl std::fmt::Display,
+    expected: impl Into<String>,
+) -> ScenarioError {
+    ScenarioError::Invalid {
+        key: key.into(),
+        value: value.to_string(),
+        expected: expected.into(),
+    }
+}
+
+fn positive(key: &str, v: f64) -> Result<(), ScenarioError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(key, v, "must be a finite number greater than 0"))
+    }
+}
+
+fn non_negative(key: &str, v: f64) -> Result<(), ScenarioError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(key, v, "must be a finite number at least 0"))
+    }
+}
+
+fn point(key: &str, p: [f64; 2]) -> Result<Vec2, ScenarioError> {
+    if p.iter().all(|c| c.is_finite()) {
+        Ok(Vec2::new(p[0], p[1]))
+    } else {
+        Err(invalid(
+            key,
+            format!("[{}, {}]", p[0], p[1]),
+            "must be two finite coordinates [x, y]",
+        ))
+    }
+}
+
+/// Checks the whole scenario and fills in resolved defaults (intruder ids and speeds).
+pub(super) fn validate(s: &mut Scenario) -> Result<Vec<Warning>, ScenarioError> {
+    if s.name.trim().is_empty() {
+        return Err(invalid(
+            "name",
+            format!("{:?}", s.name),
+            "must not be empty",
+        ));
+    }
+    positive("sim.dt", s.sim.dt)?;
+    positive("sim.duration", s.sim.duration)?;
+    if s.sim.duration < s.sim.dt {
+        return Err(invalid(
+            "sim.duration",
+            s.sim.duration,
+            format!("must be at least sim.dt ({})", s.sim.dt),
+        ));
+    }
+    if s.sim.seed > i64::MAX as u64 {
+        return Err(invalid(
+            "sim.seed",
+            s.sim.seed,
+            "must fit a TOML integer (at most 2^63 - 1)",
+        ));
+    }
+
+    let p = &s.params;
+    positive("params.speed", p.speed)?;
+    positive("params.v_min", p.v_min)?;
+    positive("params.v_max", p.v_max)?;
+    if p.v_max < p.v_min {
+        return Err(invalid(
+            "params.v_max",
+            p.v_max,
+            format!("must be at least params.v_min ({})", p.v_min),
+        ));
+    }
+    if p.speed < p.v_min || p.speed > p.v_max {
+        return Err(invalid(
+            "params.speed",
+            p.speed,
+            format!(
+                "must lie within [params.v_min, params.v_max] = [{}, {}]",
+                p.v_min, p.v_max
+            ),
+        ));
+    }
+    positive("params.omega_max", p.omega_max)?;
+    positive("params.r_detect", p.r_detect)?;
+    positive("params.r_conflict_in", p.r_conflict_in)?;
+    positive("params.r_conflict_out", p.r_conflict_out)?;
+    positive("params.r_safe", p.r_safe)?;
+    positive("params.r_influence", p.r_influence)?;
+    positive("params.wingspan", p.wingspan)?;
+    positive("params.k_heading", p.k_heading)?;
+    positive("params.goal_radius", p.goal_radius)?;
+    positive("params.stale_after", p.stale_after)?;
+    if !(p.horizon > 0.0) {
+        return Err(invalid(
+            "params.horizon",
+            p.horizon,
+            "must be greater than 0 (inf for no horizon)",
+        ));
+    }
+    if p.r_conflict_out <= p.r_conflict_in {
+        return Err(invalid(
+            "params.r_conflict_out",
+            p.r_conflict_out,
+            format!("must be greater than params.r_conflict_in ({}): the band between them is the conflict buffer (4.2)", p.r_conflict_in),
+        ));
+    }
+    if p.r_safe >= p.r_conflict_in {
+        return Err(invalid(
+            "params.r_safe",
+            p.r_safe,
+            format!("must be less than params.r_conflict_in ({}): the conflict region (4) lies between them", p.r_conflict_in),
+        ));
+    }
+    if p.r_influence <= p.r_safe {
+        return Err(invalid(
+            "params.r_influence",
+            p.r_influence,
+            format!(
+                "must be greater than params.r_safe ({}): (30) divides by R_c^a - R_s",
+                p.r_safe
+            ),
+        ));
+    }
+    if p.r_detect < p.r_conflict_out {
+        return Err(invalid(
+            "params.r_detect",
+            p.r_detect,
+            format!("must be at least params.r_conflict_out ({}): a neighbour must stay detected until it leaves danger", p.r_conflict_out),
+        ));
+    }
+
+    let l = &s.link;
+    non_negative("link.delay", l.delay)?;
+    non_negative("link.jitter", l.jitter)?;
+    if !(0.0..=1.0).contains(&l.loss) {
+        return Err(invalid(
+            "link.loss",
+            l.loss,
+            "must be a probability in [0, 1]",
+        ));
+    }
+    if l.mode == LinkMode::Direct && s.sim.clock != Clock::Realtime {
+        return Err(invalid(
+            "link.mode",
+            "\"direct\"",
+            "needs sim.clock = \"realtime\": a direct link has no world to hold ticks in step",
+        ));
+    }
+
+    if s.vehicles.is_empty() {
+        return Err(invalid("vehicles", "[]", "at least one [[vehicles]] entry"));
+    }
+    let mut ids = BTreeSet::new();
+    let goal_radius = s.params.goal_radius;
+    for (i, v) in s.vehicles.iter().enumerate() {
+        let key = |k: &str| format!("vehicles[{i}].{k}");
+        if !ids.insert(v.id) {
+            return Err(invalid(
+                key("id"),
+                v.id,
+                "must be unique among vehicles and intruders",
+            ));
+        }
+        if v.id >= INTRUDER_ID_BASE {
+            // Not fatal for explicit intruder ids, but vehicle ids stay below the intruder range.
+            return Err(invalid(
+                key("id"),
+                v.id,
+                format!(
+                    "must be below {INTRUDER_ID_BASE} (ids from {INTRUDER_ID_BASE} are intruders')"
+                ),
+            ));
+        }
+        let start = point(&key("start"), v.start)?;
+        let route = match (&v.goal, &v.waypoints) {
+            (Some(_), Some(_)) => {
+                return Err(invalid(
+                    key("waypoints"),
+                    "[...]",
+                    "give either goal or waypoints, not both",
+                ))
+            }
+            (None, None) => {
+                return Err(ScenarioError::Schema {
+                    key: key("goal"),
+                    message: "required key is missing (or give waypoints)".into(),
+                })
+            }
+            (Some(g), None) => vec![point(&key("goal"), *g)?],
+            (None, Some(w)) => {
+                if w.is_empty() {
+                    return Err(invalid(key("waypoints"), "[]", "at least one waypoint"));
+                }
+                let mut out = Vec::new();
+                for (k, p) in w.iter().enumerate() {
+                    out.push(point(&format!("vehicles[{i}].waypoints[{k}]"), *p)?);
+                }
+                out
+            }
+        };
+        let first = route[0];
+        if (first - start).norm() <= goal_radius {
+            let k = if v.goal.is_some() {
+                key("goal")
+            } else {
+                format!("vehicles[{i}].waypoints[0]")
+            };
+            return Err(invalid(
+                k,
+                format!("[{}, {}]", first.x, first.y),
+                format!(
+                    "must be farther than params.goal_radius ({goal_radius}) from start [{}, {}]",
+                    start.x, start.y
+                ),
+            ));
+        }
+        if let Some(h) = v.heading {
+            if !h.is_finite() {
+                return Err(invalid(
+                    key("heading"),
+                    h,
+                    "must be a finite angle in radians",
+                ));
+            }
+        }
+    }
+    for (i, o) in s.obstacles.iter().enumerate() {
+        point(&format!("obstacles[{i}].center"), o.center)?;
+        non_negative(&format!("obstacles[{i}].radius"), o.radius)?;
+    }
+    let default_speed = s.params.speed;
+    for (i, t) in s.intruders.iter_mut().enumerate() {
+        let key = |k: &str| format!("intruders[{i}].{k}");
+        let id = *t.id.get_or_insert(INTRUDER_ID_BASE + i as u32);
+        if !ids.insert(id) {
+            return Err(invalid(
+                key("id"),
+                id,
+                "must be unique among vehicles and intruders",
+            ));
+        }
+        let start = point(&key("start"), t.start)?;
+        let goal = point(&key("goal"), t.goal)?;
+        if (goal - start).norm() <= goal_radius {
+            return Err(invalid(
+                key("goal"),
+                format!("[{}, {}]", goal.x, goal.y),
+                "must differ from start by more than params.goal_radius",
+            ));
+        }
+        let speed = *t.speed.get_or_insert(default_speed);
+        positive(&key("speed"), speed)?;
+    }
+
+    let mut warnings = Vec::new();
+    let p = &s.params;
+    let r_min = p.v_max / p.omega_max;
+    if p.r_safe < r_min {
+        warnings.push(Warning(format!(
+            "Theorem 1 premise 2) fails: params.r_safe = {} is below the minimum turning radius v_max / omega_max = {} / {} = {:.4}; the maneuver (23) is not guaranteed",
+            p.r_safe, p.v_max, p.omega_max, r_min
+        )));
+    }
+    Ok(warnings)
+}

@@ -1,0 +1,79 @@
+//! `summary.json` (SPEC 10): the headline numbers of a run.
+
+use crate::link::{AgePercentiles, LinkStats};
+use crate::metrics::VehicleStats;
+use crate::world_core::{CommandStats, WorldCore};
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// Link statistics with delivered-age percentiles [s].
+#[derive(Debug, Clone, Serialize)]
+pub struct LinkSummary {
+    #[serde(flatten)]
+    pub counts: LinkStats,
+    pub age: AgePercentiles,
+}
+
+/// The summary of one run. Infinite numbers serialize as JSON `null`.
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    pub scenario: String,
+    pub policy: String,
+    /// `sim` (in-process reference) or `run` (agent processes).
+    pub engine: String,
+    pub ticks: u64,
+    pub sim_time: f64,
+    /// Minimum over the run of every vehicle's shortest distance (32): vehicle
+    /// pairs (centre to centre) and obstacles (to the surface) [m].
+    pub min_separation: f64,
+    /// Minimum centre distance between two vehicles [m].
+    pub min_vehicle_separation: f64,
+    /// Entries into `d < R_s`, each pair (vehicle-vehicle or vehicle-obstacle) once per entry.
+    pub los_events: u32,
+    pub collisions: u32,
+    /// Cooperative vehicles that reached their goal.
+    pub arrived: usize,
+    pub all_arrived: bool,
+    pub vehicles: Vec<VehicleStats>,
+    pub link: LinkSummary,
+    pub commands: CommandStats,
+    /// Wire messages dropped by the world, by reason (malformed, wrong version, ...).
+    pub wire_dropped: BTreeMap<String, u64>,
+    pub wall_seconds: f64,
+}
+
+impl Summary {
+    pub fn new(
+        core: &WorldCore,
+        engine: &str,
+        wall_seconds: f64,
+        wire_dropped: BTreeMap<String, u64>,
+    ) -> Self {
+        let m = &core.metrics;
+        let vehicles: Vec<VehicleStats> = m.vehicles.values().cloned().collect();
+        let coop: Vec<&VehicleStats> = vehicles.iter().filter(|v| v.cooperative).collect();
+        let arrived = coop.iter().filter(|v| v.arrived).count();
+        let link = core.link();
+        Summary {
+            scenario: core.scenario.name.clone(),
+            policy: core.scenario.params.policy.as_str().to_string(),
+            engine: engine.to_string(),
+            ticks: core.tick(),
+            sim_time: core.time(),
+            min_separation: m.min_separation,
+            min_vehicle_separation: m.min_vehicle_separation,
+            los_events: m.los_events,
+            collisions: m.collisions,
+            arrived,
+            all_arrived: arrived == coop.len(),
+            vehicles,
+            link: LinkSummary {
+                counts: link.stats.clone(),
+                age: link.stats.age_percentiles(),
+            },
+            commands: core.commands.clone(),
+            wire_dropped,
+            wall_seconds,
+        }
+    }
+}

@@ -1,0 +1,2 @@
+//! uavca-world.
+fn main() {}
