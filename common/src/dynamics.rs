@@ -55,10 +55,7 @@ pub struct NonFiniteCommand {
 /// Saturates a command to (2): `omega` to `[-omega_max, omega_max]`, `v` to `[v_min, v_max]`.
 pub fn saturate(cmd: Command, limits: &Limits) -> Result<Command, NonFiniteCommand> {
     if !cmd.omega.is_finite() || !cmd.v.is_finite() {
-        return Err(NonFiniteCommand {
-            omega: cmd.omega,
-            v: cmd.v,
-        });
+        return Err(NonFiniteCommand { omega: cmd.omega, v: cmd.v });
     }
     Ok(Command {
         omega: cmd.omega.clamp(-limits.omega_max, limits.omega_max),
@@ -73,19 +70,11 @@ pub fn integrate(s: &Kinematics, cmd: &Command, dt: f64) -> Kinematics {
     let psi1 = s.psi + cmd.omega * dt;
     let (x, y) = if cmd.omega.abs() > STRAIGHT_EPS {
         let r = v / cmd.omega;
-        (
-            s.x + r * (psi1.sin() - s.psi.sin()),
-            s.y - r * (psi1.cos() - s.psi.cos()),
-        )
+        (s.x + r * (psi1.sin() - s.psi.sin()), s.y - r * (psi1.cos() - s.psi.cos()))
     } else {
         (s.x + v * dt * s.psi.cos(), s.y + v * dt * s.psi.sin())
     };
-    Kinematics {
-        x,
-        y,
-        psi: wrap_angle(psi1),
-        v,
-    }
+    Kinematics { x, y, psi: wrap_angle(psi1), v }
 }
 
 #[cfg(test)]
@@ -94,31 +83,18 @@ mod tests {
     use proptest::prelude::*;
     use std::f64::consts::PI;
 
-    const LIMITS: Limits = Limits {
-        omega_max: 5.0,
-        v_min: 4.0,
-        v_max: 6.0,
-    };
+    const LIMITS: Limits = Limits { omega_max: 5.0, v_min: 4.0, v_max: 6.0 };
 
     #[test]
     fn non_finite_commands_are_rejected() {
-        for (o, v) in [
-            (f64::NAN, 5.0),
-            (1.0, f64::INFINITY),
-            (f64::NEG_INFINITY, 5.0),
-        ] {
+        for (o, v) in [(f64::NAN, 5.0), (1.0, f64::INFINITY), (f64::NEG_INFINITY, 5.0)] {
             assert!(saturate(Command { omega: o, v }, &LIMITS).is_err());
         }
     }
 
     #[test]
     fn full_circle_returns_home() {
-        let s = Kinematics {
-            x: 1.0,
-            y: 2.0,
-            psi: 0.3,
-            v: 5.0,
-        };
+        let s = Kinematics { x: 1.0, y: 2.0, psi: 0.3, v: 5.0 };
         let omega = 5.0;
         let period = 2.0 * PI / omega;
         let mut t = s;
@@ -126,26 +102,11 @@ mod tests {
         for _ in 0..n {
             t = integrate(&t, &Command { omega, v: 5.0 }, period / n as f64);
         }
-        assert!(
-            (t.x - s.x).abs() < 1e-9 && (t.y - s.y).abs() < 1e-9,
-            "{t:?}"
-        );
+        assert!((t.x - s.x).abs() < 1e-9 && (t.y - s.y).abs() < 1e-9, "{t:?}");
         // Quarter circle to the left from heading 0 at radius 1: (1, 1).
-        let q = integrate(
-            &Kinematics {
-                x: 0.0,
-                y: 0.0,
-                psi: 0.0,
-                v: 5.0,
-            },
-            &Command { omega, v: 5.0 },
-            PI / 2.0 / omega,
-        );
-        assert!(
-            (q.x - 1.0).abs() < 1e-12
-                && (q.y - 1.0).abs() < 1e-12
-                && (q.psi - PI / 2.0).abs() < 1e-12
-        );
+        let q =
+            integrate(&Kinematics { x: 0.0, y: 0.0, psi: 0.0, v: 5.0 }, &Command { omega, v: 5.0 }, PI / 2.0 / omega);
+        assert!((q.x - 1.0).abs() < 1e-12 && (q.y - 1.0).abs() < 1e-12 && (q.psi - PI / 2.0).abs() < 1e-12);
     }
 
     proptest! {

@@ -43,21 +43,11 @@ pub struct Approach {
 pub fn closest_approach(p: Vec2, w: Vec2) -> Approach {
     let w2 = w.norm_squared();
     if w2 < STILL_EPS {
-        return Approach {
-            t_star: None,
-            miss: p.norm(),
-        };
+        return Approach { t_star: None, miss: p.norm() };
     }
     let t_star = -p.dot(&w) / w2;
-    let miss = if t_star <= 0.0 {
-        p.norm()
-    } else {
-        (p + w * t_star).norm()
-    };
-    Approach {
-        t_star: Some(t_star),
-        miss,
-    }
+    let miss = if t_star <= 0.0 { p.norm() } else { (p + w * t_star).norm() };
+    Approach { t_star: Some(t_star), miss }
 }
 
 /// Theorem 1's clear test (SPEC 4): the pair diverges (`t* <= 0`), or its
@@ -123,24 +113,9 @@ mod tests {
 
     #[test]
     fn diverging_and_still_pairs() {
-        assert!(is_clear(
-            Vec2::new(-4.0, 0.0),
-            Vec2::new(-1.0, 0.0),
-            1.0,
-            f64::INFINITY
-        ));
-        assert!(is_clear(
-            Vec2::new(2.0, 0.0),
-            Vec2::zeros(),
-            1.0,
-            f64::INFINITY
-        ));
-        assert!(!is_clear(
-            Vec2::new(0.5, 0.0),
-            Vec2::zeros(),
-            1.0,
-            f64::INFINITY
-        ));
+        assert!(is_clear(Vec2::new(-4.0, 0.0), Vec2::new(-1.0, 0.0), 1.0, f64::INFINITY));
+        assert!(is_clear(Vec2::new(2.0, 0.0), Vec2::zeros(), 1.0, f64::INFINITY));
+        assert!(!is_clear(Vec2::new(0.5, 0.0), Vec2::zeros(), 1.0, f64::INFINITY));
     }
 
     fn finite() -> impl Strategy<Value = f64> {
@@ -165,6 +140,9 @@ mod tests {
             let p = Vec2::new(px, py);
             let w = Vec2::new(wx, wy);
             prop_assume!(w.norm() > 1e-3);
+            // A diverging pair counts as clear even if already inside the
+            // separation (SPEC 4); compare on pairs that start separated.
+            prop_assume!(p.norm() > sep);
             // Brute force: sample the straight tracks finely over the future.
             let a = closest_approach(p, w);
             let t_end = 2.0 * (p.norm() / w.norm()) + 1.0;

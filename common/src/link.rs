@@ -61,22 +61,15 @@ impl LinkModel {
         if distance >= self.r_detect {
             return Fate::OutOfRange;
         }
-        if self.loss > 0.0
-            && draw_unit(self.seed, Stream::LinkLoss, src as u64, dst as u64, tick) < self.loss
-        {
+        if self.loss > 0.0 && draw_unit(self.seed, Stream::LinkLoss, src as u64, dst as u64, tick) < self.loss {
             return Fate::Lost;
         }
         let delay = if self.jitter > 0.0 {
-            self.delay
-                + self.jitter
-                    * draw_unit(self.seed, Stream::LinkJitter, src as u64, dst as u64, tick)
+            self.delay + self.jitter * draw_unit(self.seed, Stream::LinkJitter, src as u64, dst as u64, tick)
         } else {
             self.delay
         };
-        Fate::Delivered {
-            delay,
-            ticks: self.ticks_for(delay),
-        }
+        Fate::Delivered { delay, ticks: self.ticks_for(delay) }
     }
 }
 
@@ -109,12 +102,7 @@ impl LinkStats {
         let mut a = self.ages.clone();
         a.sort_by(f64::total_cmp);
         let pick = |q: f64| (!a.is_empty()).then(|| a[((a.len() - 1) as f64 * q).round() as usize]);
-        AgePercentiles {
-            p50: pick(0.5),
-            p90: pick(0.9),
-            p99: pick(0.99),
-            max: a.last().copied(),
-        }
+        AgePercentiles { p50: pick(0.5), p90: pick(0.9), p99: pick(0.99), max: a.last().copied() }
     }
 }
 
@@ -128,11 +116,7 @@ pub struct RelayBuffer {
 
 impl RelayBuffer {
     pub fn new(model: LinkModel) -> Self {
-        RelayBuffer {
-            model,
-            in_flight: BTreeMap::new(),
-            stats: LinkStats::default(),
-        }
+        RelayBuffer { model, in_flight: BTreeMap::new(), stats: LinkStats::default() }
     }
 
     /// Sends each state of `tick` to each receiver in `receivers`
@@ -148,11 +132,7 @@ impl RelayBuffer {
                 match self.model.fate(s.id, dst, tick, distance) {
                     Fate::OutOfRange => self.stats.out_of_range += 1,
                     Fate::Lost => self.stats.dropped += 1,
-                    Fate::Delivered { ticks, .. } => self
-                        .in_flight
-                        .entry(tick + ticks)
-                        .or_default()
-                        .push((dst, *s)),
+                    Fate::Delivered { ticks, .. } => self.in_flight.entry(tick + ticks).or_default().push((dst, *s)),
                 }
             }
         }
@@ -188,26 +168,14 @@ mod tests {
             tick,
             t: tick as f64 * 0.01,
             id,
-            kin: Kinematics {
-                x,
-                y: 0.0,
-                psi: 0.0,
-                v: 5.0,
-            },
+            kin: Kinematics { x, y: 0.0, psi: 0.0, v: 5.0 },
             omega: 0.0,
             mode: Mode::Safe,
         }
     }
 
     fn model(delay: f64, jitter: f64, loss: f64) -> LinkModel {
-        LinkModel {
-            seed: 9,
-            delay,
-            jitter,
-            loss,
-            r_detect: 3.0,
-            dt: 0.01,
-        }
+        LinkModel { seed: 9, delay, jitter, loss, r_detect: 3.0, dt: 0.01 }
     }
 
     #[test]
@@ -232,13 +200,8 @@ mod tests {
     fn fates_are_order_independent_and_loss_matches_probability() {
         let m = model(0.0, 0.05, 0.2);
         let a: Vec<Fate> = (0..1000).map(|k| m.fate(1, 2, k, 1.0)).collect();
-        let b: Vec<Fate> = (0..1000)
-            .rev()
-            .map(|k| m.fate(1, 2, k, 1.0))
-            .collect::<Vec<_>>()
-            .into_iter()
-            .rev()
-            .collect();
+        let b: Vec<Fate> =
+            (0..1000).rev().map(|k| m.fate(1, 2, k, 1.0)).collect::<Vec<_>>().into_iter().rev().collect();
         assert_eq!(a, b);
         let lost = a.iter().filter(|f| matches!(f, Fate::Lost)).count();
         assert!((150..250).contains(&lost), "lost {lost}");

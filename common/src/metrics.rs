@@ -58,19 +58,8 @@ pub fn samples(tick: u64, t: f64, present: &[Present], obstacles: &[Obstacle]) -
                 }
             }
             let (d_tsd, nearest, v_ob) = best;
-            let eta_sf = if nearest.is_some() {
-                safety_value(d_tsd, (a.v - v_ob).norm())
-            } else {
-                f64::INFINITY
-            };
-            Sample {
-                tick,
-                t,
-                id: a.id,
-                d_tsd,
-                eta_sf,
-                nearest,
-            }
+            let eta_sf = if nearest.is_some() { safety_value(d_tsd, (a.v - v_ob).norm()) } else { f64::INFINITY };
+            Sample { tick, t, id: a.id, d_tsd, eta_sf, nearest }
         })
         .collect()
 }
@@ -185,10 +174,7 @@ impl Metrics {
     ) -> (Vec<Sample>, Vec<Crossing>) {
         let samples = samples(tick, t, present, obstacles);
         for (s, mode) in samples.iter().zip(modes) {
-            let v = self
-                .vehicles
-                .get_mut(&s.id)
-                .expect("every present vehicle is registered");
+            let v = self.vehicles.get_mut(&s.id).expect("every present vehicle is registered");
             v.min_d_tsd = v.min_d_tsd.min(s.d_tsd);
             v.min_eta_sf = v.min_eta_sf.min(s.eta_sf);
             if v.last_mode.is_some_and(|m| m != *mode) {
@@ -201,20 +187,13 @@ impl Metrics {
         let mut distances = Vec::new();
         for (i, a) in present.iter().enumerate() {
             for b in &present[i + 1..] {
-                let (lo, hi) = if a.id < b.id {
-                    (a.id, b.id)
-                } else {
-                    (b.id, a.id)
-                };
+                let (lo, hi) = if a.id < b.id { (a.id, b.id) } else { (b.id, a.id) };
                 let d = (a.p - b.p).norm();
                 self.min_vehicle_separation = self.min_vehicle_separation.min(d);
                 distances.push((Pair(lo, Other::Vehicle(hi)), d));
             }
             for (k, o) in obstacles.iter().enumerate() {
-                distances.push((
-                    Pair(a.id, Other::Obstacle(k as u32)),
-                    (a.p - o.center()).norm() - o.radius,
-                ));
+                distances.push((Pair(a.id, Other::Obstacle(k as u32)), (a.p - o.center()).norm() - o.radius));
             }
         }
         let mut crossings = Vec::new();
@@ -273,14 +252,13 @@ impl Metrics {
         }
     }
 
-    /// Final per-vehicle statistics, path ratios filled in.
-    pub fn finish(&mut self) {
+    /// Final per-vehicle statistics, path ratios filled in. An arrived
+    /// vehicle's straight-line reference stops at the goal circle
+    /// (`route length - goal_radius`), where its flight ended.
+    pub fn finish(&mut self, goal_radius: f64) {
         for v in self.vehicles.values_mut() {
-            v.path_ratio = if v.route_length > 0.0 {
-                v.path_length / v.route_length
-            } else {
-                0.0
-            };
+            let reference = if v.arrived { v.route_length - goal_radius } else { v.route_length };
+            v.path_ratio = if reference > 0.0 { v.path_length / reference } else { 0.0 };
         }
     }
 }
@@ -290,60 +268,29 @@ mod tests {
     use super::*;
 
     fn present(id: u32, x: f64, y: f64, vx: f64, vy: f64) -> Present {
-        Present {
-            id,
-            p: Vec2::new(x, y),
-            v: Vec2::new(vx, vy),
-        }
+        Present { id, p: Vec2::new(x, y), v: Vec2::new(vx, vy) }
     }
 
     #[test]
     fn hand_computed_shortest_distance_and_safety_value() {
         // Vehicle 0 at origin moving +x at 5; vehicle 1 at (3,4) moving -x at 5;
         // obstacle at (0, 2) radius 0.5: surface distance 1.5 < 5.
-        let obs = [Obstacle {
-            center: [0.0, 2.0],
-            radius: 0.5,
-        }];
-        let s = samples(
-            0,
-            0.0,
-            &[
-                present(0, 0.0, 0.0, 5.0, 0.0),
-                present(1, 3.0, 4.0, -5.0, 0.0),
-            ],
-            &obs,
-        );
+        let obs = [Obstacle { center: [0.0, 2.0], radius: 0.5 }];
+        let s = samples(0, 0.0, &[present(0, 0.0, 0.0, 5.0, 0.0), present(1, 3.0, 4.0, -5.0, 0.0)], &obs);
         assert_eq!(s[0].d_tsd, 1.5);
         assert_eq!(s[0].nearest, Some(Other::Obstacle(0)));
         assert_eq!(s[0].eta_sf, 1.5 / 5.0); // static obstacle: |V_i - 0| = 5
                                             // Vehicle 1: obstacle surface at sqrt(9+4) - 0.5 = 3.1055; vehicle 0 at 5.
         assert!((s[1].d_tsd - (13f64.sqrt() - 0.5)).abs() < 1e-12);
         // Without the obstacle, 0 and 1 are 5 apart with relative speed 10.
-        let s = samples(
-            0,
-            0.0,
-            &[
-                present(0, 0.0, 0.0, 5.0, 0.0),
-                present(1, 3.0, 4.0, -5.0, 0.0),
-            ],
-            &[],
-        );
+        let s = samples(0, 0.0, &[present(0, 0.0, 0.0, 5.0, 0.0), present(1, 3.0, 4.0, -5.0, 0.0)], &[]);
         assert_eq!(s[0].d_tsd, 5.0);
         assert_eq!(s[0].eta_sf, 0.5);
     }
 
     #[test]
     fn zero_relative_speed_is_infinite_never_nan() {
-        let s = samples(
-            0,
-            0.0,
-            &[
-                present(0, 0.0, 0.0, 5.0, 0.0),
-                present(1, 0.0, 2.0, 5.0, 0.0),
-            ],
-            &[],
-        );
+        let s = samples(0, 0.0, &[present(0, 0.0, 0.0, 5.0, 0.0), present(1, 0.0, 2.0, 5.0, 0.0)], &[]);
         assert_eq!(s[0].d_tsd, 2.0);
         assert!(s[0].eta_sf.is_infinite() && s[0].eta_sf > 0.0);
         assert_eq!(safety_value(0.0, 0.0), f64::INFINITY);
@@ -360,10 +307,7 @@ mod tests {
             let (_, c) = m.observe(
                 k as u64,
                 k as f64 * 0.1,
-                &[
-                    present(0, 0.0, 0.0, 1.0, 0.0),
-                    present(1, *d, 0.0, 0.0, 0.0),
-                ],
+                &[present(0, 0.0, 0.0, 1.0, 0.0), present(1, *d, 0.0, 0.0, 0.0)],
                 &modes,
                 &[],
             );
@@ -374,11 +318,6 @@ mod tests {
         assert_eq!(m.vehicles[&0].los_events, 2);
         assert!((m.vehicles[&1].los_time - 0.4).abs() < 1e-12);
         assert_eq!(m.min_vehicle_separation, 0.3);
-        assert_eq!(
-            all.iter()
-                .filter(|c| matches!(c, Crossing::LosEnd { .. }))
-                .count(),
-            2
-        );
+        assert_eq!(all.iter().filter(|c| matches!(c, Crossing::LosEnd { .. })).count(), 2);
     }
 }

@@ -98,31 +98,16 @@ mod tests {
         let mut calls = 0;
         let (s, tr) = step_pair(None, 1.4, false, 1.5, 2.0, || {
             calls += 1;
-            Latched {
-                target_heading: 0.5,
-            }
+            Latched { target_heading: 0.5 }
         });
         assert_eq!(tr, Transition::Entered);
         assert_eq!(calls, 1);
         // Later steps keep the latched target even though a new latch would differ.
-        let (s2, tr2) = step_pair(s, 1.2, false, 1.5, 2.0, || Latched {
-            target_heading: -3.0,
-        });
-        assert_eq!(
-            (s2, tr2),
-            (
-                Some(Latched {
-                    target_heading: 0.5
-                }),
-                Transition::Stay
-            )
-        );
+        let (s2, tr2) = step_pair(s, 1.2, false, 1.5, 2.0, || Latched { target_heading: -3.0 });
+        assert_eq!((s2, tr2), (Some(Latched { target_heading: 0.5 }), Transition::Stay));
         let (s3, tr3) = step_pair(s2, 2.01, true, 1.5, 2.0, || unreachable!());
         assert_eq!((s3, tr3), (None, Transition::Exited));
         // A clear pair inside R_c_in does not enter (Remark 2).
-        assert_eq!(
-            step_pair(None, 1.0, true, 1.5, 2.0, || unreachable!()).1,
-            Transition::Stay
-        );
+        assert_eq!(step_pair(None, 1.0, true, 1.5, 2.0, || unreachable!()).1, Transition::Stay);
     }
 }

@@ -15,11 +15,7 @@ use std::collections::BTreeMap;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PilotError {
     #[error("vehicle id {id} is not in scenario `{scenario}` (its vehicles: {known:?})")]
-    UnknownId {
-        id: u32,
-        scenario: String,
-        known: Vec<u32>,
-    },
+    UnknownId { id: u32, scenario: String, known: Vec<u32> },
 }
 
 /// Advances a route index past every waypoint already within `goal_radius`
@@ -36,14 +32,7 @@ pub fn advance_waypoint(route: &[Vec2], mut index: usize, p: Vec2, goal_radius: 
 pub fn extrapolate(report: &StateReport, now: f64) -> Kinematics {
     let age = now - report.t;
     if age > 0.0 {
-        integrate(
-            &report.kin,
-            &Command {
-                omega: report.omega,
-                v: report.kin.v,
-            },
-            age,
-        )
+        integrate(&report.kin, &Command { omega: report.omega, v: report.kin.v }, age)
     } else {
         report.kin
     }
@@ -79,10 +68,7 @@ impl Pilot {
             memory: Memory::default(),
             heard: BTreeMap::new(),
             own: None,
-            last: Command {
-                omega: 0.0,
-                v: scenario.params.speed,
-            },
+            last: Command { omega: 0.0, v: scenario.params.speed },
             mode: Mode::Safe,
             scenario: scenario.clone(),
         })
@@ -94,12 +80,8 @@ impl Pilot {
 
     /// Phase 1: the vehicle's own state arrives; answer with the state it announces.
     pub fn on_truth(&mut self, truth: &Truth) -> StateReport {
-        self.waypoint = advance_waypoint(
-            &self.route,
-            self.waypoint,
-            truth.kin.position(),
-            self.scenario.params.goal_radius,
-        );
+        self.waypoint =
+            advance_waypoint(&self.route, self.waypoint, truth.kin.position(), self.scenario.params.goal_radius);
         self.own = Some(*truth);
         StateReport {
             tick: truth.tick,
@@ -135,11 +117,7 @@ impl Pilot {
             .values()
             .map(|s| Neighbour {
                 id: s.id,
-                kin: if p.compensate {
-                    extrapolate(s, own.t)
-                } else {
-                    s.kin
-                },
+                kin: if p.compensate { extrapolate(s, own.t) } else { s.kin },
                 cooperative: !self.scenario.is_intruder(s.id),
             })
             .filter(|n| (n.kin.position() - own.kin.position()).norm() < p.r_detect)
@@ -156,10 +134,6 @@ impl Pilot {
         let decision = self.policy.decide(&situation, &mut self.memory);
         self.last = decision.command;
         self.mode = decision.mode;
-        CommandReply {
-            tick: own.tick,
-            id: self.id,
-            decision,
-        }
+        CommandReply { tick: own.tick, id: self.id, decision }
     }
 }

@@ -69,16 +69,7 @@ pub fn events_csv(rows: &[EventRow]) -> String {
     let mut out = String::from(EVENTS_HEADER);
     out.push('\n');
     for e in rows {
-        let _ = writeln!(
-            out,
-            "{},{},{},{},{},{}",
-            e.tick,
-            e.t,
-            e.id,
-            e.kind,
-            field(&e.other),
-            field(&e.detail)
-        );
+        let _ = writeln!(out, "{},{},{},{},{},{}", e.tick, e.t, e.id, e.kind, field(&e.other), field(&e.detail));
     }
     out
 }
@@ -89,11 +80,7 @@ pub fn metrics_csv(samples: &[Sample]) -> String {
     out.push('\n');
     for s in samples {
         let nearest = s.nearest.map(|o| o.to_string()).unwrap_or_default();
-        let _ = writeln!(
-            out,
-            "{},{},{},{},{},{}",
-            s.tick, s.t, s.id, s.d_tsd, s.eta_sf, nearest
-        );
+        let _ = writeln!(out, "{},{},{},{},{},{}", s.tick, s.t, s.id, s.d_tsd, s.eta_sf, nearest);
     }
     out
 }
@@ -108,12 +95,7 @@ mod tests {
             tick: 3,
             t: 0.03,
             id: 1,
-            kin: Kinematics {
-                x: 0.1 + 0.2,
-                y: -1e-17,
-                psi: std::f64::consts::PI,
-                v: 5.0,
-            },
+            kin: Kinematics { x: 0.1 + 0.2, y: -1e-17, psi: std::f64::consts::PI, v: 5.0 },
             omega: -5.0,
             mode: Mode::Danger,
         };
@@ -124,23 +106,9 @@ mod tests {
         assert_eq!(f[4].parse::<f64>().unwrap(), -1e-17);
         assert_eq!(f[5].parse::<f64>().unwrap(), std::f64::consts::PI);
         assert_eq!(f[8], "danger");
-        let s = Sample {
-            tick: 0,
-            t: 0.0,
-            id: 0,
-            d_tsd: 2.0,
-            eta_sf: f64::INFINITY,
-            nearest: None,
-        };
+        let s = Sample { tick: 0, t: 0.0, id: 0, d_tsd: 2.0, eta_sf: f64::INFINITY, nearest: None };
         assert!(metrics_csv(&[s]).contains(",2,inf,"));
-        let e = EventRow {
-            tick: 0,
-            t: 0.0,
-            id: 0,
-            kind: "x",
-            other: String::new(),
-            detail: "a, b".into(),
-        };
+        let e = EventRow { tick: 0, t: 0.0, id: 0, kind: "x", other: String::new(), detail: "a, b".into() };
         assert!(events_csv(&[e]).contains("\"a, b\""));
     }
 }

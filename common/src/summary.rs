@@ -43,12 +43,7 @@ pub struct Summary {
 }
 
 impl Summary {
-    pub fn new(
-        core: &WorldCore,
-        engine: &str,
-        wall_seconds: f64,
-        wire_dropped: BTreeMap<String, u64>,
-    ) -> Self {
+    pub fn new(core: &WorldCore, engine: &str, wall_seconds: f64, wire_dropped: BTreeMap<String, u64>) -> Self {
         let m = &core.metrics;
         let vehicles: Vec<VehicleStats> = m.vehicles.values().cloned().collect();
         let coop: Vec<&VehicleStats> = vehicles.iter().filter(|v| v.cooperative).collect();
@@ -67,10 +62,7 @@ impl Summary {
             arrived,
             all_arrived: arrived == coop.len(),
             vehicles,
-            link: LinkSummary {
-                counts: link.stats.clone(),
-                age: link.stats.age_percentiles(),
-            },
+            link: LinkSummary { counts: link.stats.clone(), age: link.stats.age_percentiles() },
             commands: core.commands.clone(),
             wire_dropped,
             wall_seconds,

@@ -26,11 +26,7 @@ pub struct FleetAbort(pub String);
 /// Each answer is aligned with its request; `None` is a message that did not come.
 pub trait Fleet {
     /// Phase 1: hand each vehicle its truth; collect the states they announce.
-    fn states(
-        &mut self,
-        tick: u64,
-        truths: &[Truth],
-    ) -> Result<Vec<Option<StateReport>>, FleetAbort>;
+    fn states(&mut self, tick: u64, truths: &[Truth]) -> Result<Vec<Option<StateReport>>, FleetAbort>;
     /// Phase 2: hand each vehicle its picture; collect their commands.
     fn commands(
         &mut self,
@@ -106,50 +102,30 @@ impl WorldCore {
                 let route = v.route();
                 let start = Vec2::new(v.start[0], v.start[1]);
                 let to = route[0] - start;
-                let psi =
-                    crate::geometry::wrap_angle(v.heading.unwrap_or_else(|| to.y.atan2(to.x)));
+                let psi = crate::geometry::wrap_angle(v.heading.unwrap_or_else(|| to.y.atan2(to.x)));
                 Body {
                     id: v.id,
                     cooperative: true,
-                    kin: Kinematics {
-                        x: start.x,
-                        y: start.y,
-                        psi,
-                        v: p.speed,
-                    },
+                    kin: Kinematics { x: start.x, y: start.y, psi, v: p.speed },
                     route,
                     waypoint: 0,
-                    cmd: Command {
-                        omega: 0.0,
-                        v: p.speed,
-                    },
+                    cmd: Command { omega: 0.0, v: p.speed },
                     mode: Mode::Safe,
                     present: true,
                 }
             })
             .collect();
         for (i, t) in scenario.intruders.iter().enumerate() {
-            let (start, goal) = (
-                Vec2::new(t.start[0], t.start[1]),
-                Vec2::new(t.goal[0], t.goal[1]),
-            );
+            let (start, goal) = (Vec2::new(t.start[0], t.start[1]), Vec2::new(t.goal[0], t.goal[1]));
             let to = goal - start;
             let speed = t.speed.unwrap_or(p.speed);
             bodies.push(Body {
                 id: scenario.intruder_id(i),
                 cooperative: false,
-                kin: Kinematics {
-                    x: start.x,
-                    y: start.y,
-                    psi: to.y.atan2(to.x),
-                    v: speed,
-                },
+                kin: Kinematics { x: start.x, y: start.y, psi: to.y.atan2(to.x), v: speed },
                 route: vec![goal],
                 waypoint: 0,
-                cmd: Command {
-                    omega: 0.0,
-                    v: speed,
-                },
+                cmd: Command { omega: 0.0, v: speed },
                 mode: Mode::Safe,
                 present: true,
             });
@@ -168,11 +144,7 @@ impl WorldCore {
             })
             .collect();
         WorldCore {
-            limits: Limits {
-                omega_max: p.omega_max,
-                v_min: p.v_min,
-                v_max: p.v_max,
-            },
+            limits: Limits { omega_max: p.omega_max, v_min: p.v_min, v_max: p.v_max },
             relay: RelayBuffer::new(LinkModel::from_scenario(scenario)),
             metrics: Metrics::new(p.r_safe, p.wingspan, scenario.sim.dt, &registry),
             rows: Vec::new(),
@@ -210,14 +182,7 @@ impl WorldCore {
 
     fn event(&mut self, id: u32, kind: &'static str, other: String, detail: String) {
         let (tick, t) = (self.tick, self.time());
-        self.events.push(EventRow {
-            tick,
-            t,
-            id,
-            kind,
-            other,
-            detail,
-        });
+        self.events.push(EventRow { tick, t, id, kind, other, detail });
     }
 
     /// Starts a tick: vehicles that reached their goal leave the airspace.
@@ -231,9 +196,7 @@ impl WorldCore {
         let mut arrived = Vec::new();
         for b in self.bodies.iter_mut().filter(|b| b.present) {
             b.waypoint = advance_waypoint(&b.route, b.waypoint, b.kin.position(), goal_radius);
-            if b.waypoint + 1 == b.route.len()
-                && (b.route[b.waypoint] - b.kin.position()).norm() <= goal_radius
-            {
+            if b.waypoint + 1 == b.route.len() && (b.route[b.waypoint] - b.kin.position()).norm() <= goal_radius {
                 b.present = false;
                 arrived.push(b.id);
             }
@@ -248,12 +211,7 @@ impl WorldCore {
             .bodies
             .iter()
             .filter(|b| b.present && b.cooperative)
-            .map(|b| Truth {
-                tick,
-                t,
-                id: b.id,
-                kin: b.kin,
-            })
+            .map(|b| Truth { tick, t, id: b.id, kin: b.kin })
             .collect();
         if truths.is_empty() {
             return None;
@@ -276,19 +234,11 @@ impl WorldCore {
     /// replaced by the truth: the link carries what the vehicle really is.
     pub fn accept_states(&mut self, truths: &[Truth], states: Vec<Option<StateReport>>) {
         let (tick, t) = (self.tick, self.time());
-        let mut by_id: BTreeMap<u32, Option<StateReport>> =
-            truths.iter().map(|tr| tr.id).zip(states).collect();
+        let mut by_id: BTreeMap<u32, Option<StateReport>> = truths.iter().map(|tr| tr.id).zip(states).collect();
         let mut reports = Vec::new();
         let mut faults = Vec::new();
         for b in self.bodies.iter().filter(|b| b.present) {
-            let truth_report = StateReport {
-                tick,
-                t,
-                id: b.id,
-                kin: b.kin,
-                omega: b.cmd.omega,
-                mode: b.mode,
-            };
+            let truth_report = StateReport { tick, t, id: b.id, kin: b.kin, omega: b.cmd.omega, mode: b.mode };
             let report = match by_id.remove(&b.id) {
                 Some(Some(s)) if s.tick == tick && s.id == b.id && s.kin == b.kin => s,
                 Some(Some(s)) => {
@@ -315,12 +265,8 @@ impl WorldCore {
             }
             self.event(id, kind, String::new(), detail);
         }
-        let receivers: Vec<(u32, f64, f64)> = self
-            .bodies
-            .iter()
-            .filter(|b| b.present && b.cooperative)
-            .map(|b| (b.id, b.kin.x, b.kin.y))
-            .collect();
+        let receivers: Vec<(u32, f64, f64)> =
+            self.bodies.iter().filter(|b| b.present && b.cooperative).map(|b| (b.id, b.kin.x, b.kin.y)).collect();
         self.relay.send(tick, &reports, &receivers);
     }
 
@@ -328,45 +274,28 @@ impl WorldCore {
     /// tick, scores it, and integrates every flying vehicle to the next tick.
     pub fn apply_commands(&mut self, truths: &[Truth], replies: Vec<Option<CommandReply>>) {
         let (tick, t, dt) = (self.tick, self.time(), self.scenario.sim.dt);
-        let mut by_id: BTreeMap<u32, Option<CommandReply>> =
-            truths.iter().map(|tr| tr.id).zip(replies).collect();
+        let mut by_id: BTreeMap<u32, Option<CommandReply>> = truths.iter().map(|tr| tr.id).zip(replies).collect();
         let mut new_events = Vec::new();
-        for b in self
-            .bodies
-            .iter_mut()
-            .filter(|b| b.present && b.cooperative)
-        {
+        for b in self.bodies.iter_mut().filter(|b| b.present && b.cooperative) {
             match by_id.remove(&b.id).flatten() {
                 Some(r) if r.tick == tick && r.id == b.id => {
                     match saturate(r.decision.command, &self.limits) {
                         Ok(c) => b.cmd = c,
                         Err(e) => {
                             self.commands.rejected += 1;
-                            new_events.push((
-                                b.id,
-                                "command_rejected",
-                                String::new(),
-                                e.to_string(),
-                            ));
+                            new_events.push((b.id, "command_rejected", String::new(), e.to_string()));
                         }
                     }
                     b.mode = r.decision.mode;
                     for ev in &r.decision.events {
                         let (kind, detail) = match ev.kind {
-                            PairEventKind::EnterDanger {
-                                distance,
-                                close: false,
-                            } => ("danger_enter", format!("d={distance:.4}")),
-                            PairEventKind::EnterDanger {
-                                distance,
-                                close: true,
-                            } => (
-                                "danger_enter_close",
-                                format!("d={distance:.4} below Theorem 1's 2v/omega_max"),
-                            ),
-                            PairEventKind::ExitDanger { distance } => {
-                                ("danger_exit", format!("d={distance:.4}"))
+                            PairEventKind::EnterDanger { distance, close: false } => {
+                                ("danger_enter", format!("d={distance:.4}"))
                             }
+                            PairEventKind::EnterDanger { distance, close: true } => {
+                                ("danger_enter_close", format!("d={distance:.4} below Theorem 1's 2v/omega_max"))
+                            }
+                            PairEventKind::ExitDanger { distance } => ("danger_exit", format!("d={distance:.4}")),
                             PairEventKind::Forgotten => ("neighbour_forgotten", String::new()),
                         };
                         new_events.push((b.id, kind, ev.other.to_string(), detail));
@@ -374,12 +303,7 @@ impl WorldCore {
                 }
                 _ => {
                     self.commands.missing += 1;
-                    new_events.push((
-                        b.id,
-                        "command_missing",
-                        String::new(),
-                        "last command held".into(),
-                    ));
+                    new_events.push((b.id, "command_missing", String::new(), "last command held".into()));
                 }
             }
         }
@@ -388,28 +312,13 @@ impl WorldCore {
         }
         // Record and score the state of this tick.
         let flying: Vec<&Body> = self.bodies.iter().filter(|b| b.present).collect();
-        let present: Vec<Present> = flying
-            .iter()
-            .map(|b| Present {
-                id: b.id,
-                p: b.kin.position(),
-                v: b.kin.velocity(),
-            })
-            .collect();
+        let present: Vec<Present> =
+            flying.iter().map(|b| Present { id: b.id, p: b.kin.position(), v: b.kin.velocity() }).collect();
         let modes: Vec<Mode> = flying.iter().map(|b| b.mode).collect();
         for b in &flying {
-            self.rows.push(TrajectoryRow {
-                tick,
-                t,
-                id: b.id,
-                kin: b.kin,
-                omega: b.cmd.omega,
-                mode: b.mode,
-            });
+            self.rows.push(TrajectoryRow { tick, t, id: b.id, kin: b.kin, omega: b.cmd.omega, mode: b.mode });
         }
-        let (samples, crossings) =
-            self.metrics
-                .observe(tick, t, &present, &modes, &self.scenario.obstacles);
+        let (samples, crossings) = self.metrics.observe(tick, t, &present, &modes, &self.scenario.obstacles);
         self.samples.extend(samples);
         for c in crossings {
             let (kind, pair, d) = match c {
@@ -421,11 +330,7 @@ impl WorldCore {
         }
         for b in self.bodies.iter_mut().filter(|b| b.present) {
             let next = integrate(&b.kin, &b.cmd, dt);
-            self.metrics.flown(
-                b.id,
-                (next.position() - b.kin.position()).norm(),
-                b.cmd.omega,
-            );
+            self.metrics.flown(b.id, (next.position() - b.kin.position()).norm(), b.cmd.omega);
             b.kin = next;
         }
         self.tick += 1;
@@ -433,7 +338,7 @@ impl WorldCore {
 
     /// Closes the books: per-vehicle path ratios.
     pub fn finish(&mut self) {
-        self.metrics.finish();
+        self.metrics.finish(self.scenario.params.goal_radius);
     }
 }
 
@@ -478,15 +383,8 @@ impl InProcessFleet {
 }
 
 impl Fleet for InProcessFleet {
-    fn states(
-        &mut self,
-        _tick: u64,
-        truths: &[Truth],
-    ) -> Result<Vec<Option<StateReport>>, FleetAbort> {
-        Ok(truths
-            .iter()
-            .map(|tr| self.pilots.get_mut(&tr.id).map(|p| p.on_truth(tr)))
-            .collect())
+    fn states(&mut self, _tick: u64, truths: &[Truth]) -> Result<Vec<Option<StateReport>>, FleetAbort> {
+        Ok(truths.iter().map(|tr| self.pilots.get_mut(&tr.id).map(|p| p.on_truth(tr))).collect())
     }
 
     fn commands(
@@ -494,9 +392,6 @@ impl Fleet for InProcessFleet {
         _tick: u64,
         pictures: &[(u32, Vec<StateReport>)],
     ) -> Result<Vec<Option<CommandReply>>, FleetAbort> {
-        Ok(pictures
-            .iter()
-            .map(|(id, states)| self.pilots.get_mut(id).map(|p| p.on_picture(states)))
-            .collect())
+        Ok(pictures.iter().map(|(id, states)| self.pilots.get_mut(id).map(|p| p.on_picture(states))).collect())
     }
 }

@@ -21,10 +21,7 @@ impl Policy for MissionOnly {
     fn decide(&self, s: &Situation<'_>, memory: &mut Memory) -> Decision {
         memory.pairs.clear();
         Decision {
-            command: Command {
-                omega: mission_omega(s),
-                v: s.params.speed,
-            },
+            command: Command { omega: mission_omega(s), v: s.params.speed },
             mode: Mode::Safe,
             events: Vec::new(),
         }

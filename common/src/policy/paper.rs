@@ -36,33 +36,15 @@ pub(crate) fn contacts(s: &Situation<'_>) -> Vec<Contact> {
         let p = own_p - n.kin.position();
         let d = p.norm();
         if d < r_d {
-            let rho = if n.cooperative && s.id > n.id {
-                1.0
-            } else {
-                -1.0
-            };
-            out.push(Contact {
-                other: Other::Vehicle(n.id),
-                p,
-                w: own_v - n.kin.velocity(),
-                d,
-                radius: 0.0,
-                rho,
-            });
+            let rho = if n.cooperative && s.id > n.id { 1.0 } else { -1.0 };
+            out.push(Contact { other: Other::Vehicle(n.id), p, w: own_v - n.kin.velocity(), d, radius: 0.0, rho });
         }
     }
     for (k, o) in s.obstacles.iter().enumerate() {
         let p = own_p - o.center();
         let d = p.norm() - o.radius;
         if d < r_d {
-            out.push(Contact {
-                other: Other::Obstacle(k as u32),
-                p,
-                w: own_v,
-                d,
-                radius: o.radius,
-                rho: -1.0,
-            });
+            out.push(Contact { other: Other::Obstacle(k as u32), p, w: own_v, d, radius: o.radius, rho: -1.0 });
         }
     }
     out
@@ -111,10 +93,7 @@ pub(crate) fn step_pairs(
     memory.pairs.retain(|other, _| {
         let keep = seen.contains(other);
         if !keep {
-            events.push(PairEvent {
-                other: *other,
-                kind: PairEventKind::Forgotten,
-            });
+            events.push(PairEvent { other: *other, kind: PairEventKind::Forgotten });
         }
         keep
     });
@@ -123,32 +102,19 @@ pub(crate) fn step_pairs(
     for c in contacts {
         let clear = is_clear(c.p, c.w, p.r_safe + c.radius, p.horizon);
         let current = memory.pairs.get(&c.other).copied();
-        let (next, transition) = step_pair(
-            current,
-            c.d,
-            clear,
-            p.r_conflict_in,
-            p.r_conflict_out,
-            || {
-                // (23) with rho of (26), gamma from the values at entry (SPEC 5).
-                let u = wrap_angle(FRAC_PI_4 + c.rho * gamma(c.p, c.w, p.gamma_reference));
-                Latched {
-                    target_heading: wrap_angle(s.own.psi + u),
-                }
-            },
-        );
+        let (next, transition) = step_pair(current, c.d, clear, p.r_conflict_in, p.r_conflict_out, || {
+            // (23) with rho of (26), gamma from the values at entry (SPEC 5).
+            let u = wrap_angle(FRAC_PI_4 + c.rho * gamma(c.p, c.w, p.gamma_reference));
+            Latched { target_heading: wrap_angle(s.own.psi + u) }
+        });
         match transition {
             Transition::Entered => events.push(PairEvent {
                 other: c.other,
-                kind: PairEventKind::EnterDanger {
-                    distance: c.d,
-                    close: c.d < close_limit,
-                },
+                kind: PairEventKind::EnterDanger { distance: c.d, close: c.d < close_limit },
             }),
-            Transition::Exited => events.push(PairEvent {
-                other: c.other,
-                kind: PairEventKind::ExitDanger { distance: c.d },
-            }),
+            Transition::Exited => {
+                events.push(PairEvent { other: c.other, kind: PairEventKind::ExitDanger { distance: c.d } })
+            }
             Transition::Stay => {}
         }
         match next {
@@ -177,20 +143,10 @@ impl Policy for PaperPolicy {
         } else {
             let distances: Vec<f64> = active.iter().map(|(d, _)| *d).collect();
             let weights = influence_weights(&distances, p);
-            let u: f64 = active
-                .iter()
-                .zip(&weights)
-                .map(|((_, l), w)| w * wrap_angle(l.target_heading - s.own.psi))
-                .sum();
-            (
-                (p.k_heading * u).clamp(-p.omega_max, p.omega_max),
-                Mode::Danger,
-            )
+            let u: f64 =
+                active.iter().zip(&weights).map(|((_, l), w)| w * wrap_angle(l.target_heading - s.own.psi)).sum();
+            ((p.k_heading * u).clamp(-p.omega_max, p.omega_max), Mode::Danger)
         };
-        Decision {
-            command: Command { omega, v: p.speed },
-            mode,
-            events,
-        }
+        Decision { command: Command { omega, v: p.speed }, mode, events }
     }
 }

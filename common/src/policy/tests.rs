@@ -13,26 +13,9 @@ fn kin(x: f64, y: f64, psi: f64) -> Kinematics {
 }
 
 /// Decides for `me` against the single neighbour `other` from an empty memory.
-fn first_decision(
-    id: u32,
-    me: Kinematics,
-    other_id: u32,
-    other: Kinematics,
-    params: &Params,
-) -> (Decision, Memory) {
-    let neighbours = [Neighbour {
-        id: other_id,
-        kin: other,
-        cooperative: true,
-    }];
-    let s = Situation {
-        id,
-        own: me,
-        target: Vec2::new(100.0, 100.0),
-        neighbours: &neighbours,
-        obstacles: &[],
-        params,
-    };
+fn first_decision(id: u32, me: Kinematics, other_id: u32, other: Kinematics, params: &Params) -> (Decision, Memory) {
+    let neighbours = [Neighbour { id: other_id, kin: other, cooperative: true }];
+    let s = Situation { id, own: me, target: Vec2::new(100.0, 100.0), neighbours: &neighbours, obstacles: &[], params };
     let mut m = Memory::default();
     let d = policy_for(PolicyName::Paper).decide(&s, &mut m);
     (d, m)
@@ -75,10 +58,7 @@ proptest! {
 
 #[test]
 fn influence_coefficient_matches_30() {
-    let p = Params {
-        influence: Influence::Literal,
-        ..Params::default()
-    };
+    let p = Params { influence: Influence::Literal, ..Params::default() };
     let w = influence_weights(&[0.5, 1.0, 1.35, 1.7, 2.0], &p);
     assert_eq!(w[0], 1.0);
     assert_eq!(w[1], 1.0);
@@ -94,10 +74,7 @@ fn head_on_pair_turns_as_23_says() {
     let (d, m) = first_decision(0, kin(0.0, 0.0, 0.0), 1, kin(1.4, 0.0, PI), &p);
     assert_eq!(d.mode, Mode::Danger);
     assert!((m.pairs[&Other::Vehicle(1)].target_heading - PI / 4.0).abs() < 1e-12);
-    assert_eq!(
-        d.command.omega, p.omega_max,
-        "full left turn toward pi/4 at K_psi = 10"
-    );
+    assert_eq!(d.command.omega, p.omega_max, "full left turn toward pi/4 at K_psi = 10");
     // Outside R_c_in: mission law, safe.
     let (d, m) = first_decision(0, kin(0.0, 0.0, 0.0), 1, kin(1.6, 0.0, PI), &p);
     assert_eq!(d.mode, Mode::Safe);
@@ -107,13 +84,7 @@ fn head_on_pair_turns_as_23_says() {
 #[test]
 fn clear_pair_inside_conflict_radius_stays_safe() {
     // Parallel, same heading, 1.2 m apart: W = 0, never closer: Remark 2.
-    let (d, _) = first_decision(
-        0,
-        kin(0.0, 0.0, 0.0),
-        1,
-        kin(0.0, 1.2, 0.0),
-        &Params::default(),
-    );
+    let (d, _) = first_decision(0, kin(0.0, 0.0, 0.0), 1, kin(0.0, 1.2, 0.0), &Params::default());
     assert_eq!(d.mode, Mode::Safe);
 }
 
@@ -133,8 +104,5 @@ fn forgetting_a_neighbour_drops_its_pair() {
     assert_eq!(d.mode, Mode::Safe);
     assert!(m.pairs.is_empty());
     assert_eq!(d.events.len(), 1);
-    assert!(matches!(
-        d.events[0].kind,
-        crate::messages::PairEventKind::Forgotten
-    ));
+    assert!(matches!(d.events[0].kind, crate::messages::PairEventKind::Forgotten));
 }

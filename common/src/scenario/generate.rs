@@ -35,12 +35,7 @@ pub struct RandomSpec {
 fn base(name: String, dt: f64, duration: f64, seed: u64, params: Params) -> Scenario {
     Scenario {
         name,
-        sim: Sim {
-            dt,
-            duration,
-            clock: Clock::Lockstep,
-            seed,
-        },
+        sim: Sim { dt, duration, clock: Clock::Lockstep, seed },
         params,
         link: Link::default(),
         vehicles: Vec::new(),
@@ -57,20 +52,11 @@ fn checked(mut s: Scenario) -> Result<Scenario, ScenarioError> {
 
 /// Builds a `circle` scenario; validated like a file.
 pub fn circle(spec: &CircleSpec) -> Result<Scenario, ScenarioError> {
-    let duration = spec
-        .duration
-        .unwrap_or(4.0 * spec.radius / spec.params.speed + 2.0);
-    let mut s = base(
-        format!("circle-{}", spec.n),
-        spec.dt,
-        duration,
-        spec.seed,
-        spec.params.clone(),
-    );
+    let duration = spec.duration.unwrap_or(4.0 * spec.radius / spec.params.speed + 2.0);
+    let mut s = base(format!("circle-{}", spec.n), spec.dt, duration, spec.seed, spec.params.clone());
     for i in 0..spec.n {
         let shift = if spec.jitter > 0.0 {
-            (2.0 * draw_unit(spec.seed, Stream::StartJitter, i as u64, 0, 0) - 1.0) * spec.jitter
-                / spec.radius
+            (2.0 * draw_unit(spec.seed, Stream::StartJitter, i as u64, 0, 0) - 1.0) * spec.jitter / spec.radius
         } else {
             0.0
         };
@@ -90,16 +76,8 @@ pub fn circle(spec: &CircleSpec) -> Result<Scenario, ScenarioError> {
 /// Builds a `random` scenario: starts at least `2 r_conflict_out` apart, each
 /// goal at least half the box from its start; seeded and portable.
 pub fn random_crossings(spec: &RandomSpec) -> Result<Scenario, ScenarioError> {
-    let duration = spec
-        .duration
-        .unwrap_or(2.0 * spec.size * std::f64::consts::SQRT_2 / spec.params.speed + 2.0);
-    let mut s = base(
-        format!("random-{}-seed{}", spec.n, spec.seed),
-        spec.dt,
-        duration,
-        spec.seed,
-        spec.params.clone(),
-    );
+    let duration = spec.duration.unwrap_or(2.0 * spec.size * std::f64::consts::SQRT_2 / spec.params.speed + 2.0);
+    let mut s = base(format!("random-{}-seed{}", spec.n, spec.seed), spec.dt, duration, spec.seed, spec.params.clone());
     let min_sep = 2.0 * spec.params.r_conflict_out;
     let mut starts: Vec<[f64; 2]> = Vec::new();
     let mut goals: Vec<[f64; 2]> = Vec::new();
@@ -115,8 +93,7 @@ pub fn random_crossings(spec: &RandomSpec) -> Result<Scenario, ScenarioError> {
             let st = [next(i as u64), next(i as u64)];
             let g = [next(i as u64), next(i as u64)];
             let far = |a: &[f64; 2], set: &[[f64; 2]]| {
-                set.iter()
-                    .all(|b| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt() >= min_sep)
+                set.iter().all(|b| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt() >= min_sep)
             };
             let len = ((st[0] - g[0]).powi(2) + (st[1] - g[1]).powi(2)).sqrt();
             if (far(&st, &starts) && far(&g, &goals) && len >= spec.size / 2.0) || tries > 10_000 {
@@ -124,10 +101,7 @@ pub fn random_crossings(spec: &RandomSpec) -> Result<Scenario, ScenarioError> {
                     return Err(ScenarioError::Invalid {
                         key: "random.size".into(),
                         value: spec.size.to_string(),
-                        expected: format!(
-                            "a box large enough for {} vehicles {min_sep} m apart",
-                            spec.n
-                        ),
+                        expected: format!("a box large enough for {} vehicles {min_sep} m apart", spec.n),
                     });
                 }
                 starts.push(st);

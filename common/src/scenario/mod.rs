@@ -25,11 +25,7 @@ pub enum ScenarioError {
     #[error("{key}: {message}")]
     Schema { key: String, message: String },
     #[error("{key} = {value}: {expected}")]
-    Invalid {
-        key: String,
-        value: String,
-        expected: String,
-    },
+    Invalid { key: String, value: String, expected: String },
     #[error("override `{0}`: expected KEY=VALUE, e.g. params.policy=none")]
     OverrideSyntax(String),
 }
@@ -93,12 +89,7 @@ pub struct Link {
 
 impl Default for Link {
     fn default() -> Self {
-        Link {
-            mode: LinkMode::Relay,
-            delay: 0.0,
-            jitter: 0.0,
-            loss: 0.0,
-        }
+        Link { mode: LinkMode::Relay, delay: 0.0, jitter: 0.0, loss: 0.0 }
     }
 }
 
@@ -180,12 +171,9 @@ pub struct Scenario {
 impl Scenario {
     /// Parses TOML text, applies `KEY=VALUE` overrides, deserializes and
     /// validates. Returns the scenario and the premise warnings (SPEC 4).
-    pub fn parse(
-        text: &str,
-        overrides: &[String],
-    ) -> Result<(Scenario, Vec<Warning>), ScenarioError> {
-        let mut table: toml::Table = toml::from_str(text)
-            .map_err(|e| ScenarioError::Syntax(e.to_string().trim().to_string()))?;
+    pub fn parse(text: &str, overrides: &[String]) -> Result<(Scenario, Vec<Warning>), ScenarioError> {
+        let mut table: toml::Table =
+            toml::from_str(text).map_err(|e| ScenarioError::Syntax(one_line(&e.to_string())))?;
         for o in overrides {
             overrides::apply(&mut table, o)?;
         }
@@ -216,9 +204,7 @@ impl Scenario {
 
     /// The resolved id of intruder `index` (validated scenarios have it set).
     pub fn intruder_id(&self, index: usize) -> u32 {
-        self.intruders[index]
-            .id
-            .unwrap_or(INTRUDER_ID_BASE + index as u32)
+        self.intruders[index].id.unwrap_or(INTRUDER_ID_BASE + index as u32)
     }
 
     /// Is this id a scripted, non-cooperative intruder?
@@ -227,21 +213,20 @@ impl Scenario {
     }
 }
 
+/// toml's syntax errors draw the offending line over several lines; keep them on one.
+fn one_line(text: &str) -> String {
+    text.split('\n').map(str::trim).filter(|l| !l.is_empty() && *l != "|").collect::<Vec<_>>().join(" ")
+}
+
 fn schema_error(e: serde_path_to_error::Error<toml::de::Error>) -> ScenarioError {
     let path = e.path().to_string();
-    let message = e.inner().to_string().trim().to_string();
+    // toml appends "in `key`" on a second line; the path already names the key.
+    let message = e.inner().to_string().lines().next().unwrap_or_default().trim().to_string();
     // serde reports a missing key at its parent: name the key itself.
     if let Some(rest) = message.strip_prefix("missing field `") {
         let field = rest.split('`').next().unwrap_or(rest);
-        let key = if path == "." || path.is_empty() {
-            field.to_string()
-        } else {
-            format!("{path}.{field}")
-        };
-        return ScenarioError::Schema {
-            key,
-            message: "required key is missing".into(),
-        };
+        let key = if path == "." || path.is_empty() { field.to_string() } else { format!("{path}.{field}") };
+        return ScenarioError::Schema { key, message: "required key is missing".into() };
     }
     if let Some(rest) = message.strip_prefix("unknown field `") {
         let field = rest.split('`').next().unwrap_or(rest);
@@ -252,10 +237,7 @@ fn schema_error(e: serde_path_to_error::Error<toml::de::Error>) -> ScenarioError
         } else {
             format!("{path}.{field}")
         };
-        return ScenarioError::Schema {
-            key,
-            message: format!("unknown key ({message})"),
-        };
+        return ScenarioError::Schema { key, message: format!("unknown key ({message})") };
     }
     ScenarioError::Schema { key: path, message }
 }

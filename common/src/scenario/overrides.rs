@@ -8,9 +8,7 @@ use toml::{Table, Value};
 /// anything that is not TOML is taken as a bare string (`none`).
 fn parse_value(text: &str) -> Value {
     match toml::from_str::<Table>(&format!("v = {text}")) {
-        Ok(mut t) => t
-            .remove("v")
-            .unwrap_or_else(|| Value::String(text.to_string())),
+        Ok(mut t) => t.remove("v").unwrap_or_else(|| Value::String(text.to_string())),
         Err(_) => Value::String(text.to_string()),
     }
 }
@@ -23,18 +21,13 @@ pub(super) fn apply(root: &mut Table, assignment: &str) -> Result<(), ScenarioEr
         .filter(|(k, _)| !k.is_empty())
         .ok_or_else(|| ScenarioError::OverrideSyntax(assignment.to_string()))?;
     let parts: Vec<&str> = key.split('.').collect();
-    let bad = |message: &str| ScenarioError::Schema {
-        key: key.to_string(),
-        message: message.to_string(),
-    };
+    let bad = |message: &str| ScenarioError::Schema { key: key.to_string(), message: message.to_string() };
     let (last, parents) = parts.split_last().expect("split yields at least one part");
     let mut table = root;
     let mut i = 0;
     while i < parents.len() {
         let part = parents[i];
-        let entry = table
-            .entry(part.to_string())
-            .or_insert_with(|| Value::Table(Table::new()));
+        let entry = table.entry(part.to_string()).or_insert_with(|| Value::Table(Table::new()));
         match entry {
             Value::Table(t) => table = t,
             Value::Array(items) => {
@@ -51,11 +44,7 @@ pub(super) fn apply(root: &mut Table, assignment: &str) -> Result<(), ScenarioEr
                 match items.get_mut(index) {
                     Some(Value::Table(t)) => table = t,
                     Some(_) => return Err(bad("not a table entry")),
-                    None => {
-                        return Err(bad(&format!(
-                            "index {index} is out of range (there are {len} entries)"
-                        )))
-                    }
+                    None => return Err(bad(&format!("index {index} is out of range (there are {len} entries)"))),
                 }
                 i += 1;
             }

@@ -27,10 +27,7 @@ fn err(text: &str, overrides: &[&str]) -> String {
 
 fn refused_naming(overrides: &[&str], key: &str) {
     let m = err(BASE, overrides);
-    assert!(
-        m.contains(key),
-        "error for {overrides:?} does not name `{key}`: {m}"
-    );
+    assert!(m.contains(key), "error for {overrides:?} does not name `{key}`: {m}");
 }
 
 #[test]
@@ -65,21 +62,14 @@ fn validation_errors_name_the_key() {
 #[test]
 fn messages_say_value_and_expectation() {
     let m = err(BASE, &["params.r_conflict_out=1.0"]);
-    assert!(
-        m.contains("1") && m.contains("greater than params.r_conflict_in (1.5)"),
-        "{m}"
-    );
+    assert!(m.contains("1") && m.contains("greater than params.r_conflict_in (1.5)"), "{m}");
     let m = err(BASE, &["params.policy=warp"]);
     assert!(m.contains("warp") && m.contains("paper"), "{m}");
 }
 
 #[test]
 fn missing_required_keys_are_named() {
-    for (cut, key) in [
-        ("dt = 0.01\n", "sim.dt"),
-        ("name = \"t\"\n", "name"),
-        ("duration = 2.0\n", "sim.duration"),
-    ] {
+    for (cut, key) in [("dt = 0.01\n", "sim.dt"), ("name = \"t\"\n", "name"), ("duration = 2.0\n", "sim.duration")] {
         let text = BASE.replacen(cut, "", 1);
         let m = err(&text, &[]);
         assert!(m.contains(key) && m.contains("missing"), "{m}");
@@ -101,11 +91,7 @@ fn unknown_keys_in_the_file_are_refused() {
 
 #[test]
 fn overrides_apply_and_validate() {
-    let o = vec![
-        "params.policy=none".to_string(),
-        "link.delay=0.05".into(),
-        "vehicles.1.start=[9.0, 1.0]".into(),
-    ];
+    let o = vec!["params.policy=none".to_string(), "link.delay=0.05".into(), "vehicles.1.start=[9.0, 1.0]".into()];
     let (s, _) = Scenario::parse(BASE, &o).unwrap();
     assert_eq!(s.params.policy, crate::params::PolicyName::None);
     assert_eq!(s.link.delay, 0.05);
@@ -117,24 +103,14 @@ fn overrides_apply_and_validate() {
 fn premise_warning_names_the_numbers() {
     let (_, w) = Scenario::parse(BASE, &["params.omega_max=2".to_string()]).unwrap();
     assert_eq!(w.len(), 1);
-    assert!(
-        w[0].0.contains("r_safe = 1") && w[0].0.contains("2.5"),
-        "{}",
-        w[0]
-    );
+    assert!(w[0].0.contains("r_safe = 1") && w[0].0.contains("2.5"), "{}", w[0]);
 }
 
 #[test]
 fn written_scenario_reads_back_identical() {
-    let text = format!("{BASE}\n[[obstacles]]\ncenter = [2.0, 3.0]\n[[intruders]]\nstart = [12.0, 0.1]\ngoal = [0.0, 12.0]\n");
-    let (s, _) = Scenario::parse(
-        &text,
-        &[
-            "params.speed=5.000000000000001".into(),
-            "params.v_max=6".into(),
-        ],
-    )
-    .unwrap();
+    let text =
+        format!("{BASE}\n[[obstacles]]\ncenter = [2.0, 3.0]\n[[intruders]]\nstart = [12.0, 0.1]\ngoal = [0.0, 12.0]\n");
+    let (s, _) = Scenario::parse(&text, &["params.speed=5.000000000000001".into(), "params.v_max=6".into()]).unwrap();
     assert_eq!(s.intruder_id(0), 1000);
     let (back, _) = Scenario::parse(&s.to_toml(), &[]).unwrap();
     assert_eq!(back, s);
@@ -162,14 +138,7 @@ fn generators_are_valid_and_seeded() {
     assert_eq!(c.vehicles.len(), 8);
     let v = &c.vehicles[2];
     assert!((v.start[0] + v.goal.unwrap()[0]).abs() < 1e-12);
-    let spec = RandomSpec {
-        n: 5,
-        size: 20.0,
-        dt: 0.01,
-        duration: None,
-        seed: 3,
-        params: Params::default(),
-    };
+    let spec = RandomSpec { n: 5, size: 20.0, dt: 0.01, duration: None, seed: 3, params: Params::default() };
     let a = random_crossings(&spec).unwrap();
     let b = random_crossings(&spec).unwrap();
     assert_eq!(a, b);

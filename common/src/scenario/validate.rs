@@ -14,16 +14,8 @@ impl std::fmt::Display for Warning {
     }
 }
 
-fn invalid(
-    key: impl Into<String>,
-    value: impl std::fmt::Display,
-    expected: impl Into<String>,
-) -> ScenarioError {
-    ScenarioError::Invalid {
-        key: key.into(),
-        value: value.to_string(),
-        expected: expected.into(),
-    }
+fn invalid(key: impl Into<String>, value: impl std::fmt::Display, expected: impl Into<String>) -> ScenarioError {
+    ScenarioError::Invalid { key: key.into(), value: value.to_string(), expected: expected.into() }
 }
 
 fn positive(key: &str, v: f64) -> Result<(), ScenarioError> {
@@ -46,38 +38,22 @@ fn point(key: &str, p: [f64; 2]) -> Result<Vec2, ScenarioError> {
     if p.iter().all(|c| c.is_finite()) {
         Ok(Vec2::new(p[0], p[1]))
     } else {
-        Err(invalid(
-            key,
-            format!("[{}, {}]", p[0], p[1]),
-            "must be two finite coordinates [x, y]",
-        ))
+        Err(invalid(key, format!("[{}, {}]", p[0], p[1]), "must be two finite coordinates [x, y]"))
     }
 }
 
 /// Checks the whole scenario and fills in resolved defaults (intruder ids and speeds).
 pub(super) fn validate(s: &mut Scenario) -> Result<Vec<Warning>, ScenarioError> {
     if s.name.trim().is_empty() {
-        return Err(invalid(
-            "name",
-            format!("{:?}", s.name),
-            "must not be empty",
-        ));
+        return Err(invalid("name", format!("{:?}", s.name), "must not be empty"));
     }
     positive("sim.dt", s.sim.dt)?;
     positive("sim.duration", s.sim.duration)?;
     if s.sim.duration < s.sim.dt {
-        return Err(invalid(
-            "sim.duration",
-            s.sim.duration,
-            format!("must be at least sim.dt ({})", s.sim.dt),
-        ));
+        return Err(invalid("sim.duration", s.sim.duration, format!("must be at least sim.dt ({})", s.sim.dt)));
     }
     if s.sim.seed > i64::MAX as u64 {
-        return Err(invalid(
-            "sim.seed",
-            s.sim.seed,
-            "must fit a TOML integer (at most 2^63 - 1)",
-        ));
+        return Err(invalid("sim.seed", s.sim.seed, "must fit a TOML integer (at most 2^63 - 1)"));
     }
 
     let p = &s.params;
@@ -85,20 +61,13 @@ pub(super) fn validate(s: &mut Scenario) -> Result<Vec<Warning>, ScenarioError> 
     positive("params.v_min", p.v_min)?;
     positive("params.v_max", p.v_max)?;
     if p.v_max < p.v_min {
-        return Err(invalid(
-            "params.v_max",
-            p.v_max,
-            format!("must be at least params.v_min ({})", p.v_min),
-        ));
+        return Err(invalid("params.v_max", p.v_max, format!("must be at least params.v_min ({})", p.v_min)));
     }
     if p.speed < p.v_min || p.speed > p.v_max {
         return Err(invalid(
             "params.speed",
             p.speed,
-            format!(
-                "must lie within [params.v_min, params.v_max] = [{}, {}]",
-                p.v_min, p.v_max
-            ),
+            format!("must lie within [params.v_min, params.v_max] = [{}, {}]", p.v_min, p.v_max),
         ));
     }
     positive("params.omega_max", p.omega_max)?;
@@ -112,41 +81,43 @@ pub(super) fn validate(s: &mut Scenario) -> Result<Vec<Warning>, ScenarioError> 
     positive("params.goal_radius", p.goal_radius)?;
     positive("params.stale_after", p.stale_after)?;
     if !(p.horizon > 0.0) {
-        return Err(invalid(
-            "params.horizon",
-            p.horizon,
-            "must be greater than 0 (inf for no horizon)",
-        ));
+        return Err(invalid("params.horizon", p.horizon, "must be greater than 0 (inf for no horizon)"));
     }
     if p.r_conflict_out <= p.r_conflict_in {
         return Err(invalid(
             "params.r_conflict_out",
             p.r_conflict_out,
-            format!("must be greater than params.r_conflict_in ({}): the band between them is the conflict buffer (4.2)", p.r_conflict_in),
+            format!(
+                "must be greater than params.r_conflict_in ({}): the band between them is the conflict buffer (4.2)",
+                p.r_conflict_in
+            ),
         ));
     }
     if p.r_safe >= p.r_conflict_in {
         return Err(invalid(
             "params.r_safe",
             p.r_safe,
-            format!("must be less than params.r_conflict_in ({}): the conflict region (4) lies between them", p.r_conflict_in),
+            format!(
+                "must be less than params.r_conflict_in ({}): the conflict region (4) lies between them",
+                p.r_conflict_in
+            ),
         ));
     }
     if p.r_influence <= p.r_safe {
         return Err(invalid(
             "params.r_influence",
             p.r_influence,
-            format!(
-                "must be greater than params.r_safe ({}): (30) divides by R_c^a - R_s",
-                p.r_safe
-            ),
+            format!("must be greater than params.r_safe ({}): (30) divides by R_c^a - R_s", p.r_safe),
         ));
     }
     if p.r_detect < p.r_conflict_out {
         return Err(invalid(
             "params.r_detect",
             p.r_detect,
-            format!("must be at least params.r_conflict_out ({}): a neighbour must stay detected until it leaves danger", p.r_conflict_out),
+            format!(
+                "must be at least params.r_conflict_out ({}): a neighbour must stay detected until it leaves danger",
+                p.r_conflict_out
+            ),
         ));
     }
 
@@ -154,11 +125,7 @@ pub(super) fn validate(s: &mut Scenario) -> Result<Vec<Warning>, ScenarioError> 
     non_negative("link.delay", l.delay)?;
     non_negative("link.jitter", l.jitter)?;
     if !(0.0..=1.0).contains(&l.loss) {
-        return Err(invalid(
-            "link.loss",
-            l.loss,
-            "must be a probability in [0, 1]",
-        ));
+        return Err(invalid("link.loss", l.loss, "must be a probability in [0, 1]"));
     }
     if l.mode == LinkMode::Direct && s.sim.clock != Clock::Realtime {
         return Err(invalid(
@@ -176,30 +143,20 @@ pub(super) fn validate(s: &mut Scenario) -> Result<Vec<Warning>, ScenarioError> 
     for (i, v) in s.vehicles.iter().enumerate() {
         let key = |k: &str| format!("vehicles[{i}].{k}");
         if !ids.insert(v.id) {
-            return Err(invalid(
-                key("id"),
-                v.id,
-                "must be unique among vehicles and intruders",
-            ));
+            return Err(invalid(key("id"), v.id, "must be unique among vehicles and intruders"));
         }
         if v.id >= INTRUDER_ID_BASE {
             // Not fatal for explicit intruder ids, but vehicle ids stay below the intruder range.
             return Err(invalid(
                 key("id"),
                 v.id,
-                format!(
-                    "must be below {INTRUDER_ID_BASE} (ids from {INTRUDER_ID_BASE} are intruders')"
-                ),
+                format!("must be below {INTRUDER_ID_BASE} (ids from {INTRUDER_ID_BASE} are intruders')"),
             ));
         }
         let start = point(&key("start"), v.start)?;
         let route = match (&v.goal, &v.waypoints) {
             (Some(_), Some(_)) => {
-                return Err(invalid(
-                    key("waypoints"),
-                    "[...]",
-                    "give either goal or waypoints, not both",
-                ))
+                return Err(invalid(key("waypoints"), "[...]", "give either goal or waypoints, not both"))
             }
             (None, None) => {
                 return Err(ScenarioError::Schema {
@@ -221,11 +178,7 @@ pub(super) fn validate(s: &mut Scenario) -> Result<Vec<Warning>, ScenarioError> 
         };
         let first = route[0];
         if (first - start).norm() <= goal_radius {
-            let k = if v.goal.is_some() {
-                key("goal")
-            } else {
-                format!("vehicles[{i}].waypoints[0]")
-            };
+            let k = if v.goal.is_some() { key("goal") } else { format!("vehicles[{i}].waypoints[0]") };
             return Err(invalid(
                 k,
                 format!("[{}, {}]", first.x, first.y),
@@ -237,11 +190,7 @@ pub(super) fn validate(s: &mut Scenario) -> Result<Vec<Warning>, ScenarioError> 
         }
         if let Some(h) = v.heading {
             if !h.is_finite() {
-                return Err(invalid(
-                    key("heading"),
-                    h,
-                    "must be a finite angle in radians",
-                ));
+                return Err(invalid(key("heading"), h, "must be a finite angle in radians"));
             }
         }
     }
@@ -254,11 +203,7 @@ pub(super) fn validate(s: &mut Scenario) -> Result<Vec<Warning>, ScenarioError> 
         let key = |k: &str| format!("intruders[{i}].{k}");
         let id = *t.id.get_or_insert(INTRUDER_ID_BASE + i as u32);
         if !ids.insert(id) {
-            return Err(invalid(
-                key("id"),
-                id,
-                "must be unique among vehicles and intruders",
-            ));
+            return Err(invalid(key("id"), id, "must be unique among vehicles and intruders"));
         }
         let start = point(&key("start"), t.start)?;
         let goal = point(&key("goal"), t.goal)?;

@@ -1,0 +1,58 @@
+//! The run folder (SPEC 10): scenario, trajectory, events, metrics, summary and plots.
+
+use anyhow::{Context, Result};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use uavca_common::record::{events_csv, metrics_csv, trajectory_csv};
+use uavca_common::summary::Summary;
+use uavca_common::world_core::WorldCore;
+
+/// A new folder under `runs/` named after the scenario, or `out` as given.
+pub fn run_dir(out: Option<&Path>, scenario: &str, engine: &str) -> Result<PathBuf> {
+    let dir = match out {
+        Some(d) => d.to_path_buf(),
+        None => {
+            let secs =
+                std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs()).unwrap_or(0);
+            let base = PathBuf::from("runs").join(format!("{scenario}-{engine}-{secs}"));
+            let mut dir = base.clone();
+            let mut n = 2;
+            while dir.exists() {
+                dir = PathBuf::from(format!("{}-{n}", base.display()));
+                n += 1;
+            }
+            dir
+        }
+    };
+    std::fs::create_dir_all(&dir).with_context(|| format!("creating run folder {}", dir.display()))?;
+    Ok(dir)
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> Result<()> {
+    let path = dir.join(name);
+    std::fs::write(&path, text).with_context(|| format!("writing {}", path.display()))
+}
+
+/// Everything a finished run leaves behind.
+pub struct RunOutput {
+    pub dir: PathBuf,
+    pub summary: Summary,
+}
+
+/// Writes the run folder from a finished world.
+pub fn write_run(
+    dir: &Path,
+    core: &WorldCore,
+    engine: &str,
+    wall_seconds: f64,
+    wire_dropped: BTreeMap<String, u64>,
+) -> Result<RunOutput> {
+    let summary = Summary::new(core, engine, wall_seconds, wire_dropped);
+    write(dir, "scenario.toml", &core.scenario.to_toml())?;
+    write(dir, "trajectory.csv", &trajectory_csv(&core.rows))?;
+    write(dir, "events.csv", &events_csv(&core.events))?;
+    write(dir, "metrics.csv", &metrics_csv(&core.samples))?;
+    let json = serde_json::to_string_pretty(&summary).context("encoding summary.json")?;
+    write(dir, "summary.json", &(json + "\n"))?;
+    Ok(RunOutput { dir: dir.to_path_buf(), summary })
+}

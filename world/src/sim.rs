@@ -1,0 +1,17 @@
+//! `uavca-world sim`: the in-process reference simulator — the same tick loop as `run`, with in-process pilots.
+
+use crate::output::{write_run, RunOutput};
+use anyhow::{Context, Result};
+use std::collections::BTreeMap;
+use std::path::Path;
+use uavca_common::world_core::{run_ticks, InProcessFleet, WorldCore};
+use uavca_common::Scenario;
+
+/// Flies a scenario in process and writes its run folder into `dir`.
+pub fn simulate(scenario: &Scenario, dir: &Path) -> Result<RunOutput> {
+    let started = std::time::Instant::now();
+    let mut core = WorldCore::new(scenario);
+    let mut fleet = InProcessFleet::new(scenario).context("building the in-process pilots")?;
+    run_ticks(&mut core, &mut fleet)?;
+    write_run(dir, &core, "sim", started.elapsed().as_secs_f64(), BTreeMap::new())
+}
