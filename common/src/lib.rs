@@ -18,3 +18,5 @@ pub mod summary;
 pub mod world_core;
 
 pub use scenario::Scenario;
+pub mod keys;
+pub mod wire;

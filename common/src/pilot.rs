@@ -93,9 +93,9 @@ impl Pilot {
         }
     }
 
-    /// Phase 2: the link's deliveries for this tick arrive; decide the command.
-    /// Call after [`Pilot::on_truth`] of the same tick.
-    pub fn on_picture(&mut self, states: &[StateReport]) -> CommandReply {
+    /// Phase 2: the link's deliveries for this tick arrive; decide the command
+    /// for the tick of the last truth. `None` before any truth has come.
+    pub fn on_picture(&mut self, states: &[StateReport]) -> Option<CommandReply> {
         for s in states {
             if s.id == self.id {
                 continue;
@@ -107,7 +107,7 @@ impl Pilot {
                 }
             }
         }
-        let own = self.own.expect("on_truth comes before on_picture");
+        let own = self.own?;
         let p = &self.scenario.params;
         // Forget neighbours not heard from for `stale_after` (SPEC 5).
         let stale_after = p.stale_after;
@@ -134,6 +134,6 @@ impl Pilot {
         let decision = self.policy.decide(&situation, &mut self.memory);
         self.last = decision.command;
         self.mode = decision.mode;
-        CommandReply { tick: own.tick, id: self.id, decision }
+        Some(CommandReply { tick: own.tick, id: self.id, decision })
     }
 }

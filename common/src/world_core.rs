@@ -22,17 +22,33 @@ use std::collections::BTreeMap;
 #[error("run aborted: {0}")]
 pub struct FleetAbort(pub String);
 
+/// One agent's answer to one request.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Answer<T> {
+    Got(T),
+    /// The agent is live but did not answer in time: counted, the last command held.
+    Missing,
+    /// No agent flies this vehicle now (it died or left): it flies on its last command.
+    Absent,
+}
+
+impl<T> From<Option<T>> for Answer<T> {
+    fn from(o: Option<T>) -> Self {
+        o.map_or(Answer::Missing, Answer::Got)
+    }
+}
+
 /// The transport between the world and its agents, one lockstep tick at a time.
-/// Each answer is aligned with its request; `None` is a message that did not come.
+/// Each answer is aligned with its request.
 pub trait Fleet {
     /// Phase 1: hand each vehicle its truth; collect the states they announce.
-    fn states(&mut self, tick: u64, truths: &[Truth]) -> Result<Vec<Option<StateReport>>, FleetAbort>;
+    fn states(&mut self, tick: u64, truths: &[Truth]) -> Result<Vec<Answer<StateReport>>, FleetAbort>;
     /// Phase 2: hand each vehicle its picture; collect their commands.
     fn commands(
         &mut self,
         tick: u64,
         pictures: &[(u32, Vec<StateReport>)],
-    ) -> Result<Vec<Option<CommandReply>>, FleetAbort>;
+    ) -> Result<Vec<Answer<CommandReply>>, FleetAbort>;
     /// Both phases in one round trip, allowed when the picture of tick k holds
     /// only states of earlier ticks (delay of at least one tick).
     fn step(
@@ -40,7 +56,7 @@ pub trait Fleet {
         tick: u64,
         truths: &[Truth],
         pictures: &[(u32, Vec<StateReport>)],
-    ) -> Result<(Vec<Option<StateReport>>, Vec<Option<CommandReply>>), FleetAbort> {
+    ) -> Result<(Vec<Answer<StateReport>>, Vec<Answer<CommandReply>>), FleetAbort> {
         let s = self.states(tick, truths)?;
         let c = self.commands(tick, pictures)?;
         Ok((s, c))
@@ -62,6 +78,8 @@ pub struct CommandStats {
     pub states_missing: u64,
     /// States that disagreed with the truth: the truth was used.
     pub states_mismatched: u64,
+    /// Realtime: commands that arrived after their tick had closed.
+    pub late: u64,
 }
 
 #[derive(Debug, Clone)]
@@ -232,16 +250,44 @@ impl WorldCore {
     /// Takes the states the agents announced (aligned with `truths`) and sends
     /// every flying vehicle's state into the link. A missing or wrong state is
     /// replaced by the truth: the link carries what the vehicle really is.
-    pub fn accept_states(&mut self, truths: &[Truth], states: Vec<Option<StateReport>>) {
+    pub fn accept_states(&mut self, truths: &[Truth], states: Vec<Answer<StateReport>>) {
+        let reports = self.check_states(truths, states);
+        let receivers = self.receivers();
+        self.relay.send(self.tick, &reports, &receivers);
+    }
+
+    /// `(id, x, y)` of every flying cooperative vehicle: who the link delivers to.
+    pub fn receivers(&self) -> Vec<(u32, f64, f64)> {
+        self.bodies.iter().filter(|b| b.present && b.cooperative).map(|b| (b.id, b.kin.x, b.kin.y)).collect()
+    }
+
+    /// The states of this tick of the scripted intruders (they announce nothing themselves).
+    pub fn intruder_reports(&self) -> Vec<StateReport> {
         let (tick, t) = (self.tick, self.time());
-        let mut by_id: BTreeMap<u32, Option<StateReport>> = truths.iter().map(|tr| tr.id).zip(states).collect();
+        self.bodies
+            .iter()
+            .filter(|b| b.present && !b.cooperative)
+            .map(|b| StateReport { tick, t, id: b.id, kin: b.kin, omega: b.cmd.omega, mode: b.mode })
+            .collect()
+    }
+
+    /// Link counters, for a transport that relays on its own clock (realtime).
+    pub fn link_stats_mut(&mut self) -> &mut crate::link::LinkStats {
+        &mut self.relay.stats
+    }
+
+    /// Counts missing and wrong states (aligned with `truths`) and returns the
+    /// state of every flying vehicle as the link should carry it.
+    pub fn check_states(&mut self, truths: &[Truth], states: Vec<Answer<StateReport>>) -> Vec<StateReport> {
+        let (tick, t) = (self.tick, self.time());
+        let mut by_id: BTreeMap<u32, Answer<StateReport>> = truths.iter().map(|tr| tr.id).zip(states).collect();
         let mut reports = Vec::new();
         let mut faults = Vec::new();
         for b in self.bodies.iter().filter(|b| b.present) {
             let truth_report = StateReport { tick, t, id: b.id, kin: b.kin, omega: b.cmd.omega, mode: b.mode };
             let report = match by_id.remove(&b.id) {
-                Some(Some(s)) if s.tick == tick && s.id == b.id && s.kin == b.kin => s,
-                Some(Some(s)) => {
+                Some(Answer::Got(s)) if s.tick == tick && s.id == b.id && s.kin == b.kin => s,
+                Some(Answer::Got(s)) => {
                     faults.push((
                         b.id,
                         "state_mismatch",
@@ -249,11 +295,11 @@ impl WorldCore {
                     ));
                     truth_report
                 }
-                Some(None) => {
+                Some(Answer::Missing) => {
                     faults.push((b.id, "state_missing", String::new()));
                     truth_report
                 }
-                None => truth_report,
+                Some(Answer::Absent) | None => truth_report,
             };
             reports.push(report);
         }
@@ -265,20 +311,19 @@ impl WorldCore {
             }
             self.event(id, kind, String::new(), detail);
         }
-        let receivers: Vec<(u32, f64, f64)> =
-            self.bodies.iter().filter(|b| b.present && b.cooperative).map(|b| (b.id, b.kin.x, b.kin.y)).collect();
-        self.relay.send(tick, &reports, &receivers);
+        reports
     }
 
     /// Takes the commands (aligned with the truths of this tick), records the
     /// tick, scores it, and integrates every flying vehicle to the next tick.
-    pub fn apply_commands(&mut self, truths: &[Truth], replies: Vec<Option<CommandReply>>) {
+    pub fn apply_commands(&mut self, truths: &[Truth], replies: Vec<Answer<CommandReply>>) {
         let (tick, t, dt) = (self.tick, self.time(), self.scenario.sim.dt);
-        let mut by_id: BTreeMap<u32, Option<CommandReply>> = truths.iter().map(|tr| tr.id).zip(replies).collect();
+        let mut by_id: BTreeMap<u32, Answer<CommandReply>> = truths.iter().map(|tr| tr.id).zip(replies).collect();
         let mut new_events = Vec::new();
         for b in self.bodies.iter_mut().filter(|b| b.present && b.cooperative) {
-            match by_id.remove(&b.id).flatten() {
-                Some(r) if r.tick == tick && r.id == b.id => {
+            match by_id.remove(&b.id).unwrap_or(Answer::Absent) {
+                Answer::Absent => {}
+                Answer::Got(r) if r.tick == tick && r.id == b.id => {
                     match saturate(r.decision.command, &self.limits) {
                         Ok(c) => b.cmd = c,
                         Err(e) => {
@@ -383,15 +428,18 @@ impl InProcessFleet {
 }
 
 impl Fleet for InProcessFleet {
-    fn states(&mut self, _tick: u64, truths: &[Truth]) -> Result<Vec<Option<StateReport>>, FleetAbort> {
-        Ok(truths.iter().map(|tr| self.pilots.get_mut(&tr.id).map(|p| p.on_truth(tr))).collect())
+    fn states(&mut self, _tick: u64, truths: &[Truth]) -> Result<Vec<Answer<StateReport>>, FleetAbort> {
+        Ok(truths.iter().map(|tr| self.pilots.get_mut(&tr.id).map(|p| p.on_truth(tr)).into()).collect())
     }
 
     fn commands(
         &mut self,
         _tick: u64,
         pictures: &[(u32, Vec<StateReport>)],
-    ) -> Result<Vec<Option<CommandReply>>, FleetAbort> {
-        Ok(pictures.iter().map(|(id, states)| self.pilots.get_mut(id).map(|p| p.on_picture(states))).collect())
+    ) -> Result<Vec<Answer<CommandReply>>, FleetAbort> {
+        Ok(pictures
+            .iter()
+            .map(|(id, states)| self.pilots.get_mut(id).and_then(|p| p.on_picture(states)).into())
+            .collect())
     }
 }

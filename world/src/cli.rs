@@ -27,10 +27,58 @@ pub struct ScenarioArgs {
     pub out: Option<PathBuf>,
 }
 
+/// Zenoh options of `run` and `serve`.
+#[derive(Debug, Clone, Args)]
+pub struct NetArgs {
+    /// Embed a Zenoh router listening here (default: a free loopback TCP port for `run`).
+    #[arg(long, conflicts_with = "connect", value_name = "ENDPOINT")]
+    pub listen: Option<String>,
+    /// Join an existing Zenoh router (e.g. your own zenohd) instead of embedding one.
+    #[arg(long, value_name = "ENDPOINT")]
+    pub connect: Option<String>,
+    /// Run name, the `<run>` of every key `uavca/<run>/...` (default: from the scenario name).
+    #[arg(long)]
+    pub run: Option<String>,
+    /// Longest wait for one lockstep phase's answers [s]; a missing answer holds the last command.
+    #[arg(long, default_value_t = 2.0)]
+    pub tick_timeout: f64,
+}
+
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Fly a scenario with the in-process reference simulator.
     Sim(ScenarioArgs),
+    /// Fly a scenario with one uavca-agent process per vehicle over Zenoh (the main job).
+    Run {
+        #[command(flatten)]
+        scenario: ScenarioArgs,
+        #[command(flatten)]
+        net: NetArgs,
+        /// The uavca-agent binary (default: next to uavca-world).
+        #[arg(long)]
+        agent_bin: Option<PathBuf>,
+        /// Longest wait for every agent to join [s].
+        #[arg(long, default_value_t = 30.0)]
+        join_timeout: f64,
+    },
+    /// Serve a scenario to agents started elsewhere (other hosts), starting when all have joined.
+    Serve {
+        #[command(flatten)]
+        scenario: ScenarioArgs,
+        #[command(flatten)]
+        net: NetArgs,
+        /// Longest wait for every agent to join [s].
+        #[arg(long, default_value_t = 300.0)]
+        join_timeout: f64,
+    },
+    /// A plain Zenoh router (a stand-in for zenohd).
+    Router {
+        #[arg(long, value_name = "ENDPOINT")]
+        listen: String,
+        /// Stop after this many seconds (default: until Ctrl-C).
+        #[arg(long = "for")]
+        seconds: Option<f64>,
+    },
     /// Write a generated scenario file.
     Gen {
         #[command(subcommand)]

@@ -2,14 +2,63 @@
 //! processes over Zenoh, and writes the run folder.
 
 pub mod cli;
+pub mod distributed;
 pub mod gen;
+pub mod lockstep;
+pub mod net_world;
 pub mod output;
+pub mod presence;
+pub mod procs;
+pub mod realtime;
+pub mod router;
 pub mod scenario_file;
 pub mod sim;
 pub mod table;
 
-use anyhow::Result;
-use cli::{Cli, Command};
+use anyhow::{bail, Result};
+use cli::{Cli, Command, NetArgs, ScenarioArgs};
+use std::path::Path;
+use std::time::Duration;
+use uavca_common::keys::Keys;
+
+fn seconds(name: &str, s: f64) -> Result<Duration> {
+    if !(s.is_finite() && s > 0.0) {
+        bail!("--{name} = {s}: expected a positive number of seconds");
+    }
+    Ok(Duration::from_secs_f64(s))
+}
+
+fn fly_distributed(
+    args: &ScenarioArgs,
+    net: &NetArgs,
+    spawn: Option<&Path>,
+    join_timeout: f64,
+    serve: bool,
+) -> Result<()> {
+    let scenario = scenario_file::load(&args.scenario, &args.overrides)?;
+    let run = match &net.run {
+        Some(r) => Keys::new(r)?.manifest().trim_start_matches("uavca/").trim_end_matches("/manifest").to_string(),
+        None => Keys::sanitize(&scenario.name),
+    };
+    let attach = match (&net.listen, &net.connect) {
+        (_, Some(c)) => net_world::Attach::Connect(c.clone()),
+        (Some(l), None) => net_world::Attach::Listen(l.clone()),
+        (None, None) if serve => bail!("serve needs --listen ENDPOINT (e.g. tcp/0.0.0.0:7447) or --connect ENDPOINT"),
+        (None, None) => net_world::Attach::Listen(net_world::free_loopback_endpoint()?),
+    };
+    let setup = distributed::RunSetup {
+        run,
+        attach,
+        spawn,
+        join_timeout: seconds("join-timeout", join_timeout)?,
+        tick_timeout: seconds("tick-timeout", net.tick_timeout)?,
+    };
+    let dir = output::run_dir(args.out.as_deref(), &scenario.name, "run")?;
+    let out = distributed::fly_distributed(&scenario, &dir, setup)?;
+    print!("{}", table::render(&out.summary));
+    println!("run folder: {}", out.dir.display());
+    Ok(())
+}
 
 /// Runs one command of the CLI.
 pub fn run(cli: Cli) -> Result<()> {
@@ -23,5 +72,11 @@ pub fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
         Command::Gen { kind } => gen::generate(&kind),
+        Command::Run { scenario, net, agent_bin, join_timeout } => {
+            let bin = procs::agent_binary(agent_bin.as_deref())?;
+            fly_distributed(&scenario, &net, Some(&bin), join_timeout, false)
+        }
+        Command::Serve { scenario, net, join_timeout } => fly_distributed(&scenario, &net, None, join_timeout, true),
+        Command::Router { listen, seconds } => router::serve_router(&listen, seconds),
     }
 }

@@ -54,5 +54,7 @@ pub fn write_run(
     write(dir, "metrics.csv", &metrics_csv(&core.samples))?;
     let json = serde_json::to_string_pretty(&summary).context("encoding summary.json")?;
     write(dir, "summary.json", &(json + "\n"))?;
+    uavca_plots::plot_run(dir, &core.scenario, &core.rows, &core.samples, core.scenario.params.policy.as_str())
+        .context("plotting the run")?;
     Ok(RunOutput { dir: dir.to_path_buf(), summary })
 }

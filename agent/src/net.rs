@@ -1,0 +1,157 @@
+//! Zenoh plumbing shared by the agent and the world: session configs, opening
+//! with a deadline, publishers with the tick QoS, and subscribers that hand
+//! samples to a channel without ever blocking Zenoh's threads (SPEC 7).
+
+use anyhow::{anyhow, Context, Result};
+use std::time::Duration;
+use zenoh::qos::{CongestionControl, Priority};
+use zenoh::sample::SampleKind;
+use zenoh::{Config, Session, Wait};
+
+/// Something that arrived from Zenoh, handed to a loop through a channel.
+#[derive(Debug)]
+pub enum Inbound {
+    /// A data sample: its key and raw payload (decoded by the loop, so a bad
+    /// payload is counted there, never a panic in a callback).
+    Data { key: String, payload: Vec<u8> },
+    /// A liveliness token appeared.
+    Joined { key: String },
+    /// A liveliness token went away (undeclared, session closed, or process died).
+    Left { key: String },
+    /// The user interrupted (Ctrl-C / SIGTERM).
+    Interrupted,
+}
+
+fn insert(c: &mut Config, key: &str, value: &str) -> Result<()> {
+    c.insert_json5(key, value).map_err(|e| anyhow!("zenoh config {key} = {value}: {e}"))
+}
+
+fn common(c: &mut Config) -> Result<()> {
+    // Multicast scouting off: peers are found only through the endpoints given.
+    insert(c, "scouting/multicast/enabled", "false")?;
+    insert(c, "scouting/gossip/enabled", "false")?;
+    Ok(())
+}
+
+/// A client that connects to `endpoint`, retrying until the router is there
+/// (`connect/timeout_ms = -1`, so an agent may start before the world).
+pub fn client_config(endpoint: &str) -> Result<Config> {
+    let mut c = Config::default();
+    insert(&mut c, "mode", r#""client""#)?;
+    insert(&mut c, "connect/endpoints", &serde_json_string_list(endpoint))?;
+    insert(&mut c, "connect/timeout_ms", "-1")?;
+    insert(&mut c, "connect/retry", "{ period_init_ms: 50, period_max_ms: 500, period_increase_factor: 2 }")?;
+    common(&mut c)?;
+    Ok(c)
+}
+
+/// An embedded router listening on `endpoint`.
+pub fn router_config(endpoint: &str) -> Result<Config> {
+    let mut c = Config::default();
+    insert(&mut c, "mode", r#""router""#)?;
+    insert(&mut c, "listen/endpoints", &serde_json_string_list(endpoint))?;
+    // A router sleeps `scouting/delay` on open even with multicast off.
+    insert(&mut c, "scouting/delay", "0")?;
+    insert(&mut c, "transport/unicast/accept_pending", "1024")?;
+    insert(&mut c, "transport/unicast/max_sessions", "4096")?;
+    common(&mut c)?;
+    Ok(c)
+}
+
+fn serde_json_string_list(endpoint: &str) -> String {
+    format!("[\"{}\"]", endpoint.replace('\\', "\\\\").replace('"', "\\\""))
+}
+
+/// Opens a session, giving up after `wait` with a message naming `what`.
+/// (`open` blocks while a client retries its router, so it runs on its own thread.)
+pub fn open_within(config: Config, wait: Duration, what: &str) -> Result<Session> {
+    let (tx, rx) = flume::bounded(1);
+    std::thread::Builder::new()
+        .name("zenoh-open".into())
+        .spawn(move || {
+            let _ = tx.send(zenoh::open(config).wait());
+        })
+        .context("starting the zenoh open thread")?;
+    match rx.recv_timeout(wait) {
+        Ok(Ok(s)) => Ok(s),
+        Ok(Err(e)) => Err(anyhow!("opening a zenoh session to {what}: {e}")),
+        Err(_) => Err(anyhow!("no zenoh router answered at {what} within {:.0} s", wait.as_secs_f64())),
+    }
+}
+
+/// A publisher for tick messages: real-time priority, express; `Block` is
+/// lossless (lockstep), `Drop` suits realtime broadcasts.
+pub fn tick_publisher(session: &Session, key: String, lossless: bool) -> Result<zenoh::pubsub::Publisher<'static>> {
+    session
+        .declare_publisher(key.clone())
+        .priority(Priority::RealTime)
+        .express(true)
+        .congestion_control(if lossless { CongestionControl::Block } else { CongestionControl::Drop })
+        .wait()
+        .map_err(|e| anyhow!("declaring publisher {key}: {e}"))
+}
+
+/// A one-off message with the tick QoS (lossless).
+pub fn put(session: &Session, key: &str, payload: Vec<u8>) -> Result<()> {
+    session
+        .put(key, payload)
+        .priority(Priority::RealTime)
+        .express(true)
+        .congestion_control(CongestionControl::Block)
+        .wait()
+        .map_err(|e| anyhow!("publishing on {key}: {e}"))
+}
+
+/// Subscribes `key` and forwards every sample into `tx`. The callback only
+/// copies and sends on an unbounded channel: it never blocks.
+pub fn forward(session: &Session, key: &str, tx: flume::Sender<Inbound>) -> Result<zenoh::pubsub::Subscriber<()>> {
+    session
+        .declare_subscriber(key.to_string())
+        .callback(move |s| {
+            let _ = tx.send(Inbound::Data {
+                key: s.key_expr().as_str().to_string(),
+                payload: s.payload().to_bytes().into_owned(),
+            });
+        })
+        .wait()
+        .map_err(|e| anyhow!("subscribing {key}: {e}"))
+}
+
+/// Watches liveliness tokens under `key` (those already alive included) and forwards joins and leaves.
+pub fn forward_liveliness(
+    session: &Session,
+    key: &str,
+    tx: flume::Sender<Inbound>,
+) -> Result<zenoh::pubsub::Subscriber<()>> {
+    session
+        .liveliness()
+        .declare_subscriber(key.to_string())
+        .history(true)
+        .callback(move |s| {
+            let key = s.key_expr().as_str().to_string();
+            let _ = tx.send(match s.kind() {
+                SampleKind::Put => Inbound::Joined { key },
+                SampleKind::Delete => Inbound::Left { key },
+            });
+        })
+        .wait()
+        .map_err(|e| anyhow!("watching liveliness {key}: {e}"))
+}
+
+/// Counts of dropped payloads, by reason, for `summary.json`.
+#[derive(Debug, Default, Clone)]
+pub struct DropCounts(pub std::collections::BTreeMap<String, u64>);
+
+impl DropCounts {
+    pub fn count(&mut self, reason: &str) {
+        *self.0.entry(reason.to_string()).or_default() += 1;
+    }
+}
+
+/// Routes SIGINT/SIGTERM into a loop's channel, so every wait ends on it.
+pub fn interrupt_into(tx: flume::Sender<Inbound>) -> Result<()> {
+    ctrlc::set_handler(move || {
+        let _ = tx.send(Inbound::Interrupted);
+    })
+    .context("installing the Ctrl-C handler")
+}

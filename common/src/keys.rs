@@ -1,0 +1,103 @@
+//! Every key expression of a run, built in one place, under `uavca/<run>/` (SPEC 7).
+
+/// Why a run name cannot be used in a key expression.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("run name {0:?}: expected 1 to 64 characters of [A-Za-z0-9_.-]")]
+pub struct BadRunName(pub String);
+
+/// The keys of one run.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Keys {
+    prefix: String,
+}
+
+impl Keys {
+    pub fn new(run: &str) -> Result<Self, BadRunName> {
+        let ok = !run.is_empty()
+            && run.len() <= 64
+            && run.chars().all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '.' | '-'));
+        if !ok {
+            return Err(BadRunName(run.to_string()));
+        }
+        Ok(Keys { prefix: format!("uavca/{run}") })
+    }
+
+    /// A run name made from any text (a scenario name): unsupported characters become `_`.
+    pub fn sanitize(name: &str) -> String {
+        let s: String = name
+            .chars()
+            .take(64)
+            .map(|c| if c.is_ascii_alphanumeric() || matches!(c, '_' | '.' | '-') { c } else { '_' })
+            .collect();
+        if s.is_empty() {
+            "run".into()
+        } else {
+            s
+        }
+    }
+
+    pub fn manifest(&self) -> String {
+        format!("{}/manifest", self.prefix)
+    }
+    /// An agent's liveliness token: `alive/<id>/<session>`; the session part tells two claims apart.
+    pub fn alive(&self, id: u32, session: &str) -> String {
+        format!("{}/alive/{id}/{session}", self.prefix)
+    }
+    pub fn alive_all(&self) -> String {
+        format!("{}/alive/*/*", self.prefix)
+    }
+    /// The world's own liveliness token: agents leave when it goes.
+    pub fn world(&self) -> String {
+        format!("{}/world", self.prefix)
+    }
+    pub fn admission(&self, id: u32) -> String {
+        format!("{}/admission/{id}", self.prefix)
+    }
+    pub fn truth(&self, id: u32) -> String {
+        format!("{}/truth/{id}", self.prefix)
+    }
+    pub fn state(&self, id: u32) -> String {
+        format!("{}/state/{id}", self.prefix)
+    }
+    pub fn state_all(&self) -> String {
+        format!("{}/state/*", self.prefix)
+    }
+    pub fn picture(&self, id: u32) -> String {
+        format!("{}/picture/{id}", self.prefix)
+    }
+    pub fn cmd(&self, id: u32) -> String {
+        format!("{}/cmd/{id}", self.prefix)
+    }
+    pub fn cmd_all(&self) -> String {
+        format!("{}/cmd/*", self.prefix)
+    }
+    pub fn control(&self) -> String {
+        format!("{}/control", self.prefix)
+    }
+
+    /// The vehicle id in a `state/<id>`, `cmd/<id>` or `alive/<id>/<session>` key.
+    pub fn id_of(&self, key: &str) -> Option<(u32, Option<String>)> {
+        let rest = key.strip_prefix(&self.prefix)?.strip_prefix('/')?;
+        let mut parts = rest.split('/');
+        let _kind = parts.next()?;
+        let id = parts.next()?.parse().ok()?;
+        Some((id, parts.next().map(str::to_string)))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn keys_and_ids() {
+        let k = Keys::new("paper-5.2").unwrap();
+        assert_eq!(k.state(3), "uavca/paper-5.2/state/3");
+        assert_eq!(k.id_of(&k.state(3)), Some((3, None)));
+        assert_eq!(k.id_of(&k.alive(7, "abc")), Some((7, Some("abc".into()))));
+        assert_eq!(k.id_of("uavca/other/state/3"), None);
+        assert_eq!(k.id_of(&format!("{}/x", k.cmd_all().trim_end_matches("/*"))), None);
+        assert!(Keys::new("a/b").is_err() && Keys::new("").is_err() && Keys::new("a*").is_err());
+        assert_eq!(Keys::sanitize("circle 8/x"), "circle_8_x");
+    }
+}

@@ -1,0 +1,192 @@
+//! The wire format: every payload between world and agents, postcard-encoded
+//! behind one `encode`/`decode` pair with a protocol version byte (SPEC 7).
+//! Nothing else in the project calls postcard.
+
+use crate::messages::{CommandReply, StateReport, Truth};
+use serde::{Deserialize, Serialize};
+
+/// Bumped on any change to [`Message`]; a payload of another version is dropped.
+pub const PROTOCOL_VERSION: u8 = 1;
+
+/// `manifest`: what an agent needs to fly, given only its id and an endpoint.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Manifest {
+    pub run: String,
+    /// The scenario exactly as run (`scenario.toml`); the agent validates it like a file.
+    pub scenario_toml: String,
+}
+
+/// The world's answer to an agent's liveliness claim.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Admission {
+    pub id: u32,
+    /// The Zenoh session id of the claiming agent, so only it reads the answer.
+    pub session: String,
+    /// `None` admitted; `Some(reason)` refused.
+    pub refused: Option<String>,
+}
+
+/// Run-wide control (`control`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Control {
+    /// The run is over: agents exit cleanly.
+    End,
+}
+
+/// Every payload on the wire.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Message {
+    Manifest(Manifest),
+    Admission(Admission),
+    Control(Control),
+    /// Lockstep phase 1 (and realtime ticks): world -> agent.
+    Truth(Truth),
+    /// Agent -> world (relay) or -> agents (direct).
+    State(StateReport),
+    /// Lockstep phase 2, and realtime relay deliveries: world -> agent.
+    Picture {
+        tick: u64,
+        states: Vec<StateReport>,
+    },
+    /// Agent -> world.
+    Command(CommandReply),
+    /// Both lockstep phases in one message when the delay is at least one tick.
+    Step {
+        truth: Truth,
+        picture: Vec<StateReport>,
+    },
+    /// The agent's answer to `Step`.
+    StepReply {
+        state: StateReport,
+        command: CommandReply,
+    },
+}
+
+/// Why a payload was dropped. Each kind is counted separately.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum WireError {
+    #[error("empty payload")]
+    Empty,
+    #[error("protocol version {got}, expected {PROTOCOL_VERSION}")]
+    Version { got: u8 },
+    #[error("malformed payload: {0}")]
+    Malformed(String),
+    #[error("non-finite number in {0}")]
+    NonFinite(&'static str),
+}
+
+impl WireError {
+    /// A short stable name for the drop counters in `summary.json`.
+    pub fn counter(&self) -> &'static str {
+        match self {
+            WireError::Empty | WireError::Malformed(_) => "malformed",
+            WireError::Version { .. } => "wrong_version",
+            WireError::NonFinite(_) => "non_finite",
+        }
+    }
+}
+
+pub fn encode(m: &Message) -> Vec<u8> {
+    let mut out = vec![PROTOCOL_VERSION];
+    out.extend(postcard::to_allocvec(m).expect("messages always serialize"));
+    out
+}
+
+pub fn decode(bytes: &[u8]) -> Result<Message, WireError> {
+    let (&version, body) = bytes.split_first().ok_or(WireError::Empty)?;
+    if version != PROTOCOL_VERSION {
+        return Err(WireError::Version { got: version });
+    }
+    let m: Message = postcard::from_bytes(body).map_err(|e| WireError::Malformed(e.to_string()))?;
+    check_finite(&m)?;
+    Ok(m)
+}
+
+fn finite_state(s: &StateReport) -> bool {
+    s.t.is_finite() && s.kin.is_finite() && s.omega.is_finite()
+}
+
+fn check_finite(m: &Message) -> Result<(), WireError> {
+    let ok = match m {
+        Message::Truth(t) => t.t.is_finite() && t.kin.is_finite(),
+        Message::State(s) => finite_state(s),
+        Message::Picture { states, .. } => states.iter().all(finite_state),
+        Message::Step { truth, picture } => {
+            truth.t.is_finite() && truth.kin.is_finite() && picture.iter().all(finite_state)
+        }
+        // A non-finite command is the world's to reject and count (SPEC 2), not a wire fault.
+        Message::Command(_) => true,
+        Message::StepReply { state, .. } => finite_state(state),
+        Message::Manifest(_) | Message::Admission(_) | Message::Control(_) => true,
+    };
+    if ok {
+        Ok(())
+    } else {
+        Err(WireError::NonFinite(match m {
+            Message::Truth(_) => "truth",
+            Message::State(_) | Message::StepReply { .. } => "state",
+            _ => "picture",
+        }))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamics::{Command, Kinematics};
+    use crate::messages::Decision;
+    use crate::modes::Mode;
+    use proptest::prelude::*;
+
+    fn state(x: f64) -> StateReport {
+        StateReport {
+            tick: 4,
+            t: 0.04,
+            id: 2,
+            kin: Kinematics { x, y: 1.0, psi: 0.5, v: 5.0 },
+            omega: 1.0,
+            mode: Mode::Danger,
+        }
+    }
+
+    #[test]
+    fn round_trip() {
+        let msgs = vec![
+            Message::State(state(1.5)),
+            Message::Picture { tick: 9, states: vec![state(1.0), state(2.0)] },
+            Message::Command(CommandReply {
+                tick: 3,
+                id: 1,
+                decision: Decision { command: Command { omega: -2.0, v: 5.0 }, mode: Mode::Safe, events: vec![] },
+            }),
+            Message::Control(Control::End),
+            Message::Manifest(Manifest { run: "r".into(), scenario_toml: "name = 'x'".into() }),
+        ];
+        for m in msgs {
+            assert_eq!(decode(&encode(&m)).unwrap(), m);
+        }
+    }
+
+    #[test]
+    fn bad_payloads_are_errors_not_panics() {
+        assert_eq!(decode(&[]), Err(WireError::Empty));
+        let mut b = encode(&Message::State(state(1.0)));
+        b[0] = 99;
+        assert_eq!(decode(&b).unwrap_err().counter(), "wrong_version");
+        let b = encode(&Message::State(state(f64::NAN)));
+        assert_eq!(decode(&b).unwrap_err().counter(), "non_finite");
+        assert_eq!(decode(&[PROTOCOL_VERSION, 200, 1, 2]).unwrap_err().counter(), "malformed");
+        let full = encode(&Message::Picture { tick: 9, states: vec![state(1.0)] });
+        assert!(decode(&full[..full.len() - 3]).is_err());
+    }
+
+    proptest! {
+        #[test]
+        fn arbitrary_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..200)) {
+            let _ = decode(&bytes);
+            let mut v = vec![PROTOCOL_VERSION];
+            v.extend(bytes);
+            let _ = decode(&v);
+        }
+    }
+}

@@ -1,0 +1,66 @@
+//! `uavca-world run` and `serve`: the world with agent processes over Zenoh.
+
+use crate::net_world::{Attach, WorldNet};
+use crate::output::{write_run, RunOutput};
+use crate::procs::Agents;
+use anyhow::{anyhow, Result};
+use std::path::Path;
+use std::time::{Duration, Instant};
+use uavca_common::scenario::Clock;
+use uavca_common::world_core::{run_ticks, WorldCore};
+use uavca_common::Scenario;
+
+/// How a distributed run is set up.
+pub struct RunSetup<'a> {
+    pub run: String,
+    pub attach: Attach,
+    /// `Some`: spawn one agent per vehicle from this binary (`run`); `None`: wait for agents started elsewhere (`serve`).
+    pub spawn: Option<&'a Path>,
+    pub join_timeout: Duration,
+    pub tick_timeout: Duration,
+}
+
+/// Flies the scenario with agent processes and writes the run folder into `dir`.
+pub fn fly_distributed(scenario: &Scenario, dir: &Path, setup: RunSetup<'_>) -> Result<RunOutput> {
+    let mut net = WorldNet::open(scenario, &setup.run, setup.attach.clone())?;
+    let endpoint = setup.attach.agent_endpoint();
+    let mut agents = match setup.spawn {
+        Some(bin) => Some(Agents::spawn(bin, &scenario.vehicle_ids(), &endpoint, &setup.run)?),
+        None => {
+            eprintln!(
+                "serving run {} at {endpoint}: waiting for vehicle(s) {:?} (uavca-agent --id N --connect {endpoint} --run {})",
+                setup.run,
+                scenario.vehicle_ids(),
+                setup.run
+            );
+            None
+        }
+    };
+    let deadline = Instant::now() + setup.join_timeout;
+    net.wait_roster(deadline, || agents.as_mut().map_or(Ok(()), |a| a.check()))?;
+    tracing::info!(run = setup.run, "roster complete; starting");
+    let started = Instant::now();
+    let mut core = WorldCore::new(scenario);
+    for e in net.drain_events(0, 0.0) {
+        core.record(e);
+    }
+    let flown = match scenario.sim.clock {
+        Clock::Lockstep => {
+            let mut fleet = crate::lockstep::ZenohFleet::new(&mut net, setup.tick_timeout);
+            run_ticks(&mut core, &mut fleet)
+        }
+        Clock::Realtime => crate::realtime::run_realtime(&mut core, &mut net),
+    };
+    let wall = started.elapsed().as_secs_f64();
+    // Tell the agents, whatever happened; an aborted run still says goodbye.
+    let ended = net.end_run();
+    flown.map_err(|e| anyhow!("{e}"))?;
+    ended?;
+    if let Some(a) = agents.take() {
+        let failed = a.finish(Duration::from_secs(10));
+        if !failed.is_empty() {
+            tracing::warn!("agents of vehicles {failed:?} did not exit cleanly");
+        }
+    }
+    write_run(dir, &core, "run", wall, net.drops.0.clone())
+}

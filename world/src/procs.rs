@@ -1,0 +1,92 @@
+//! Agent processes started by `uavca-world run`: one per cooperative vehicle,
+//! killed and reaped on drop, so nothing is left behind on success, error or Ctrl-C.
+
+use anyhow::{bail, Context, Result};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// The `uavca-agent` binary: `--agent-bin`, or next to this executable.
+pub fn agent_binary(explicit: Option<&Path>) -> Result<PathBuf> {
+    if let Some(p) = explicit {
+        return Ok(p.to_path_buf());
+    }
+    let me = std::env::current_exe().context("locating uavca-world")?;
+    let candidate = me.with_file_name(format!("uavca-agent{}", std::env::consts::EXE_SUFFIX));
+    if candidate.is_file() {
+        Ok(candidate)
+    } else {
+        bail!(
+            "uavca-agent not found next to {} (build it with `cargo build --release`, or pass --agent-bin)",
+            me.display()
+        )
+    }
+}
+
+pub struct Agents {
+    children: Vec<(u32, Child)>,
+}
+
+impl Agents {
+    pub fn spawn(bin: &Path, ids: &[u32], endpoint: &str, run: &str) -> Result<Self> {
+        let mut agents = Agents { children: Vec::new() };
+        for &id in ids {
+            let child = Command::new(bin)
+                .args(["--id", &id.to_string(), "--connect", endpoint, "--run", run])
+                .stdin(Stdio::null())
+                .spawn()
+                .with_context(|| format!("starting {} for vehicle {id}", bin.display()))?;
+            agents.children.push((id, child));
+        }
+        Ok(agents)
+    }
+
+    /// Fails if an agent already exited with an error (e.g. refused, bad manifest).
+    pub fn check(&mut self) -> Result<()> {
+        for (id, c) in &mut self.children {
+            if let Some(status) = c.try_wait().context("checking an agent process")? {
+                if !status.success() {
+                    bail!("the agent of vehicle {id} exited early ({status}); see its message above");
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Waits for every agent to exit by itself, up to `timeout`; kills the rest.
+    /// Returns the ids of agents that failed or had to be killed.
+    pub fn finish(mut self, timeout: Duration) -> Vec<u32> {
+        let deadline = Instant::now() + timeout;
+        let mut failed = Vec::new();
+        for (id, c) in &mut self.children {
+            loop {
+                match c.try_wait() {
+                    Ok(Some(status)) => {
+                        if !status.success() {
+                            failed.push(*id);
+                        }
+                        break;
+                    }
+                    Ok(None) if Instant::now() < deadline => std::thread::sleep(Duration::from_millis(10)),
+                    _ => {
+                        let _ = c.kill();
+                        let _ = c.wait();
+                        failed.push(*id);
+                        break;
+                    }
+                }
+            }
+        }
+        self.children.clear();
+        failed
+    }
+}
+
+impl Drop for Agents {
+    fn drop(&mut self) {
+        for (_, c) in &mut self.children {
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+    }
+}

@@ -1,0 +1,19 @@
+//! `uavca-world router`: a plain Zenoh router, for when no `zenohd` is at hand
+//! (and for testing `--connect` against a router the world does not own).
+
+use anyhow::Result;
+use std::time::Duration;
+use uavca_agent::net::{self, Inbound};
+
+/// Routes until interrupted, or for `seconds` if given.
+pub fn serve_router(listen: &str, seconds: Option<f64>) -> Result<()> {
+    let session =
+        net::open_within(net::router_config(listen)?, Duration::from_secs(30), &format!("listen on {listen}"))?;
+    eprintln!("zenoh router listening on {listen} (Ctrl-C to stop)");
+    let (tx, rx) = flume::bounded::<Inbound>(1);
+    net::interrupt_into(tx)?;
+    let limit = seconds.map(Duration::from_secs_f64).unwrap_or(Duration::from_secs(u32::MAX as u64));
+    let _ = rx.recv_timeout(limit);
+    drop(session);
+    Ok(())
+}
