@@ -72,7 +72,8 @@ fn fetch_manifest(session: &Session, cfg: &AgentConfig, deadline: Instant) -> Re
 /// Flies one vehicle until the world ends the run.
 pub fn fly(cfg: AgentConfig) -> Result<()> {
     let deadline = Instant::now() + cfg.wait;
-    let session = net::open_within(net::client_config(&cfg.connect)?, cfg.wait, &cfg.connect)?;
+    let what = format!("{} (run {})", cfg.connect, cfg.run.as_deref().unwrap_or("(any)"));
+    let session = net::open_within(net::client_config(&cfg.connect)?, cfg.wait, &what)?;
     let (keys, scenario) = fetch_manifest(&session, &cfg, deadline)?;
     let run = keys.manifest().trim_start_matches("uavca/").trim_end_matches("/manifest").to_string();
     let mut pilot = Pilot::new(&scenario, cfg.id).with_context(|| format!("joining run {run}"))?;

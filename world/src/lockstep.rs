@@ -62,6 +62,9 @@ impl<'a> ZenohFleet<'a> {
 
 impl Fleet for ZenohFleet<'_> {
     fn states(&mut self, tick: u64, truths: &[Truth]) -> Result<Vec<Answer<StateReport>>, FleetAbort> {
+        if tick % 50 == 0 {
+            tracing::info!("tick {tick}");
+        }
         let sent = self.send_truths(truths, |t| Message::Truth(*t))?;
         let mut got = self.gather(tick, sent)?;
         Ok(truths

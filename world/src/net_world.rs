@@ -232,6 +232,7 @@ impl WorldNet {
         let change = if joined { self.presence.joined(id, &session) } else { self.presence.left(id, &session) };
         let answer = match &change {
             PresenceChange::Admitted { id, session } => {
+                tracing::info!("admitted vehicle {id} (session {session})");
                 Some(Admission { id: *id, session: session.clone(), refused: None })
             }
             PresenceChange::Refused { id, session, reason } => {
@@ -239,7 +240,7 @@ impl WorldNet {
                 Some(Admission { id: *id, session: session.clone(), refused: Some(reason.clone()) })
             }
             PresenceChange::Left { id, .. } => {
-                tracing::warn!("agent of vehicle {id} left; it flies on its last command");
+                tracing::warn!("agent of vehicle {id} left; its vehicle flies on its last command");
                 None
             }
             PresenceChange::Nothing => None,

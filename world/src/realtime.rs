@@ -117,6 +117,9 @@ pub fn run_realtime(core: &mut WorldCore, net: &mut WorldNet) -> Result<(), Flee
     let start = Instant::now();
     while let Some(truths) = core.begin_tick() {
         let tick = core.tick();
+        if tick % 50 == 0 {
+            tracing::info!("tick {tick}");
+        }
         let tick_start = start + dt * tick as u32;
         let tick_end = tick_start + dt;
         let receivers = core.receivers();

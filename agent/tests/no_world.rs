@@ -1,0 +1,20 @@
+//! An agent that finds no world gives up in time with one line naming the endpoint and the run.
+
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+#[test]
+fn no_world_within_wait_exits_nonzero_naming_endpoint_and_run() {
+    let port = std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port();
+    let ep = format!("tcp/127.0.0.1:{port}");
+    let started = Instant::now();
+    let out = Command::new(env!("CARGO_BIN_EXE_uavca-agent"))
+        .args(["--id", "0", "--connect", &ep, "--run", "nowhere", "--wait", "1"])
+        .output()
+        .unwrap();
+    assert!(started.elapsed() < Duration::from_secs(20));
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains(&ep) && err.contains("nowhere"), "{err}");
+    assert!(err.trim().lines().count() == 1, "{err}");
+}

@@ -1,0 +1,251 @@
+//! `uavca-world run` / `serve` with agent processes over Zenoh, against the
+//! in-process reference. Loopback only, free ports, multicast scouting off
+//! (the agents' and world's configs), every process reaped by its guard.
+
+use std::process::Command;
+use std::time::Duration;
+use uavca_tests::*;
+
+const T: Duration = Duration::from_secs(60);
+
+fn world() -> Command {
+    Command::new(bin("uavca-world"))
+}
+
+fn agent(id: u32, endpoint: &str, run: &str) -> Proc {
+    Proc::start(Command::new(bin("uavca-agent")).args([
+        "--id",
+        &id.to_string(),
+        "--connect",
+        endpoint,
+        "--run",
+        run,
+        "--wait",
+        "30",
+    ]))
+}
+
+/// Flies `scenario` with `engine` (`sim` or `run`) and returns the run folder.
+fn fly(engine: &str, scenario: &str, sets: &[&str], out: &std::path::Path) -> String {
+    let mut cmd = world();
+    cmd.arg(engine).arg(repo(scenario)).arg("--out").arg(out);
+    for s in sets {
+        cmd.args(["--set", s]);
+    }
+    let (status, output) = Proc::start(&mut cmd).wait_exit(T);
+    assert!(status.success(), "{engine} {scenario} {sets:?} failed:\n{output}");
+    read(out, "trajectory.csv")
+}
+
+#[test]
+fn run_equals_sim_bit_for_bit() {
+    let dir = tmp("equal");
+    for scenario in ["scenarios/paper-5.1.toml", "scenarios/paper-5.2.toml", "scenarios/circle-8.toml"] {
+        for sets in [vec![], vec!["link.delay=0.03"], vec!["link.loss=0.2"]] {
+            let sim = fly("sim", scenario, &sets, &dir.join("sim"));
+            let run = fly("run", scenario, &sets, &dir.join("run"));
+            assert!(sim == run, "{scenario} {sets:?}: run differs from sim");
+            assert!(sim.lines().count() > 200);
+        }
+    }
+    // And run twice gives the same output.
+    let a = fly("run", "scenarios/paper-5.2.toml", &["link.loss=0.2", "link.jitter=0.02"], &dir.join("a"));
+    let b = fly("run", "scenarios/paper-5.2.toml", &["link.loss=0.2", "link.jitter=0.02"], &dir.join("b"));
+    assert!(a == b);
+    let s = summary(&dir.join("a"));
+    assert_eq!(s["engine"], "run");
+    assert!(s["link"]["dropped"].as_u64().unwrap() > 0);
+}
+
+#[test]
+fn delay_costs_separation() {
+    // With 50 ms of delay (5 ticks) each agent sees its neighbours where they
+    // were 0.25 m ago: it enters danger later and latches (23) from stale
+    // geometry, so the paper's scenario, which keeps 1.20 m without delay,
+    // loses separation. This is Remark 1's no-delay assumption failing.
+    let dir = tmp("delay");
+    fly("run", "scenarios/paper-5.2.toml", &[], &dir.join("d0"));
+    fly("run", "scenarios/paper-5.2.toml", &["link.delay=0.05"], &dir.join("d5"));
+    let d0 = summary(&dir.join("d0"))["min_vehicle_separation"].as_f64().unwrap();
+    let d5 = summary(&dir.join("d5"))["min_vehicle_separation"].as_f64().unwrap();
+    assert!(d0 >= 1.0, "{d0}");
+    assert!(d5 < d0 - 0.2 && d5 < 1.0, "delay 0.05 s: {d5} vs {d0}");
+}
+
+#[test]
+fn one_process_per_vehicle() {
+    let dir = tmp("procs");
+    let run = format!("procs{}", std::process::id());
+    let mut w = Proc::start(
+        world()
+            .arg("run")
+            .arg(repo("scenarios/circle-8.toml"))
+            .args(["--set", "sim.clock=\"realtime\"", "--set", "sim.duration=3.0", "--run", &run, "--out"])
+            .arg(&dir),
+    );
+    w.wait_line("roster complete", T);
+    let needles = ["uavca-agent", "--run", run.as_str()];
+    assert_eq!(count_processes(&needles), 8, "one agent process per vehicle while the run is live");
+    let (status, out) = w.wait_exit(T);
+    assert!(status.success(), "{out}");
+    assert!(eventually(Duration::from_secs(10), || count_processes(&needles) == 0), "agents left behind");
+}
+
+#[test]
+fn agents_may_start_before_the_world() {
+    let dir = tmp("early");
+    let ep = free_endpoint();
+    let run = "early";
+    let mut agents: Vec<Proc> = (0..3).map(|id| agent(id, &ep, run)).collect();
+    let mut w = Proc::start(
+        world()
+            .arg("serve")
+            .arg(repo("scenarios/paper-5.2.toml"))
+            .args(["--listen", &ep, "--run", run, "--join-timeout", "60", "--out"])
+            .arg(&dir),
+    );
+    let (status, out) = w.wait_exit(T);
+    assert!(status.success(), "{out}");
+    for a in &mut agents {
+        let (s, o) = a.wait_exit(T);
+        assert!(s.success(), "{o}");
+    }
+    let sim_dir = tmp("early-sim");
+    assert!(fly("sim", "scenarios/paper-5.2.toml", &[], &sim_dir) == read(&dir, "trajectory.csv"));
+}
+
+#[test]
+fn a_second_claim_is_refused_and_the_run_is_not_disturbed() {
+    let dir = tmp("dup");
+    let ep = free_endpoint();
+    let run = "dup";
+    let mut w = Proc::start(
+        world()
+            .arg("serve")
+            .arg(repo("scenarios/paper-5.2.toml"))
+            .args(["--listen", &ep, "--run", run, "--join-timeout", "60", "--out"])
+            .arg(&dir),
+    );
+    w.wait_line("serving run", T);
+    let _a0 = agent(0, &ep, run);
+    w.wait_line("admitted vehicle 0", T);
+    let mut dup = agent(0, &ep, run);
+    let (status, out) = dup.wait_exit(T);
+    assert!(!status.success());
+    assert!(out.contains("already flown by a live agent"), "{out}");
+    let _a1 = agent(1, &ep, run);
+    let _a2 = agent(2, &ep, run);
+    let (status, out) = w.wait_exit(T);
+    assert!(status.success(), "{out}");
+    let events = read(&dir, "events.csv");
+    assert!(events.contains("agent_refused"), "{events}");
+    let sim_dir = tmp("dup-sim");
+    assert!(
+        fly("sim", "scenarios/paper-5.2.toml", &[], &sim_dir) == read(&dir, "trajectory.csv"),
+        "the refused claim changed the run"
+    );
+}
+
+#[test]
+fn a_killed_agent_is_recorded_and_a_restart_takes_over() {
+    let dir = tmp("kill");
+    let ep = free_endpoint();
+    let run = "kill";
+    let mut w = Proc::start(
+        world()
+            .arg("serve")
+            .arg(repo("scenarios/paper-5.2.toml"))
+            .args(["--listen", &ep, "--run", run, "--join-timeout", "60", "--set", "sim.clock=\"realtime\"", "--out"])
+            .arg(&dir),
+    );
+    w.wait_line("serving run", T);
+    let _a0 = agent(0, &ep, run);
+    let mut a1 = agent(1, &ep, run);
+    let _a2 = agent(2, &ep, run);
+    w.wait_line("tick 50", T);
+    a1.kill();
+    w.wait_line("agent of vehicle 1 left", T);
+    // Let the world fly on without it for a while before the restart.
+    w.wait_line("tick 100", T);
+    let _again = agent(1, &ep, run);
+    let (status, out) = w.wait_exit(T);
+    assert!(status.success(), "{out}");
+    let events = read(&dir, "events.csv");
+    let joins = events.lines().filter(|l| l.contains(",1,agent_joined,")).count();
+    assert_eq!(joins, 2, "{events}");
+    let left: Vec<&str> = events.lines().filter(|l| l.contains(",1,agent_left,")).collect();
+    assert_eq!(left.len(), 1, "{events}");
+    let left_tick: u64 = left[0].split(',').next().unwrap().parse().unwrap();
+    let rejoin_tick: u64 = events
+        .lines()
+        .filter(|l| l.contains(",1,agent_joined,"))
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(rejoin_tick >= left_tick + 40, "left {left_tick} rejoined {rejoin_tick}");
+    // While no agent flies it, vehicle 1 holds its last command.
+    let omegas: Vec<String> = read(&dir, "trajectory.csv")
+        .lines()
+        .skip(1)
+        .filter(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            f[2] == "1" && (left_tick + 1..rejoin_tick).contains(&f[0].parse::<u64>().unwrap())
+        })
+        .map(|l| l.split(',').nth(7).unwrap().to_string())
+        .collect();
+    assert!(omegas.len() >= 2 && omegas.windows(2).all(|w| w[0] == w[1]), "{omegas:?}");
+    let s = summary(&dir);
+    assert_eq!(s["arrived"], 3, "the run completes with the restarted agent");
+}
+
+#[test]
+fn realtime_holds_its_rate_and_delivers_at_the_injected_delay() {
+    let dir = tmp("rt");
+    let file = dir.join("circle5.toml");
+    let o = world()
+        .args(["gen", "circle", "-n", "5", "--radius", "30", "--dt", "0.02", "--duration", "10", "--out"])
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let mut w = Proc::start(
+        world()
+            .arg("run")
+            .arg(&file)
+            .args(["--set", "sim.clock=\"realtime\"", "--set", "link.delay=0.1", "--out"])
+            .arg(dir.join("run")),
+    );
+    let (status, out) = w.wait_exit(T);
+    assert!(status.success(), "{out}");
+    let s = summary(&dir.join("run"));
+    let (sim_time, wall) = (s["sim_time"].as_f64().unwrap(), s["wall_seconds"].as_f64().unwrap());
+    assert!((sim_time - 10.0).abs() < 1e-9, "{sim_time}");
+    assert!(((wall - sim_time) / sim_time).abs() < 0.05, "tick rate off: {sim_time} s of ticks took {wall} s");
+    let p50 = s["link"]["age"]["p50"].as_f64().unwrap();
+    let p90 = s["link"]["age"]["p90"].as_f64().unwrap();
+    assert!((0.095..0.14).contains(&p50) && p90 < 0.16, "delivered age p50 {p50} p90 {p90}");
+    assert!(s["commands"]["missing"].as_u64().unwrap() < 25, "{}", s["commands"]);
+}
+
+#[test]
+fn run_joins_a_router_it_does_not_own() {
+    let dir = tmp("ext");
+    let ep = free_endpoint();
+    let mut router = Proc::start(world().args(["router", "--listen", &ep, "--for", "120"]));
+    router.wait_line("zenoh router listening", T);
+    let mut w = Proc::start(
+        world()
+            .arg("run")
+            .arg(repo("scenarios/paper-5.2.toml"))
+            .args(["--connect", &ep, "--set", "link.delay=0.03", "--out"])
+            .arg(&dir),
+    );
+    let (status, out) = w.wait_exit(T);
+    assert!(status.success(), "{out}");
+    let sim_dir = tmp("ext-sim");
+    assert!(fly("sim", "scenarios/paper-5.2.toml", &["link.delay=0.03"], &sim_dir) == read(&dir, "trajectory.csv"));
+}
