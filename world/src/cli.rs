@@ -25,6 +25,9 @@ pub struct ScenarioArgs {
     /// Run folder to write (default: a new folder under runs/).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Write the MCAP log (Foxglove) here instead of run.mcap in the run folder.
+    #[arg(long)]
+    pub mcap: Option<PathBuf>,
 }
 
 /// Zenoh options of `run` and `serve`.
@@ -70,6 +73,34 @@ pub enum Command {
         /// Longest wait for every agent to join [s].
         #[arg(long, default_value_t = 300.0)]
         join_timeout: f64,
+    },
+    /// A grid of runs: every combination of the varied values, times the seeds.
+    Sweep {
+        /// Scenario file.
+        scenario: PathBuf,
+        /// A key and its values, e.g. `--vary params.r_conflict_in=1.2,1.5,1.8`; repeat for a grid.
+        #[arg(long, required = true, value_name = "KEY=V1,V2,...")]
+        vary: Vec<crate::sweep::Vary>,
+        /// Override a scenario key for every run.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        overrides: Vec<String>,
+        /// Seeds per cell (sim.seed = 1..=N).
+        #[arg(long, default_value_t = 1)]
+        seeds: u64,
+        /// Each seed moves every vehicle's start by up to this much in x and y [m].
+        #[arg(long, default_value_t = 0.0)]
+        start_jitter: f64,
+        #[arg(long, value_enum, default_value_t = crate::sweep::Engine::Sim)]
+        engine: crate::sweep::Engine,
+        /// Runs in parallel (default: the number of cores).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Output folder (sweep.csv, the plot, and one folder per run).
+        #[arg(long, default_value = "runs/sweep")]
+        out: PathBuf,
+        /// The summary number to plot against the first varied key.
+        #[arg(long, default_value = "min_separation")]
+        metric: String,
     },
     /// A plain Zenoh router (a stand-in for zenohd).
     Router {

@@ -18,6 +18,8 @@ pub struct RunSetup<'a> {
     pub spawn: Option<&'a Path>,
     pub join_timeout: Duration,
     pub tick_timeout: Duration,
+    /// Where to write the MCAP log (default: `run.mcap` in the run folder).
+    pub mcap: Option<std::path::PathBuf>,
 }
 
 /// Flies the scenario with agent processes and writes the run folder into `dir`.
@@ -62,5 +64,5 @@ pub fn fly_distributed(scenario: &Scenario, dir: &Path, setup: RunSetup<'_>) -> 
             tracing::warn!("agents of vehicles {failed:?} did not exit cleanly");
         }
     }
-    write_run(dir, &core, "run", wall, net.drops.0.clone())
+    write_run(dir, &core, "run", wall, net.drops.0.clone(), setup.mcap.as_deref())
 }

@@ -5,6 +5,7 @@ pub mod cli;
 pub mod distributed;
 pub mod gen;
 pub mod lockstep;
+pub mod mcap_log;
 pub mod net_world;
 pub mod output;
 pub mod presence;
@@ -13,6 +14,7 @@ pub mod realtime;
 pub mod router;
 pub mod scenario_file;
 pub mod sim;
+pub mod sweep;
 pub mod table;
 
 use anyhow::{bail, Result};
@@ -52,6 +54,7 @@ fn fly_distributed(
         spawn,
         join_timeout: seconds("join-timeout", join_timeout)?,
         tick_timeout: seconds("tick-timeout", net.tick_timeout)?,
+        mcap: args.mcap.clone(),
     };
     let dir = output::run_dir(args.out.as_deref(), &scenario.name, "run")?;
     let out = distributed::fly_distributed(&scenario, &dir, setup)?;
@@ -66,7 +69,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Sim(args) => {
             let scenario = scenario_file::load(&args.scenario, &args.overrides)?;
             let dir = output::run_dir(args.out.as_deref(), &scenario.name, "sim")?;
-            let out = sim::simulate(&scenario, &dir)?;
+            let out = sim::simulate(&scenario, &dir, args.mcap.as_deref())?;
             print!("{}", table::render(&out.summary));
             println!("run folder: {}", out.dir.display());
             Ok(())
@@ -77,6 +80,16 @@ pub fn run(cli: Cli) -> Result<()> {
             fly_distributed(&scenario, &net, Some(&bin), join_timeout, false)
         }
         Command::Serve { scenario, net, join_timeout } => fly_distributed(&scenario, &net, None, join_timeout, true),
+        Command::Sweep { scenario, vary, overrides, seeds, start_jitter, engine, jobs, out, metric } => {
+            if !sweep::HEADLINE.contains(&metric.as_str()) {
+                bail!("--metric {metric}: expected one of {}", sweep::HEADLINE.join(", "));
+            }
+            let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+            let spec = sweep::SweepSpec { scenario, overrides, vary, seeds, start_jitter, engine, jobs, out, metric };
+            let csv = sweep::sweep(&spec)?;
+            println!("sweep: {}", csv.display());
+            Ok(())
+        }
         Command::Router { listen, seconds } => router::serve_router(&listen, seconds),
     }
 }

@@ -39,21 +39,30 @@ pub struct RunOutput {
     pub summary: Summary,
 }
 
-/// Writes the run folder from a finished world.
+/// Writes `scenario.toml` and `summary.json`.
+pub fn write_summary(dir: &Path, core: &WorldCore, summary: &Summary) -> Result<()> {
+    write(dir, "scenario.toml", &core.scenario.to_toml())?;
+    let json = serde_json::to_string_pretty(summary).context("encoding summary.json")?;
+    write(dir, "summary.json", &(json + "\n"))
+}
+
+/// Writes the run folder from a finished world; the MCAP log goes to `mcap`
+/// if given, else to `run.mcap` in the folder.
 pub fn write_run(
     dir: &Path,
     core: &WorldCore,
     engine: &str,
     wall_seconds: f64,
     wire_dropped: BTreeMap<String, u64>,
+    mcap: Option<&Path>,
 ) -> Result<RunOutput> {
     let summary = Summary::new(core, engine, wall_seconds, wire_dropped);
-    write(dir, "scenario.toml", &core.scenario.to_toml())?;
+    write_summary(dir, core, &summary)?;
     write(dir, "trajectory.csv", &trajectory_csv(&core.rows))?;
     write(dir, "events.csv", &events_csv(&core.events))?;
     write(dir, "metrics.csv", &metrics_csv(&core.samples))?;
-    let json = serde_json::to_string_pretty(&summary).context("encoding summary.json")?;
-    write(dir, "summary.json", &(json + "\n"))?;
+    let mcap_path = mcap.map(Path::to_path_buf).unwrap_or_else(|| dir.join("run.mcap"));
+    crate::mcap_log::write_mcap(&mcap_path, &core.scenario.name, &core.rows, &core.events)?;
     uavca_plots::plot_run(dir, &core.scenario, &core.rows, &core.samples, core.scenario.params.policy.as_str())
         .context("plotting the run")?;
     Ok(RunOutput { dir: dir.to_path_buf(), summary })

@@ -81,3 +81,88 @@ fn generated_scenarios_fly() {
     assert!(o.status.success());
     assert!(String::from_utf8_lossy(&o.stdout).contains("random-4-seed7"));
 }
+
+#[test]
+fn the_mcap_log_reads_back_with_every_channel() {
+    let dir = tmp("mcap");
+    let o = sim(&repo("scenarios/paper-5.1.toml"), &dir, &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let bytes = std::fs::read(dir.join("run.mcap")).unwrap();
+    let mut per_topic: std::collections::BTreeMap<String, usize> = Default::default();
+    let (mut first, mut last) = (u64::MAX, 0u64);
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        assert_eq!(m.channel.message_encoding, "json");
+        assert_eq!(m.channel.schema.as_ref().unwrap().encoding, "jsonschema");
+        let _: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+        *per_topic.entry(m.channel.topic.clone()).or_default() += 1;
+        first = first.min(m.log_time);
+        last = last.max(m.log_time);
+    }
+    let traj = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = traj.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    for id in ["0", "1000", "1001"] {
+        let n = rows.iter().filter(|r| r[2] == id).count();
+        assert_eq!(per_topic[&format!("/vehicle/{id}/state")], n, "{per_topic:?}");
+        assert_eq!(per_topic[&format!("/vehicle/{id}/command")], n);
+        let modes = rows.iter().filter(|r| r[2] == id).map(|r| r[8]).collect::<Vec<_>>();
+        let changes = 1 + modes.windows(2).filter(|w| w[0] != w[1]).count();
+        assert_eq!(per_topic[&format!("/vehicle/{id}/mode")], changes);
+    }
+    let events = std::fs::read_to_string(dir.join("events.csv")).unwrap().lines().count() - 1;
+    assert_eq!(per_topic["/events"], events);
+    // The log spans the run: from tick 0 to the last row or event (an arrival is stamped at the tick it is seen).
+    let t_rows: f64 = rows.last().unwrap()[1].parse().unwrap();
+    let t_events: f64 = std::fs::read_to_string(dir.join("events.csv"))
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(1).unwrap().parse::<f64>().unwrap())
+        .fold(0.0, f64::max);
+    assert_eq!(first, 0);
+    assert_eq!(last, (t_rows.max(t_events) * 1e9).round() as u64);
+}
+
+#[test]
+fn a_sweep_writes_every_row_and_reports_a_bad_cell() {
+    let dir = tmp("sweep");
+    let o = world()
+        .args(["sweep"])
+        .arg(repo("scenarios/paper-5.2.toml"))
+        .args([
+            "--vary",
+            "params.r_conflict_in=1.5,1.9",
+            "--vary",
+            "params.r_conflict_out=2.0,1.8",
+            "--seeds",
+            "2",
+            "--start-jitter",
+            "0.05",
+            "--jobs",
+            "2",
+            "--out",
+        ])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(dir.join("sweep.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert!(
+        lines[0].starts_with("index,params.r_conflict_in,params.r_conflict_out,seed,status,error,min_separation"),
+        "{}",
+        lines[0]
+    );
+    assert_eq!(lines.len(), 1 + 8, "{csv}");
+    let bad: Vec<&&str> = lines.iter().skip(1).filter(|l| l.contains(",error,")).collect();
+    assert_eq!(bad.len(), 2, "only the (1.9, 1.8) cell is invalid, once per seed:\n{csv}");
+    assert!(bad.iter().all(|l| l.contains("1.9,1.8") && l.contains("params.r_conflict_out")), "{csv}");
+    let ok: Vec<&&str> = lines.iter().skip(1).filter(|l| l.contains(",ok,")).collect();
+    assert_eq!(ok.len(), 6);
+    // Seeds jitter the starts: the two seeds of a cell differ.
+    let sep = |l: &str| l.split(',').nth(6).unwrap().to_string();
+    assert_ne!(sep(ok[0]), sep(ok[1]), "{csv}");
+    let png = std::fs::read(dir.join("sweep-min_separation.png")).unwrap();
+    assert!(png.starts_with(b"\x89PNG") && png.len() > 10_000);
+    assert!(dir.join("sweep-min_separation.svg").is_file());
+}

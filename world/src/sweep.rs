@@ -1,0 +1,310 @@
+//! `uavca-world sweep`: a grid of runs (varied keys × seeds), in parallel,
+//! with a progress bar; writes `sweep.csv` and a plot of one metric.
+//! A failed run is a row with its error, never an aborted sweep.
+
+use anyhow::{bail, Context, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::collections::BTreeMap;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+use uavca_common::rng::{draw_unit, Stream};
+use uavca_common::Scenario;
+
+/// Which engine flies each run of a sweep.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Engine {
+    /// In-process reference, on worker threads.
+    Sim,
+    /// `uavca-world run` subprocesses: agents as processes.
+    Run,
+}
+
+/// One varied key and its values, from `--vary K=V1,V2,...`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Vary {
+    pub key: String,
+    pub values: Vec<String>,
+}
+
+impl std::str::FromStr for Vary {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let (k, v) = s.split_once('=').ok_or_else(|| format!("--vary {s}: expected KEY=V1,V2,..."))?;
+        // Split on commas outside brackets, so `vehicles.0.start=[1,2],[3,4]` works.
+        let mut values = Vec::new();
+        let (mut depth, mut cur) = (0i32, String::new());
+        for c in v.chars() {
+            match c {
+                '[' => depth += 1,
+                ']' => depth -= 1,
+                _ => {}
+            }
+            if c == ',' && depth == 0 {
+                values.push(std::mem::take(&mut cur));
+            } else {
+                cur.push(c);
+            }
+        }
+        values.push(cur);
+        let values: Vec<String> = values.into_iter().map(|x| x.trim().to_string()).filter(|x| !x.is_empty()).collect();
+        if k.trim().is_empty() || values.is_empty() {
+            return Err(format!("--vary {s}: expected KEY=V1,V2,..."));
+        }
+        Ok(Vary { key: k.trim().to_string(), values })
+    }
+}
+
+/// A sweep as asked for.
+pub struct SweepSpec {
+    pub scenario: PathBuf,
+    pub overrides: Vec<String>,
+    pub vary: Vec<Vary>,
+    pub seeds: u64,
+    /// Each seed moves every vehicle's start by up to this much in x and y [m] (0: starts unchanged).
+    pub start_jitter: f64,
+    pub engine: Engine,
+    pub jobs: usize,
+    pub out: PathBuf,
+    pub metric: String,
+}
+
+/// The headline numbers of `summary.json` a sweep row keeps.
+pub const HEADLINE: &[&str] =
+    &["min_separation", "min_vehicle_separation", "los_events", "collisions", "arrived", "all_arrived", "wall_seconds"];
+
+/// One cell of the grid.
+#[derive(Debug, Clone)]
+struct Cell {
+    index: usize,
+    values: Vec<String>,
+    seed: u64,
+}
+
+/// The result of a cell: the headline numbers, or the error.
+type Outcome = Result<BTreeMap<String, serde_json::Value>, String>;
+
+fn cells(spec: &SweepSpec) -> Vec<Cell> {
+    let mut grid: Vec<Vec<String>> = vec![Vec::new()];
+    for v in &spec.vary {
+        grid = grid
+            .into_iter()
+            .flat_map(|prefix| v.values.iter().map(move |x| [prefix.clone(), vec![x.clone()]].concat()))
+            .collect();
+    }
+    let mut out = Vec::new();
+    for values in grid {
+        for seed in 1..=spec.seeds {
+            out.push(Cell { index: out.len(), values: values.clone(), seed });
+        }
+    }
+    out
+}
+
+/// The overrides of one cell: the sweep's own, the varied values, the seed,
+/// and (with `start_jitter`) seeded moves of every vehicle's start.
+fn cell_overrides(spec: &SweepSpec, base: &Scenario, cell: &Cell) -> Vec<String> {
+    let mut o = spec.overrides.clone();
+    o.extend(spec.vary.iter().zip(&cell.values).map(|(v, x)| format!("{}={x}", v.key)));
+    o.push(format!("sim.seed={}", cell.seed));
+    if spec.start_jitter > 0.0 {
+        for (i, v) in base.vehicles.iter().enumerate() {
+            let d =
+                |axis| (2.0 * draw_unit(cell.seed, Stream::StartJitter, i as u64, axis, 1) - 1.0) * spec.start_jitter;
+            o.push(format!("vehicles.{i}.start=[{:?}, {:?}]", v.start[0] + d(0), v.start[1] + d(1)));
+        }
+    }
+    o
+}
+
+fn headline(summary: &serde_json::Value) -> BTreeMap<String, serde_json::Value> {
+    HEADLINE.iter().map(|k| (k.to_string(), summary.get(*k).cloned().unwrap_or(serde_json::Value::Null))).collect()
+}
+
+fn fly_cell(spec: &SweepSpec, text: &str, base: &Scenario, cell: &Cell) -> Outcome {
+    let overrides = cell_overrides(spec, base, cell);
+    let dir = spec.out.join("runs").join(format!("{:04}", cell.index));
+    match spec.engine {
+        Engine::Sim => {
+            let (scenario, _) = Scenario::parse(text, &overrides).map_err(|e| e.to_string())?;
+            std::fs::create_dir_all(&dir).map_err(|e| format!("creating {}: {e}", dir.display()))?;
+            let out = crate::sim::simulate_quiet(&scenario, &dir).map_err(|e| format!("{e:#}"))?;
+            Ok(headline(&serde_json::to_value(&out).map_err(|e| e.to_string())?))
+        }
+        Engine::Run => {
+            // Validate first, so a bad cell is reported without starting anything.
+            Scenario::parse(text, &overrides).map_err(|e| e.to_string())?;
+            let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+            let mut cmd = std::process::Command::new(exe);
+            cmd.arg("run").arg(&spec.scenario).arg("--out").arg(&dir).arg("--run").arg(format!(
+                "sweep-{}-{}",
+                std::process::id(),
+                cell.index
+            ));
+            for o in &overrides {
+                cmd.arg("--set").arg(o);
+            }
+            let out = cmd.output().map_err(|e| format!("starting uavca-world run: {e}"))?;
+            if !out.status.success() {
+                return Err(String::from_utf8_lossy(&out.stderr)
+                    .trim()
+                    .lines()
+                    .last()
+                    .unwrap_or("run failed")
+                    .to_string());
+            }
+            let text =
+                std::fs::read_to_string(dir.join("summary.json")).map_err(|e| format!("reading summary.json: {e}"))?;
+            Ok(headline(&serde_json::from_str(&text).map_err(|e| e.to_string())?))
+        }
+    }
+}
+
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// Runs the sweep; returns the path of `sweep.csv`.
+pub fn sweep(spec: &SweepSpec) -> Result<PathBuf> {
+    if spec.seeds == 0 {
+        bail!("--seeds 0: expected at least 1");
+    }
+    let text = std::fs::read_to_string(&spec.scenario)
+        .with_context(|| format!("reading scenario file {}", spec.scenario.display()))?;
+    // The base scenario must be valid on its own; single cells may still fail.
+    let (base, _) = Scenario::parse(&text, &spec.overrides)
+        .with_context(|| format!("scenario file {} is not valid", spec.scenario.display()))?;
+    std::fs::create_dir_all(&spec.out).with_context(|| format!("creating {}", spec.out.display()))?;
+    let cells = cells(spec);
+    let bar = if std::io::stderr().is_terminal() {
+        let b = ProgressBar::new(cells.len() as u64);
+        b.set_style(
+            ProgressStyle::with_template("{bar:40} {pos}/{len} runs · {elapsed} elapsed · ETA {eta}")
+                .expect("valid template"),
+        );
+        Some(b)
+    } else {
+        None
+    };
+    let next = AtomicUsize::new(0);
+    let results: Mutex<BTreeMap<usize, Outcome>> = Mutex::new(BTreeMap::new());
+    std::thread::scope(|scope| {
+        for _ in 0..spec.jobs.max(1) {
+            scope.spawn(|| loop {
+                let i = next.fetch_add(1, Ordering::SeqCst);
+                let Some(cell) = cells.get(i) else { break };
+                let outcome = fly_cell(spec, &text, &base, cell);
+                let mut r = results.lock().expect("no panics while holding the lock");
+                r.insert(i, outcome);
+                let done = r.len();
+                drop(r);
+                match &bar {
+                    Some(b) => b.inc(1),
+                    None => eprintln!("[{done}/{}] run {i} {:?} seed {}", cells.len(), cell.values, cell.seed),
+                }
+            });
+        }
+    });
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let results = results.into_inner().expect("workers are done");
+    let mut csv = String::from("index,");
+    for v in &spec.vary {
+        csv.push_str(&csv_field(&v.key));
+        csv.push(',');
+    }
+    csv.push_str("seed,status,error,");
+    csv.push_str(&HEADLINE.join(","));
+    csv.push('\n');
+    let mut failed = 0;
+    for cell in &cells {
+        csv.push_str(&format!("{},", cell.index));
+        for v in &cell.values {
+            csv.push_str(&csv_field(v));
+            csv.push(',');
+        }
+        match &results[&cell.index] {
+            Ok(h) => {
+                csv.push_str(&format!("{},ok,,", cell.seed));
+                let nums: Vec<String> =
+                    HEADLINE.iter().map(|k| h.get(*k).map(value_text).unwrap_or_default()).collect();
+                csv.push_str(&nums.join(","));
+            }
+            Err(e) => {
+                failed += 1;
+                csv.push_str(&format!("{},error,{},", cell.seed, csv_field(e)));
+                csv.push_str(&vec![""; HEADLINE.len()].join(","));
+            }
+        }
+        csv.push('\n');
+    }
+    let csv_path = spec.out.join("sweep.csv");
+    std::fs::write(&csv_path, csv).with_context(|| format!("writing {}", csv_path.display()))?;
+    plot(spec, &cells, &results)?;
+    eprintln!("{} runs, {failed} failed; {}", cells.len(), csv_path.display());
+    Ok(csv_path)
+}
+
+fn value_text(v: &serde_json::Value) -> String {
+    match v {
+        serde_json::Value::Null => "inf".into(),
+        serde_json::Value::String(s) => s.clone(),
+        other => other.to_string(),
+    }
+}
+
+/// The metric against the first varied key, one line per value of the second, mean ± sd over seeds.
+fn plot(spec: &SweepSpec, cells: &[Cell], results: &BTreeMap<usize, Outcome>) -> Result<()> {
+    let Some(first) = spec.vary.first() else { return Ok(()) };
+    let mut groups: BTreeMap<String, BTreeMap<usize, Vec<f64>>> = BTreeMap::new();
+    for c in cells {
+        let Ok(h) = &results[&c.index] else { continue };
+        let Some(y) = h.get(&spec.metric).and_then(|v| v.as_f64().or_else(|| v.as_bool().map(|b| b as u8 as f64)))
+        else {
+            continue;
+        };
+        let label = match spec.vary.get(1) {
+            Some(second) => format!("{} = {}", second.key, c.values[1]),
+            None => spec.metric.clone(),
+        };
+        let xi = first.values.iter().position(|x| *x == c.values[0]).unwrap_or(0);
+        groups.entry(label).or_default().entry(xi).or_default().push(y);
+    }
+    let series: Vec<uavca_plots::Series> = groups
+        .into_iter()
+        .map(|(label, by_x)| uavca_plots::Series {
+            label,
+            points: by_x
+                .into_iter()
+                .filter_map(|(xi, ys)| {
+                    let x: f64 = first.values[xi].parse().ok()?;
+                    let n = ys.len() as f64;
+                    let mean = ys.iter().sum::<f64>() / n;
+                    let sd = (ys.iter().map(|y| (y - mean).powi(2)).sum::<f64>() / n).sqrt();
+                    Some((x, mean, (ys.len() > 1).then_some(sd)))
+                })
+                .collect(),
+        })
+        .collect();
+    let name = spec.scenario.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_default();
+    uavca_plots::line_chart(
+        &spec.out.join(format!("sweep-{}", spec.metric)),
+        &format!("{name} · {} against {}", spec.metric, first.key),
+        &first.key,
+        &spec.metric,
+        &series,
+    )
+    .context("plotting the sweep")?;
+    Ok(())
+}
+
+/// The run folder of one cell (for reading details after a sweep).
+pub fn cell_dir(out: &Path, index: usize) -> PathBuf {
+    out.join("runs").join(format!("{index:04}"))
+}
