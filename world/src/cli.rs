@@ -102,6 +102,12 @@ pub enum Command {
         #[arg(long, default_value = "min_separation")]
         metric: String,
     },
+    /// Regenerate RESULTS.md and its figures (results/) from the shipped scenarios.
+    Report {
+        /// The repository root (where RESULTS.md and scenarios/ are).
+        #[arg(long, default_value = ".")]
+        repo: PathBuf,
+    },
     /// A plain Zenoh router (a stand-in for zenohd).
     Router {
         #[arg(long, value_name = "ENDPOINT")]

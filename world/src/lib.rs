@@ -11,6 +11,7 @@ pub mod output;
 pub mod presence;
 pub mod procs;
 pub mod realtime;
+pub mod report;
 pub mod router;
 pub mod scenario_file;
 pub mod sim;
@@ -88,6 +89,11 @@ pub fn run(cli: Cli) -> Result<()> {
             let spec = sweep::SweepSpec { scenario, overrides, vary, seeds, start_jitter, engine, jobs, out, metric };
             let csv = sweep::sweep(&spec)?;
             println!("sweep: {}", csv.display());
+            Ok(())
+        }
+        Command::Report { repo } => {
+            let path = report::report(&repo)?;
+            println!("wrote {}", path.display());
             Ok(())
         }
         Command::Router { listen, seconds } => router::serve_router(&listen, seconds),
