@@ -166,3 +166,25 @@ fn a_sweep_writes_every_row_and_reports_a_bad_cell() {
     assert!(png.starts_with(b"\x89PNG") && png.len() > 10_000);
     assert!(dir.join("sweep-min_separation.svg").is_file());
 }
+
+#[test]
+fn report_regenerates_results_and_figures() {
+    let dir = tmp("report");
+    std::fs::create_dir_all(dir.join("scenarios")).unwrap();
+    for f in std::fs::read_dir(repo("scenarios")).unwrap().flatten() {
+        std::fs::copy(f.path(), dir.join("scenarios").join(f.file_name())).unwrap();
+    }
+    let o = world().args(["report", "--repo"]).arg(&dir).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let md = std::fs::read_to_string(dir.join("RESULTS.md")).unwrap();
+    assert!(md.contains("uavca-world report"));
+    // Every figure the text links to exists.
+    let links: Vec<&str> = md.split("](").skip(1).map(|s| s.split(')').next().unwrap()).collect();
+    assert!(links.len() >= 8, "{links:?}");
+    for l in links {
+        let p = dir.join(l);
+        assert!(std::fs::read(&p).unwrap().starts_with(b"\x89PNG"), "{}", p.display());
+    }
+    // The paper's 5.2 row under the paper law keeps R_s with no LoS.
+    assert!(md.lines().any(|l| l.starts_with("| paper-5.2 | paper | line_of_sight | 1.199 | 0 |")), "{md}");
+}
