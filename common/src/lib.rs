@@ -3,6 +3,7 @@
 //! and the world's tick loop. No tokio, no zenoh, no I/O, no clock.
 
 pub mod dynamics;
+pub mod feasibility;
 pub mod geometry;
 pub mod link;
 pub mod messages;

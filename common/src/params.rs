@@ -34,16 +34,24 @@ pub enum PolicyName {
     None,
     /// The paper's law, sections 4–5 of SPEC.
     Paper,
+    /// A signed collision-cone law: the reachable heading nearest the goal
+    /// for which Theorem 1's clear test holds against every contact (SPEC 9).
+    Cone,
+    /// ORCA (reciprocal velocity obstacles, crate `dodgy_2d`) mapped to the
+    /// unicycle by heading (SPEC 9).
+    Orca,
 }
 
 impl PolicyName {
     /// Every accepted name, for error messages.
-    pub const ALL: &'static [&'static str] = &["none", "paper"];
+    pub const ALL: &'static [&'static str] = &["none", "paper", "cone", "orca"];
 
     pub fn as_str(self) -> &'static str {
         match self {
             PolicyName::None => "none",
             PolicyName::Paper => "paper",
+            PolicyName::Cone => "cone",
+            PolicyName::Orca => "orca",
         }
     }
 }
@@ -90,6 +98,31 @@ pub struct Params {
     /// Optional horizon `T_h` of the clear test [s]: a closest approach later
     /// than this counts as clear; default infinite (no horizon).
     pub horizon: f64,
+    /// `cone`: extra separation on top of `R_s` in its clear test [m]; it
+    /// absorbs the heading lag (`1 / K_psi`) and the tick between decisions,
+    /// during which the law's "velocity along the candidate" is not yet true;
+    /// default 0.2 (0 is allowed: Theorem 1's bare test).
+    pub cone_margin: f64,
+    /// `cone`: look-ahead `T` [s]: the candidate headings are those reachable
+    /// within `T` at full rate, `psi +- omega_max T`; default 0.3 (±1.5 rad
+    /// at the paper's `omega_max = 5`).
+    pub cone_lookahead: f64,
+    /// `cone`: spacing of the candidate headings in the fan [rad]; default 0.01.
+    pub cone_resolution: f64,
+    /// `cone`: hysteresis [rad]: while a conflict persists, the side chosen
+    /// (left or right of the goal bearing) is kept unless the other side's best
+    /// heading is nearer the goal bearing by more than this; default 0.2.
+    pub cone_switch_margin: f64,
+    /// `cone`: the rules of the air [rad]: on a fresh conflict the law turns
+    /// right unless the best left heading is nearer the goal bearing by more
+    /// than this. Symmetric encounters give near ties, not exact ones (the two
+    /// vehicles' frames round differently), so the right-hand rule needs a
+    /// width to act on both; default 0.2.
+    pub cone_right_bias: f64,
+    /// `orca`: ORCA's time horizon `tau` [s] for vehicles and obstacles: only
+    /// collisions sooner than this constrain the velocity; default 2.0
+    /// (longer than any closure inside `R_d` at the paper's speeds).
+    pub orca_time_horizon: f64,
 }
 
 impl Default for Params {
@@ -113,6 +146,12 @@ impl Default for Params {
             gamma_reference: GammaReference::LineOfSight,
             stale_after: 0.5,
             horizon: f64::INFINITY,
+            cone_margin: 0.2,
+            cone_lookahead: 0.3,
+            cone_resolution: 0.01,
+            cone_switch_margin: 0.2,
+            cone_right_bias: 0.2,
+            orca_time_horizon: 2.0,
         }
     }
 }

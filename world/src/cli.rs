@@ -102,6 +102,30 @@ pub enum Command {
         #[arg(long, default_value = "min_separation")]
         metric: String,
     },
+    /// The physical limit: minimum start distance to keep R_s at full turn, against encounter angle.
+    Feasibility {
+        /// Scenario file (its speed, omega_max, R_s, R_c_in and R_d are used).
+        scenario: PathBuf,
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        overrides: Vec<String>,
+        /// Folder for feasibility.png / .svg.
+        #[arg(long, default_value = "runs/feasibility")]
+        out: PathBuf,
+    },
+    /// Rank the avoidance laws on one fixed, seeded suite at several delays, with and without compensation.
+    BenchPolicies {
+        /// A small subset that runs in well under a minute.
+        #[arg(long)]
+        quick: bool,
+        #[arg(long, default_value = "runs/bench-policies")]
+        out: PathBuf,
+        /// The repository root (for scenarios/).
+        #[arg(long, default_value = ".")]
+        repo: PathBuf,
+        /// Runs in parallel (default: the number of cores).
+        #[arg(long)]
+        jobs: Option<usize>,
+    },
     /// Regenerate RESULTS.md and its figures (results/) from the shipped scenarios.
     Report {
         /// The repository root (where RESULTS.md and scenarios/ are).

@@ -1,8 +1,10 @@
 //! The uavca world: loads scenarios, flies them in process or against agent
 //! processes over Zenoh, and writes the run folder.
 
+pub mod bench;
 pub mod cli;
 pub mod distributed;
+pub mod feasibility_cmd;
 pub mod gen;
 pub mod lockstep;
 pub mod mcap_log;
@@ -89,6 +91,18 @@ pub fn run(cli: Cli) -> Result<()> {
             let spec = sweep::SweepSpec { scenario, overrides, vary, seeds, start_jitter, engine, jobs, out, metric };
             let csv = sweep::sweep(&spec)?;
             println!("sweep: {}", csv.display());
+            Ok(())
+        }
+        Command::Feasibility { scenario, overrides, out } => {
+            let s = scenario_file::load(&scenario, &overrides)?;
+            print!("{}", feasibility_cmd::feasibility(&s, &out)?);
+            Ok(())
+        }
+        Command::BenchPolicies { quick, out, repo, jobs } => {
+            let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+            let b = bench::bench(&repo, &out, quick, jobs)?;
+            println!("{}", b.table);
+            println!("runs: {}", b.csv.display());
             Ok(())
         }
         Command::Report { repo } => {

@@ -188,3 +188,43 @@ fn report_regenerates_results_and_figures() {
     // The paper's 5.2 row under the paper law keeps R_s with no LoS.
     assert!(md.lines().any(|l| l.starts_with("| paper-5.2 | paper | line_of_sight | 1.199 | 0 |")), "{md}");
 }
+
+#[test]
+fn feasibility_reports_the_head_on_limit() {
+    let dir = tmp("feas");
+    let o = world().arg("feasibility").arg(repo("scenarios/paper-5.2.toml")).arg("--out").arg(&dir).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("head-on, cooperative: 2.236 m"), "{text}");
+    assert!(text.contains("R_c_in = 1.5 is inside it"), "{text}");
+    assert_eq!(
+        text.lines().filter(|l| l.trim_start().chars().next().is_some_and(|c| c.is_ascii_digit())).count(),
+        12,
+        "{text}"
+    );
+    assert!(std::fs::read(dir.join("feasibility.png")).unwrap().starts_with(b"\x89PNG"));
+}
+
+#[test]
+fn bench_policies_quick_ranks_every_policy_on_the_same_runs() {
+    let dir = tmp("bench");
+    let o =
+        world().args(["bench-policies", "--quick", "--repo"]).arg(repo("")).arg("--out").arg(&dir).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(dir.join("bench.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    // 9 cases x 2 delays x 2 compensation settings, for each of 4 policies.
+    assert_eq!(rows.len(), 4 * 9 * 2 * 2, "{csv}");
+    for p in ["none", "paper", "cone", "orca"] {
+        assert_eq!(rows.iter().filter(|r| r[0] == p).count(), 36);
+    }
+    assert!(rows.iter().all(|r| r[5] == "ok"), "{csv}");
+    // The same cases for every policy.
+    let cases = |p: &str| rows.iter().filter(|r| r[0] == p).map(|r| (r[2], r[3], r[4])).collect::<Vec<_>>();
+    assert_eq!(cases("none"), cases("cone"));
+    let md = std::fs::read_to_string(dir.join("bench.md")).unwrap();
+    assert!(md.contains("| cone | all |") && md.contains("| orca | all |"), "{md}");
+    for m in ["los-share", "arrivals", "path-ratio", "min-separation"] {
+        assert!(dir.join(format!("bench-{m}.png")).is_file(), "{m}");
+    }
+}

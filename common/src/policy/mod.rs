@@ -4,9 +4,12 @@
 //! No I/O, no clock, no randomness: the same inputs give the same bits in
 //! every process, which is what makes a distributed run equal the reference.
 
+mod cone;
 mod mission;
+mod orca;
 mod paper;
 
+pub use cone::{ConeMemory, Pass, Side};
 pub use mission::mission_omega;
 
 use crate::dynamics::Kinematics;
@@ -45,6 +48,9 @@ pub struct Situation<'a> {
 pub struct Memory {
     /// Pairs in danger and their latched maneuvers; absent = safe.
     pub pairs: BTreeMap<Other, Latched>,
+    /// `cone`'s side of deviation (its hysteresis) and its pairs in conflict
+    /// with their latched pass sides.
+    pub cone: ConeMemory,
 }
 
 /// An avoidance law.
@@ -57,6 +63,8 @@ pub fn policy_for(name: PolicyName) -> Box<dyn Policy> {
     match name {
         PolicyName::None => Box::new(mission::MissionOnly),
         PolicyName::Paper => Box::new(paper::PaperPolicy),
+        PolicyName::Cone => Box::new(cone::ConePolicy),
+        PolicyName::Orca => Box::new(orca::OrcaPolicy),
     }
 }
 

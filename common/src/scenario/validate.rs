@@ -83,6 +83,24 @@ pub(super) fn validate(s: &mut Scenario) -> Result<Vec<Warning>, ScenarioError> 
     if !(p.horizon > 0.0) {
         return Err(invalid("params.horizon", p.horizon, "must be greater than 0 (inf for no horizon)"));
     }
+    non_negative("params.cone_margin", p.cone_margin)?;
+    positive("params.cone_lookahead", p.cone_lookahead)?;
+    positive("params.cone_resolution", p.cone_resolution)?;
+    // The fan has 2 omega_max T / resolution + 1 headings, each tested every tick.
+    let fan = p.omega_max * p.cone_lookahead / p.cone_resolution;
+    if fan > 100_000.0 {
+        return Err(invalid(
+            "params.cone_resolution",
+            p.cone_resolution,
+            format!(
+                "must be at least omega_max * cone_lookahead / 100000 = {:.3e}: a finer fan is too slow to test every tick",
+                p.omega_max * p.cone_lookahead / 100_000.0
+            ),
+        ));
+    }
+    non_negative("params.cone_switch_margin", p.cone_switch_margin)?;
+    non_negative("params.cone_right_bias", p.cone_right_bias)?;
+    positive("params.orca_time_horizon", p.orca_time_horizon)?;
     if p.r_conflict_out <= p.r_conflict_in {
         return Err(invalid(
             "params.r_conflict_out",

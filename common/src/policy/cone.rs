@@ -1,0 +1,478 @@
+//! `cone`: a signed collision-cone law (SPEC 9). Of the headings reachable
+//! within a short look-ahead, fly the one nearest the goal bearing for which
+//! Theorem 1's clear test (SPEC 4, (19)–(22)) holds against every contact;
+//! ties and deadlocks go right, as the rules of the air say.
+//!
+//! Why it improves on (23): the paper's `gamma` is unsigned and its law acts
+//! only inside `R_c_in` (SPEC 5). Here every contact within `R_d` counts from
+//! the moment it is heard, the turn has a sign (the pair's pass side, agreed
+//! without negotiation, then whichever side of the goal bearing is nearer), and
+//! the heading flown is checked against all contacts at once rather than
+//! summed from per-pair maneuvers.
+//!
+//! The law, per tick:
+//! 1. contacts: neighbours within `R_d` (centre distance) and obstacles within
+//!    `R_d` (surface distance), with their current velocities (an obstacle's is 0);
+//! 2. candidates: `psi + omega_max T k / K` for `k = -K..=K` (`T` =
+//!    `cone_lookahead`, spacing about `cone_resolution`), plus the goal bearing
+//!    itself when it is reachable, `|wrap(bearing - psi)| <= omega_max T`;
+//! 3. a candidate `c` is admissible when, for every contact,
+//!    `is_clear(P, v (cos c, sin c) - V_j, R_s + cone_margin + radius, T_h)`:
+//!    own velocity along `c`, the contact's held; and, for a pair in
+//!    conflict, when it passes on the pair's latched side ([`Pass`]);
+//! 4. per-pair conflict: a contact enters when it blocks the candidate nearest
+//!    the bearing (the bearing itself when reachable), and latches a pass
+//!    side: port to port (the rules of the air: head-on both turn right;
+//!    converging, the one with the other on its right passes behind it),
+//!    unless the pair is already passing starboard by half the separation.
+//!    Both vehicles of a pair compute the same side (the sign of `L x W` is
+//!    the pair's), so their maneuvers rotate the relative velocity the same
+//!    way instead of undoing each other (the velocity-obstacle "dance"), and
+//!    they do not settle side by side in parallel flight with each goal
+//!    beyond the other's track, as a plain nearest-to-goal rule does on shallow
+//!    crossings. A pair leaves the conflict once the mission's heading is
+//!    admissible against it (so the status does not flap while the vehicle
+//!    deviates and the deviated heading diverges);
+//! 5. if the candidate nearest the bearing is admissible, the mission law
+//!    flies (mode `safe`); otherwise the vehicle deviates (mode `danger`) to the
+//!    admissible candidate nearest the bearing, on the side of the bearing kept
+//!    in memory unless the other side is nearer by `cone_switch_margin`
+//!    (hysteresis); on a fresh deviation the right side unless the left is
+//!    nearer by `cone_right_bias`. If the pass sides leave no candidate,
+//!    safety comes before convention: any candidate clear of every contact.
+//!    With none at all (deadlock), a full-rate turn to the remembered side, right if none;
+//! 6. `omega = sat(K_psi wrap(chosen - psi), omega_max)` (SPEC 5's heading law).
+//!
+//! Mirror symmetry: reflecting a scenario about the x axis reflects every
+//! decision (the fan is symmetric about `psi`, the costs are even) except
+//! where a right-hand rule acts: the port-to-port pass side, the right bias
+//! of a fresh deviation, a deadlock without memory. The mirror of "right" is
+//! "left", and there the law is deliberately not symmetric: it is the mirror
+//! of the rules of the air that a mirrored scenario would need. With
+//! `cone_right_bias = 0` and a case whose pairs never latch a pass side (so
+//! without cooperative conflicts) the law is exactly mirror-symmetric.
+
+use super::{mission_omega, Memory, Policy, Situation};
+use crate::dynamics::Command;
+use crate::geometry::{is_clear, velocity, wrap_angle, Vec2};
+use crate::messages::{Decision, PairEvent, PairEventKind};
+use crate::modes::{Mode, Other};
+use crate::params::Params;
+use std::collections::BTreeMap;
+
+/// Which side of the goal bearing a deviation lies on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Side {
+    /// Clockwise of the bearing: `wrap(heading - bearing) < 0`.
+    Right,
+    /// Counter-clockwise of the bearing.
+    Left,
+}
+
+/// The side on which a pair passes, a property of the pair: with `L = p_j - p_i`
+/// and `W = V_i - V_j`, the sign of `L x W` is the same seen from i and from j
+/// (both vectors change sign), so both vehicles agree on it without talking.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Pass {
+    /// `L x W <= 0`: each keeps the other on its left (port to port), the
+    /// rules of the air: head-on both turn right; converging, the one that has
+    /// the other on its right passes behind it.
+    Port,
+    /// `L x W >= 0`: starboard to starboard, kept only when the pair was
+    /// already passing that way by a clear margin when the conflict began.
+    Starboard,
+    /// No convention: obstacles and non-cooperative intruders, which do not take part.
+    Either,
+}
+
+/// What `cone` remembers between ticks.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ConeMemory {
+    /// The side of the current deviation; `None` while the mission law flies.
+    pub side: Option<Side>,
+    /// Pairs in conflict and the pass side latched when the conflict began
+    /// (like (23)'s maneuver, latched at entry); a pair leaves when it diverges.
+    pub conflicts: BTreeMap<Other, Pass>,
+}
+
+/// A neighbour or obstacle as the clear test needs it.
+#[derive(Debug, Clone, Copy)]
+struct Contact {
+    other: Other,
+    /// `P = p_i - p_j` (9).
+    p: Vec2,
+    /// The contact's velocity `V_j` (zero for an obstacle).
+    v: Vec2,
+    /// Distance: centre to centre, or to an obstacle's surface [m].
+    d: f64,
+    /// Obstacle radius, 0 for vehicles.
+    radius: f64,
+    /// A cooperative vehicle, which follows the same pass convention.
+    cooperative: bool,
+}
+
+/// Every neighbour and obstacle within `R_d`: vehicles by id, then obstacles by index.
+fn contacts(s: &Situation<'_>) -> Vec<Contact> {
+    let own_p = s.own.position();
+    let r_d = s.params.r_detect;
+    let mut out = Vec::new();
+    for n in s.neighbours {
+        let p = own_p - n.kin.position();
+        let d = p.norm();
+        if d < r_d {
+            out.push(Contact {
+                other: Other::Vehicle(n.id),
+                p,
+                v: n.kin.velocity(),
+                d,
+                radius: 0.0,
+                cooperative: n.cooperative,
+            });
+        }
+    }
+    for (k, o) in s.obstacles.iter().enumerate() {
+        let p = own_p - o.center();
+        let d = p.norm() - o.radius;
+        if d < r_d {
+            out.push(Contact {
+                other: Other::Obstacle(k as u32),
+                p,
+                v: Vec2::zeros(),
+                d,
+                radius: o.radius,
+                cooperative: false,
+            });
+        }
+    }
+    out
+}
+
+/// The separation the law keeps from a contact: `R_s + cone_margin` (+ an obstacle's radius).
+fn separation(c: &Contact, p: &Params) -> f64 {
+    p.r_safe + p.cone_margin + c.radius
+}
+
+/// Does contact `c` leave heading `heading` clear (step 3)?
+fn clear_for(c: &Contact, heading: f64, speed: f64, p: &Params) -> bool {
+    is_clear(c.p, velocity(speed, heading) - c.v, separation(c, p), p.horizon)
+}
+
+/// `L x W` for the relative velocity `w`: negative when the pair passes port to port.
+fn pass_cross(c: &Contact, w: Vec2) -> f64 {
+    let l = -c.p;
+    l.x * w.y - l.y * w.x
+}
+
+/// Does heading `heading` pass contact `c` on the latched side? A pair that
+/// is not closing (`P . W >= 0`) or closes beyond the horizon passes either way.
+fn passes_as(c: &Contact, pass: Pass, heading: f64, speed: f64, p: &Params) -> bool {
+    let w = velocity(speed, heading) - c.v;
+    let closing = c.p.dot(&w) < 0.0;
+    let t_star = -c.p.dot(&w) / w.norm_squared().max(f64::MIN_POSITIVE);
+    if !closing || t_star > p.horizon {
+        return true;
+    }
+    match pass {
+        Pass::Port => pass_cross(c, w) <= 0.0,
+        Pass::Starboard => pass_cross(c, w) >= 0.0,
+        Pass::Either => true,
+    }
+}
+
+/// The pass side latched when a conflict with `c` begins, from the current
+/// velocities `w = V_i - V_j`: port (the rules of the air) unless the pair is
+/// already passing starboard with a straight-line miss of at least half the
+/// separation, where crossing over to port would cost more than it buys. A
+/// near collision course gives port on both sides, whatever their rounding.
+fn latch_pass(c: &Contact, w: Vec2, p: &Params) -> Pass {
+    if !c.cooperative {
+        return Pass::Either;
+    }
+    let cross = pass_cross(c, w);
+    let miss = cross.abs() / w.norm().max(f64::MIN_POSITIVE);
+    if cross > 0.0 && miss >= 0.5 * separation(c, p) {
+        Pass::Starboard
+    } else {
+        Pass::Port
+    }
+}
+
+/// The candidate headings (step 2), right to left, then the bearing if reachable.
+fn candidates(psi: f64, bearing: f64, p: &Params) -> Vec<f64> {
+    let reach = p.omega_max * p.cone_lookahead;
+    let k = (reach / p.cone_resolution).ceil().max(1.0) as i64;
+    // `reach * i / k` is odd in `i` bit for bit, so the fan is exactly symmetric about `psi`.
+    let mut out: Vec<f64> = (-k..=k).map(|i| wrap_angle(psi + reach * i as f64 / k as f64)).collect();
+    if wrap_angle(bearing - psi).abs() <= reach {
+        out.push(bearing);
+    }
+    out
+}
+
+/// Distance of a heading from the bearing [rad]: what the law minimises.
+fn cost(heading: f64, bearing: f64) -> f64 {
+    wrap_angle(heading - bearing).abs()
+}
+
+fn side_of(heading: f64, bearing: f64) -> Side {
+    if wrap_angle(heading - bearing) > 0.0 {
+        Side::Left
+    } else {
+        Side::Right
+    }
+}
+
+/// The nearest-to-bearing candidate among `it` (strictly less: the first, i.e.
+/// the rightmost of the fan, wins a tie).
+fn nearest(it: impl Iterator<Item = f64>, bearing: f64) -> Option<f64> {
+    let mut best: Option<(f64, f64)> = None;
+    for c in it {
+        let k = cost(c, bearing);
+        // (`Option::is_none_or` would read better but needs Rust 1.82; the MSRV is 1.80.)
+        let better = match best {
+            Some((bk, _)) => k < bk,
+            None => true,
+        };
+        if better {
+            best = Some((k, c));
+        }
+    }
+    best.map(|(_, c)| c)
+}
+
+/// `cone`: the signed collision-cone law of this module.
+pub struct ConePolicy;
+
+impl Policy for ConePolicy {
+    fn decide(&self, s: &Situation<'_>, memory: &mut Memory) -> Decision {
+        let p = s.params;
+        let psi = s.own.psi;
+        let speed = s.own.v;
+        let to_goal = s.target - s.own.position();
+        let bearing = to_goal.y.atan2(to_goal.x);
+        let contacts = contacts(s);
+        let cands = candidates(psi, bearing, p);
+        let unconstrained = nearest(cands.iter().copied(), bearing).expect("the fan is never empty");
+
+        // Per-pair conflict status (latched): a pair enters when it blocks the
+        // mission's heading, with its pass side; it leaves once the mission's
+        // heading is admissible against it (clear, and on its side), or when it is lost.
+        let own_v = s.own.velocity();
+        let mut events = Vec::new();
+        let close_limit = 2.0 * p.speed / p.omega_max;
+        let old = std::mem::take(&mut memory.cone.conflicts);
+        for (other, _) in old.iter() {
+            if !contacts.iter().any(|c| c.other == *other) {
+                events.push(PairEvent { other: *other, kind: PairEventKind::Forgotten });
+            }
+        }
+        for c in &contacts {
+            let w = own_v - c.v;
+            match old.get(&c.other) {
+                Some(&pass) if clear_for(c, unconstrained, speed, p) && passes_as(c, pass, unconstrained, speed, p) => {
+                    events.push(PairEvent { other: c.other, kind: PairEventKind::ExitDanger { distance: c.d } })
+                }
+                Some(&pass) => {
+                    memory.cone.conflicts.insert(c.other, pass);
+                }
+                None if !clear_for(c, unconstrained, speed, p) => {
+                    memory.cone.conflicts.insert(c.other, latch_pass(c, w, p));
+                    events.push(PairEvent {
+                        other: c.other,
+                        kind: PairEventKind::EnterDanger { distance: c.d, close: c.d < close_limit },
+                    });
+                }
+                None => {}
+            }
+        }
+        let conflicts = &memory.cone.conflicts;
+        // Admissible: clear of every contact, and on the latched side of every pair in conflict.
+        let admissible_strict = |h: f64| {
+            contacts.iter().all(|c| {
+                clear_for(c, h, speed, p)
+                    && match conflicts.get(&c.other) {
+                        Some(&pass) => passes_as(c, pass, h, speed, p),
+                        None => true,
+                    }
+            })
+        };
+        if admissible_strict(unconstrained) {
+            memory.cone.side = None;
+            return Decision { command: Command { omega: mission_omega(s), v: p.speed }, mode: Mode::Safe, events };
+        }
+        let mut admissible: Vec<f64> = cands.iter().copied().filter(|&h| admissible_strict(h)).collect();
+        if admissible.is_empty() {
+            // The convention leaves nothing: safety before convention, clear of every contact.
+            admissible =
+                cands.iter().copied().filter(|&h| contacts.iter().all(|c| clear_for(c, h, speed, p))).collect();
+        }
+        let (mut right, mut left): (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
+        for c in admissible {
+            match side_of(c, bearing) {
+                Side::Right => right.push(c),
+                Side::Left => left.push(c),
+            }
+        }
+        let best_right = nearest(right.into_iter(), bearing);
+        let best_left = nearest(left.into_iter(), bearing);
+        let chosen = match (best_right, best_left) {
+            (Some(r), Some(l)) => {
+                let (cr, cl) = (cost(r, bearing), cost(l, bearing));
+                let side = match memory.cone.side {
+                    // Hysteresis: switch only when the other side is better by the margin.
+                    Some(Side::Right) if cl + p.cone_switch_margin < cr => Side::Left,
+                    Some(Side::Right) => Side::Right,
+                    Some(Side::Left) if cr + p.cone_switch_margin < cl => Side::Right,
+                    Some(Side::Left) => Side::Left,
+                    // Fresh conflict: right unless left is nearer by the bias.
+                    None if cl + p.cone_right_bias < cr => Side::Left,
+                    None => Side::Right,
+                };
+                Some((side, if side == Side::Right { r } else { l }))
+            }
+            (Some(r), None) => Some((Side::Right, r)),
+            (None, Some(l)) => Some((Side::Left, l)),
+            (None, None) => None,
+        };
+        let omega = match chosen {
+            Some((side, heading)) => {
+                memory.cone.side = Some(side);
+                (p.k_heading * wrap_angle(heading - psi)).clamp(-p.omega_max, p.omega_max)
+            }
+            None => {
+                // Deadlock: nothing reachable is clear. Keep turning hard to the
+                // side already taken; with none, turn right.
+                let side = *memory.cone.side.get_or_insert(Side::Right);
+                if side == Side::Right {
+                    -p.omega_max
+                } else {
+                    p.omega_max
+                }
+            }
+        };
+        Decision { command: Command { omega, v: p.speed }, mode: Mode::Danger, events }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamics::Kinematics;
+    use crate::params::PolicyName;
+    use crate::policy::{policy_for, Neighbour};
+    use std::f64::consts::PI;
+
+    fn kin(x: f64, y: f64, psi: f64) -> Kinematics {
+        Kinematics { x, y, psi, v: 5.0 }
+    }
+
+    fn decide(me: Kinematics, target: Vec2, others: &[(u32, Kinematics)], memory: &mut Memory) -> Decision {
+        let params = Params { policy: PolicyName::Cone, ..Params::default() };
+        let neighbours: Vec<Neighbour> =
+            others.iter().map(|&(id, kin)| Neighbour { id, kin, cooperative: true }).collect();
+        let s = Situation { id: 0, own: me, target, neighbours: &neighbours, obstacles: &[], params: &params };
+        policy_for(PolicyName::Cone).decide(&s, memory)
+    }
+
+    #[test]
+    fn fan_mirrors_exactly_and_includes_the_bearing() {
+        let p = Params::default();
+        let c = candidates(0.3, 0.5, &p);
+        let mirrored = candidates(-0.3, -0.5, &p);
+        let k = (c.len() - 2) / 2;
+        assert_eq!(*c.last().unwrap(), 0.5);
+        // The mirror of the fan is the mirrored fan, bit for bit, in reverse order.
+        for i in 0..=2 * k {
+            assert_eq!(mirrored[i], -c[2 * k - i], "{i}");
+        }
+        assert_eq!(*mirrored.last().unwrap(), -0.5);
+        // A bearing out of reach is not a candidate.
+        assert_eq!(candidates(0.0, 3.0, &p).len(), 2 * k + 1);
+    }
+
+    #[test]
+    fn no_contacts_flies_the_mission() {
+        let mut m = Memory::default();
+        let d = decide(kin(0.0, 0.0, 0.0), Vec2::new(1.0, 1.0), &[], &mut m);
+        assert_eq!(d.mode, Mode::Safe);
+        assert_eq!(d.command.omega, 5.0);
+        assert!(d.events.is_empty());
+    }
+
+    #[test]
+    fn head_on_tie_turns_right_and_keeps_the_side() {
+        let mut m = Memory::default();
+        let d = decide(kin(0.0, 0.0, 0.0), Vec2::new(10.0, 0.0), &[(1, kin(2.9, 0.0, PI))], &mut m);
+        assert_eq!(d.mode, Mode::Danger);
+        assert!(d.command.omega < 0.0, "{:?}", d.command);
+        assert_eq!(m.cone.side, Some(Side::Right));
+        assert!(matches!(
+            d.events[..],
+            [PairEvent { other: Other::Vehicle(1), kind: PairEventKind::EnterDanger { .. } }]
+        ));
+        assert_eq!(m.cone.conflicts.get(&Other::Vehicle(1)), Some(&Pass::Port));
+        // A neighbour slightly right of the track is still passed port to port
+        // (the rules of the air), from memory or afresh.
+        let d = decide(kin(0.0, 0.0, 0.0), Vec2::new(10.0, 0.0), &[(1, kin(2.9, -0.05, PI))], &mut m);
+        assert!(d.command.omega < 0.0);
+        assert!(d.events.is_empty());
+        let d = decide(kin(0.0, 0.0, 0.0), Vec2::new(10.0, 0.0), &[(1, kin(2.9, -0.05, PI))], &mut Memory::default());
+        assert!(d.command.omega < 0.0);
+        // Already passing starboard by more than half the separation: widened that way, a left turn.
+        let mut m = Memory::default();
+        let d = decide(kin(0.0, 0.0, 0.0), Vec2::new(10.0, 0.0), &[(1, kin(2.8, -0.8, PI))], &mut m);
+        assert!(d.command.omega > 0.0, "{d:?} {m:?}");
+        assert_eq!(m.cone.conflicts.get(&Other::Vehicle(1)), Some(&Pass::Starboard));
+    }
+
+    #[test]
+    fn chosen_heading_is_clear_and_nearest_the_bearing() {
+        let p = Params::default();
+        let me = kin(0.0, 0.0, 0.0);
+        // Head-on with a 0.6 m offset: the needed right turn (~0.45 rad) is
+        // below the saturation of K_psi = 10, so omega reveals the chosen heading.
+        let other = kin(2.8, 0.6, PI);
+        let mut m = Memory::default();
+        let d = decide(me, Vec2::new(10.0, 0.0), &[(1, other)], &mut m);
+        assert_eq!(d.mode, Mode::Danger);
+        let c = Contact {
+            other: Other::Vehicle(1),
+            p: me.position() - other.position(),
+            v: other.velocity(),
+            d: 0.0,
+            radius: 0.0,
+            cooperative: true,
+        };
+        let pass = m.cone.conflicts[&Other::Vehicle(1)];
+        let admissible = |h: f64| clear_for(&c, h, 5.0, &p) && passes_as(&c, pass, h, 5.0, &p);
+        // Unsaturated: recover the chosen heading from omega; it is admissible,
+        // and every candidate nearer the bearing is not.
+        assert!(d.command.omega < 0.0 && d.command.omega.abs() < p.omega_max, "{d:?}");
+        {
+            let chosen = d.command.omega / p.k_heading;
+            assert!(admissible(chosen));
+            for h in candidates(0.0, 0.0, &p) {
+                if cost(h, 0.0) < cost(chosen, 0.0) - 1e-12 {
+                    assert!(!admissible(h), "{h} is admissible and nearer than {chosen}");
+                }
+            }
+        }
+        assert!(d.command.omega.abs() <= p.omega_max);
+    }
+
+    #[test]
+    fn deadlock_turns_right_at_full_rate() {
+        // Boxed in by two close neighbours converging from ahead on both sides.
+        let others = [
+            (1, kin(1.3, 0.3, PI)),
+            (2, kin(1.3, -0.3, PI)),
+            (3, kin(0.0, 1.25, -PI / 2.0)),
+            (4, kin(0.0, -1.25, PI / 2.0)),
+        ];
+        let mut m = Memory::default();
+        let d = decide(kin(0.0, 0.0, 0.0), Vec2::new(10.0, 0.0), &others, &mut m);
+        assert_eq!(d.mode, Mode::Danger);
+        assert_eq!(d.command.omega, -5.0);
+        assert_eq!(m.cone.side, Some(Side::Right));
+    }
+}
