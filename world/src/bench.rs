@@ -136,7 +136,7 @@ pub struct Aggregate {
 }
 
 impl Aggregate {
-    fn add(&mut self, r: &BenchRun) {
+    pub fn add(&mut self, r: &BenchRun) {
         if self.runs == 0 && self.failed == 0 {
             self.min_separation = f64::INFINITY;
         }

@@ -131,6 +131,9 @@ pub enum Command {
         /// The repository root (where RESULTS.md and scenarios/ are).
         #[arg(long, default_value = ".")]
         repo: PathBuf,
+        /// Use the quick policy suite (the file says so).
+        #[arg(long)]
+        quick: bool,
     },
     /// A plain Zenoh router (a stand-in for zenohd).
     Router {

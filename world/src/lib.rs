@@ -105,8 +105,8 @@ pub fn run(cli: Cli) -> Result<()> {
             println!("runs: {}", b.csv.display());
             Ok(())
         }
-        Command::Report { repo } => {
-            let path = report::report(&repo)?;
+        Command::Report { repo, quick } => {
+            let path = report::report(&repo, quick)?;
             println!("wrote {}", path.display());
             Ok(())
         }

@@ -38,7 +38,8 @@ const DELAYS: &[f64] = &[0.0, 0.02, 0.04, 0.06, 0.08, 0.1, 0.12, 0.14, 0.16, 0.1
 const DELAY_CASES: &[&str] = &["paper-5.1", "paper-5.2", "head-on", "crossing-90", "circle-8"];
 
 /// Regenerates `RESULTS.md` (at `repo`) and its figures under `repo/results/`.
-pub fn report(repo: &Path) -> Result<PathBuf> {
+/// `quick` uses the quick policy suite (for tests); the file says so.
+pub fn report(repo: &Path, quick: bool) -> Result<PathBuf> {
     let out = repo.join("results");
     let scratch = out.join("scratch");
     std::fs::create_dir_all(&scratch).with_context(|| format!("creating {}", scratch.display()))?;
@@ -187,8 +188,92 @@ pub fn report(repo: &Path) -> Result<PathBuf> {
     }
     let _ = writeln!(md, "\nThe paper's guarantee rests on acting on the neighbour's present state. A delay of tau lets a closing pair come 2 v tau (0.1 m per 10 ms at 5 m/s each) closer before the maneuver starts, and the maneuver is latched from stale geometry; where the law already had no margin (head-on, crossing-90, circle-8 start too late whatever the delay) the delay only makes it worse, and on the paper's own scenario 5.2 a few tens of milliseconds are enough to lose separation. Non-monotone entries (a larger delay that happens to do better) are geometry, not robustness: the latched maneuver lands differently.\n");
 
+    beyond_the_paper(repo, &out, quick, &mut md)?;
+
     let _ = std::fs::remove_dir_all(&scratch);
     let path = repo.join("RESULTS.md");
     std::fs::write(&path, md).with_context(|| format!("writing {}", path.display()))?;
     Ok(path)
+}
+
+/// The physical limit (feasibility) and the policy suite, side by side.
+fn beyond_the_paper(repo: &Path, out: &Path, quick: bool, md: &mut String) -> Result<()> {
+    let base = scenario(repo, "paper-5.2", &[])?;
+    let p = &base.params;
+    let _ = writeln!(md, "## Beyond the paper: what is physically possible\n");
+    let _ = writeln!(md, "`uavca-world feasibility scenarios/paper-5.2.toml`: the minimum start distance from which two vehicles on a collision course can still keep R_s by turning at full rate at once (method in `common/src/feasibility.rs`: closed forms where they exist, else a bisection over exact arcs and every turn sense).\n");
+    let text = crate::feasibility_cmd::feasibility(&base, &out.join("feasibility"))?;
+    let _ = writeln!(md, "```text\n{}```\n", text);
+    let _ = writeln!(md, "![feasibility](results/feasibility/feasibility.png)\n");
+    let _ = writeln!(md, "This is why the paper's law fails where it does: it first acts at R_c^i = {} m, inside the cooperative limit for every encounter wider than about 75 degrees, and in a head-on encounter inside the limit even with a perfect link. A law must act from detection (R_d = {} m), and then the delay budget is what is left of R_d after the limit.\n", p.r_conflict_in, p.r_detect);
+
+    let jobs = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let bench_dir = out.join("bench");
+    let b = crate::bench::bench(repo, &bench_dir, quick, jobs)?;
+    let _ = writeln!(md, "## Ranking the laws: one suite for every policy\n");
+    let _ = writeln!(
+        md,
+        "`uavca-world bench-policies{}`: {} runs per policy — the paper's scenarios, head-on, crossings at 30 to 150 degrees, circles of 4 to 32, 100 seeded random crossings of 2 to 6 vehicles, an obstacle and two intruder cases — each at link delays 0, 0.02, 0.05 and 0.1 s, with and without compensation. Every run is in `results/bench/bench.csv`.\n",
+        if quick { " --quick" } else { "" },
+        b.runs.len() / crate::bench::POLICIES.len()
+    );
+    if quick {
+        let _ = writeln!(md, "*(This file was generated with the quick suite: the numbers below are a subset.)*\n");
+    }
+    let _ = writeln!(md, "{}\n", b.table);
+    for m in ["los-share", "min-separation", "arrivals", "path-ratio"] {
+        let _ = writeln!(md, "![{m}](results/bench/bench-{m}.png)");
+    }
+    md.push('\n');
+    // Headline and critical delays, computed from the runs.
+    let _ = writeln!(md, "### Headline\n");
+    let agg = |policy: &str, delay: Option<f64>, comp: Option<bool>| {
+        let mut a = crate::bench::Aggregate::default();
+        for r in b.runs.iter().filter(|r| {
+            r.policy == policy && delay.is_none_or(|d| r.delay == d) && comp.is_none_or(|c| r.compensate == c)
+        }) {
+            a.add(r);
+        }
+        a
+    };
+    let delays: Vec<f64> = {
+        let mut d: Vec<f64> = b.runs.iter().map(|r| r.delay).collect();
+        d.sort_by(f64::total_cmp);
+        d.dedup();
+        d
+    };
+    for policy in crate::bench::POLICIES {
+        let all = agg(policy, None, None);
+        let zero = agg(policy, Some(0.0), Some(false));
+        let critical = delays
+            .iter()
+            .copied()
+            .find(|&d| d > 0.0 && agg(policy, Some(d), Some(false)).los_share() > zero.los_share() + 0.05);
+        let comp_gain: Vec<String> = delays
+            .iter()
+            .filter(|&&d| d > 0.0)
+            .map(|&d| {
+                format!(
+                    "{:.0}% → {:.0}% at {d} s",
+                    100.0 * agg(policy, Some(d), Some(false)).los_share(),
+                    100.0 * agg(policy, Some(d), Some(true)).los_share()
+                )
+            })
+            .collect();
+        let _ = writeln!(
+            md,
+            "- **{policy}**: runs with LoS {:.0}% overall ({:.0}% at zero delay), min separation {:.3} m, mean path ratio {:.3}; {}; compensation, runs with LoS: {}.",
+            100.0 * all.los_share(),
+            100.0 * zero.los_share(),
+            all.min_separation,
+            all.mean_path_ratio(),
+            match critical {
+                Some(d) => format!("starts losing separation (LoS share up by more than 5 points over zero delay) at {d} s"),
+                None => "its LoS share does not rise by more than 5 points at any delay of the suite".to_string(),
+            },
+            comp_gain.join(", ")
+        );
+    }
+    let _ = writeln!(md, "\nWhat the numbers say: `none` shows what the geometry alone does. The paper's law (`paper`) acts only inside R_c^i and so, as the feasibility table predicts, loses separation in most wide encounters even without delay; where it already keeps R_s (its own scenario 5.2) a few tens of milliseconds of delay break it. `cone` acts from R_d on Theorem 1's own clear test, signed, with a pass-side rule, and keeps R_s in nearly every run at zero delay; it degrades once the delay approaches the budget of the feasibility section. `orca` (through `dodgy_2d`) treats the vehicles as if they could change velocity at once: the unicycle cannot (bounded turn rate, no slowing below v_min), so its reciprocal guarantee does not carry over and it loses separation often. Compensation extrapolates stale states along their reported turn rate but cannot bring back states the link never delivered (a delayed link also detects later); what it buys per law and delay is in the lines above, measured, not assumed.\n");
+    Ok(())
 }

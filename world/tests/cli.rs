@@ -174,13 +174,14 @@ fn report_regenerates_results_and_figures() {
     for f in std::fs::read_dir(repo("scenarios")).unwrap().flatten() {
         std::fs::copy(f.path(), dir.join("scenarios").join(f.file_name())).unwrap();
     }
-    let o = world().args(["report", "--repo"]).arg(&dir).output().unwrap();
+    let o = world().args(["report", "--quick", "--repo"]).arg(&dir).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let md = std::fs::read_to_string(dir.join("RESULTS.md")).unwrap();
     assert!(md.contains("uavca-world report"));
     // Every figure the text links to exists.
     let links: Vec<&str> = md.split("](").skip(1).map(|s| s.split(')').next().unwrap()).collect();
-    assert!(links.len() >= 8, "{links:?}");
+    assert!(links.len() >= 13, "{links:?}");
+    assert!(md.contains("head-on, cooperative: 2.236 m") && md.contains("| cone | all |"), "{md}");
     for l in links {
         let p = dir.join(l);
         assert!(std::fs::read(&p).unwrap().starts_with(b"\x89PNG"), "{}", p.display());
