@@ -105,7 +105,7 @@ pub struct BenchRun {
     pub result: Result<Summary, String>,
 }
 
-fn fly(case: &Case, policy: &str, delay: f64, compensate: bool) -> Result<Summary, String> {
+pub fn fly(case: &Case, policy: &str, delay: f64, compensate: bool) -> Result<Summary, String> {
     let o = vec![
         format!("params.policy={policy}"),
         format!("link.delay={delay}"),

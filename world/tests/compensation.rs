@@ -1,0 +1,36 @@
+//! Delay compensation on the policy suite's head-on and crossing cases (issue 5):
+//! with 50 ms of link delay, extrapolating neighbours along their reported
+//! turn rate reduces loss of separation.
+
+use std::path::PathBuf;
+use uavca_world::bench::{fly, suite};
+
+fn totals(policy: &str, compensate: bool) -> (u32, u32) {
+    let repo = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let cases = suite(&repo, false).unwrap();
+    let mut los = 0;
+    let mut collisions = 0;
+    for c in cases.iter().filter(|c| c.group == "head-on" || c.group == "crossing") {
+        let s = fly(c, policy, 0.05, compensate).unwrap();
+        los += s.los_events;
+        collisions += s.collisions;
+    }
+    (los, collisions)
+}
+
+#[test]
+fn compensation_reduces_loss_of_separation_at_50_ms() {
+    // Measured (RESULTS.md): cone 2 -> 0 LoS, orca 7 -> 4 LoS; the paper's law
+    // loses separation in these cases even without delay (it acts inside
+    // R_c_in, below the feasibility limit), so its LoS count cannot fall, but
+    // compensation removes its collisions (3 -> 0).
+    for policy in ["cone", "orca"] {
+        let (off, _) = totals(policy, false);
+        let (on, _) = totals(policy, true);
+        assert!(on < off, "{policy}: LoS {off} without compensation, {on} with");
+    }
+    let (los_off, coll_off) = totals("paper", false);
+    let (los_on, coll_on) = totals("paper", true);
+    assert!(los_on <= los_off, "paper LoS {los_off} -> {los_on}");
+    assert!(coll_on < coll_off, "paper collisions {coll_off} -> {coll_on}");
+}
