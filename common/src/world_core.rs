@@ -38,6 +38,9 @@ impl<T> From<Option<T>> for Answer<T> {
     }
 }
 
+/// The answers of a merged step: states and commands, each aligned with the truths.
+pub type StepAnswers = (Vec<Answer<StateReport>>, Vec<Answer<CommandReply>>);
+
 /// The transport between the world and its agents, one lockstep tick at a time.
 /// Each answer is aligned with its request.
 pub trait Fleet {
@@ -56,7 +59,7 @@ pub trait Fleet {
         tick: u64,
         truths: &[Truth],
         pictures: &[(u32, Vec<StateReport>)],
-    ) -> Result<(Vec<Answer<StateReport>>, Vec<Answer<CommandReply>>), FleetAbort> {
+    ) -> Result<StepAnswers, FleetAbort> {
         let s = self.states(tick, truths)?;
         let c = self.commands(tick, pictures)?;
         Ok((s, c))

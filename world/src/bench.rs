@@ -228,7 +228,7 @@ pub fn bench(repo: &Path, out: &Path, quick: bool, jobs: usize) -> Result<BenchO
                 drop(d);
                 match &bar {
                     Some(b) => b.inc(1),
-                    None if n % 200 == 0 || n == grid.len() => eprintln!("[{n}/{}] runs", grid.len()),
+                    None if n.is_multiple_of(200) || n == grid.len() => eprintln!("[{n}/{}] runs", grid.len()),
                     None => {}
                 }
             });
@@ -313,11 +313,15 @@ pub fn bench(repo: &Path, out: &Path, quick: bool, jobs: usize) -> Result<BenchO
         .with_context(|| format!("writing {}", out.join("bench.md").display()))?;
 
     // One plot per metric against the delay, a line per policy and compensation.
-    let metrics: [(&str, &str, fn(&Aggregate) -> f64); 4] = [
+    type Metric = (&'static str, &'static str, fn(&Aggregate) -> f64);
+    let metrics: [Metric; 7] = [
         ("los-share", "share of runs with LoS", Aggregate::los_share),
+        ("collisions", "collisions per run", |a| a.collisions as f64 / a.runs.max(1) as f64),
+        ("min-separation", "min separation [m]", |a| a.min_separation),
         ("arrivals", "share of vehicles arrived", Aggregate::arrival_share),
         ("path-ratio", "mean path ratio", Aggregate::mean_path_ratio),
-        ("min-separation", "min separation [m]", |a| a.min_separation),
+        ("time-to-goal", "mean time to goal [s]", Aggregate::mean_ttg),
+        ("control-effort", "mean control effort [rad]", Aggregate::mean_effort),
     ];
     for (stem, label, f) in metrics {
         let mut series: BTreeMap<String, Vec<(f64, f64, Option<f64>)>> = BTreeMap::new();

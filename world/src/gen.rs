@@ -8,10 +8,9 @@ use uavca_common::Scenario;
 
 fn params(common: &GenCommon) -> Result<Params> {
     // The policy name goes through the scenario validation, so a bad name is refused the same way.
-    let text = format!(
-        "name = \"x\"\n[sim]\ndt = 0.01\nduration = 1.0\n[[vehicles]]\nid = 0\nstart = [0.0, 0.0]\ngoal = [1.0, 1.0]\n"
-    );
-    let (s, _) = Scenario::parse(&text, &[format!("params.policy={}", common.policy)]).context("--policy")?;
+    let text =
+        "name = \"x\"\n[sim]\ndt = 0.01\nduration = 1.0\n[[vehicles]]\nid = 0\nstart = [0.0, 0.0]\ngoal = [1.0, 1.0]\n";
+    let (s, _) = Scenario::parse(text, &[format!("params.policy={}", common.policy)]).context("--policy")?;
     Ok(s.params)
 }
 

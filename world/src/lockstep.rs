@@ -8,7 +8,7 @@ use std::time::{Duration, Instant};
 use uavca_common::messages::{CommandReply, StateReport, Truth};
 use uavca_common::record::EventRow;
 use uavca_common::wire::Message;
-use uavca_common::world_core::{Answer, Fleet, FleetAbort};
+use uavca_common::world_core::{Answer, Fleet, FleetAbort, StepAnswers};
 
 pub struct ZenohFleet<'a> {
     pub net: &'a mut WorldNet,
@@ -62,7 +62,7 @@ impl<'a> ZenohFleet<'a> {
 
 impl Fleet for ZenohFleet<'_> {
     fn states(&mut self, tick: u64, truths: &[Truth]) -> Result<Vec<Answer<StateReport>>, FleetAbort> {
-        if tick % 50 == 0 {
+        if tick.is_multiple_of(50) {
             tracing::info!("tick {tick}");
         }
         let sent = self.send_truths(truths, |t| Message::Truth(*t))?;
@@ -112,7 +112,7 @@ impl Fleet for ZenohFleet<'_> {
         tick: u64,
         truths: &[Truth],
         pictures: &[(u32, Vec<StateReport>)],
-    ) -> Result<(Vec<Answer<StateReport>>, Vec<Answer<CommandReply>>), FleetAbort> {
+    ) -> Result<StepAnswers, FleetAbort> {
         let by_id: BTreeMap<u32, &Vec<StateReport>> = pictures.iter().map(|(id, p)| (*id, p)).collect();
         let empty = Vec::new();
         let sent = self.send_truths(truths, |t| Message::Step {

@@ -101,13 +101,13 @@ pub fn write_mcap(path: &Path, scenario_name: &str, rows: &[TrajectoryRow], even
     let meta = BTreeMap::from([("scenario".to_string(), scenario_name.to_string())]);
     let mut channels: BTreeMap<u32, (u16, u16, u16)> = BTreeMap::new();
     for r in rows {
-        if !channels.contains_key(&r.id) {
+        if let std::collections::btree_map::Entry::Vacant(slot) = channels.entry(r.id) {
             let c = (
                 log.w.add_channel(s_state, &state_topic(r.id), "json", &meta)?,
                 log.w.add_channel(s_cmd, &command_topic(r.id), "json", &meta)?,
                 log.w.add_channel(s_mode, &mode_topic(r.id), "json", &meta)?,
             );
-            channels.insert(r.id, c);
+            slot.insert(c);
         }
     }
     let c_events = log.w.add_channel(s_event, EVENTS_TOPIC, "json", &meta)?;

@@ -117,7 +117,7 @@ pub fn run_realtime(core: &mut WorldCore, net: &mut WorldNet) -> Result<(), Flee
     let start = Instant::now();
     while let Some(truths) = core.begin_tick() {
         let tick = core.tick();
-        if tick % 50 == 0 {
+        if tick.is_multiple_of(50) {
             tracing::info!("tick {tick}");
         }
         let tick_start = start + dt * tick as u32;

@@ -221,7 +221,7 @@ fn beyond_the_paper(repo: &Path, out: &Path, quick: bool, md: &mut String) -> Re
         let _ = writeln!(md, "*(This file was generated with the quick suite: the numbers below are a subset.)*\n");
     }
     let _ = writeln!(md, "{}\n", b.table);
-    for m in ["los-share", "min-separation", "arrivals", "path-ratio"] {
+    for m in ["los-share", "collisions", "min-separation", "arrivals", "path-ratio", "time-to-goal", "control-effort"] {
         let _ = writeln!(md, "![{m}](results/bench/bench-{m}.png)");
     }
     md.push('\n');

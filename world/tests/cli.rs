@@ -225,7 +225,7 @@ fn bench_policies_quick_ranks_every_policy_on_the_same_runs() {
     assert_eq!(cases("none"), cases("cone"));
     let md = std::fs::read_to_string(dir.join("bench.md")).unwrap();
     assert!(md.contains("| cone | all |") && md.contains("| orca | all |"), "{md}");
-    for m in ["los-share", "arrivals", "path-ratio", "min-separation"] {
+    for m in ["los-share", "collisions", "min-separation", "arrivals", "path-ratio", "time-to-goal", "control-effort"] {
         assert!(dir.join(format!("bench-{m}.png")).is_file(), "{m}");
     }
 }

@@ -80,7 +80,7 @@ pub(super) fn validate(s: &mut Scenario) -> Result<Vec<Warning>, ScenarioError> 
     positive("params.k_heading", p.k_heading)?;
     positive("params.goal_radius", p.goal_radius)?;
     positive("params.stale_after", p.stale_after)?;
-    if !(p.horizon > 0.0) {
+    if p.horizon.is_nan() || p.horizon <= 0.0 {
         return Err(invalid("params.horizon", p.horizon, "must be greater than 0 (inf for no horizon)"));
     }
     non_negative("params.cone_margin", p.cone_margin)?;
