@@ -229,3 +229,23 @@ fn bench_policies_quick_ranks_every_policy_on_the_same_runs() {
         assert!(dir.join(format!("bench-{m}.png")).is_file(), "{m}");
     }
 }
+
+#[test]
+fn a_sweep_can_fly_agent_processes() {
+    let dir = tmp("sweep-run");
+    let o = world()
+        .arg("sweep")
+        .arg(repo("scenarios/paper-5.2.toml"))
+        .args(["--vary", "link.delay=0,0.03", "--engine", "run", "--jobs", "1", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(dir.join("sweep.csv")).unwrap();
+    assert_eq!(csv.lines().filter(|l| l.contains(",ok,")).count(), 2, "{csv}");
+    // Each cell is a full run folder written by `uavca-world run`.
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("runs/0000/summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["engine"], "run");
+    assert_eq!(summary["min_vehicle_separation"].as_f64().unwrap(), 1.199377851630144);
+}
