@@ -249,3 +249,42 @@ fn run_joins_a_router_it_does_not_own() {
     let sim_dir = tmp("ext-sim");
     assert!(fly("sim", "scenarios/paper-5.2.toml", &["link.delay=0.03"], &sim_dir) == read(&dir, "trajectory.csv"));
 }
+
+#[test]
+fn an_arrived_vehicles_agent_waits_quietly_for_the_end() {
+    // Vehicle 0 arrives after ~0.4 s; vehicle 1 flies ~2 s more. Agent 0 hears
+    // nothing meanwhile: with --idle 0.3 it must check the world is alive and
+    // keep waiting, then exit cleanly at the end.
+    let dir = tmp("idle");
+    let file = dir.join("short.toml");
+    std::fs::write(
+        &file,
+        "name = \"short\"\n[sim]\ndt = 0.01\nduration = 4.0\nclock = \"realtime\"\n[[vehicles]]\nid = 0\nstart = [0.0, 0.0]\ngoal = [2.0, 0.0]\n[[vehicles]]\nid = 1\nstart = [0.0, 5.0]\ngoal = [12.0, 5.0]\n",
+    )
+    .unwrap();
+    let ep = free_endpoint();
+    let mut w = Proc::start(
+        world().arg("serve").arg(&file).args(["--listen", &ep, "--run", "idle", "--out"]).arg(dir.join("run")),
+    );
+    w.wait_line("serving run", T);
+    let mut a0 = Proc::start(Command::new(bin("uavca-agent")).args([
+        "--id",
+        "0",
+        "--connect",
+        &ep,
+        "--run",
+        "idle",
+        "--idle",
+        "0.3",
+    ]));
+    let mut a1 = agent(1, &ep, "idle");
+    let (status, out) = w.wait_exit(T);
+    assert!(status.success(), "{out}");
+    for a in [&mut a0, &mut a1] {
+        let (s, o) = a.wait_exit(T);
+        assert!(s.success(), "{o}");
+    }
+    let s = summary(&dir.join("run"));
+    assert_eq!(s["arrived"], 2);
+    assert!(s["vehicles"][0]["time_to_goal"].as_f64().unwrap() < 1.0 && s["sim_time"].as_f64().unwrap() > 2.0, "{s}");
+}

@@ -129,7 +129,12 @@ pub fn fly(cfg: AgentConfig) -> Result<()> {
     loop {
         let inbound = match rx.recv_timeout(cfg.idle) {
             Ok(i) => i,
-            Err(_) => bail!("no word from the world of run {run} for {:.0} s", cfg.idle.as_secs_f64()),
+            // Silence is normal once our vehicle has arrived (the world sends it
+            // nothing until the end): keep waiting while the world is alive.
+            Err(_) if world_alive(&session, &keys, cfg.idle) => continue,
+            Err(_) => {
+                bail!("no word from the world of run {run} for {:.0} s, and it does not answer", cfg.idle.as_secs_f64())
+            }
         };
         let payload = match inbound {
             Inbound::Interrupted => bail!("interrupted"),
@@ -181,5 +186,19 @@ pub fn fly(cfg: AgentConfig) -> Result<()> {
                 drops.count("unexpected");
             }
         }
+    }
+}
+
+/// Is the world's liveliness token still there? Asked with a timeout.
+fn world_alive(session: &Session, keys: &Keys, timeout: Duration) -> bool {
+    match session.liveliness().get(keys.world()).timeout(timeout.min(Duration::from_secs(5))).wait() {
+        Ok(replies) => {
+            let mut alive = false;
+            while let Ok(r) = replies.recv() {
+                alive |= r.result().is_ok();
+            }
+            alive
+        }
+        Err(_) => false,
     }
 }

@@ -19,7 +19,7 @@ struct Args {
     /// Give up if no world is found within this many seconds.
     #[arg(long, default_value_t = 30.0)]
     wait: f64,
-    /// Give up if the world says nothing for this many seconds during a run.
+    /// After this many seconds without a message, check that the world is still there (and give up if not).
     #[arg(long, default_value_t = 60.0)]
     idle: f64,
 }
