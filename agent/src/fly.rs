@@ -177,7 +177,7 @@ pub fn fly(cfg: AgentConfig) -> Result<()> {
                 }
             }
             Message::Control(Control::End) => {
-                tracing::info!(id = cfg.id, ?drops, "run over");
+                tracing::info!(id = cfg.id, ?drops, nonsense_ticks = pilot.dropped(), "run over");
                 return Ok(());
             }
             Message::Admission(_) => {}

@@ -13,6 +13,11 @@ pub struct Truth {
     pub t: f64,
     pub id: u32,
     pub kin: Kinematics,
+    /// The waypoint the vehicle is flying to (the world advances it with
+    /// [`crate::pilot::advance_waypoint`]), so a restarted agent resumes the route.
+    pub waypoint: u32,
+    /// The turn rate in force (the last valid command, saturated) [rad/s].
+    pub omega: f64,
 }
 
 /// `state/<id>`: a vehicle's state as it announces it; what neighbours receive.

@@ -43,13 +43,13 @@ pub struct Pilot {
     id: u32,
     scenario: Scenario,
     route: Vec<Vec2>,
-    waypoint: usize,
     policy: Box<dyn Policy>,
     memory: Memory,
     /// Newest state heard from each neighbour.
     heard: BTreeMap<u32, StateReport>,
     own: Option<Truth>,
-    last: Command,
+    /// Truths and neighbour states dropped for a tick that makes no sense.
+    dropped: u64,
     mode: Mode,
 }
 
@@ -63,12 +63,11 @@ impl Pilot {
         Ok(Pilot {
             id,
             route: spec.route(),
-            waypoint: 0,
             policy: policy_for(scenario.params.policy),
             memory: Memory::default(),
             heard: BTreeMap::new(),
             own: None,
-            last: Command { omega: 0.0, v: scenario.params.speed },
+            dropped: 0,
             mode: Mode::Safe,
             scenario: scenario.clone(),
         })
@@ -78,26 +77,39 @@ impl Pilot {
         self.id
     }
 
+    /// Messages dropped for a tick that makes no sense (stale truths, states from the future).
+    pub fn dropped(&self) -> u64 {
+        self.dropped
+    }
+
     /// Phase 1: the vehicle's own state arrives; answer with the state it announces.
     pub fn on_truth(&mut self, truth: &Truth) -> StateReport {
-        self.waypoint =
-            advance_waypoint(&self.route, self.waypoint, truth.kin.position(), self.scenario.params.goal_radius);
-        self.own = Some(*truth);
-        StateReport {
-            tick: truth.tick,
-            t: truth.t,
-            id: self.id,
-            kin: truth.kin,
-            omega: self.last.omega,
-            mode: self.mode,
+        // Truths that are not newer than the last one make no sense: ignore them.
+        if self.own.is_some_and(|o| truth.tick <= o.tick) {
+            self.dropped += 1;
+            return StateReport {
+                tick: truth.tick,
+                t: truth.t,
+                id: self.id,
+                kin: truth.kin,
+                omega: truth.omega,
+                mode: self.mode,
+            };
         }
+        self.own = Some(*truth);
+        StateReport { tick: truth.tick, t: truth.t, id: self.id, kin: truth.kin, omega: truth.omega, mode: self.mode }
     }
 
     /// Phase 2: the link's deliveries for this tick arrive; decide the command
     /// for the tick of the last truth. `None` before any truth has come.
     pub fn on_picture(&mut self, states: &[StateReport]) -> Option<CommandReply> {
+        let own = self.own?;
         for s in states {
-            if s.id == self.id {
+            // Our own echo, or a state from beyond the next tick (a tick that
+            // makes no sense): dropped and counted. One tick ahead is normal in
+            // realtime, where a neighbour's state can beat our own truth.
+            if s.id == self.id || s.tick > own.tick + 1 {
+                self.dropped += (s.id != self.id) as u64;
                 continue;
             }
             match self.heard.get(&s.id) {
@@ -107,7 +119,6 @@ impl Pilot {
                 }
             }
         }
-        let own = self.own?;
         let p = &self.scenario.params;
         // Forget neighbours not heard from for `stale_after` (SPEC 5).
         let stale_after = p.stale_after;
@@ -126,13 +137,12 @@ impl Pilot {
         let situation = Situation {
             id: self.id,
             own: own.kin,
-            target: self.route[self.waypoint],
+            target: self.route[(own.waypoint as usize).min(self.route.len() - 1)],
             neighbours: &neighbours,
             obstacles,
             params: p,
         };
         let decision = self.policy.decide(&situation, &mut self.memory);
-        self.last = decision.command;
         self.mode = decision.mode;
         Some(CommandReply { tick: own.tick, id: self.id, decision })
     }

@@ -232,7 +232,7 @@ impl WorldCore {
             .bodies
             .iter()
             .filter(|b| b.present && b.cooperative)
-            .map(|b| Truth { tick, t, id: b.id, kin: b.kin })
+            .map(|b| Truth { tick, t, id: b.id, kin: b.kin, waypoint: b.waypoint as u32, omega: b.cmd.omega })
             .collect();
         if truths.is_empty() {
             return None;
@@ -264,12 +264,14 @@ impl WorldCore {
         self.bodies.iter().filter(|b| b.present && b.cooperative).map(|b| (b.id, b.kin.x, b.kin.y)).collect()
     }
 
-    /// The states of this tick of the scripted intruders (they announce nothing themselves).
-    pub fn intruder_reports(&self) -> Vec<StateReport> {
+    /// The states of this tick of the flying vehicles for which `pick(id, cooperative)`
+    /// holds, from the truth: what the link carries for those that announce
+    /// nothing themselves (scripted intruders, vehicles whose agent is gone).
+    pub fn truth_reports(&self, pick: impl Fn(u32, bool) -> bool) -> Vec<StateReport> {
         let (tick, t) = (self.tick, self.time());
         self.bodies
             .iter()
-            .filter(|b| b.present && !b.cooperative)
+            .filter(|b| b.present && pick(b.id, b.cooperative))
             .map(|b| StateReport { tick, t, id: b.id, kin: b.kin, omega: b.cmd.omega, mode: b.mode })
             .collect()
     }

@@ -25,7 +25,12 @@ impl<'a> ZenohFleet<'a> {
 
     /// Gathers one answer of tick `tick` from each of `waiting`, until all are
     /// in, their agents left, or the timeout passes.
-    fn gather(&mut self, tick: u64, mut waiting: BTreeSet<u32>) -> Result<BTreeMap<u32, FromAgent>, FleetAbort> {
+    fn gather(
+        &mut self,
+        tick: u64,
+        mut waiting: BTreeSet<u32>,
+        wanted: fn(&FromAgent) -> bool,
+    ) -> Result<BTreeMap<u32, FromAgent>, FleetAbort> {
         let deadline = Instant::now() + self.timeout;
         let mut got = BTreeMap::new();
         loop {
@@ -36,6 +41,9 @@ impl<'a> ZenohFleet<'a> {
             let Some(m) = self.net.next(deadline)? else { return Ok(got) };
             if m.tick() != tick {
                 self.net.drops.count("stale_tick");
+            } else if !wanted(&m) {
+                // E.g. a state that missed phase 1 arriving in phase 2: not this phase's answer.
+                self.net.drops.count("late_for_its_phase");
             } else if waiting.remove(&m.id()) {
                 got.insert(m.id(), m);
             } else {
@@ -66,7 +74,7 @@ impl Fleet for ZenohFleet<'_> {
             tracing::info!("tick {tick}");
         }
         let sent = self.send_truths(truths, |t| Message::Truth(*t))?;
-        let mut got = self.gather(tick, sent)?;
+        let mut got = self.gather(tick, sent, |m| matches!(m, FromAgent::State(_)))?;
         Ok(truths
             .iter()
             .map(|t| {
@@ -91,7 +99,7 @@ impl Fleet for ZenohFleet<'_> {
                 sent.insert(*id);
             }
         }
-        let mut got = self.gather(tick, sent.clone())?;
+        let mut got = self.gather(tick, sent.clone(), |m| matches!(m, FromAgent::Command(_)))?;
         Ok(pictures
             .iter()
             .map(|(id, _)| {
@@ -119,7 +127,7 @@ impl Fleet for ZenohFleet<'_> {
             truth: *t,
             picture: by_id.get(&t.id).map_or(&empty, |p| *p).clone(),
         })?;
-        let mut got = self.gather(tick, sent)?;
+        let mut got = self.gather(tick, sent, |m| matches!(m, FromAgent::StepReply(..)))?;
         let mut states = Vec::new();
         let mut commands = Vec::new();
         for t in truths {

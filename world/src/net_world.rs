@@ -154,9 +154,17 @@ impl WorldNet {
         Self::publish(&self.picture, id, m)
     }
 
-    /// Direct link: the world announces the intruders' states itself.
-    pub fn send_intruder_state(&self, s: &StateReport) -> Result<(), FleetAbort> {
-        Self::publish(&self.state, s.id, &Message::State(*s))
+    /// Direct link: the world announces the states of intruders and of
+    /// vehicles without an agent itself.
+    pub fn send_state_for(&self, s: &StateReport) -> Result<(), FleetAbort> {
+        match self.state.get(&s.id) {
+            Some(p) => p
+                .put(encode(&Message::State(*s)))
+                .wait()
+                .map_err(|e| FleetAbort(format!("publishing state {}: {e}", s.id))),
+            None => net::put(&self.session, &self.keys.state(s.id), encode(&Message::State(*s)))
+                .map_err(|e| FleetAbort(format!("{e:#}"))),
+        }
     }
 
     pub fn end_run(&self) -> Result<()> {

@@ -129,9 +129,11 @@ pub fn run_realtime(core: &mut WorldCore, net: &mut WorldNet) -> Result<(), Flee
                 net.send_truth(t.id, &Message::Truth(*t))?;
             }
         }
-        for s in core.intruder_reports() {
+        // Intruders, and vehicles whose agent is gone (the others keep seeing
+        // them, as they would a non-cooperative aircraft: SPEC 7).
+        for s in core.truth_reports(|id, cooperative| !cooperative || !net.presence.is_live(id)) {
             if direct {
-                net.send_intruder_state(&s)?;
+                net.send_state_for(&s)?;
             } else {
                 relay.send(core, &s, &receivers, Instant::now());
             }

@@ -48,5 +48,14 @@ pub fn render(s: &Summary) -> String {
         s.arrived,
         s.vehicles.iter().filter(|v| v.cooperative).count()
     ));
+    let c = &s.commands;
+    let dropped: u64 = s.wire_dropped.values().sum();
+    if c.missing + c.rejected + c.states_missing + c.states_mismatched + c.late + dropped > 0 {
+        // A lockstep run with any of these is no longer equal to `sim`: say so.
+        out.push_str(&format!(
+            "warning: commands missing {} · rejected {} · late {} · states missing {} · mismatched {} · wire payloads dropped {}\n",
+            c.missing, c.rejected, c.late, c.states_missing, c.states_mismatched, dropped
+        ));
+    }
     out
 }
