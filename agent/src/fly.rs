@@ -29,7 +29,7 @@ pub struct AgentConfig {
 fn fetch_manifest(session: &Session, cfg: &AgentConfig, deadline: Instant) -> Result<(Keys, Scenario)> {
     let selector = match &cfg.run {
         Some(run) => Keys::new(run)?.manifest(),
-        None => "uavca/*/manifest".to_string(),
+        None => Keys::manifest_any(),
     };
     let where_ = || format!("run {} at {}", cfg.run.as_deref().unwrap_or("(any)"), cfg.connect);
     loop {
@@ -75,7 +75,7 @@ pub fn fly(cfg: AgentConfig) -> Result<()> {
     let what = format!("{} (run {})", cfg.connect, cfg.run.as_deref().unwrap_or("(any)"));
     let session = net::open_within(net::client_config(&cfg.connect)?, cfg.wait, &what)?;
     let (keys, scenario) = fetch_manifest(&session, &cfg, deadline)?;
-    let run = keys.manifest().trim_start_matches("uavca/").trim_end_matches("/manifest").to_string();
+    let run = keys.run().to_string();
     let mut pilot = Pilot::new(&scenario, cfg.id).with_context(|| format!("joining run {run}"))?;
     let realtime = scenario.sim.clock == Clock::Realtime;
     let direct = scenario.link.mode == LinkMode::Direct;

@@ -148,10 +148,24 @@ impl DropCounts {
     }
 }
 
+static INTERRUPT_TARGETS: std::sync::Mutex<Vec<flume::Sender<Inbound>>> = std::sync::Mutex::new(Vec::new());
+static INTERRUPT_HANDLER: std::sync::OnceLock<Result<(), String>> = std::sync::OnceLock::new();
+
 /// Routes SIGINT/SIGTERM into a loop's channel, so every wait ends on it.
+/// The process-wide handler is installed once; each call adds a channel.
 pub fn interrupt_into(tx: flume::Sender<Inbound>) -> Result<()> {
-    ctrlc::set_handler(move || {
-        let _ = tx.send(Inbound::Interrupted);
-    })
-    .context("installing the Ctrl-C handler")
+    INTERRUPT_TARGETS.lock().map_err(|_| anyhow!("interrupt targets poisoned"))?.push(tx);
+    INTERRUPT_HANDLER
+        .get_or_init(|| {
+            ctrlc::set_handler(|| {
+                if let Ok(targets) = INTERRUPT_TARGETS.lock() {
+                    for t in targets.iter() {
+                        let _ = t.send(Inbound::Interrupted);
+                    }
+                }
+            })
+            .map_err(|e| e.to_string())
+        })
+        .clone()
+        .map_err(|e| anyhow!("installing the Ctrl-C handler: {e}"))
 }

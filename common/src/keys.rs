@@ -36,6 +36,16 @@ impl Keys {
         }
     }
 
+    /// The run name, the `<run>` of `uavca/<run>/...`.
+    pub fn run(&self) -> &str {
+        &self.prefix["uavca/".len()..]
+    }
+
+    /// The manifests of every run on a router: how an agent without `--run` finds the only one.
+    pub fn manifest_any() -> String {
+        "uavca/*/manifest".to_string()
+    }
+
     pub fn manifest(&self) -> String {
         format!("{}/manifest", self.prefix)
     }
@@ -93,6 +103,7 @@ mod tests {
     fn keys_and_ids() {
         let k = Keys::new("paper-5.2").unwrap();
         assert_eq!(k.state(3), "uavca/paper-5.2/state/3");
+        assert_eq!(k.run(), "paper-5.2");
         assert_eq!(k.id_of(&k.state(3)), Some((3, None)));
         assert_eq!(k.id_of(&k.alive(7, "abc")), Some((7, Some("abc".into()))));
         assert_eq!(k.id_of("uavca/other/state/3"), None);

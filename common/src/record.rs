@@ -57,7 +57,7 @@ pub fn trajectory_csv(rows: &[TrajectoryRow]) -> String {
 }
 
 /// Quotes a CSV field when it needs it.
-fn field(s: &str) -> String {
+pub fn csv_field(s: &str) -> String {
     if s.contains([',', '"', '\n']) {
         format!("\"{}\"", s.replace('"', "\"\""))
     } else {
@@ -69,7 +69,8 @@ pub fn events_csv(rows: &[EventRow]) -> String {
     let mut out = String::from(EVENTS_HEADER);
     out.push('\n');
     for e in rows {
-        let _ = writeln!(out, "{},{},{},{},{},{}", e.tick, e.t, e.id, e.kind, field(&e.other), field(&e.detail));
+        let _ =
+            writeln!(out, "{},{},{},{},{},{}", e.tick, e.t, e.id, e.kind, csv_field(&e.other), csv_field(&e.detail));
     }
     out
 }

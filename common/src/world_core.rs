@@ -417,6 +417,14 @@ pub fn run_ticks(core: &mut WorldCore, fleet: &mut dyn Fleet) -> Result<(), Flee
     Ok(())
 }
 
+/// Flies a scenario in process: the reference simulator, start to end.
+pub fn fly_in_process(scenario: &Scenario) -> Result<WorldCore, PilotError> {
+    let mut core = WorldCore::new(scenario);
+    let mut fleet = InProcessFleet::new(scenario)?;
+    run_ticks(&mut core, &mut fleet).expect("the in-process fleet never aborts");
+    Ok(core)
+}
+
 /// The in-process fleet: one [`Pilot`] per cooperative vehicle, called directly.
 pub struct InProcessFleet {
     pilots: BTreeMap<u32, Pilot>,

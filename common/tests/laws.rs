@@ -312,9 +312,16 @@ fn orca_runs_on_the_same_cases() {
 
 #[test]
 fn paper_on_the_same_cases_for_comparison() {
-    for (case, s) in cases("paper") {
-        report("paper", case, &fly(&s));
+    // The paper's law acts only inside R_c_in, below the feasibility limit of
+    // these encounters (SPEC 5): it loses separation on most of them.
+    let mut lost = 0;
+    let all = cases("paper");
+    for (case, s) in &all {
+        let f = fly(s);
+        report("paper", case, &f);
+        lost += (f.core.metrics.los_events > 0) as usize;
     }
+    assert!(lost * 2 > all.len(), "paper lost separation on {lost} of {} cases", all.len());
 }
 
 /// LoS count and minimum separation of `policy` on the compensation cases

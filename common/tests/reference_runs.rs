@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 use uavca_common::record::trajectory_csv;
-use uavca_common::world_core::{run_ticks, InProcessFleet, WorldCore};
+use uavca_common::world_core::WorldCore;
 use uavca_common::Scenario;
 
 fn scenario(name: &str, overrides: &[&str]) -> Scenario {
@@ -13,10 +13,7 @@ fn scenario(name: &str, overrides: &[&str]) -> Scenario {
 }
 
 fn fly(s: &Scenario) -> WorldCore {
-    let mut core = WorldCore::new(s);
-    let mut fleet = InProcessFleet::new(s).unwrap();
-    run_ticks(&mut core, &mut fleet).unwrap();
-    core
+    uavca_common::world_core::fly_in_process(s).unwrap()
 }
 
 #[test]

@@ -5,14 +5,11 @@
 use anyhow::{Context, Result};
 use std::collections::BTreeMap;
 use std::fmt::Write;
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
 use uavca_common::params::Params;
 use uavca_common::scenario::{circle, random_crossings, CircleSpec, RandomSpec};
 use uavca_common::summary::Summary;
-use uavca_common::world_core::{run_ticks, InProcessFleet, WorldCore};
+use uavca_common::world_core::fly_in_process;
 use uavca_common::Scenario;
 
 pub const POLICIES: &[&str] = &["none", "paper", "cone", "orca"];
@@ -113,9 +110,7 @@ pub fn fly(case: &Case, policy: &str, delay: f64, compensate: bool) -> Result<Su
     ];
     let (s, _) = Scenario::parse(&case.scenario.to_toml(), &o).map_err(|e| e.to_string())?;
     let started = std::time::Instant::now();
-    let mut core = WorldCore::new(&s);
-    let mut fleet = InProcessFleet::new(&s).map_err(|e| e.to_string())?;
-    run_ticks(&mut core, &mut fleet).map_err(|e| e.to_string())?;
+    let core = fly_in_process(&s).map_err(|e| e.to_string())?;
     Ok(Summary::new(&core, "sim", started.elapsed().as_secs_f64(), BTreeMap::new()))
 }
 
@@ -199,47 +194,19 @@ pub fn bench(repo: &Path, out: &Path, quick: bool, jobs: usize) -> Result<BenchO
         }
     }
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-    let bar = std::io::stderr().is_terminal().then(|| {
-        let b = indicatif::ProgressBar::new(grid.len() as u64);
-        b.set_style(
-            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} runs · ETA {eta}").expect("valid template"),
-        );
-        b
-    });
-    let next = AtomicUsize::new(0);
-    let done: Mutex<Vec<(usize, BenchRun)>> = Mutex::new(Vec::new());
-    std::thread::scope(|scope| {
-        for _ in 0..jobs.max(1) {
-            scope.spawn(|| loop {
-                let i = next.fetch_add(1, Ordering::SeqCst);
-                let Some(&(policy, case, delay, compensate)) = grid.get(i) else { break };
-                let result = fly(case, policy, delay, compensate);
-                let run = BenchRun {
-                    policy: policy.into(),
-                    case: case.name.clone(),
-                    group: case.group,
-                    delay,
-                    compensate,
-                    result,
-                };
-                let mut d = done.lock().expect("no panics under the lock");
-                d.push((i, run));
-                let n = d.len();
-                drop(d);
-                match &bar {
-                    Some(b) => b.inc(1),
-                    None if n.is_multiple_of(200) || n == grid.len() => eprintln!("[{n}/{}] runs", grid.len()),
-                    None => {}
-                }
-            });
-        }
-    });
-    if let Some(b) = &bar {
-        b.finish_and_clear();
-    }
-    let mut runs = done.into_inner().expect("workers are done");
-    runs.sort_by_key(|(i, _)| *i);
-    let runs: Vec<BenchRun> = runs.into_iter().map(|(_, r)| r).collect();
+    let runs: Vec<BenchRun> = crate::pool::parallel_map(
+        &grid,
+        jobs,
+        |(policy, case, delay, compensate)| format!("{policy} {} delay {delay} compensate {compensate}", case.name),
+        |&(policy, case, delay, compensate)| BenchRun {
+            policy: policy.into(),
+            case: case.name.clone(),
+            group: case.group,
+            delay,
+            compensate,
+            result: fly(case, policy, delay, compensate),
+        },
+    );
 
     // Every run.
     let mut csv = String::from("policy,group,case,delay,compensate,status,min_separation,los_events,collisions,arrived,vehicles,mean_path_ratio,mean_time_to_goal,mean_control_effort\n");
@@ -263,7 +230,7 @@ pub fn bench(repo: &Path, out: &Path, quick: bool, jobs: usize) -> Result<BenchO
                 );
             }
             Err(e) => {
-                let _ = writeln!(csv, "\"error: {}\",,,,,,,,", e.replace('"', "'"));
+                let _ = writeln!(csv, "{},,,,,,,,", uavca_common::record::csv_field(&format!("error: {e}")));
             }
         }
     }

@@ -10,6 +10,7 @@ pub mod lockstep;
 pub mod mcap_log;
 pub mod net_world;
 pub mod output;
+pub mod pool;
 pub mod presence;
 pub mod procs;
 pub mod realtime;
@@ -42,7 +43,7 @@ fn fly_distributed(
 ) -> Result<()> {
     let scenario = scenario_file::load(&args.scenario, &args.overrides)?;
     let run = match &net.run {
-        Some(r) => Keys::new(r)?.manifest().trim_start_matches("uavca/").trim_end_matches("/manifest").to_string(),
+        Some(r) => Keys::new(r)?.run().to_string(),
         None => Keys::sanitize(&scenario.name),
     };
     let attach = match (&net.listen, &net.connect) {

@@ -292,7 +292,7 @@ impl WorldNet {
             if Instant::now() >= deadline {
                 anyhow::bail!(
                     "run {}: no agent joined for vehicle(s) {:?} in time (start them with `uavca-agent --id N --connect {}`)",
-                    self.keys.manifest().trim_start_matches("uavca/").trim_end_matches("/manifest"),
+                    self.keys.run(),
                     self.presence.missing(),
                     self.attach.agent_endpoint()
                 );

@@ -4,15 +4,13 @@ use crate::output::{write_run, RunOutput};
 use anyhow::{Context, Result};
 use std::collections::BTreeMap;
 use std::path::Path;
-use uavca_common::world_core::{run_ticks, InProcessFleet, WorldCore};
+use uavca_common::world_core::fly_in_process;
 use uavca_common::Scenario;
 
 /// Flies a scenario in process and writes its run folder into `dir`.
 pub fn simulate(scenario: &Scenario, dir: &Path, mcap: Option<&Path>) -> Result<RunOutput> {
     let started = std::time::Instant::now();
-    let mut core = WorldCore::new(scenario);
-    let mut fleet = InProcessFleet::new(scenario).context("building the in-process pilots")?;
-    run_ticks(&mut core, &mut fleet)?;
+    let core = fly_in_process(scenario).context("building the in-process pilots")?;
     write_run(dir, &core, "sim", started.elapsed().as_secs_f64(), BTreeMap::new(), mcap)
 }
 
@@ -20,9 +18,7 @@ pub fn simulate(scenario: &Scenario, dir: &Path, mcap: Option<&Path>) -> Result<
 /// `summary.json` (for sweeps: no trajectory, plots or log). Returns the summary.
 pub fn simulate_quiet(scenario: &Scenario, dir: &Path) -> Result<uavca_common::summary::Summary> {
     let started = std::time::Instant::now();
-    let mut core = WorldCore::new(scenario);
-    let mut fleet = InProcessFleet::new(scenario).context("building the in-process pilots")?;
-    run_ticks(&mut core, &mut fleet)?;
+    let core = fly_in_process(scenario).context("building the in-process pilots")?;
     let summary = uavca_common::summary::Summary::new(&core, "sim", started.elapsed().as_secs_f64(), BTreeMap::new());
     crate::output::write_summary(dir, &core, &summary)?;
     Ok(summary)

@@ -3,12 +3,9 @@
 //! A failed run is a row with its error, never an aborted sweep.
 
 use anyhow::{bail, Context, Result};
-use indicatif::{ProgressBar, ProgressStyle};
 use std::collections::BTreeMap;
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
+use uavca_common::record::csv_field;
 use uavca_common::rng::{draw_unit, Stream};
 use uavca_common::Scenario;
 
@@ -161,14 +158,6 @@ fn fly_cell(spec: &SweepSpec, text: &str, base: &Scenario, cell: &Cell) -> Outco
     }
 }
 
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
-}
-
 /// Runs the sweep; returns the path of `sweep.csv`.
 pub fn sweep(spec: &SweepSpec) -> Result<PathBuf> {
     if spec.seeds == 0 {
@@ -181,39 +170,13 @@ pub fn sweep(spec: &SweepSpec) -> Result<PathBuf> {
         .with_context(|| format!("scenario file {} is not valid", spec.scenario.display()))?;
     std::fs::create_dir_all(&spec.out).with_context(|| format!("creating {}", spec.out.display()))?;
     let cells = cells(spec);
-    let bar = if std::io::stderr().is_terminal() {
-        let b = ProgressBar::new(cells.len() as u64);
-        b.set_style(
-            ProgressStyle::with_template("{bar:40} {pos}/{len} runs · {elapsed} elapsed · ETA {eta}")
-                .expect("valid template"),
-        );
-        Some(b)
-    } else {
-        None
-    };
-    let next = AtomicUsize::new(0);
-    let results: Mutex<BTreeMap<usize, Outcome>> = Mutex::new(BTreeMap::new());
-    std::thread::scope(|scope| {
-        for _ in 0..spec.jobs.max(1) {
-            scope.spawn(|| loop {
-                let i = next.fetch_add(1, Ordering::SeqCst);
-                let Some(cell) = cells.get(i) else { break };
-                let outcome = fly_cell(spec, &text, &base, cell);
-                let mut r = results.lock().expect("no panics while holding the lock");
-                r.insert(i, outcome);
-                let done = r.len();
-                drop(r);
-                match &bar {
-                    Some(b) => b.inc(1),
-                    None => eprintln!("[{done}/{}] run {i} {:?} seed {}", cells.len(), cell.values, cell.seed),
-                }
-            });
-        }
-    });
-    if let Some(b) = &bar {
-        b.finish_and_clear();
-    }
-    let results = results.into_inner().expect("workers are done");
+    let outcomes = crate::pool::parallel_map(
+        &cells,
+        spec.jobs,
+        |c| format!("run {} {:?} seed {}", c.index, c.values, c.seed),
+        |c| fly_cell(spec, &text, &base, c),
+    );
+    let results: BTreeMap<usize, Outcome> = cells.iter().map(|c| c.index).zip(outcomes).collect();
     let mut csv = String::from("index,");
     for v in &spec.vary {
         csv.push_str(&csv_field(&v.key));

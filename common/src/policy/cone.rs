@@ -52,7 +52,7 @@
 //! `cone_right_bias = 0` and a case whose pairs never latch a pass side (so
 //! without cooperative conflicts) the law is exactly mirror-symmetric.
 
-use super::{mission_omega, Memory, Policy, Situation};
+use super::{contacts, mission_omega, Contact, Memory, Policy, Situation};
 use crate::dynamics::Command;
 use crate::geometry::{is_clear, velocity, wrap_angle, Vec2};
 use crate::messages::{Decision, PairEvent, PairEventKind};
@@ -93,58 +93,6 @@ pub struct ConeMemory {
     /// Pairs in conflict and the pass side latched when the conflict began
     /// (like (23)'s maneuver, latched at entry); a pair leaves when it diverges.
     pub conflicts: BTreeMap<Other, Pass>,
-}
-
-/// A neighbour or obstacle as the clear test needs it.
-#[derive(Debug, Clone, Copy)]
-struct Contact {
-    other: Other,
-    /// `P = p_i - p_j` (9).
-    p: Vec2,
-    /// The contact's velocity `V_j` (zero for an obstacle).
-    v: Vec2,
-    /// Distance: centre to centre, or to an obstacle's surface [m].
-    d: f64,
-    /// Obstacle radius, 0 for vehicles.
-    radius: f64,
-    /// A cooperative vehicle, which follows the same pass convention.
-    cooperative: bool,
-}
-
-/// Every neighbour and obstacle within `R_d`: vehicles by id, then obstacles by index.
-fn contacts(s: &Situation<'_>) -> Vec<Contact> {
-    let own_p = s.own.position();
-    let r_d = s.params.r_detect;
-    let mut out = Vec::new();
-    for n in s.neighbours {
-        let p = own_p - n.kin.position();
-        let d = p.norm();
-        if d < r_d {
-            out.push(Contact {
-                other: Other::Vehicle(n.id),
-                p,
-                v: n.kin.velocity(),
-                d,
-                radius: 0.0,
-                cooperative: n.cooperative,
-            });
-        }
-    }
-    for (k, o) in s.obstacles.iter().enumerate() {
-        let p = own_p - o.center();
-        let d = p.norm() - o.radius;
-        if d < r_d {
-            out.push(Contact {
-                other: Other::Obstacle(k as u32),
-                p,
-                v: Vec2::zeros(),
-                d,
-                radius: o.radius,
-                cooperative: false,
-            });
-        }
-    }
-    out
 }
 
 /// The separation the law keeps from a contact: `R_s + cone_margin` (+ an obstacle's radius).
@@ -228,7 +176,6 @@ fn nearest(it: impl Iterator<Item = f64>, bearing: f64) -> Option<f64> {
     let mut best: Option<(f64, f64)> = None;
     for c in it {
         let k = cost(c, bearing);
-        // (`Option::is_none_or` would read better but needs Rust 1.82; the MSRV is 1.80.)
         let better = match best {
             Some((bk, _)) => k < bk,
             None => true,

@@ -43,6 +43,59 @@ pub struct Situation<'a> {
     pub params: &'a Params,
 }
 
+/// A neighbour or obstacle within `R_d`, as every law sees it (one place for
+/// the detection region (3) and obstacle surface distances).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Contact {
+    pub other: Other,
+    /// `P = p_i - p_j` (9).
+    pub p: Vec2,
+    /// The contact's velocity `V_j` (zero for an obstacle).
+    pub v: Vec2,
+    /// Distance: centre to centre, or to an obstacle's surface [m].
+    pub d: f64,
+    /// Obstacle radius, 0 for vehicles.
+    pub radius: f64,
+    /// A cooperative vehicle, which follows the same pass convention.
+    pub cooperative: bool,
+}
+
+/// Every neighbour and obstacle within `R_d`: vehicles by id, then obstacles by index.
+pub(crate) fn contacts(s: &Situation<'_>) -> Vec<Contact> {
+    let own_p = s.own.position();
+    let r_d = s.params.r_detect;
+    let mut out = Vec::new();
+    for n in s.neighbours {
+        let p = own_p - n.kin.position();
+        let d = p.norm();
+        if d < r_d {
+            out.push(Contact {
+                other: Other::Vehicle(n.id),
+                p,
+                v: n.kin.velocity(),
+                d,
+                radius: 0.0,
+                cooperative: n.cooperative,
+            });
+        }
+    }
+    for (k, o) in s.obstacles.iter().enumerate() {
+        let p = own_p - o.center();
+        let d = p.norm() - o.radius;
+        if d < r_d {
+            out.push(Contact {
+                other: Other::Obstacle(k as u32),
+                p,
+                v: Vec2::zeros(),
+                d,
+                radius: o.radius,
+                cooperative: false,
+            });
+        }
+    }
+    out
+}
+
 /// Per-pair memory a policy keeps between ticks; owned by the agent.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Memory {

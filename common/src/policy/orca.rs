@@ -64,34 +64,17 @@ fn v32(x: f64, y: f64) -> V32 {
 /// The neighbour agents (vehicles by id, then obstacles by index), relative to
 /// the deciding vehicle.
 fn agents(s: &Situation<'_>) -> Vec<Agent> {
-    let p = s.params;
-    let own = s.own.position();
-    let half = (p.r_safe / 2.0) as f32;
-    let mut out = Vec::new();
-    for n in s.neighbours {
-        let rel = n.kin.position() - own;
-        if rel.norm() < p.r_detect {
-            let v = n.kin.velocity();
-            out.push(Agent {
-                position: v32(rel.x, rel.y),
-                velocity: v32(v.x, v.y),
-                radius: half,
-                avoidance_responsibility: if n.cooperative { 1.0 } else { 0.0 },
-            });
-        }
-    }
-    for o in s.obstacles {
-        let rel = o.center() - own;
-        if rel.norm() - o.radius < p.r_detect {
-            out.push(Agent {
-                position: v32(rel.x, rel.y),
-                velocity: V32::ZERO,
-                radius: (o.radius + p.r_safe / 2.0) as f32,
-                avoidance_responsibility: 0.0,
-            });
-        }
-    }
-    out
+    let half = s.params.r_safe / 2.0;
+    super::contacts(s)
+        .iter()
+        .map(|c| Agent {
+            // Relative to the deciding vehicle: the contact's position is `-P`.
+            position: v32(-c.p.x, -c.p.y),
+            velocity: v32(c.v.x, c.v.y),
+            radius: (c.radius + half) as f32,
+            avoidance_responsibility: if c.cooperative { 1.0 } else { 0.0 },
+        })
+        .collect()
 }
 
 /// The one input on which `dodgy_2d` would draw a random direction: a

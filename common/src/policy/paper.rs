@@ -1,54 +1,13 @@
 //! The paper's law: per-pair modes with the conflict buffer (4.2), the latched
 //! emergency maneuver (23) with `rho` from (26), and the influence-weighted sum (30)–(31).
 
-use super::{mission_omega, Memory, Policy, Situation};
+use super::{contacts, mission_omega, Contact, Memory, Policy, Situation};
 use crate::dynamics::Command;
-use crate::geometry::{gamma, is_clear, wrap_angle, Vec2};
+use crate::geometry::{gamma, is_clear, wrap_angle};
 use crate::messages::{Decision, PairEvent, PairEventKind};
 use crate::modes::{step_pair, Latched, Mode, Other, Transition};
 use crate::params::{Influence, Params};
 use std::f64::consts::FRAC_PI_4;
-
-/// One pair as seen from the deciding vehicle.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Contact {
-    pub other: Other,
-    /// `P = p_i - p_j` (9), from the obstacle's centre for an obstacle.
-    pub p: Vec2,
-    /// `W = V_i - V_j`.
-    pub w: Vec2,
-    /// Distance: centre to centre, or to an obstacle's surface [m].
-    pub d: f64,
-    /// Obstacle radius, 0 for vehicles: the clear test keeps `R_s` from the surface.
-    pub radius: f64,
-    /// `rho` of (26): -1 for the smaller id of a cooperative pair and for
-    /// every non-cooperative neighbour, +1 for the larger id.
-    pub rho: f64,
-}
-
-/// Every neighbour and obstacle within `R_d`, vehicles by id, then obstacles by index.
-pub(crate) fn contacts(s: &Situation<'_>) -> Vec<Contact> {
-    let own_p = s.own.position();
-    let own_v = s.own.velocity();
-    let r_d = s.params.r_detect;
-    let mut out = Vec::new();
-    for n in s.neighbours {
-        let p = own_p - n.kin.position();
-        let d = p.norm();
-        if d < r_d {
-            let rho = if n.cooperative && s.id > n.id { 1.0 } else { -1.0 };
-            out.push(Contact { other: Other::Vehicle(n.id), p, w: own_v - n.kin.velocity(), d, radius: 0.0, rho });
-        }
-    }
-    for (k, o) in s.obstacles.iter().enumerate() {
-        let p = own_p - o.center();
-        let d = p.norm() - o.radius;
-        if d < r_d {
-            out.push(Contact { other: Other::Obstacle(k as u32), p, w: own_v, d, radius: o.radius, rho: -1.0 });
-        }
-    }
-    out
-}
 
 /// (30): `k = ((R_c^a - d) / (R_c^a - R_s))^2` clipped to [0, 1]; then (31)
 /// normalised so the weights sum to 1 (equal weights when every `k` is 0), or
@@ -99,12 +58,20 @@ pub(crate) fn step_pairs(
     });
     let close_limit = 2.0 * p.speed / p.omega_max;
     let mut active = Vec::new();
+    let own_v = s.own.velocity();
     for c in contacts {
-        let clear = is_clear(c.p, c.w, p.r_safe + c.radius, p.horizon);
+        // `W = V_i - V_j`; `rho` of (26): -1 for the smaller id of a cooperative
+        // pair and for every non-cooperative neighbour, +1 for the larger id.
+        let w = own_v - c.v;
+        let rho = match c.other {
+            Other::Vehicle(j) if c.cooperative && s.id > j => 1.0,
+            _ => -1.0,
+        };
+        let clear = is_clear(c.p, w, p.r_safe + c.radius, p.horizon);
         let current = memory.pairs.get(&c.other).copied();
         let (next, transition) = step_pair(current, c.d, clear, p.r_conflict_in, p.r_conflict_out, || {
             // (23) with rho of (26), gamma from the values at entry (SPEC 5).
-            let u = wrap_angle(FRAC_PI_4 + c.rho * gamma(c.p, c.w, p.gamma_reference));
+            let u = wrap_angle(FRAC_PI_4 + rho * gamma(c.p, w, p.gamma_reference));
             Latched { target_heading: wrap_angle(s.own.psi + u) }
         });
         match transition {
