@@ -8,10 +8,9 @@ fn no_world_within_wait_exits_nonzero_naming_endpoint_and_run() {
     let port = std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port();
     let ep = format!("tcp/127.0.0.1:{port}");
     let started = Instant::now();
-    let out = Command::new(env!("CARGO_BIN_EXE_uavca-agent"))
-        .args(["--id", "0", "--connect", &ep, "--run", "nowhere", "--wait", "1"])
-        .output()
-        .unwrap();
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_uavca-agent"));
+    cmd.args(["--id", "0", "--connect", &ep, "--run", "nowhere", "--wait", "1"]).stderr(std::process::Stdio::piped());
+    let out = uavca_tests::output_within(&mut cmd, Duration::from_secs(30));
     assert!(started.elapsed() < Duration::from_secs(20));
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);

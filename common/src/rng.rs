@@ -42,7 +42,8 @@ mod tests {
         // Pinned so that a change to the mixer (which would change every
         // recorded run) is noticed.
         let a = draw_u64(1, Stream::LinkLoss, 0, 1, 2);
-        assert_eq!(a, draw_u64(1, Stream::LinkLoss, 0, 1, 2));
+        assert_eq!(a, 9207535307157714932);
+        assert_eq!(draw_unit(42, Stream::LinkJitter, 7, 8, 9), 0.19605411023571084);
         assert_ne!(a, draw_u64(1, Stream::LinkLoss, 1, 0, 2));
         assert_ne!(a, draw_u64(2, Stream::LinkLoss, 0, 1, 2));
         assert_ne!(a, draw_u64(1, Stream::LinkJitter, 0, 1, 2));

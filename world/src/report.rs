@@ -46,7 +46,7 @@ pub fn report(repo: &Path, quick: bool) -> Result<PathBuf> {
     let mut md = String::new();
     let _ = writeln!(md, "# Results\n");
     let _ = writeln!(md, "Regenerate this file and every figure it shows with:\n\n```sh\ncargo build --release && ./target/release/uavca-world report\n```\n");
-    let _ = writeln!(md, "All runs are the in-process reference simulator (`sim`), which `run` equals bit for bit (tests/distributed.rs). Lengths in metres, times in seconds; `R_s = 1`, wingspan 0.4.\n");
+    let _ = writeln!(md, "All runs are the in-process reference simulator (`sim`), which `run` equals bit for bit (tests/distributed.rs). Lengths in metres, times in seconds; `R_s = 1`, wingspan 0.4. \"Min separation\" is the smallest shortest distance (32) of any vehicle over the run: to another vehicle centre to centre, or to an obstacle's surface (so in paper-5.1 it is the obstacle clearance; `summary.json` also has `min_vehicle_separation`).\n");
 
     // 1. The paper's scenarios.
     let _ = writeln!(md, "## The paper's scenarios rerun\n");
@@ -173,7 +173,7 @@ pub fn report(repo: &Path, quick: bool) -> Result<PathBuf> {
     for (name, d, obstacle_bound) in &first_loss {
         match d {
             Some(0.0) if *obstacle_bound => {
-                let _ = writeln!(md, "- {name}: loses separation already without delay, to a static obstacle: obstacles are map data, the link does not delay them, so the delay changes nothing here.");
+                let _ = writeln!(md, "- {name}: loses separation already without delay, and its closest approach is to a static obstacle: obstacles are map data that the link does not delay, so the minimum separation cannot move with the delay (the intruders' delayed tracks change the path, not that minimum).");
             }
             Some(0.0) => {
                 let _ = writeln!(md, "- {name}: loses separation already without delay: the paper's law starts too late for this geometry (it acts only inside R_c^i).");
@@ -186,7 +186,17 @@ pub fn report(repo: &Path, quick: bool) -> Result<PathBuf> {
             }
         }
     }
-    let _ = writeln!(md, "\nThe paper's guarantee rests on acting on the neighbour's present state. A delay of tau lets a closing pair come 2 v tau (0.1 m per 10 ms at 5 m/s each) closer before the maneuver starts, and the maneuver is latched from stale geometry; where the law already had no margin (head-on, crossing-90, circle-8 start too late whatever the delay) the delay only makes it worse, and on the paper's own scenario 5.2 a few tens of milliseconds are enough to lose separation. Non-monotone entries (a larger delay that happens to do better) are geometry, not robustness: the latched maneuver lands differently.\n");
+    let no_margin: Vec<&str> = first_loss.iter().filter(|(_, d, _)| *d == Some(0.0)).map(|(n, _, _)| **n).collect();
+    let broken: Vec<String> = first_loss
+        .iter()
+        .filter_map(|(n, d, _)| d.filter(|d| *d > 0.0).map(|d| format!("{n} at {:.0} ms", d * 1000.0)))
+        .collect();
+    let _ = writeln!(
+        md,
+        "\nThe paper's guarantee rests on acting on the neighbour's present state. A delay of tau lets a closing pair come 2 v tau (0.1 m per 10 ms at 5 m/s each) closer before the maneuver starts, and the maneuver is latched from stale geometry. Where the law had no margin to begin with ({}) the delay can only make it worse; where it kept R_s without delay it loses it at {}. Non-monotone entries (a larger delay that happens to do better) are geometry, not robustness: the latched maneuver lands differently.\n",
+        if no_margin.is_empty() { "none here".to_string() } else { no_margin.join(", ") },
+        if broken.is_empty() { "no delay of this study".to_string() } else { broken.join(", ") }
+    );
 
     beyond_the_paper(repo, &out, quick, &mut md)?;
 

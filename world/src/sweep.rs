@@ -232,9 +232,16 @@ fn plot(spec: &SweepSpec, cells: &[Cell], results: &BTreeMap<usize, Outcome>) ->
         else {
             continue;
         };
-        let label = match spec.vary.get(1) {
-            Some(second) => format!("{} = {}", second.key, c.values[1]),
-            None => spec.metric.clone(),
+        // One line per combination of the keys after the first.
+        let label = if spec.vary.len() > 1 {
+            spec.vary[1..]
+                .iter()
+                .zip(&c.values[1..])
+                .map(|(v, x)| format!("{} = {x}", v.key))
+                .collect::<Vec<_>>()
+                .join(", ")
+        } else {
+            spec.metric.clone()
         };
         let xi = first.values.iter().position(|x| *x == c.values[0]).unwrap_or(0);
         groups.entry(label).or_default().entry(xi).or_default().push(y);

@@ -7,6 +7,17 @@ fn world() -> Command {
     Command::new(env!("CARGO_BIN_EXE_uavca-world"))
 }
 
+/// `Command::output` with a deadline; the child is killed and reaped if it overruns (or the test panics).
+trait RunWithin {
+    fn run(&mut self) -> std::process::Output;
+}
+
+impl RunWithin for Command {
+    fn run(&mut self) -> std::process::Output {
+        uavca_tests::output_within(self, std::time::Duration::from_secs(120))
+    }
+}
+
 fn repo(p: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..").join(p)
 }
@@ -18,8 +29,7 @@ fn tmp(name: &str) -> PathBuf {
 }
 
 fn sim(scenario: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
-    let out = world().arg("sim").arg(scenario).arg("--out").arg(out).args(extra).output().unwrap();
-    out
+    world().arg("sim").arg(scenario).arg("--out").arg(out).args(extra).run()
 }
 
 #[test]
@@ -71,13 +81,13 @@ fn generated_scenarios_fly() {
     let dir = tmp("gen");
     std::fs::create_dir_all(&dir).unwrap();
     let file = dir.join("c.toml");
-    let o = world().args(["gen", "circle", "-n", "6", "--radius", "8", "--out"]).arg(&file).output().unwrap();
+    let o = world().args(["gen", "circle", "-n", "6", "--radius", "8", "--out"]).arg(&file).run();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let o = sim(&file, &dir.join("run"), &[]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let csv = std::fs::read_to_string(dir.join("run/trajectory.csv")).unwrap();
     assert!(csv.lines().nth(1).unwrap().starts_with("0,0,0,8,"), "{}", csv.lines().nth(1).unwrap());
-    let o = world().args(["gen", "random", "-n", "4", "--seed", "7"]).output().unwrap();
+    let o = world().args(["gen", "random", "-n", "4", "--seed", "7"]).run();
     assert!(o.status.success());
     assert!(String::from_utf8_lossy(&o.stdout).contains("random-4-seed7"));
 }
@@ -143,8 +153,7 @@ fn a_sweep_writes_every_row_and_reports_a_bad_cell() {
             "--out",
         ])
         .arg(&dir)
-        .output()
-        .unwrap();
+        .run();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let csv = std::fs::read_to_string(dir.join("sweep.csv")).unwrap();
     let lines: Vec<&str> = csv.lines().collect();
@@ -174,7 +183,7 @@ fn report_regenerates_results_and_figures() {
     for f in std::fs::read_dir(repo("scenarios")).unwrap().flatten() {
         std::fs::copy(f.path(), dir.join("scenarios").join(f.file_name())).unwrap();
     }
-    let o = world().args(["report", "--quick", "--repo"]).arg(&dir).output().unwrap();
+    let o = world().args(["report", "--quick", "--repo"]).arg(&dir).run();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let md = std::fs::read_to_string(dir.join("RESULTS.md")).unwrap();
     assert!(md.contains("uavca-world report"));
@@ -193,7 +202,7 @@ fn report_regenerates_results_and_figures() {
 #[test]
 fn feasibility_reports_the_head_on_limit() {
     let dir = tmp("feas");
-    let o = world().arg("feasibility").arg(repo("scenarios/paper-5.2.toml")).arg("--out").arg(&dir).output().unwrap();
+    let o = world().arg("feasibility").arg(repo("scenarios/paper-5.2.toml")).arg("--out").arg(&dir).run();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(text.contains("head-on, cooperative: 2.236 m"), "{text}");
@@ -209,8 +218,7 @@ fn feasibility_reports_the_head_on_limit() {
 #[test]
 fn bench_policies_quick_ranks_every_policy_on_the_same_runs() {
     let dir = tmp("bench");
-    let o =
-        world().args(["bench-policies", "--quick", "--repo"]).arg(repo("")).arg("--out").arg(&dir).output().unwrap();
+    let o = world().args(["bench-policies", "--quick", "--repo"]).arg(repo("")).arg("--out").arg(&dir).run();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let csv = std::fs::read_to_string(dir.join("bench.csv")).unwrap();
     let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
@@ -238,8 +246,7 @@ fn a_sweep_can_fly_agent_processes() {
         .arg(repo("scenarios/paper-5.2.toml"))
         .args(["--vary", "link.delay=0,0.03", "--engine", "run", "--jobs", "1", "--out"])
         .arg(&dir)
-        .output()
-        .unwrap();
+        .run();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let csv = std::fs::read_to_string(dir.join("sweep.csv")).unwrap();
     assert_eq!(csv.lines().filter(|l| l.contains(",ok,")).count(), 2, "{csv}");
