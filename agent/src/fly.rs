@@ -139,7 +139,7 @@ pub fn fly(cfg: AgentConfig) -> Result<()> {
         let payload = match inbound {
             Inbound::Interrupted => bail!("interrupted"),
             Inbound::Left { .. } => bail!("the world of run {run} left before the end of the run"),
-            Inbound::Joined { .. } => continue,
+            Inbound::Joined { .. } | Inbound::Query(_) => continue,
             Inbound::Data { payload, .. } => payload,
         };
         let message = match decode(&payload) {

@@ -18,6 +18,8 @@ pub enum Inbound {
     Joined { key: String },
     /// A liveliness token went away (undeclared, session closed, or process died).
     Left { key: String },
+    /// A query to answer (the manifest): answered by the loop, not the callback.
+    Query(zenoh::query::Query),
     /// The user interrupted (Ctrl-C / SIGTERM).
     Interrupted,
 }

@@ -97,7 +97,36 @@ pub struct AgePercentiles {
     pub max: Option<f64>,
 }
 
+impl LinkModel {
+    /// Sends `s` (stamped `tick`) to each receiver (`(id, x, y)`) other than
+    /// its source: counts every send and returns the deliveries as
+    /// `(receiver, delay [s], delay [ticks])`. The one place a send is decided,
+    /// for the lockstep buffer and the realtime relay alike.
+    pub fn route(&self, stats: &mut LinkStats, s: &StateReport, receivers: &[(u32, f64, f64)]) -> Vec<(u32, f64, u64)> {
+        let mut out = Vec::new();
+        for &(dst, x, y) in receivers {
+            if dst == s.id {
+                continue;
+            }
+            let distance = ((s.kin.x - x).powi(2) + (s.kin.y - y).powi(2)).sqrt();
+            stats.sent += 1;
+            match self.fate(s.id, dst, s.tick, distance) {
+                Fate::OutOfRange => stats.out_of_range += 1,
+                Fate::Lost => stats.dropped += 1,
+                Fate::Delivered { delay, ticks } => out.push((dst, delay, ticks)),
+            }
+        }
+        out
+    }
+}
+
 impl LinkStats {
+    /// Counts a delivery of `s` at sim time `now`.
+    pub fn delivered(&mut self, s: &StateReport, now: f64) {
+        self.delivered += 1;
+        self.ages.push(now - s.t);
+    }
+
     pub fn age_percentiles(&self) -> AgePercentiles {
         let mut a = self.ages.clone();
         a.sort_by(f64::total_cmp);
@@ -123,17 +152,9 @@ impl RelayBuffer {
     /// (`(id, x, y)` of vehicles that fly an agent), applying the link model.
     pub fn send(&mut self, tick: u64, states: &[StateReport], receivers: &[(u32, f64, f64)]) {
         for s in states {
-            for &(dst, x, y) in receivers {
-                if dst == s.id {
-                    continue;
-                }
-                let distance = ((s.kin.x - x).powi(2) + (s.kin.y - y).powi(2)).sqrt();
-                self.stats.sent += 1;
-                match self.model.fate(s.id, dst, tick, distance) {
-                    Fate::OutOfRange => self.stats.out_of_range += 1,
-                    Fate::Lost => self.stats.dropped += 1,
-                    Fate::Delivered { ticks, .. } => self.in_flight.entry(tick + ticks).or_default().push((dst, *s)),
-                }
+            debug_assert_eq!(s.tick, tick);
+            for (dst, _, ticks) in self.model.route(&mut self.stats, s, receivers) {
+                self.in_flight.entry(tick + ticks).or_default().push((dst, *s));
             }
         }
     }
@@ -145,8 +166,7 @@ impl RelayBuffer {
         let due: Vec<u64> = self.in_flight.range(..=tick).map(|(k, _)| *k).collect();
         for k in due {
             for (dst, s) in self.in_flight.remove(&k).unwrap_or_default() {
-                self.stats.delivered += 1;
-                self.stats.ages.push(now - s.t);
+                self.stats.delivered(&s, now);
                 out.entry(dst).or_default().push(s);
             }
         }

@@ -79,6 +79,8 @@ pub struct WorldNet {
     pub drops: DropCounts,
     /// Presence changes not yet written to `events.csv`.
     changes: Vec<PresenceChange>,
+    /// The encoded manifest, the answer to every manifest query.
+    manifest: Vec<u8>,
 }
 
 impl WorldNet {
@@ -93,13 +95,12 @@ impl WorldNet {
         let (tx, rx) = flume::unbounded();
         net::interrupt_into(tx.clone())?;
         let manifest = encode(&Message::Manifest(Manifest { run: run.to_string(), scenario_toml: scenario.to_toml() }));
-        let manifest_key = keys.manifest();
+        // The callback only hands the query over; `next` replies (callbacks never block).
+        let query_tx = tx.clone();
         let queryable = session
-            .declare_queryable(manifest_key.clone())
+            .declare_queryable(keys.manifest())
             .callback(move |query| {
-                if let Err(e) = query.reply(manifest_key.clone(), manifest.clone()).wait() {
-                    tracing::warn!("answering a manifest query: {e}");
-                }
+                let _ = query_tx.send(Inbound::Query(query));
             })
             .wait()
             .map_err(|e| anyhow!("declaring the manifest queryable {}: {e}", keys.manifest()))?;
@@ -138,6 +139,7 @@ impl WorldNet {
             state,
             drops: DropCounts::default(),
             changes: Vec::new(),
+            manifest,
         })
     }
 
@@ -181,6 +183,11 @@ impl WorldNet {
             };
             match inbound {
                 Inbound::Interrupted => return Err(FleetAbort("interrupted".into())),
+                Inbound::Query(query) => {
+                    if let Err(e) = query.reply(self.keys.manifest(), self.manifest.clone()).wait() {
+                        tracing::warn!("answering a manifest query: {e}");
+                    }
+                }
                 Inbound::Joined { key } => self.on_presence(&key, true),
                 Inbound::Left { key } => self.on_presence(&key, false),
                 Inbound::Data { key, payload } => {

@@ -6,7 +6,7 @@ use crate::net_world::{FromAgent, WorldNet};
 use std::cmp::Reverse;
 use std::collections::{BTreeMap, BinaryHeap};
 use std::time::{Duration, Instant};
-use uavca_common::link::{Fate, LinkModel};
+use uavca_common::link::LinkModel;
 use uavca_common::messages::{CommandReply, StateReport};
 use uavca_common::scenario::LinkMode;
 use uavca_common::wire::Message;
@@ -47,22 +47,10 @@ struct Relay {
 impl Relay {
     /// Schedules `s` to every receiver in range, with its sampled delay.
     fn send(&mut self, core: &mut WorldCore, s: &StateReport, receivers: &[(u32, f64, f64)], now: Instant) {
-        for &(dst, x, y) in receivers {
-            if dst == s.id {
-                continue;
-            }
-            let distance = ((s.kin.x - x).powi(2) + (s.kin.y - y).powi(2)).sqrt();
-            let stats = core.link_stats_mut();
-            stats.sent += 1;
-            match self.model.fate(s.id, dst, s.tick, distance) {
-                Fate::OutOfRange => stats.out_of_range += 1,
-                Fate::Lost => stats.dropped += 1,
-                Fate::Delivered { delay, .. } => {
-                    self.seq += 1;
-                    let due = now + Duration::from_secs_f64(delay);
-                    self.queue.push(Reverse(InFlight { due, seq: self.seq, dst, state: *s }));
-                }
-            }
+        for (dst, delay, _) in self.model.route(core.link_stats_mut(), s, receivers) {
+            self.seq += 1;
+            let due = now + Duration::from_secs_f64(delay);
+            self.queue.push(Reverse(InFlight { due, seq: self.seq, dst, state: *s }));
         }
     }
 
@@ -91,8 +79,7 @@ impl Relay {
             }
             let stats = core.link_stats_mut();
             for s in &states {
-                stats.delivered += 1;
-                stats.ages.push(sim_now - s.t);
+                stats.delivered(s, sim_now);
             }
             net.send_picture(dst, &Message::Picture { tick, states })?;
         }
@@ -160,7 +147,17 @@ pub fn run_realtime(core: &mut WorldCore, net: &mut WorldNet) -> Result<(), Flee
                 FromAgent::Command(c) if c.tick == tick => {
                     commands.insert(c.id, c);
                 }
-                FromAgent::Command(_) => core.commands.late += 1,
+                FromAgent::Command(c) => {
+                    core.commands.late += 1;
+                    core.record(uavca_common::record::EventRow {
+                        tick,
+                        t: tick as f64 * core.scenario.sim.dt,
+                        id: c.id,
+                        kind: "command_late",
+                        other: String::new(),
+                        detail: format!("command for tick {} arrived during tick {tick}", c.tick),
+                    });
+                }
                 FromAgent::StepReply(..) => net.drops.count("unexpected_message"),
             }
         }
