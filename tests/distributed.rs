@@ -12,6 +12,19 @@ fn world() -> Command {
     Command::new(bin("uavca-world"))
 }
 
+/// `uavca-world serve` of `scenario` for `run` on `endpoint`, writing into `out`.
+fn serve(scenario: &std::path::Path, endpoint: &str, run: &str, extra: &[&str], out: &std::path::Path) -> Proc {
+    Proc::start(
+        world()
+            .arg("serve")
+            .arg(scenario)
+            .args(["--listen", endpoint, "--run", run, "--join-timeout", "60"])
+            .args(extra)
+            .arg("--out")
+            .arg(out),
+    )
+}
+
 fn agent(id: u32, endpoint: &str, run: &str) -> Proc {
     Proc::start(Command::new(bin("uavca-agent")).args([
         "--id",
@@ -97,13 +110,7 @@ fn agents_may_start_before_the_world() {
     let ep = free_endpoint();
     let run = "early";
     let mut agents: Vec<Proc> = (0..3).map(|id| agent(id, &ep, run)).collect();
-    let mut w = Proc::start(
-        world()
-            .arg("serve")
-            .arg(repo("scenarios/paper-5.2.toml"))
-            .args(["--listen", &ep, "--run", run, "--join-timeout", "60", "--out"])
-            .arg(&dir),
-    );
+    let mut w = serve(&repo("scenarios/paper-5.2.toml"), &ep, run, &[], &dir);
     let (status, out) = w.wait_exit(T);
     assert!(status.success(), "{out}");
     for a in &mut agents {
@@ -119,13 +126,7 @@ fn a_second_claim_is_refused_and_the_run_is_not_disturbed() {
     let dir = tmp("dup");
     let ep = free_endpoint();
     let run = "dup";
-    let mut w = Proc::start(
-        world()
-            .arg("serve")
-            .arg(repo("scenarios/paper-5.2.toml"))
-            .args(["--listen", &ep, "--run", run, "--join-timeout", "60", "--out"])
-            .arg(&dir),
-    );
+    let mut w = serve(&repo("scenarios/paper-5.2.toml"), &ep, run, &[], &dir);
     w.wait_line("serving run", T);
     let _a0 = agent(0, &ep, run);
     w.wait_line("admitted vehicle 0", T);
@@ -151,13 +152,7 @@ fn a_killed_agent_is_recorded_and_a_restart_takes_over() {
     let dir = tmp("kill");
     let ep = free_endpoint();
     let run = "kill";
-    let mut w = Proc::start(
-        world()
-            .arg("serve")
-            .arg(repo("scenarios/paper-5.2.toml"))
-            .args(["--listen", &ep, "--run", run, "--join-timeout", "60", "--set", "sim.clock=\"realtime\"", "--out"])
-            .arg(&dir),
-    );
+    let mut w = serve(&repo("scenarios/paper-5.2.toml"), &ep, run, &["--set", "sim.clock=\"realtime\""], &dir);
     w.wait_line("serving run", T);
     let _a0 = agent(0, &ep, run);
     let mut a1 = agent(1, &ep, run);
@@ -263,9 +258,7 @@ fn an_arrived_vehicles_agent_waits_quietly_for_the_end() {
     )
     .unwrap();
     let ep = free_endpoint();
-    let mut w = Proc::start(
-        world().arg("serve").arg(&file).args(["--listen", &ep, "--run", "idle", "--out"]).arg(dir.join("run")),
-    );
+    let mut w = serve(&file, &ep, "idle", &[], &dir.join("run"));
     w.wait_line("serving run", T);
     let mut a0 = Proc::start(Command::new(bin("uavca-agent")).args([
         "--id",
