@@ -1,9 +1,8 @@
 //! The three plots of one run: trajectories, shortest distance, safety value.
 
 use crate::figure::{
-    color, create_dir, draw_legend, draw_polyline, err, layout, padded, short, tick, write_both, Curve, Drawn, Figure,
-    HLine, LegendEntry, LineFigure, Stroke, Swatch, Target, AXIS_DESC_SIZE, FONT, GRID_BOLD, GRID_LIGHT, MARGIN,
-    TICK_SIZE, X_LABEL_AREA, Y_LABEL_AREA,
+    color, create_dir, draw_legend, draw_mesh, draw_polyline, err, layout, padded, short, write_both, Curve, Drawn,
+    Figure, HLine, LegendEntry, LineFigure, Stroke, Swatch, Target, MARGIN, X_LABEL_AREA, Y_LABEL_AREA,
 };
 use crate::PlotError;
 use plotters::coord::Shift;
@@ -348,18 +347,7 @@ impl Figure for Trajectories {
         let (xr, yr) = self.extent();
         let (xr, yr) = equal_axes(xr, yr, px);
         let mut chart = builder().build_cartesian_2d(xr.0..xr.1, yr.0..yr.1).map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc("x [m]")
-            .y_desc("y [m]")
-            .x_label_formatter(&tick)
-            .y_label_formatter(&tick)
-            .axis_desc_style((FONT, AXIS_DESC_SIZE))
-            .label_style((FONT, TICK_SIZE))
-            .light_line_style(GRID_LIGHT)
-            .bold_line_style(GRID_BOLD)
-            .draw()
-            .map_err(err)?;
+        draw_mesh(&mut chart, "x [m]", "y [m]")?;
         let area = chart.plotting_area();
         let grey = RGBColor(200, 200, 200);
         for &(c, r) in &self.obstacles {
