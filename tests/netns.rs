@@ -1,0 +1,172 @@
+//! World and agents on separate "hosts": network namespaces joined by a veth
+//! pair that the test creates (and deletes on drop). Needs root and iproute2;
+//! without them the test says so loudly and skips.
+
+use std::process::Command;
+use std::time::Duration;
+use uavca_tests::*;
+
+const T: Duration = Duration::from_secs(90);
+
+/// Two namespaces, `world` and `agents`, with `world_ip` reachable from `agents`.
+struct Hosts {
+    world: String,
+    agents: String,
+    world_ip: String,
+}
+
+impl Hosts {
+    /// `tag` (0..=9) keeps the namespaces, interfaces and subnets of tests running at once apart.
+    fn create(tag: u32) -> Result<Hosts, String> {
+        let pid = std::process::id();
+        let (world, agents) = (format!("uavca-w{pid}-{tag}"), format!("uavca-a{pid}-{tag}"));
+        let (vw, va) = (format!("uvw{}{tag}", pid % 100_000), format!("uva{}{tag}", pid % 100_000));
+        let (a, b) = (200 + pid % 50, ((pid / 50) % 25) * 10 + tag);
+        let hosts = Hosts { world: world.clone(), agents: agents.clone(), world_ip: format!("10.{a}.{b}.1") };
+        let steps: Vec<Vec<String>> = vec![
+            vec!["netns".into(), "add".into(), world.clone()],
+            vec!["netns".into(), "add".into(), agents.clone()],
+            vec![
+                "link".into(),
+                "add".into(),
+                vw.clone(),
+                "type".into(),
+                "veth".into(),
+                "peer".into(),
+                "name".into(),
+                va.clone(),
+            ],
+            vec!["link".into(), "set".into(), vw.clone(), "netns".into(), world.clone()],
+            vec!["link".into(), "set".into(), va.clone(), "netns".into(), agents.clone()],
+            vec![
+                "-n".into(),
+                world.clone(),
+                "addr".into(),
+                "add".into(),
+                format!("10.{a}.{b}.1/24"),
+                "dev".into(),
+                vw.clone(),
+            ],
+            vec![
+                "-n".into(),
+                agents.clone(),
+                "addr".into(),
+                "add".into(),
+                format!("10.{a}.{b}.2/24"),
+                "dev".into(),
+                va.clone(),
+            ],
+            vec!["-n".into(), world.clone(), "link".into(), "set".into(), vw, "up".into()],
+            vec!["-n".into(), agents.clone(), "link".into(), "set".into(), va, "up".into()],
+            vec!["-n".into(), world.clone(), "link".into(), "set".into(), "lo".into(), "up".into()],
+            vec!["-n".into(), agents.clone(), "link".into(), "set".into(), "lo".into(), "up".into()],
+        ];
+        for step in steps {
+            let out = Command::new("ip").args(&step).output().map_err(|e| format!("running ip: {e}"))?;
+            if !out.status.success() {
+                return Err(format!("ip {}: {}", step.join(" "), String::from_utf8_lossy(&out.stderr).trim()));
+            }
+        }
+        Ok(hosts)
+    }
+
+    fn exec(&self, ns: &str, bin_name: &str) -> Command {
+        let mut c = Command::new("ip");
+        c.args(["netns", "exec", ns]).arg(bin(bin_name));
+        c
+    }
+}
+
+impl Drop for Hosts {
+    fn drop(&mut self) {
+        for ns in [&self.world, &self.agents] {
+            let _ = Command::new("ip").args(["netns", "del", ns]).output();
+        }
+    }
+}
+
+/// The namespaces, or `None` (said loudly) where this machine cannot make them:
+/// not root, or no iproute2. Any other failure is a test failure.
+fn hosts_or_skip(test: &str, tag: u32) -> Option<Hosts> {
+    let root = Command::new("id").arg("-u").output().is_ok_and(|o| String::from_utf8_lossy(&o.stdout).trim() == "0");
+    let ip = Command::new("ip").arg("-V").output().is_ok_and(|o| o.status.success());
+    if !root || !ip {
+        eprintln!("\n*** SKIPPED {test}: network namespaces need root and iproute2 (root: {root}, ip: {ip}) ***\n");
+        return None;
+    }
+    Some(Hosts::create(tag).unwrap_or_else(|e| panic!("creating network namespaces: {e}")))
+}
+
+fn fly_across(h: &Hosts, sets: &[&str], out: &std::path::Path) -> serde_json::Value {
+    let ep = format!("tcp/{}:7447", h.world_ip);
+    let mut serve = h.exec(&h.world, "uavca-world");
+    serve.arg("serve").arg(repo("scenarios/paper-5.2.toml")).args([
+        "--listen",
+        &ep,
+        "--run",
+        "hosts",
+        "--join-timeout",
+        "60",
+    ]);
+    for s in sets {
+        serve.args(["--set", s]);
+    }
+    let mut w = Proc::start(serve.arg("--out").arg(out));
+    w.wait_line("serving run", T);
+    let mut agents: Vec<Proc> = (0..3)
+        .map(|id| {
+            Proc::start(h.exec(&h.agents, "uavca-agent").args([
+                "--id",
+                &id.to_string(),
+                "--connect",
+                &ep,
+                "--run",
+                "hosts",
+            ]))
+        })
+        .collect();
+    let (status, output) = w.wait_exit(T);
+    assert!(status.success(), "{output}");
+    for a in &mut agents {
+        let (s, o) = a.wait_exit(T);
+        assert!(s.success(), "{o}");
+    }
+    summary(out)
+}
+
+#[test]
+fn lockstep_across_hosts_equals_the_reference() {
+    let Some(h) = hosts_or_skip("lockstep_across_hosts_equals_the_reference", 1) else { return };
+    let dir = tmp("netns-lockstep");
+    let s = fly_across(&h, &["link.delay=0.03"], &dir.join("run"));
+    assert_eq!(s["arrived"], 3);
+    let o = output_within(
+        Command::new(bin("uavca-world"))
+            .arg("sim")
+            .arg(repo("scenarios/paper-5.2.toml"))
+            .args(["--set", "link.delay=0.03", "--out"])
+            .arg(dir.join("sim")),
+        T,
+    );
+    assert!(o.status.success());
+    assert!(
+        read(&dir.join("run"), "trajectory.csv") == read(&dir.join("sim"), "trajectory.csv"),
+        "agents on another host changed the flight"
+    );
+}
+
+#[test]
+fn direct_link_across_hosts_flies_in_realtime() {
+    let Some(h) = hosts_or_skip("direct_link_across_hosts_flies_in_realtime", 2) else { return };
+    let dir = tmp("netns-direct");
+    // Direct link: agents hear each other on Zenoh, no world in the path; the real network is the delay.
+    let s = fly_across(&h, &["sim.clock=\"realtime\"", "link.mode=\"direct\""], &dir.join("run"));
+    assert_eq!(s["arrived"], 3, "{s}");
+    let (sim_time, wall) = (s["sim_time"].as_f64().unwrap(), s["wall_seconds"].as_f64().unwrap());
+    assert!((wall - sim_time).abs() / sim_time < 0.05, "realtime pace: {sim_time} s of ticks in {wall} s");
+    // Neighbour states came agent to agent: the world relayed nothing.
+    assert_eq!(s["link"]["delivered"], 0, "{s}");
+    assert!(s["commands"]["missing"].as_u64().unwrap() < 10, "{s}");
+    // Avoidance worked over the real link (near-zero delay on a veth pair).
+    assert!(s["min_vehicle_separation"].as_f64().unwrap() > 0.9, "{s}");
+}
