@@ -281,3 +281,25 @@ fn an_arrived_vehicles_agent_waits_quietly_for_the_end() {
     assert_eq!(s["arrived"], 2);
     assert!(s["vehicles"][0]["time_to_goal"].as_f64().unwrap() < 1.0 && s["sim_time"].as_f64().unwrap() > 2.0, "{s}");
 }
+
+#[test]
+fn ctrl_c_stops_the_run_and_leaves_no_agent_behind() {
+    let dir = tmp("sigint");
+    let run = format!("sigint{}", std::process::id());
+    let mut w = Proc::start(
+        world()
+            .arg("run")
+            .arg(repo("scenarios/circle-8.toml"))
+            .args(["--set", "sim.clock=\"realtime\"", "--set", "sim.duration=30.0", "--run", &run, "--out"])
+            .arg(&dir),
+    );
+    w.wait_line("tick 50", T);
+    let needles = ["uavca-agent", "--run", run.as_str()];
+    assert_eq!(count_processes(&needles), 8);
+    let sent = Command::new("kill").args(["-INT", &w.pid().to_string()]).status().unwrap();
+    assert!(sent.success());
+    let (status, out) = w.wait_exit(Duration::from_secs(20));
+    assert!(!status.success(), "an interrupted run exits non-zero:\n{out}");
+    assert!(out.contains("interrupted"), "{out}");
+    assert!(eventually(Duration::from_secs(10), || count_processes(&needles) == 0), "agents left behind after Ctrl-C");
+}
