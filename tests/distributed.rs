@@ -25,6 +25,25 @@ fn serve(scenario: &std::path::Path, endpoint: &str, run: &str, extra: &[&str], 
     )
 }
 
+/// `uavca-world run` of circle-8 on the realtime clock for `duration` s: a run that stays live.
+fn realtime_circle8(run: &str, duration: f64, out: &std::path::Path) -> Proc {
+    Proc::start(
+        world()
+            .arg("run")
+            .arg(repo("scenarios/circle-8.toml"))
+            .args([
+                "--set",
+                "sim.clock=\"realtime\"",
+                "--set",
+                &format!("sim.duration={duration:?}"),
+                "--run",
+                run,
+                "--out",
+            ])
+            .arg(out),
+    )
+}
+
 fn agent(id: u32, endpoint: &str, run: &str) -> Proc {
     Proc::start(Command::new(bin("uavca-agent")).args([
         "--id",
@@ -89,13 +108,7 @@ fn delay_costs_separation() {
 fn one_process_per_vehicle() {
     let dir = tmp("procs");
     let run = format!("procs{}", std::process::id());
-    let mut w = Proc::start(
-        world()
-            .arg("run")
-            .arg(repo("scenarios/circle-8.toml"))
-            .args(["--set", "sim.clock=\"realtime\"", "--set", "sim.duration=3.0", "--run", &run, "--out"])
-            .arg(&dir),
-    );
+    let mut w = realtime_circle8(&run, 3.0, &dir);
     w.wait_line("roster complete", T);
     let needles = ["uavca-agent", "--run", run.as_str()];
     assert_eq!(count_processes(&needles), 8, "one agent process per vehicle while the run is live");
@@ -286,13 +299,7 @@ fn an_arrived_vehicles_agent_waits_quietly_for_the_end() {
 fn ctrl_c_stops_the_run_and_leaves_no_agent_behind() {
     let dir = tmp("sigint");
     let run = format!("sigint{}", std::process::id());
-    let mut w = Proc::start(
-        world()
-            .arg("run")
-            .arg(repo("scenarios/circle-8.toml"))
-            .args(["--set", "sim.clock=\"realtime\"", "--set", "sim.duration=30.0", "--run", &run, "--out"])
-            .arg(&dir),
-    );
+    let mut w = realtime_circle8(&run, 30.0, &dir);
     w.wait_line("tick 50", T);
     let needles = ["uavca-agent", "--run", run.as_str()];
     assert_eq!(count_processes(&needles), 8);
