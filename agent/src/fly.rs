@@ -1,15 +1,19 @@
-//! The agent loop: one vehicle, its own process. Fetch the manifest, claim
-//! the id, then answer the world tick by tick with the shared [`Pilot`].
+//! The agent process: one vehicle. Open a session, fetch the manifest, claim
+//! the id, then hand every message to the shared [`AgentCore`] and publish
+//! what it answers, until the world ends the run.
 
-use crate::net::{self, DropCounts, Inbound};
-use anyhow::{anyhow, bail, Context, Result};
+use crate::error::AgentError;
 use std::time::{Duration, Instant};
+use uavca_common::agent_core::{AgentAction, AgentCore};
 use uavca_common::keys::Keys;
-use uavca_common::pilot::Pilot;
 use uavca_common::scenario::{Clock, LinkMode};
-use uavca_common::wire::{decode, encode, Control, Message};
+use uavca_common::wire::{decode, encode, Message};
 use uavca_common::Scenario;
+use uavca_net::{self as net, Inbound};
+use zenoh::pubsub::{Publisher, Subscriber};
 use zenoh::{Session, Wait};
+
+type Result<T> = std::result::Result<T, AgentError>;
 
 /// How one agent is started.
 #[derive(Debug, Clone)]
@@ -21,8 +25,14 @@ pub struct AgentConfig {
     pub run: Option<String>,
     /// How long to look for a world before giving up.
     pub wait: Duration,
-    /// Longest silence from the world during a run before giving up.
+    /// Longest silence from the world during a run before checking it is still there.
     pub idle: Duration,
+}
+
+impl AgentConfig {
+    fn where_(&self) -> String {
+        format!("run {} at {}", self.run.as_deref().unwrap_or("(any)"), self.connect)
+    }
 }
 
 /// Finds the run's manifest: the named run, or the only one there is.
@@ -31,17 +41,16 @@ fn fetch_manifest(session: &Session, cfg: &AgentConfig, deadline: Instant) -> Re
         Some(run) => Keys::new(run)?.manifest(),
         None => Keys::manifest_any(),
     };
-    let where_ = || format!("run {} at {}", cfg.run.as_deref().unwrap_or("(any)"), cfg.connect);
     loop {
         let remaining = deadline.saturating_duration_since(Instant::now());
         if remaining.is_zero() {
-            bail!("no world found for {} within {:.0} s", where_(), cfg.wait.as_secs_f64());
+            return Err(AgentError::NoWorld { at: cfg.where_(), seconds: cfg.wait.as_secs_f64() });
         }
         let replies = session
             .get(selector.as_str())
             .timeout(remaining.min(Duration::from_secs(1)))
             .wait()
-            .map_err(|e| anyhow!("querying {selector}: {e}"))?;
+            .map_err(|e| AgentError::Query { key: selector.clone(), reason: e.to_string() })?;
         let mut found = Vec::new();
         while let Ok(reply) = replies.recv() {
             if let Ok(sample) = reply.result() {
@@ -56,89 +65,111 @@ fn fetch_manifest(session: &Session, cfg: &AgentConfig, deadline: Instant) -> Re
             1 => {
                 let m = found.remove(0);
                 let keys = Keys::new(&m.run)?;
-                let (scenario, _) =
-                    Scenario::parse(&m.scenario_toml, &[]).context("the world's manifest is not a valid scenario")?;
+                let (scenario, _) = Scenario::parse(&m.scenario_toml, &[]).map_err(AgentError::Manifest)?;
                 return Ok((keys, scenario));
             }
-            _ => bail!(
-                "several runs at {}: {}; choose one with --run",
-                cfg.connect,
-                found.iter().map(|m| m.run.as_str()).collect::<Vec<_>>().join(", ")
-            ),
+            _ => {
+                let runs = found.iter().map(|m| m.run.as_str()).collect::<Vec<_>>().join(", ");
+                return Err(AgentError::SeveralRuns { at: cfg.connect.clone(), runs });
+            }
         }
     }
 }
 
-/// Flies one vehicle until the world ends the run.
-pub fn fly(cfg: AgentConfig) -> Result<()> {
-    let deadline = Instant::now() + cfg.wait;
-    let what = format!("{} (run {})", cfg.connect, cfg.run.as_deref().unwrap_or("(any)"));
-    let session = net::open_within(net::client_config(&cfg.connect)?, cfg.wait, &what)?;
-    let (keys, scenario) = fetch_manifest(&session, &cfg, deadline)?;
-    let run = keys.run().to_string();
-    let mut pilot = Pilot::new(&scenario, cfg.id).with_context(|| format!("joining run {run}"))?;
+/// Everything the agent declared on its session; dropped together at the end.
+struct Wiring {
+    rx: flume::Receiver<Inbound>,
+    _subs: Vec<Subscriber<()>>,
+    state: Publisher<'static>,
+    cmd: Publisher<'static>,
+}
+
+fn wire_up(session: &Session, keys: &Keys, id: u32, scenario: &Scenario) -> Result<Wiring> {
     let realtime = scenario.sim.clock == Clock::Realtime;
     let direct = scenario.link.mode == LinkMode::Direct;
-
     let (tx, rx) = flume::unbounded();
     net::interrupt_into(tx.clone())?;
-    let _subs = [
-        net::forward(&session, &keys.truth(cfg.id), tx.clone())?,
-        net::forward(&session, &keys.picture(cfg.id), tx.clone())?,
-        net::forward(&session, &keys.admission(cfg.id), tx.clone())?,
-        net::forward(&session, &keys.control(), tx.clone())?,
+    let mut subs = vec![
+        net::forward(session, &keys.truth(id), tx.clone())?,
+        net::forward(session, &keys.picture(id), tx.clone())?,
+        net::forward(session, &keys.admission(id), tx.clone())?,
+        net::forward(session, &keys.control(), tx.clone())?,
+        net::forward_liveliness(session, &keys.world(), tx.clone())?,
     ];
-    let _direct = if direct { Some(net::forward(&session, &keys.state_all(), tx.clone())?) } else { None };
-    let _world = net::forward_liveliness(&session, &keys.world(), tx.clone())?;
-    let state_pub = net::tick_publisher(&session, keys.state(cfg.id), !(realtime && direct))?;
-    let cmd_pub = net::tick_publisher(&session, keys.cmd(cfg.id), true)?;
+    if direct {
+        subs.push(net::forward(session, &keys.state_all(), tx)?);
+    }
+    Ok(Wiring {
+        rx,
+        _subs: subs,
+        // Realtime broadcasts agent to agent may drop; everything else is lossless.
+        state: net::tick_publisher(session, keys.state(id), !(realtime && direct))?,
+        cmd: net::tick_publisher(session, keys.cmd(id), true)?,
+    })
+}
 
-    // Claim the id; the world admits the first live claim and refuses others.
+/// Claims the id with a liveliness token and waits for the world's answer.
+/// Returns the token: dropping it gives the id up.
+fn claim(
+    session: &Session,
+    keys: &Keys,
+    cfg: &AgentConfig,
+    wiring: &Wiring,
+    agent: &mut AgentCore,
+) -> Result<zenoh::liveliness::LivelinessToken> {
     let zid = session.zid().to_string();
-    let _token = session
+    let key = keys.alive(cfg.id, &zid);
+    let token = session
         .liveliness()
-        .declare_token(keys.alive(cfg.id, &zid))
+        .declare_token(key.clone())
         .wait()
-        .map_err(|e| anyhow!("declaring liveliness {}: {e}", keys.alive(cfg.id, &zid)))?;
-    let mut drops = DropCounts::default();
-    let admission_deadline = Instant::now() + cfg.wait.max(Duration::from_secs(5));
+        .map_err(|e| AgentError::Declare { key, reason: e.to_string() })?;
+    let deadline = Instant::now() + cfg.wait.max(Duration::from_secs(5));
+    let run = keys.run().to_string();
     loop {
-        match rx.recv_deadline(admission_deadline) {
-            Err(_) => {
-                bail!("the world of run {run} did not admit vehicle {} within {:.0} s", cfg.id, cfg.wait.as_secs_f64())
-            }
-            Ok(Inbound::Interrupted) => bail!("interrupted"),
-            Ok(Inbound::Data { payload, .. }) => match decode(&payload) {
-                Ok(Message::Admission(a)) if a.id == cfg.id && a.session == zid => match a.refused {
-                    None => break,
-                    Some(reason) => bail!("vehicle {} refused by run {run}: {reason}", cfg.id),
-                },
+        let inbound = wiring.rx.recv_deadline(deadline).map_err(|_| AgentError::NotAdmitted {
+            run: run.clone(),
+            id: cfg.id,
+            seconds: cfg.wait.as_secs_f64(),
+        })?;
+        match inbound {
+            Inbound::Interrupted => return Err(AgentError::Interrupted),
+            Inbound::Data { payload, .. } => match decode(&payload) {
+                Ok(Message::Admission(a)) if a.id == cfg.id && a.session == zid => {
+                    return match a.refused {
+                        None => Ok(token),
+                        Some(reason) => Err(AgentError::Refused { run, id: cfg.id, reason }),
+                    };
+                }
                 // The world sends ticks only to admitted agents: anything else is not ours.
                 Ok(_) => {}
-                Err(e) => drops.count(e.counter()),
+                Err(e) => agent.dropped(e.counter()),
             },
-            Ok(_) => {}
+            _ => {}
         }
     }
-    tracing::info!(id = cfg.id, run, "admitted");
+}
 
-    let mut pending = Vec::new();
-    let send = |publisher: &zenoh::pubsub::Publisher<'static>, m: &Message| {
-        publisher.put(encode(m)).wait().map_err(|e| anyhow!("publishing for vehicle {}: {e}", cfg.id))
-    };
+/// Answers the world until it ends the run.
+fn answer_ticks(
+    session: &Session,
+    keys: &Keys,
+    cfg: &AgentConfig,
+    wiring: &Wiring,
+    agent: &mut AgentCore,
+) -> Result<()> {
+    let run = keys.run().to_string();
     loop {
-        let inbound = match rx.recv_timeout(cfg.idle) {
+        let inbound = match wiring.rx.recv_timeout(cfg.idle) {
             Ok(i) => i,
             // Silence is normal once our vehicle has arrived (the world sends it
             // nothing until the end): keep waiting while the world is alive.
-            Err(_) if world_alive(&session, &keys, cfg.idle) => continue,
-            Err(_) => {
-                bail!("no word from the world of run {run} for {:.0} s, and it does not answer", cfg.idle.as_secs_f64())
-            }
+            Err(_) if world_alive(session, keys, cfg.idle) => continue,
+            Err(_) => return Err(AgentError::WorldSilent { run, seconds: cfg.idle.as_secs_f64() }),
         };
         let payload = match inbound {
-            Inbound::Interrupted => bail!("interrupted"),
-            Inbound::Left { .. } => bail!("the world of run {run} left before the end of the run"),
+            Inbound::Interrupted => return Err(AgentError::Interrupted),
+            Inbound::Left { .. } => return Err(AgentError::WorldLeft { run }),
             Inbound::Joined { .. } | Inbound::Query(_) => continue,
             Inbound::Data { payload, .. } => payload,
         };
@@ -146,47 +177,36 @@ pub fn fly(cfg: AgentConfig) -> Result<()> {
             Ok(m) => m,
             Err(e) => {
                 tracing::warn!("dropping a payload: {e}");
-                drops.count(e.counter());
+                agent.dropped(e.counter());
                 continue;
             }
         };
-        match message {
-            Message::Truth(truth) if truth.id == cfg.id => {
-                let state = pilot.on_truth(&truth);
-                send(&state_pub, &Message::State(state))?;
-                if realtime {
-                    // Realtime: act at once on the newest information there is.
-                    if let Some(reply) = pilot.on_picture(&std::mem::take(&mut pending)) {
-                        send(&cmd_pub, &Message::Command(reply))?;
-                    }
-                }
-            }
-            Message::Picture { states, .. } if realtime => pending.extend(states),
-            Message::Picture { states, .. } => {
-                // A picture before any truth (joined mid-tick) has no tick to answer.
-                if let Some(reply) = pilot.on_picture(&states) {
-                    send(&cmd_pub, &Message::Command(reply))?;
-                }
-            }
-            Message::State(s) if direct && s.id != cfg.id => pending.push(s),
-            Message::State(_) => {}
-            Message::Step { truth, picture } if truth.id == cfg.id => {
-                let state = pilot.on_truth(&truth);
-                if let Some(command) = pilot.on_picture(&picture) {
-                    send(&cmd_pub, &Message::StepReply { state, command })?;
-                }
-            }
-            Message::Control(Control::End) => {
-                tracing::info!(id = cfg.id, ?drops, nonsense_ticks = pilot.dropped(), "run over");
+        match agent.handle(message) {
+            AgentAction::End => {
+                tracing::info!(id = cfg.id, drops = ?agent.drops(), nonsense_ticks = agent.nonsense_ticks(), "run over");
                 return Ok(());
             }
-            Message::Admission(_) => {}
-            other => {
-                tracing::warn!("dropping an unexpected message: {other:?}");
-                drops.count("unexpected");
+            AgentAction::Send(out) => {
+                for m in &out {
+                    let publisher = if matches!(m, Message::State(_)) { &wiring.state } else { &wiring.cmd };
+                    net::publish(publisher, encode(m))?;
+                }
             }
         }
     }
+}
+
+/// Flies one vehicle until the world ends the run.
+pub fn fly(cfg: AgentConfig) -> Result<()> {
+    let deadline = Instant::now() + cfg.wait;
+    let session = net::open_within(net::client_config(&cfg.connect)?, cfg.wait, &cfg.where_())?;
+    let (keys, scenario) = fetch_manifest(&session, &cfg, deadline)?;
+    let mut agent = AgentCore::new(&scenario, cfg.id)
+        .map_err(|e| AgentError::Join { run: keys.run().to_string(), reason: e.to_string() })?;
+    let wiring = wire_up(&session, &keys, cfg.id, &scenario)?;
+    let _token = claim(&session, &keys, &cfg, &wiring, &mut agent)?;
+    tracing::info!(id = cfg.id, run = keys.run(), "admitted");
+    answer_ticks(&session, &keys, &cfg, &wiring, &mut agent)
 }
 
 /// Is the world's liveliness token still there? Asked with a timeout.

@@ -1,7 +1,7 @@
-//! The uavca agent: one UAV flown as its own process over Zenoh, and the Zenoh
-//! plumbing the world shares with it.
+//! The uavca agent: one UAV flown as its own process over Zenoh.
 
+pub mod error;
 pub mod fly;
-pub mod net;
 
+pub use error::AgentError;
 pub use fly::{fly, AgentConfig};

@@ -24,15 +24,32 @@ struct Args {
     idle: f64,
 }
 
+/// Longest wait a flag may ask for: about 11.6 days.
+const MAX_SECONDS: f64 = 1e6;
+
+/// A `--NAME` flag in seconds, refused unless positive, finite and at most [`MAX_SECONDS`].
+fn seconds(name: &str, s: f64) -> Result<Duration, String> {
+    if s.is_finite() && s > 0.0 && s <= MAX_SECONDS {
+        Ok(Duration::from_secs_f64(s))
+    } else {
+        Err(format!("--{name} = {s}: expected a number of seconds greater than 0 and at most {MAX_SECONDS:e}"))
+    }
+}
+
 fn main() -> ExitCode {
     tracing_subscriber::fmt()
         .with_env_filter(tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "warn".into()))
         .with_writer(std::io::stderr)
         .init();
     let a = Args::parse();
-    let secs = |s: f64| Duration::from_secs_f64(if s.is_finite() && s > 0.0 { s } else { 0.0 });
-    let cfg =
-        uavca_agent::AgentConfig { id: a.id, connect: a.connect, run: a.run, wait: secs(a.wait), idle: secs(a.idle) };
+    let (wait, idle) = match (seconds("wait", a.wait), seconds("idle", a.idle)) {
+        (Ok(w), Ok(i)) => (w, i),
+        (Err(e), _) | (_, Err(e)) => {
+            eprintln!("error: uavca-agent {}: {e}", a.id);
+            return ExitCode::FAILURE;
+        }
+    };
+    let cfg = uavca_agent::AgentConfig { id: a.id, connect: a.connect, run: a.run, wait, idle };
     let id = cfg.id;
     match uavca_agent::fly(cfg) {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,4 +1,4 @@
-//! Every key expression of a run, built in one place, under `uavca/<run>/` (SPEC 7).
+//! Every key expression of a run, built in one place, under `uavca/<run>/` (docs/MODEL.md §7).
 
 /// Why a run name cannot be used in a key expression.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

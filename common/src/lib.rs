@@ -2,7 +2,9 @@
 //! mode machine, the link model, metrics, the scenario schema, the wire format
 //! and the world's tick loop. No tokio, no zenoh, no I/O, no clock.
 
+pub mod agent_core;
 pub mod dynamics;
+pub mod events;
 pub mod feasibility;
 pub mod geometry;
 pub mod link;
@@ -16,6 +18,8 @@ pub mod record;
 pub mod rng;
 pub mod scenario;
 pub mod summary;
+pub mod tick_loop;
+pub mod virtual_fleet;
 pub mod world_core;
 
 pub use scenario::Scenario;

@@ -1,4 +1,4 @@
-//! The emulated radio link (SPEC 7): which state reaches which vehicle, and when.
+//! The emulated radio link (docs/MODEL.md §7): which state reaches which vehicle, and when.
 //!
 //! Every draw is made per (source, destination, tick) by the counter-based
 //! generator, so the fate of a message is the same whichever process asks,
@@ -51,7 +51,7 @@ impl LinkModel {
 
     /// The smallest delay any message can have, in ticks. At 1 or more,
     /// picture(k) holds only states of earlier ticks, so the two phases of a
-    /// lockstep tick can merge (SPEC 7).
+    /// lockstep tick can merge (docs/MODEL.md §7).
     pub fn min_delay_ticks(&self) -> u64 {
         self.ticks_for(self.delay)
     }
@@ -121,10 +121,10 @@ impl LinkModel {
 }
 
 impl LinkStats {
-    /// Counts a delivery of `s` at sim time `now`.
-    pub fn delivered(&mut self, s: &StateReport, now: f64) {
+    /// Counts a delivery `age_ns` after the tick its state was stamped with.
+    pub fn delivered(&mut self, age_ns: u64) {
         self.delivered += 1;
-        self.ages.push(now - s.t);
+        self.ages.push(age_ns as f64 / 1e9);
     }
 
     pub fn age_percentiles(&self) -> AgePercentiles {
@@ -135,46 +135,83 @@ impl LinkStats {
     }
 }
 
-/// The lockstep relay: states in flight, keyed by delivery tick.
+/// How the link keys the states in flight: the one thing the two clocks do differently.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LinkClock {
+    /// Lockstep: a delay is a whole number of ticks; keys are ticks.
+    Ticks,
+    /// Realtime (wall or virtual): a delay is continuous; keys are nanoseconds since the start.
+    Nanos,
+}
+
+/// The relay: states in flight to their receivers, keyed by when they are due.
 #[derive(Debug, Clone)]
 pub struct RelayBuffer {
     pub model: LinkModel,
-    in_flight: BTreeMap<u64, Vec<(u32, StateReport)>>,
+    clock: LinkClock,
+    /// `(due, send order) -> (receiver, state)`.
+    in_flight: BTreeMap<(u64, u64), (u32, StateReport)>,
+    sent: u64,
     pub stats: LinkStats,
 }
 
 impl RelayBuffer {
-    pub fn new(model: LinkModel) -> Self {
-        RelayBuffer { model, in_flight: BTreeMap::new(), stats: LinkStats::default() }
+    pub fn new(model: LinkModel, clock: LinkClock) -> Self {
+        RelayBuffer { model, clock, in_flight: BTreeMap::new(), sent: 0, stats: LinkStats::default() }
     }
 
-    /// Sends each state of `tick` to each receiver in `receivers`
-    /// (`(id, x, y)` of vehicles that fly an agent), applying the link model.
-    pub fn send(&mut self, tick: u64, states: &[StateReport], receivers: &[(u32, f64, f64)]) {
+    pub fn clock(&self) -> LinkClock {
+        self.clock
+    }
+
+    /// Sends each state to each receiver in `receivers` (`(id, x, y)` of the
+    /// vehicles that fly an agent), applying the link model. `at` is the send
+    /// time in this buffer's keys: the tick (lockstep) or nanoseconds (realtime).
+    pub fn send(&mut self, states: &[StateReport], receivers: &[(u32, f64, f64)], at: u64) {
         for s in states {
-            debug_assert_eq!(s.tick, tick);
-            for (dst, _, ticks) in self.model.route(&mut self.stats, s, receivers) {
-                self.in_flight.entry(tick + ticks).or_default().push((dst, *s));
+            for (dst, delay, ticks) in self.model.route(&mut self.stats, s, receivers) {
+                let after = match self.clock {
+                    LinkClock::Ticks => ticks,
+                    LinkClock::Nanos => nanos(delay),
+                };
+                self.sent += 1;
+                self.in_flight.insert((at.saturating_add(after), self.sent), (dst, *s));
             }
         }
     }
 
-    /// The states delivered at `tick`, per receiver, sorted by (source, tick).
-    pub fn deliver(&mut self, tick: u64, now: f64) -> BTreeMap<u32, Vec<StateReport>> {
+    /// When the next state in flight is due, in this buffer's keys.
+    pub fn next_due(&self) -> Option<u64> {
+        self.in_flight.keys().next().map(|(due, _)| *due)
+    }
+
+    /// The states due at or before `now` (in this buffer's keys), per
+    /// receiver, sorted by (source, tick). Every one is counted delivered,
+    /// with its age measured from the tick it was stamped with.
+    pub fn deliver(&mut self, now: u64) -> BTreeMap<u32, Vec<StateReport>> {
+        let dt = nanos(self.model.dt);
+        let now_ns = match self.clock {
+            LinkClock::Ticks => now.saturating_mul(dt),
+            LinkClock::Nanos => now,
+        };
         let mut out: BTreeMap<u32, Vec<StateReport>> = BTreeMap::new();
-        // Anything due at or before `tick` (a receiver that left keeps nothing).
-        let due: Vec<u64> = self.in_flight.range(..=tick).map(|(k, _)| *k).collect();
-        for k in due {
-            for (dst, s) in self.in_flight.remove(&k).unwrap_or_default() {
-                self.stats.delivered(&s, now);
-                out.entry(dst).or_default().push(s);
-            }
+        let later = self.in_flight.split_off(&(now.saturating_add(1), 0));
+        for (_, (dst, s)) in std::mem::replace(&mut self.in_flight, later) {
+            self.stats.delivered(now_ns.saturating_sub(s.tick.saturating_mul(dt)));
+            out.entry(dst).or_default().push(s);
         }
         for v in out.values_mut() {
             v.sort_by_key(|s| (s.id, s.tick));
         }
         out
     }
+}
+
+/// Seconds as whole nanoseconds, the unit of every realtime clock here
+/// (integers, so a sum of delays and ticks is exact and portable).
+pub fn nanos(seconds: f64) -> u64 {
+    // `as` saturates: negative and NaN give 0, huge values u64::MAX.
+    (seconds * 1e9).round() as u64
 }
 
 #[cfg(test)]
@@ -200,20 +237,35 @@ mod tests {
 
     #[test]
     fn delay_in_whole_ticks_and_range_cut() {
-        let mut r = RelayBuffer::new(model(0.03, 0.0, 0.0));
+        let mut r = RelayBuffer::new(model(0.03, 0.0, 0.0), LinkClock::Ticks);
         r.send(
-            5,
             &[report(1, 5, 0.0), report(2, 5, 2.0), report(3, 5, 10.0)],
             &[(1, 0.0, 0.0), (2, 2.0, 0.0), (3, 10.0, 0.0)],
+            5,
         );
-        assert!(r.deliver(7, 0.07).is_empty());
-        let got = r.deliver(8, 0.08);
+        assert!(r.deliver(7).is_empty());
+        assert_eq!(r.next_due(), Some(8));
+        let got = r.deliver(8);
         assert_eq!(got[&1].iter().map(|s| s.id).collect::<Vec<_>>(), vec![2]);
         assert_eq!(got[&2].iter().map(|s| s.id).collect::<Vec<_>>(), vec![1]);
         assert!(!got.contains_key(&3));
         assert_eq!(r.stats.out_of_range, 4);
         assert_eq!(r.stats.delivered, 2);
-        assert!((r.stats.age_percentiles().p50.unwrap() - 0.03).abs() < 1e-12);
+        assert_eq!(r.stats.age_percentiles().p50, Some(0.03));
+    }
+
+    #[test]
+    fn continuous_delays_are_exact_in_nanoseconds() {
+        let mut r = RelayBuffer::new(model(0.0237, 0.0, 0.0), LinkClock::Nanos);
+        // Stamped at tick 5 (50 ms), received by the world 1 ms later.
+        let at = nanos(0.051);
+        r.send(&[report(1, 5, 0.0)], &[(2, 1.0, 0.0)], at);
+        assert_eq!(r.next_due(), Some(at + nanos(0.0237)));
+        assert!(r.deliver(at + nanos(0.0237) - 1).is_empty());
+        let got = r.deliver(at + nanos(0.0237));
+        assert_eq!(got[&2].len(), 1);
+        // Age from the stamp: 1 ms of turnaround plus the injected delay, exactly.
+        assert_eq!(r.stats.ages, vec![0.0247]);
     }
 
     #[test]

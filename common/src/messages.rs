@@ -1,4 +1,4 @@
-//! What world and agents say to each other each tick (SPEC 7), as plain data.
+//! What world and agents say to each other each tick (docs/MODEL.md §7), as plain data.
 //! The wire encoding of these lives in [`crate::wire`].
 
 use crate::dynamics::{Command, Kinematics};
@@ -18,6 +18,13 @@ pub struct Truth {
     pub waypoint: u32,
     /// The turn rate in force (the last valid command, saturated) [rad/s].
     pub omega: f64,
+}
+
+impl Truth {
+    /// The state a vehicle flying in `mode` announces for this truth.
+    pub fn report(&self, mode: Mode) -> StateReport {
+        StateReport { tick: self.tick, t: self.t, id: self.id, kin: self.kin, omega: self.omega, mode }
+    }
 }
 
 /// `state/<id>`: a vehicle's state as it announces it; what neighbours receive.
@@ -65,4 +72,29 @@ pub struct CommandReply {
     pub tick: u64,
     pub id: u32,
     pub decision: Decision,
+}
+
+/// An agent's answer as the world's loop sees it, whatever carried it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum FromAgent {
+    State(StateReport),
+    Command(CommandReply),
+    /// The merged lockstep answer: the state and the command of one tick.
+    StepReply(StateReport, CommandReply),
+}
+
+impl FromAgent {
+    pub fn tick(&self) -> u64 {
+        match self {
+            FromAgent::State(s) => s.tick,
+            FromAgent::Command(c) | FromAgent::StepReply(_, c) => c.tick,
+        }
+    }
+
+    pub fn id(&self) -> u32 {
+        match self {
+            FromAgent::State(s) => s.id,
+            FromAgent::Command(c) | FromAgent::StepReply(_, c) => c.id,
+        }
+    }
 }

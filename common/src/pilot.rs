@@ -27,7 +27,7 @@ pub fn advance_waypoint(route: &[Vec2], mut index: usize, p: Vec2, goal_radius: 
     index
 }
 
-/// Delay compensation (SPEC 7): the neighbour's state extrapolated from its
+/// Delay compensation (docs/MODEL.md §7): the neighbour's state extrapolated from its
 /// stamped time to `now` under its reported speed, heading and turn rate.
 pub fn extrapolate(report: &StateReport, now: f64) -> Kinematics {
     let age = now - report.t;
@@ -87,17 +87,10 @@ impl Pilot {
         // Truths that are not newer than the last one make no sense: ignore them.
         if self.own.is_some_and(|o| truth.tick <= o.tick) {
             self.dropped += 1;
-            return StateReport {
-                tick: truth.tick,
-                t: truth.t,
-                id: self.id,
-                kin: truth.kin,
-                omega: truth.omega,
-                mode: self.mode,
-            };
+        } else {
+            self.own = Some(*truth);
         }
-        self.own = Some(*truth);
-        StateReport { tick: truth.tick, t: truth.t, id: self.id, kin: truth.kin, omega: truth.omega, mode: self.mode }
+        truth.report(self.mode)
     }
 
     /// Phase 2: the link's deliveries for this tick arrive; decide the command
@@ -120,7 +113,7 @@ impl Pilot {
             }
         }
         let p = &self.scenario.params;
-        // Forget neighbours not heard from for `stale_after` (SPEC 5).
+        // Forget neighbours not heard from for `stale_after` (docs/MODEL.md §5).
         let stale_after = p.stale_after;
         self.heard.retain(|_, s| own.t - s.t <= stale_after + 1e-9);
         let neighbours: Vec<Neighbour> = self

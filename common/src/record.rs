@@ -1,21 +1,14 @@
-//! What a run records, and its text forms: `trajectory.csv`, `events.csv`, `metrics.csv` (SPEC 10).
+//! What a run records, and its text forms: `trajectory.csv`, `events.csv`, `metrics.csv` (docs/MODEL.md §10).
 //! Numbers print in Rust's shortest round-trip form, so they read back to the same f64.
 
-use crate::dynamics::Kinematics;
+use crate::events::EventKind;
 use crate::metrics::Sample;
-use crate::modes::Mode;
 use std::fmt::Write;
 
-/// One `trajectory.csv` row: the state at `tick` and the saturated command that drives it to `tick + 1`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TrajectoryRow {
-    pub tick: u64,
-    pub t: f64,
-    pub id: u32,
-    pub kin: Kinematics,
-    pub omega: f64,
-    pub mode: Mode,
-}
+/// One `trajectory.csv` row: the state at `tick` and the saturated command
+/// that drives it to `tick + 1`. These are exactly the fields of a state
+/// report, so it is one: the row of a tick is what the link carried for it.
+pub type TrajectoryRow = crate::messages::StateReport;
 
 /// One `events.csv` row.
 #[derive(Debug, Clone, PartialEq)]
@@ -23,7 +16,7 @@ pub struct EventRow {
     pub tick: u64,
     pub t: f64,
     pub id: u32,
-    pub kind: &'static str,
+    pub kind: EventKind,
     /// The other vehicle's id, `obstacle<k>`, or empty.
     pub other: String,
     pub detail: String,
@@ -89,6 +82,8 @@ pub fn metrics_csv(samples: &[Sample]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::dynamics::Kinematics;
+    use crate::modes::Mode;
 
     #[test]
     fn numbers_round_trip_and_inf_prints() {
@@ -109,7 +104,8 @@ mod tests {
         assert_eq!(f[8], "danger");
         let s = Sample { tick: 0, t: 0.0, id: 0, d_tsd: 2.0, eta_sf: f64::INFINITY, nearest: None };
         assert!(metrics_csv(&[s]).contains(",2,inf,"));
-        let e = EventRow { tick: 0, t: 0.0, id: 0, kind: "x", other: String::new(), detail: "a, b".into() };
+        let e =
+            EventRow { tick: 0, t: 0.0, id: 0, kind: EventKind::Arrived, other: String::new(), detail: "a, b".into() };
         assert!(events_csv(&[e]).contains("\"a, b\""));
     }
 }

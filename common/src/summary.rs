@@ -1,10 +1,11 @@
-//! `summary.json` (SPEC 10): the headline numbers of a run.
+//! `summary.json` (docs/MODEL.md §10): the headline numbers of a run.
 
+use crate::events::DropCounts;
 use crate::link::{AgePercentiles, LinkStats};
 use crate::metrics::VehicleStats;
+use crate::scenario::Clock;
 use crate::world_core::{CommandStats, WorldCore};
 use serde::Serialize;
-use std::collections::BTreeMap;
 
 /// Link statistics with delivered-age percentiles [s].
 #[derive(Debug, Clone, Serialize)]
@@ -21,6 +22,9 @@ pub struct Summary {
     pub policy: String,
     /// `sim` (in-process reference) or `run` (agent processes).
     pub engine: String,
+    /// The clock that paced the run: `lockstep`, or `realtime` (on a virtual
+    /// clock with engine `sim`, on the wall clock with `run`).
+    pub clock: Clock,
     pub ticks: u64,
     pub sim_time: f64,
     /// Minimum over the run of every vehicle's shortest distance (32): vehicle
@@ -37,22 +41,23 @@ pub struct Summary {
     pub vehicles: Vec<VehicleStats>,
     pub link: LinkSummary,
     pub commands: CommandStats,
-    /// Wire messages dropped by the world, by reason (malformed, wrong version, ...).
-    pub wire_dropped: BTreeMap<String, u64>,
+    /// Messages dropped by the world, by reason (malformed, wrong version, stale tick, ...).
+    pub wire_dropped: DropCounts,
     pub wall_seconds: f64,
 }
 
 impl Summary {
-    pub fn new(core: &WorldCore, engine: &str, wall_seconds: f64, wire_dropped: BTreeMap<String, u64>) -> Self {
-        let m = &core.metrics;
+    pub fn new(core: &WorldCore, engine: &str, wall_seconds: f64) -> Self {
+        let m = core.metrics();
         let vehicles: Vec<VehicleStats> = m.vehicles.values().cloned().collect();
         let coop: Vec<&VehicleStats> = vehicles.iter().filter(|v| v.cooperative).collect();
         let arrived = coop.iter().filter(|v| v.arrived).count();
         let link = core.link();
         Summary {
-            scenario: core.scenario.name.clone(),
-            policy: core.scenario.params.policy.as_str().to_string(),
+            scenario: core.scenario().name.clone(),
+            policy: core.scenario().params.policy.as_str().to_string(),
             engine: engine.to_string(),
+            clock: core.scenario().sim.clock,
             ticks: core.tick(),
             sim_time: core.time(),
             min_separation: m.min_separation,
@@ -63,8 +68,8 @@ impl Summary {
             all_arrived: arrived == coop.len(),
             vehicles,
             link: LinkSummary { counts: link.stats.clone(), age: link.stats.age_percentiles() },
-            commands: core.commands.clone(),
-            wire_dropped,
+            commands: core.commands().clone(),
+            wire_dropped: core.drops().clone(),
             wall_seconds,
         }
     }

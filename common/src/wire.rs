@@ -1,7 +1,8 @@
 //! The wire format: every payload between world and agents, postcard-encoded
-//! behind one `encode`/`decode` pair with a protocol version byte (SPEC 7).
+//! behind one `encode`/`decode` pair with a protocol version byte (docs/MODEL.md §7).
 //! Nothing else in the project calls postcard.
 
+use crate::events::DropReason;
 use crate::messages::{CommandReply, StateReport, Truth};
 use serde::{Deserialize, Serialize};
 
@@ -76,12 +77,12 @@ pub enum WireError {
 }
 
 impl WireError {
-    /// A short stable name for the drop counters in `summary.json`.
-    pub fn counter(&self) -> &'static str {
+    /// The drop counter this error counts under.
+    pub fn counter(&self) -> DropReason {
         match self {
-            WireError::Empty | WireError::Malformed(_) => "malformed",
-            WireError::Version { .. } => "wrong_version",
-            WireError::NonFinite(_) => "non_finite",
+            WireError::Empty | WireError::Malformed(_) => DropReason::Malformed,
+            WireError::Version { .. } => DropReason::WrongVersion,
+            WireError::NonFinite(_) => DropReason::NonFinite,
         }
     }
 }
@@ -114,7 +115,7 @@ fn check_finite(m: &Message) -> Result<(), WireError> {
         Message::Step { truth, picture } => {
             truth.t.is_finite() && truth.kin.is_finite() && picture.iter().all(finite_state)
         }
-        // A non-finite command is the world's to reject and count (SPEC 2), not a wire fault.
+        // A non-finite command is the world's to reject and count (docs/MODEL.md §2), not a wire fault.
         Message::Command(_) => true,
         Message::StepReply { state, .. } => finite_state(state),
         Message::Manifest(_) | Message::Admission(_) | Message::Control(_) => true,
@@ -172,10 +173,10 @@ mod tests {
         assert_eq!(decode(&[]), Err(WireError::Empty));
         let mut b = encode(&Message::State(state(1.0)));
         b[0] = 99;
-        assert_eq!(decode(&b).unwrap_err().counter(), "wrong_version");
+        assert_eq!(decode(&b).unwrap_err().counter(), DropReason::WrongVersion);
         let b = encode(&Message::State(state(f64::NAN)));
-        assert_eq!(decode(&b).unwrap_err().counter(), "non_finite");
-        assert_eq!(decode(&[PROTOCOL_VERSION, 200, 1, 2]).unwrap_err().counter(), "malformed");
+        assert_eq!(decode(&b).unwrap_err().counter(), DropReason::NonFinite);
+        assert_eq!(decode(&[PROTOCOL_VERSION, 200, 1, 2]).unwrap_err().counter(), DropReason::Malformed);
         let full = encode(&Message::Picture { tick: 9, states: vec![state(1.0)] });
         assert!(decode(&full[..full.len() - 3]).is_err());
     }

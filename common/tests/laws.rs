@@ -1,16 +1,20 @@
-//! The project's own laws (SPEC 9), `cone` and `orca`, flown in-process on
-//! head-on, crossing, 4-way and circle cases; the feasibility limits; and delay compensation (SPEC 7).
+//! The project's own laws (docs/MODEL.md §9), `cone` and `orca`, flown in-process on
+//! head-on, crossing, 4-way and circle cases; the feasibility limits; and delay compensation (docs/MODEL.md §7).
 //!
 //! Every measured number is printed (`cargo test -- --nocapture` shows them)
 //! so it can be reported; only what the law promises is asserted.
 
 use std::f64::consts::PI;
+use uavca_common::events::DropCounts;
 use uavca_common::feasibility::{max_recoverable_delay, min_start_distance, table};
-use uavca_common::messages::{CommandReply, StateReport, Truth};
+use uavca_common::messages::{FromAgent, StateReport};
 use uavca_common::modes::Mode;
 use uavca_common::params::{Params, PolicyName};
 use uavca_common::scenario::{circle, CircleSpec};
-use uavca_common::world_core::{run_ticks, Answer, Fleet, FleetAbort, InProcessFleet, WorldCore};
+use uavca_common::tick_loop::{FleetAbort, Transport};
+use uavca_common::virtual_fleet::{fly_with, VirtualFleet};
+use uavca_common::wire::Message;
+use uavca_common::world_core::WorldCore;
 use uavca_common::Scenario;
 
 /// A vehicle of an inline scenario: id, start, goal.
@@ -84,28 +88,31 @@ fn cases(policy: &str) -> Vec<(&'static str, Scenario)> {
 /// The in-process fleet, recording the largest `|omega|` any law asked for
 /// before the world saturated it.
 struct Checked {
-    inner: InProcessFleet,
+    inner: VirtualFleet,
     max_omega: f64,
     danger_decisions: u64,
 }
 
-impl Fleet for Checked {
-    fn states(&mut self, tick: u64, truths: &[Truth]) -> Result<Vec<Answer<StateReport>>, FleetAbort> {
-        self.inner.states(tick, truths)
+impl Transport for Checked {
+    fn now(&self) -> u64 {
+        self.inner.now()
     }
-    fn commands(
-        &mut self,
-        tick: u64,
-        pictures: &[(u32, Vec<StateReport>)],
-    ) -> Result<Vec<Answer<CommandReply>>, FleetAbort> {
-        let answers = self.inner.commands(tick, pictures)?;
-        for a in &answers {
-            if let Answer::Got(r) = a {
-                self.max_omega = self.max_omega.max(r.decision.command.omega.abs());
-                self.danger_decisions += (r.decision.mode == Mode::Danger) as u64;
-            }
+    fn send(&mut self, id: u32, message: &Message) -> Result<(), FleetAbort> {
+        self.inner.send(id, message)
+    }
+    fn announce(&mut self, state: &StateReport) -> Result<(), FleetAbort> {
+        self.inner.announce(state)
+    }
+    fn next(&mut self, deadline: u64, drops: &mut DropCounts) -> Result<Option<FromAgent>, FleetAbort> {
+        let m = self.inner.next(deadline, drops)?;
+        if let Some(FromAgent::Command(r) | FromAgent::StepReply(_, r)) = &m {
+            self.max_omega = self.max_omega.max(r.decision.command.omega.abs());
+            self.danger_decisions += (r.decision.mode == Mode::Danger) as u64;
         }
-        Ok(answers)
+        Ok(m)
+    }
+    fn is_live(&self, id: u32) -> bool {
+        self.inner.is_live(id)
     }
 }
 
@@ -116,14 +123,13 @@ struct Flown {
 }
 
 fn fly(s: &Scenario) -> Flown {
-    let mut core = WorldCore::new(s);
-    let mut fleet = Checked { inner: InProcessFleet::new(s).unwrap(), max_omega: 0.0, danger_decisions: 0 };
-    run_ticks(&mut core, &mut fleet).unwrap();
+    let mut fleet = Checked { inner: VirtualFleet::new(s).unwrap(), max_omega: 0.0, danger_decisions: 0 };
+    let core = fly_with(s, &mut fleet).unwrap();
     Flown { core, max_omega: fleet.max_omega, danger_decisions: fleet.danger_decisions }
 }
 
 fn report(policy: &str, case: &str, f: &Flown) {
-    let m = &f.core.metrics;
+    let m = &f.core.metrics();
     let arrived = m.vehicles.values().filter(|v| v.arrived).count();
     let switches: u32 = m.vehicles.values().map(|v| v.mode_switches).sum();
     eprintln!(
@@ -143,7 +149,7 @@ fn cone_keeps_separation_at_zero_delay() {
     for (case, s) in cases("cone") {
         let f = fly(&s);
         report("cone", case, &f);
-        let m = &f.core.metrics;
+        let m = &f.core.metrics();
         assert!(m.min_vehicle_separation >= s.params.r_safe, "{case}: {}", m.min_vehicle_separation);
         assert_eq!(m.los_events, 0, "{case}");
         assert!(m.vehicles.values().all(|v| v.arrived), "{case}: not every vehicle arrived");
@@ -157,8 +163,8 @@ fn cone_never_exceeds_omega_max() {
         let f = fly(&s);
         let w = s.params.omega_max;
         assert!(f.max_omega <= w, "{case}: the law asked for {}", f.max_omega);
-        assert!(f.core.rows.iter().all(|r| r.omega.abs() <= w), "{case}");
-        assert_eq!(f.core.commands.rejected, 0, "{case}");
+        assert!(f.core.rows().iter().all(|r| r.omega.abs() <= w), "{case}");
+        assert_eq!(f.core.commands().rejected, 0, "{case}");
     }
 }
 
@@ -174,7 +180,7 @@ fn cone_on_the_papers_own_scenarios() {
         let f = fly(&s);
         report(policy, "paper-5.2", &f);
         if policy == "cone" {
-            assert!(f.core.metrics.min_vehicle_separation >= 1.0 && f.core.metrics.los_events == 0);
+            assert!(f.core.metrics().min_vehicle_separation >= 1.0 && f.core.metrics().los_events == 0);
         }
     }
     let text = read("paper-5.1");
@@ -183,7 +189,7 @@ fn cone_on_the_papers_own_scenarios() {
         let f = fly(&s);
         // The UAV's own record, to obstacles and intruders (the scripted
         // intruders' distances to the obstacles are not the law's business).
-        let m = &f.core.metrics.vehicles[&0];
+        let m = &f.core.metrics().vehicles[&0];
         eprintln!(
             "RESULT policy={policy} case=paper-5.1 uav_min_d_tsd={:.4} (obstacles and intruders) uav_los={} arrived={}",
             m.min_d_tsd, m.los_events, m.arrived
@@ -227,16 +233,16 @@ fn cone_is_mirror_symmetric_where_no_rule_of_the_air_acts() {
     let a = fly(&obstacle_course(false, 0.0));
     let b = fly(&obstacle_course(true, 0.0));
     // The vehicle's own record (the scripted intruder may graze an obstacle: not the law's business).
-    let m = &a.core.metrics.vehicles[&0];
+    let m = &a.core.metrics().vehicles[&0];
     eprintln!(
         "RESULT policy=cone case=obstacle-course min_d_tsd={:.4} los={} danger_decisions={}",
         m.min_d_tsd, m.los_events, a.danger_decisions
     );
     assert!(a.danger_decisions > 20, "the case must make the law act: {}", a.danger_decisions);
     assert!(m.min_d_tsd >= 1.0 && m.los_events == 0, "{m:?}");
-    assert_eq!(a.core.rows.len(), b.core.rows.len());
+    assert_eq!(a.core.rows().len(), b.core.rows().len());
     let mut worst: f64 = 0.0;
-    for (r, m) in a.core.rows.iter().zip(&b.core.rows) {
+    for (r, m) in a.core.rows().iter().zip(b.core.rows()) {
         assert_eq!((r.tick, r.id, r.mode), (m.tick, m.id, m.mode));
         for (x, y) in [(r.kin.x, m.kin.x), (r.kin.y, -m.kin.y), (r.kin.psi, -m.kin.psi), (r.omega, -m.omega)] {
             worst = worst.max((x - y).abs());
@@ -245,7 +251,7 @@ fn cone_is_mirror_symmetric_where_no_rule_of_the_air_acts() {
     eprintln!("RESULT cone mirror (obstacle course): largest difference {worst:e}");
     assert!(worst <= 1e-9, "{worst}");
     let (c, d) = (fly(&obstacle_course(false, 0.2)), fly(&obstacle_course(true, 0.2)));
-    let first = |f: &Flown| f.core.rows.iter().find(|r| r.mode == Mode::Danger).map(|r| r.omega).unwrap();
+    let first = |f: &Flown| f.core.rows().iter().find(|r| r.mode == Mode::Danger).map(|r| r.omega).unwrap();
     assert!(first(&c) < 0.0 && first(&d) < 0.0, "the bias turns both right");
 }
 
@@ -267,13 +273,13 @@ fn cone_mirror_of_a_cooperative_case_is_the_mirror_of_the_rule() {
     report("cone", "asymmetric", &a);
     report("cone", "asymmetric-mirrored", &b);
     for f in [&a, &b] {
-        assert!(f.core.metrics.min_vehicle_separation >= 1.0 && f.core.metrics.los_events == 0);
+        assert!(f.core.metrics().min_vehicle_separation >= 1.0 && f.core.metrics().los_events == 0);
     }
     let worst = a
         .core
-        .rows
+        .rows()
         .iter()
-        .zip(&b.core.rows)
+        .zip(b.core.rows())
         .map(|(r, m)| (r.kin.x - m.kin.x).abs().max((r.kin.y + m.kin.y).abs()))
         .fold(0.0, f64::max);
     eprintln!("RESULT cone mirror (cooperative, port to port both): largest position difference {worst:.4} m");
@@ -286,14 +292,14 @@ fn cone_tie_rule_breaks_the_mirror_of_a_symmetric_head_on() {
     // mirrored case flies, which is again both right. The rule, not the
     // geometry, decides; it is the rules of the air.
     let f = fly(&scenario("head-on", "cone", 4.0, &crossing(180.0), &[]));
-    let first_danger = |id: u32| f.core.rows.iter().find(|r| r.id == id && r.mode == Mode::Danger).unwrap();
+    let first_danger = |id: u32| f.core.rows().iter().find(|r| r.id == id && r.mode == Mode::Danger).unwrap();
     assert!(first_danger(0).omega < 0.0 && first_danger(1).omega < 0.0);
 }
 
 #[test]
 fn cone_runs_are_deterministic() {
     let s = circle8(PolicyName::Cone);
-    assert_eq!(fly(&s).core.rows, fly(&s).core.rows);
+    assert_eq!(fly(&s).core.rows(), fly(&s).core.rows());
 }
 
 #[test]
@@ -301,25 +307,25 @@ fn orca_runs_on_the_same_cases() {
     for (case, s) in cases("orca") {
         let f = fly(&s);
         report("orca", case, &f);
-        let m = &f.core.metrics;
+        let m = &f.core.metrics();
         assert!(m.min_vehicle_separation.is_finite(), "{case}");
         assert!(f.max_omega <= s.params.omega_max, "{case}");
-        assert_eq!(f.core.commands.rejected, 0, "{case}");
+        assert_eq!(f.core.commands().rejected, 0, "{case}");
     }
     let s = circle8(PolicyName::Orca);
-    assert_eq!(fly(&s).core.rows, fly(&s).core.rows, "orca is deterministic");
+    assert_eq!(fly(&s).core.rows(), fly(&s).core.rows(), "orca is deterministic");
 }
 
 #[test]
 fn paper_on_the_same_cases_for_comparison() {
     // The paper's law acts only inside R_c_in, below the feasibility limit of
-    // these encounters (SPEC 5): it loses separation on most of them.
+    // these encounters (docs/MODEL.md §5): it loses separation on most of them.
     let mut lost = 0;
     let all = cases("paper");
     for (case, s) in &all {
         let f = fly(s);
         report("paper", case, &f);
-        lost += (f.core.metrics.los_events > 0) as usize;
+        lost += (f.core.metrics().los_events > 0) as usize;
     }
     assert!(lost * 2 > all.len(), "paper lost separation on {lost} of {} cases", all.len());
 }
@@ -339,7 +345,7 @@ fn delayed(policy: &str, delay: f64, compensate: bool, extra_cases: bool) -> Vec
             let extra: Vec<&str> = extra.iter().map(String::as_str).collect();
             let f = fly(&scenario(&name, policy, 6.0, &vs, &extra));
             report(policy, &format!("{name} delay={delay} compensate={compensate}"), &f);
-            (name, f.core.metrics.los_events, f.core.metrics.min_vehicle_separation)
+            (name, f.core.metrics().los_events, f.core.metrics().min_vehicle_separation)
         })
         .collect()
 }
@@ -348,7 +354,7 @@ fn delayed(policy: &str, delay: f64, compensate: bool, extra_cases: bool) -> Vec
 fn compensation_under_delay() {
     // 50 ms of link delay (5 ticks): each vehicle steers on its neighbours'
     // states of 50 ms ago, unless it extrapolates them along their reported
-    // turn rate (params.compensate, SPEC 7; pilot::extrapolate).
+    // turn rate (params.compensate, docs/MODEL.md §7; pilot::extrapolate).
     let mut totals = std::collections::BTreeMap::new();
     for policy in ["cone", "paper"] {
         for compensate in [false, true] {
@@ -361,7 +367,7 @@ fn compensation_under_delay() {
     // What was measured: compensation never increases the summed LoS count.
     // It does not strictly reduce it here: `cone` has no LoS at 50 ms with or
     // without it, and `paper` loses separation once per case either way (its
-    // law acts only inside R_c_in, SPEC 5), so the count cannot move.
+    // law acts only inside R_c_in, docs/MODEL.md §5), so the count cannot move.
     for policy in ["cone", "paper"] {
         assert!(totals[&(policy, true)] <= totals[&(policy, false)], "{policy}: {totals:?}");
     }

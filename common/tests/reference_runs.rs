@@ -13,13 +13,13 @@ fn scenario(name: &str, overrides: &[&str]) -> Scenario {
 }
 
 fn fly(s: &Scenario) -> WorldCore {
-    uavca_common::world_core::fly_in_process(s).unwrap()
+    uavca_common::virtual_fleet::fly_in_process(s).unwrap()
 }
 
 #[test]
 fn paper_5_2_keeps_separation_under_the_paper_law() {
     let core = fly(&scenario("paper-5.2", &[]));
-    let m = &core.metrics;
+    let m = core.metrics();
     assert_eq!(m.los_events, 0);
     assert!(m.min_vehicle_separation >= 1.0, "{}", m.min_vehicle_separation);
     // An independent implementation of the spec measures about 1.20 m.
@@ -31,15 +31,17 @@ fn paper_5_2_keeps_separation_under_the_paper_law() {
 
 #[test]
 fn paper_5_2_loses_separation_without_avoidance() {
-    let m = fly(&scenario("paper-5.2", &["params.policy=none"])).metrics;
+    let flown = fly(&scenario("paper-5.2", &["params.policy=none"]));
+    let m = flown.metrics();
     assert!(m.los_events >= 1);
     assert!(m.min_vehicle_separation < 1.0);
 }
 
 #[test]
 fn literal_gamma_breaks_the_paper_scenario() {
-    // SPEC 4: read literally, (23) turns one vehicle of each pair by 135–180 degrees.
-    let m = fly(&scenario("paper-5.2", &["params.gamma_reference=literal"])).metrics;
+    // docs/MODEL.md §4: read literally, (23) turns one vehicle of each pair by 135–180 degrees.
+    let flown = fly(&scenario("paper-5.2", &["params.gamma_reference=literal"]));
+    let m = flown.metrics();
     assert!(m.min_vehicle_separation < 1.0, "{}", m.min_vehicle_separation);
 }
 
@@ -47,8 +49,8 @@ fn literal_gamma_breaks_the_paper_scenario() {
 fn runs_are_deterministic() {
     for name in ["paper-5.1", "paper-5.2", "circle-8"] {
         let s = scenario(name, &["link.delay=0.03", "link.jitter=0.02", "link.loss=0.2"]);
-        let a = trajectory_csv(&fly(&s).rows);
-        let b = trajectory_csv(&fly(&s).rows);
+        let a = trajectory_csv(fly(&s).rows());
+        let b = trajectory_csv(fly(&s).rows());
         assert_eq!(a, b, "{name}");
         assert!(a.lines().count() > 100);
     }
@@ -59,7 +61,7 @@ fn trajectory_obeys_the_dynamics_exactly() {
     // Recompute each step from the recorded state and command: the arc of (1).
     let s = scenario("paper-5.1", &[]);
     let core = fly(&s);
-    let rows = &core.rows;
+    let rows = core.rows();
     let mut checked = 0;
     for r in rows {
         if let Some(next) = rows.iter().find(|n| n.tick == r.tick + 1 && n.id == r.id) {

@@ -4,7 +4,7 @@
 //! `cargo run -p uavca-plots --example preview -- [OUT] [SCENARIO.toml ...]`
 
 use std::path::PathBuf;
-use uavca_common::world_core::{run_ticks, InProcessFleet, WorldCore};
+use uavca_common::virtual_fleet::fly_in_process;
 use uavca_common::Scenario;
 use uavca_plots::{line_chart, plot_run, Series};
 
@@ -18,11 +18,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     for f in &files {
         let (s, _) = Scenario::parse(&std::fs::read_to_string(f)?, &[])?;
-        let mut core = WorldCore::new(&s);
-        let mut fleet = InProcessFleet::new(&s)?;
-        run_ticks(&mut core, &mut fleet).map_err(|e| e.0)?;
+        let core = fly_in_process(&s)?;
         let policy = s.params.policy.as_str();
-        for p in plot_run(&out.join(&s.name), &s, &core.rows, &core.samples, policy)? {
+        for p in plot_run(&out.join(&s.name), &s, core.rows(), core.samples(), policy)? {
             println!("{}", p.display());
         }
     }

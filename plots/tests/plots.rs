@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 use uavca_common::metrics::Sample;
 use uavca_common::record::TrajectoryRow;
-use uavca_common::world_core::{run_ticks, InProcessFleet, WorldCore};
+use uavca_common::virtual_fleet::fly_in_process;
 use uavca_common::Scenario;
 use uavca_plots::{line_chart, plot_run, PlotError, Series};
 
@@ -11,10 +11,8 @@ fn run(name: &str) -> (Scenario, Vec<TrajectoryRow>, Vec<Sample>) {
     let path = format!("{}/../scenarios/{name}.toml", env!("CARGO_MANIFEST_DIR"));
     let text = std::fs::read_to_string(&path).unwrap();
     let (s, _) = Scenario::parse(&text, &[]).unwrap();
-    let mut core = WorldCore::new(&s);
-    let mut fleet = InProcessFleet::new(&s).unwrap();
-    run_ticks(&mut core, &mut fleet).unwrap();
-    (s, core.rows, core.samples)
+    let core = fly_in_process(&s).unwrap();
+    (s, core.rows().to_vec(), core.samples().to_vec())
 }
 
 /// A fresh directory of this process, removed when dropped.

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use uavca_common::params::Params;
 use uavca_common::scenario::{circle, random_crossings, CircleSpec, RandomSpec};
 use uavca_common::summary::Summary;
-use uavca_common::world_core::fly_in_process;
+use uavca_common::virtual_fleet::fly_in_process;
 use uavca_common::Scenario;
 
 pub const POLICIES: &[&str] = &["none", "paper", "cone", "orca"];
@@ -111,7 +111,7 @@ pub fn fly(case: &Case, policy: &str, delay: f64, compensate: bool) -> Result<Su
     let (s, _) = Scenario::parse(&case.scenario.to_toml(), &o).map_err(|e| e.to_string())?;
     let started = std::time::Instant::now();
     let core = fly_in_process(&s).map_err(|e| e.to_string())?;
-    Ok(Summary::new(&core, "sim", started.elapsed().as_secs_f64(), BTreeMap::new()))
+    Ok(Summary::new(&core, "sim", started.elapsed().as_secs_f64()))
 }
 
 /// Aggregates of one (policy, group) or (policy, delay, compensate) cell.

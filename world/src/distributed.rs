@@ -3,11 +3,13 @@
 use crate::net_world::{Attach, WorldNet};
 use crate::output::{write_run, RunOutput};
 use crate::procs::Agents;
+use crate::zenoh_transport::ZenohTransport;
 use anyhow::{anyhow, Result};
 use std::path::Path;
 use std::time::{Duration, Instant};
-use uavca_common::scenario::Clock;
-use uavca_common::world_core::{run_ticks, WorldCore};
+use uavca_common::link::nanos;
+use uavca_common::tick_loop::{run_ticks, Pace};
+use uavca_common::world_core::WorldCore;
 use uavca_common::Scenario;
 
 /// How a distributed run is set up.
@@ -38,21 +40,13 @@ pub fn fly_distributed(scenario: &Scenario, dir: &Path, setup: RunSetup<'_>) -> 
             None
         }
     };
+    let pace = Pace::of(scenario, nanos(setup.tick_timeout.as_secs_f64()));
+    let mut core = WorldCore::new(scenario, pace.link_clock());
     let deadline = Instant::now() + setup.join_timeout;
-    net.wait_roster(deadline, || agents.as_mut().map_or(Ok(()), |a| a.check()))?;
+    net.wait_roster(deadline, core.drops_mut(), || agents.as_mut().map_or(Ok(()), |a| a.check()))?;
     tracing::info!(run = setup.run, "roster complete; starting");
     let started = Instant::now();
-    let mut core = WorldCore::new(scenario);
-    for e in net.drain_events(0, 0.0) {
-        core.record(e);
-    }
-    let flown = match scenario.sim.clock {
-        Clock::Lockstep => {
-            let mut fleet = crate::lockstep::ZenohFleet::new(&mut net, setup.tick_timeout);
-            run_ticks(&mut core, &mut fleet)
-        }
-        Clock::Realtime => crate::realtime::run_realtime(&mut core, &mut net),
-    };
+    let flown = run_ticks(&mut core, &mut ZenohTransport::new(&mut net), pace);
     let wall = started.elapsed().as_secs_f64();
     // Tell the agents, whatever happened; an aborted run still says goodbye.
     let ended = net.end_run();
@@ -64,5 +58,5 @@ pub fn fly_distributed(scenario: &Scenario, dir: &Path, setup: RunSetup<'_>) -> 
             tracing::warn!("agents of vehicles {failed:?} did not exit cleanly");
         }
     }
-    write_run(dir, &core, "run", wall, net.drops.0.clone(), setup.mcap.as_deref())
+    write_run(dir, &core, "run", wall, setup.mcap.as_deref())
 }

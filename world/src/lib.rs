@@ -6,20 +6,19 @@ pub mod cli;
 pub mod distributed;
 pub mod feasibility_cmd;
 pub mod gen;
-pub mod lockstep;
 pub mod mcap_log;
 pub mod net_world;
 pub mod output;
 pub mod pool;
 pub mod presence;
 pub mod procs;
-pub mod realtime;
 pub mod report;
 pub mod router;
 pub mod scenario_file;
 pub mod sim;
 pub mod sweep;
 pub mod table;
+pub mod zenoh_transport;
 
 use anyhow::{bail, Result};
 use cli::{Cli, Command, NetArgs, ScenarioArgs};
@@ -72,6 +71,7 @@ pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Sim(args) => {
             let scenario = scenario_file::load(&args.scenario, &args.overrides)?;
+            uavca_common::virtual_fleet::check_flyable(&scenario)?;
             let dir = output::run_dir(args.out.as_deref(), &scenario.name, "sim")?;
             let out = sim::simulate(&scenario, &dir, args.mcap.as_deref())?;
             print!("{}", table::render(&out.summary));

@@ -119,7 +119,7 @@ pub fn write_mcap(path: &Path, scenario_name: &str, rows: &[TrajectoryRow], even
             log.put(
                 c_events,
                 e.t,
-                &EventMsg { tick: e.tick, t: e.t, id: e.id, kind: e.kind, other: &e.other, detail: &e.detail },
+                &EventMsg { tick: e.tick, t: e.t, id: e.id, kind: e.kind.as_str(), other: &e.other, detail: &e.detail },
             )?;
         }
         let (cs, cc, cm) = channels[&r.id];
@@ -138,7 +138,7 @@ pub fn write_mcap(path: &Path, scenario_name: &str, rows: &[TrajectoryRow], even
         log.put(
             c_events,
             e.t,
-            &EventMsg { tick: e.tick, t: e.t, id: e.id, kind: e.kind, other: &e.other, detail: &e.detail },
+            &EventMsg { tick: e.tick, t: e.t, id: e.id, kind: e.kind.as_str(), other: &e.other, detail: &e.detail },
         )?;
     }
     log.w.finish().with_context(|| format!("finishing MCAP file {}", path.display()))?;

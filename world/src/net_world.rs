@@ -6,13 +6,13 @@ use crate::presence::{Presence, PresenceChange};
 use anyhow::{anyhow, Context, Result};
 use std::collections::BTreeMap;
 use std::time::Instant;
-use uavca_agent::net::{self, DropCounts, Inbound};
+use uavca_common::events::{DropCounts, DropReason, EventKind};
 use uavca_common::keys::Keys;
-use uavca_common::messages::{CommandReply, StateReport};
-use uavca_common::record::EventRow;
+use uavca_common::messages::{FromAgent, StateReport};
+use uavca_common::tick_loop::FleetAbort;
 use uavca_common::wire::{decode, encode, Admission, Control, Manifest, Message};
-use uavca_common::world_core::FleetAbort;
 use uavca_common::Scenario;
+use uavca_net::{self as net, Inbound};
 use zenoh::pubsub::{Publisher, Subscriber};
 use zenoh::{Session, Wait};
 
@@ -41,29 +41,6 @@ pub fn free_loopback_endpoint() -> Result<String> {
     Ok(format!("tcp/127.0.0.1:{}", l.local_addr().context("reading the bound port")?.port()))
 }
 
-/// A message from an agent, checked against the key it came on.
-#[derive(Debug)]
-pub enum FromAgent {
-    State(StateReport),
-    Command(CommandReply),
-    StepReply(StateReport, CommandReply),
-}
-
-impl FromAgent {
-    pub fn tick(&self) -> u64 {
-        match self {
-            FromAgent::State(s) => s.tick,
-            FromAgent::Command(c) | FromAgent::StepReply(_, c) => c.tick,
-        }
-    }
-    pub fn id(&self) -> u32 {
-        match self {
-            FromAgent::State(s) => s.id,
-            FromAgent::Command(c) | FromAgent::StepReply(_, c) => c.id,
-        }
-    }
-}
-
 pub struct WorldNet {
     pub session: Session,
     pub keys: Keys,
@@ -76,7 +53,6 @@ pub struct WorldNet {
     picture: BTreeMap<u32, Publisher<'static>>,
     state: BTreeMap<u32, Publisher<'static>>,
     pub presence: Presence,
-    pub drops: DropCounts,
     /// Presence changes not yet written to `events.csv`.
     changes: Vec<PresenceChange>,
     /// The encoded manifest, the answer to every manifest query.
@@ -137,111 +113,89 @@ impl WorldNet {
             truth,
             picture,
             state,
-            drops: DropCounts::default(),
             changes: Vec::new(),
             manifest,
         })
     }
 
-    fn publish(map: &BTreeMap<u32, Publisher<'static>>, id: u32, m: &Message) -> Result<(), FleetAbort> {
-        let p = map.get(&id).ok_or_else(|| FleetAbort(format!("no publisher for vehicle {id}")))?;
-        p.put(encode(m)).wait().map_err(|e| FleetAbort(format!("publishing to vehicle {id}: {e}")))
-    }
-
-    pub fn send_truth(&self, id: u32, m: &Message) -> Result<(), FleetAbort> {
-        Self::publish(&self.truth, id, m)
-    }
-
-    pub fn send_picture(&self, id: u32, m: &Message) -> Result<(), FleetAbort> {
-        Self::publish(&self.picture, id, m)
+    /// Sends vehicle `id`'s agent a tick message: a truth or merged step on
+    /// `truth/<id>`, a picture on `picture/<id>`.
+    pub fn send_to(&self, id: u32, m: &Message) -> Result<(), FleetAbort> {
+        let map = if matches!(m, Message::Picture { .. }) { &self.picture } else { &self.truth };
+        let publisher = map.get(&id).ok_or(FleetAbort::Unsupported("a message for a vehicle outside the roster"))?;
+        net::publish(publisher, encode(m)).map_err(abort)
     }
 
     /// Direct link: the world announces the states of intruders and of
     /// vehicles without an agent itself.
-    pub fn send_state_for(&self, s: &StateReport) -> Result<(), FleetAbort> {
+    pub fn announce(&self, s: &StateReport) -> Result<(), FleetAbort> {
+        let payload = encode(&Message::State(*s));
         match self.state.get(&s.id) {
-            Some(p) => p
-                .put(encode(&Message::State(*s)))
-                .wait()
-                .map_err(|e| FleetAbort(format!("publishing state {}: {e}", s.id))),
-            None => net::put(&self.session, &self.keys.state(s.id), encode(&Message::State(*s)))
-                .map_err(|e| FleetAbort(format!("{e:#}"))),
+            Some(p) => net::publish(p, payload),
+            None => net::put(&self.session, &self.keys.state(s.id), payload),
         }
+        .map_err(abort)
     }
 
     pub fn end_run(&self) -> Result<()> {
-        net::put(&self.session, &self.keys.control(), encode(&Message::Control(Control::End)))
+        Ok(net::put(&self.session, &self.keys.control(), encode(&Message::Control(Control::End)))?)
     }
 
     /// The next message from an agent before `deadline` (`None` when it passes).
-    /// Presence changes are handled on the way; malformed payloads are counted and dropped.
-    pub fn next(&mut self, deadline: Instant) -> Result<Option<FromAgent>, FleetAbort> {
+    /// Presence changes are handled on the way; malformed payloads are counted in `drops`.
+    pub fn next(&mut self, deadline: Instant, drops: &mut DropCounts) -> Result<Option<FromAgent>, FleetAbort> {
         loop {
             let inbound = match self.rx.recv_deadline(deadline) {
                 Ok(i) => i,
                 Err(_) => return Ok(None),
             };
             match inbound {
-                Inbound::Interrupted => return Err(FleetAbort("interrupted".into())),
+                Inbound::Interrupted => return Err(FleetAbort::Interrupted),
                 Inbound::Query(query) => {
                     if let Err(e) = query.reply(self.keys.manifest(), self.manifest.clone()).wait() {
                         tracing::warn!("answering a manifest query: {e}");
                     }
                 }
-                Inbound::Joined { key } => self.on_presence(&key, true),
-                Inbound::Left { key } => self.on_presence(&key, false),
-                Inbound::Data { key, payload } => {
-                    if let Some(m) = self.check(&key, &payload) {
-                        return Ok(Some(m));
-                    }
-                }
+                Inbound::Joined { key } => self.on_presence(&key, true, drops),
+                Inbound::Left { key } => self.on_presence(&key, false, drops),
+                Inbound::Data { key, payload } => match self.check(&key, &payload) {
+                    Ok(Some(m)) => return Ok(Some(m)),
+                    Ok(None) => {}
+                    Err(reason) => drops.count(reason),
+                },
             }
         }
     }
 
-    fn check(&mut self, key: &str, payload: &[u8]) -> Option<FromAgent> {
-        let Some((key_id, _)) = self.keys.id_of(key) else {
-            self.drops.count("bad_key");
-            return None;
-        };
-        let message = match decode(payload) {
-            Ok(m) => m,
-            Err(e) => {
-                tracing::debug!("dropping a payload on {key}: {e}");
-                self.drops.count(e.counter());
-                return None;
-            }
-        };
+    /// An agent's message, checked against the key it came on; `Ok(None)`
+    /// for the world's own broadcasts coming back to it.
+    fn check(&self, key: &str, payload: &[u8]) -> Result<Option<FromAgent>, DropReason> {
+        let (key_id, _) = self.keys.id_of(key).ok_or(DropReason::BadKey)?;
+        let message = decode(payload).map_err(|e| {
+            tracing::debug!("dropping a payload on {key}: {e}");
+            e.counter()
+        })?;
         let m = match message {
             Message::State(s) => FromAgent::State(s),
             Message::Command(c) => FromAgent::Command(c),
             Message::StepReply { state, command } if state.id == command.id && state.tick == command.tick => {
                 FromAgent::StepReply(state, command)
             }
-            _ => {
-                self.drops.count("unexpected_message");
-                return None;
-            }
+            _ => return Err(DropReason::UnexpectedMessage),
         };
-        if self.truth.contains_key(&key_id) || self.state.contains_key(&key_id) {
-            if m.id() != key_id {
-                self.drops.count("id_mismatch");
-                return None;
-            }
-            // The world's own intruder broadcasts (direct link) come back to it: not an agent's.
-            if self.state.contains_key(&key_id) {
-                return None;
-            }
-            Some(m)
-        } else {
-            self.drops.count("unknown_id");
-            None
+        if !self.truth.contains_key(&key_id) && !self.state.contains_key(&key_id) {
+            return Err(DropReason::UnknownId);
         }
+        if m.id() != key_id {
+            return Err(DropReason::IdMismatch);
+        }
+        // The world's own intruder broadcasts (direct link) come back to it: not an agent's.
+        Ok((!self.state.contains_key(&key_id)).then_some(m))
     }
 
-    fn on_presence(&mut self, key: &str, joined: bool) {
+    fn on_presence(&mut self, key: &str, joined: bool, drops: &mut DropCounts) {
         let Some((id, Some(session))) = self.keys.id_of(key) else {
-            self.drops.count("bad_key");
+            drops.count(DropReason::BadKey);
             return;
         };
         let change = if joined { self.presence.joined(id, &session) } else { self.presence.left(id, &session) };
@@ -270,27 +224,31 @@ impl WorldNet {
         }
     }
 
-    /// Presence changes since the last call, as `events.csv` rows.
-    pub fn drain_events(&mut self, tick: u64, t: f64) -> Vec<EventRow> {
+    /// Presence changes since the last call, as `(id, kind, detail)` of `events.csv`.
+    pub fn drain_presence(&mut self) -> Vec<(u32, EventKind, String)> {
         self.changes
             .drain(..)
-            .filter_map(|c| {
-                let (id, kind, detail) = match c {
-                    PresenceChange::Admitted { id, session } => (id, "agent_joined", format!("session {session}")),
-                    PresenceChange::Refused { id, reason, .. } => (id, "agent_refused", reason),
-                    PresenceChange::Left { id, session } => {
-                        (id, "agent_left", format!("session {session}; flies on its last command"))
-                    }
-                    PresenceChange::Nothing => return None,
-                };
-                Some(EventRow { tick, t, id, kind, other: String::new(), detail })
+            .filter_map(|c| match c {
+                PresenceChange::Admitted { id, session } => {
+                    Some((id, EventKind::AgentJoined, format!("session {session}")))
+                }
+                PresenceChange::Refused { id, reason, .. } => Some((id, EventKind::AgentRefused, reason)),
+                PresenceChange::Left { id, session } => {
+                    Some((id, EventKind::AgentLeft, format!("session {session}; flies on its last command")))
+                }
+                PresenceChange::Nothing => None,
             })
             .collect()
     }
 
     /// Waits until every vehicle of the roster has an admitted agent.
     /// `check` is called between waits (e.g. to notice a spawned agent that exited).
-    pub fn wait_roster(&mut self, deadline: Instant, mut check: impl FnMut() -> Result<()>) -> Result<()> {
+    pub fn wait_roster(
+        &mut self,
+        deadline: Instant,
+        drops: &mut DropCounts,
+        mut check: impl FnMut() -> Result<()>,
+    ) -> Result<()> {
         loop {
             if self.presence.missing().is_empty() {
                 return Ok(());
@@ -305,10 +263,17 @@ impl WorldNet {
                 );
             }
             let slice = (Instant::now() + std::time::Duration::from_millis(100)).min(deadline);
-            if let Some(m) = self.next(slice).map_err(|e| anyhow!("{e}"))? {
+            if let Some(m) = self.next(slice, drops).map_err(|e| anyhow!("{e}"))? {
                 tracing::debug!("message before the start from vehicle {}: dropped", m.id());
-                self.drops.count("before_start");
+                drops.count(DropReason::BeforeStart);
             }
         }
+    }
+}
+
+fn abort(e: net::NetError) -> FleetAbort {
+    match e {
+        net::NetError::Publish { key, reason } => FleetAbort::Publish { what: key, reason },
+        other => FleetAbort::Publish { what: "a tick message".into(), reason: other.to_string() },
     }
 }

@@ -1,7 +1,6 @@
-//! The run folder (SPEC 10): scenario, trajectory, events, metrics, summary and plots.
+//! The run folder (docs/MODEL.md §10): scenario, trajectory, events, metrics, summary and plots.
 
 use anyhow::{Context, Result};
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use uavca_common::record::{events_csv, metrics_csv, trajectory_csv};
 use uavca_common::summary::Summary;
@@ -41,7 +40,7 @@ pub struct RunOutput {
 
 /// Writes `scenario.toml` and `summary.json`.
 pub fn write_summary(dir: &Path, core: &WorldCore, summary: &Summary) -> Result<()> {
-    write(dir, "scenario.toml", &core.scenario.to_toml())?;
+    write(dir, "scenario.toml", &core.scenario().to_toml())?;
     let json = serde_json::to_string_pretty(summary).context("encoding summary.json")?;
     write(dir, "summary.json", &(json + "\n"))
 }
@@ -53,17 +52,17 @@ pub fn write_run(
     core: &WorldCore,
     engine: &str,
     wall_seconds: f64,
-    wire_dropped: BTreeMap<String, u64>,
     mcap: Option<&Path>,
 ) -> Result<RunOutput> {
-    let summary = Summary::new(core, engine, wall_seconds, wire_dropped);
+    let summary = Summary::new(core, engine, wall_seconds);
     write_summary(dir, core, &summary)?;
-    write(dir, "trajectory.csv", &trajectory_csv(&core.rows))?;
-    write(dir, "events.csv", &events_csv(&core.events))?;
-    write(dir, "metrics.csv", &metrics_csv(&core.samples))?;
+    write(dir, "trajectory.csv", &trajectory_csv(core.rows()))?;
+    write(dir, "events.csv", &events_csv(core.events()))?;
+    write(dir, "metrics.csv", &metrics_csv(core.samples()))?;
     let mcap_path = mcap.map(Path::to_path_buf).unwrap_or_else(|| dir.join("run.mcap"));
-    crate::mcap_log::write_mcap(&mcap_path, &core.scenario.name, &core.rows, &core.events)?;
-    uavca_plots::plot_run(dir, &core.scenario, &core.rows, &core.samples, core.scenario.params.policy.as_str())
+    let scenario = core.scenario();
+    crate::mcap_log::write_mcap(&mcap_path, &scenario.name, core.rows(), core.events())?;
+    uavca_plots::plot_run(dir, scenario, core.rows(), core.samples(), scenario.params.policy.as_str())
         .context("plotting the run")?;
     Ok(RunOutput { dir: dir.to_path_buf(), summary })
 }

@@ -1,4 +1,4 @@
-//! Who flies which vehicle: admission of liveliness claims (SPEC 7).
+//! Who flies which vehicle: admission of liveliness claims (docs/MODEL.md §7).
 //! Zenoh merges same-key tokens, so each claim carries its session id
 //! (`alive/<id>/<session>`) and the world admits the first live one.
 
@@ -32,10 +32,6 @@ pub struct Presence {
 impl Presence {
     pub fn new(roster: impl IntoIterator<Item = u32>) -> Self {
         Presence { roster: roster.into_iter().collect(), owners: BTreeMap::new() }
-    }
-
-    pub fn owner(&self, id: u32) -> Option<&str> {
-        self.owners.get(&id).map(String::as_str)
     }
 
     pub fn is_live(&self, id: u32) -> bool {

@@ -3,7 +3,7 @@
 
 use anyhow::Result;
 use std::time::Duration;
-use uavca_agent::net::{self, Inbound};
+use uavca_net::{self as net, Inbound};
 
 /// Routes until interrupted, or for `seconds` if given.
 pub fn serve_router(listen: &str, seconds: Option<f64>) -> Result<()> {

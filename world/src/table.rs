@@ -49,7 +49,7 @@ pub fn render(s: &Summary) -> String {
         s.vehicles.iter().filter(|v| v.cooperative).count()
     ));
     let c = &s.commands;
-    let dropped: u64 = s.wire_dropped.values().sum();
+    let dropped: u64 = s.wire_dropped.total();
     if c.missing + c.rejected + c.states_missing + c.states_mismatched + c.late + dropped > 0 {
         // A lockstep run with any of these is no longer equal to `sim`: say so.
         out.push_str(&format!(

@@ -35,7 +35,7 @@ pub struct RandomSpec {
 fn base(name: String, dt: f64, duration: f64, seed: u64, params: Params) -> Scenario {
     Scenario {
         name,
-        sim: Sim { dt, duration, clock: Clock::Lockstep, seed },
+        sim: Sim { dt, duration, clock: Clock::Lockstep, seed, turnaround: 0.0 },
         params,
         link: Link::default(),
         vehicles: Vec::new(),

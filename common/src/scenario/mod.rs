@@ -64,6 +64,10 @@ pub struct Sim {
     /// Seed of the link model and generators; default 1.
     #[serde(default = "default_seed")]
     pub seed: u64,
+    /// In-process realtime only: how long each agent takes to answer a
+    /// message, in virtual time [s]; default 0 (docs/MODEL.md §7).
+    #[serde(default)]
+    pub turnaround: f64,
 }
 
 fn default_clock() -> Clock {

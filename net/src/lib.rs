@@ -1,8 +1,7 @@
-//! Zenoh plumbing shared by the agent and the world: session configs, opening
-//! with a deadline, publishers with the tick QoS, and subscribers that hand
-//! samples to a channel without ever blocking Zenoh's threads (SPEC 7).
+//! The Zenoh plumbing world and agents share: session configs, opening with a
+//! deadline, publishers with the tick QoS, and subscribers that hand samples
+//! to a channel without ever blocking Zenoh's threads (docs/MODEL.md §7).
 
-use anyhow::{anyhow, Context, Result};
 use std::time::Duration;
 use zenoh::qos::{CongestionControl, Priority};
 use zenoh::sample::SampleKind;
@@ -24,8 +23,33 @@ pub enum Inbound {
     Interrupted,
 }
 
+/// What went wrong talking to Zenoh; every variant names the key or endpoint.
+#[derive(Debug, thiserror::Error)]
+pub enum NetError {
+    #[error("zenoh config {key} = {value}: {reason}")]
+    Config { key: String, value: String, reason: String },
+    #[error("opening a zenoh session to {what}: {reason}")]
+    Open { what: String, reason: String },
+    #[error("no zenoh router answered at {what} within {seconds:.0} s")]
+    OpenTimeout { what: String, seconds: f64 },
+    #[error("starting the zenoh open thread: {0}")]
+    Thread(#[from] std::io::Error),
+    #[error("declaring {what} {key}: {reason}")]
+    Declare { what: &'static str, key: String, reason: String },
+    #[error("publishing on {key}: {reason}")]
+    Publish { key: String, reason: String },
+    #[error("installing the Ctrl-C handler: {0}")]
+    Interrupt(String),
+}
+
+pub type Result<T> = std::result::Result<T, NetError>;
+
 fn insert(c: &mut Config, key: &str, value: &str) -> Result<()> {
-    c.insert_json5(key, value).map_err(|e| anyhow!("zenoh config {key} = {value}: {e}"))
+    c.insert_json5(key, value).map_err(|e| NetError::Config {
+        key: key.into(),
+        value: value.into(),
+        reason: e.to_string(),
+    })
 }
 
 fn common(c: &mut Config) -> Result<()> {
@@ -68,16 +92,13 @@ fn serde_json_string_list(endpoint: &str) -> String {
 /// (`open` blocks while a client retries its router, so it runs on its own thread.)
 pub fn open_within(config: Config, wait: Duration, what: &str) -> Result<Session> {
     let (tx, rx) = flume::bounded(1);
-    std::thread::Builder::new()
-        .name("zenoh-open".into())
-        .spawn(move || {
-            let _ = tx.send(zenoh::open(config).wait());
-        })
-        .context("starting the zenoh open thread")?;
+    std::thread::Builder::new().name("zenoh-open".into()).spawn(move || {
+        let _ = tx.send(zenoh::open(config).wait());
+    })?;
     match rx.recv_timeout(wait) {
         Ok(Ok(s)) => Ok(s),
-        Ok(Err(e)) => Err(anyhow!("opening a zenoh session to {what}: {e}")),
-        Err(_) => Err(anyhow!("no zenoh router answered at {what} within {:.0} s", wait.as_secs_f64())),
+        Ok(Err(e)) => Err(NetError::Open { what: what.into(), reason: e.to_string() }),
+        Err(_) => Err(NetError::OpenTimeout { what: what.into(), seconds: wait.as_secs_f64() }),
     }
 }
 
@@ -90,7 +111,15 @@ pub fn tick_publisher(session: &Session, key: String, lossless: bool) -> Result<
         .express(true)
         .congestion_control(if lossless { CongestionControl::Block } else { CongestionControl::Drop })
         .wait()
-        .map_err(|e| anyhow!("declaring publisher {key}: {e}"))
+        .map_err(|e| NetError::Declare { what: "publisher", key, reason: e.to_string() })
+}
+
+/// Publishes one payload on a declared publisher.
+pub fn publish(publisher: &zenoh::pubsub::Publisher<'static>, payload: Vec<u8>) -> Result<()> {
+    publisher
+        .put(payload)
+        .wait()
+        .map_err(|e| NetError::Publish { key: publisher.key_expr().as_str().to_string(), reason: e.to_string() })
 }
 
 /// A one-off message with the tick QoS (lossless).
@@ -101,7 +130,7 @@ pub fn put(session: &Session, key: &str, payload: Vec<u8>) -> Result<()> {
         .express(true)
         .congestion_control(CongestionControl::Block)
         .wait()
-        .map_err(|e| anyhow!("publishing on {key}: {e}"))
+        .map_err(|e| NetError::Publish { key: key.into(), reason: e.to_string() })
 }
 
 /// Subscribes `key` and forwards every sample into `tx`. The callback only
@@ -116,7 +145,7 @@ pub fn forward(session: &Session, key: &str, tx: flume::Sender<Inbound>) -> Resu
             });
         })
         .wait()
-        .map_err(|e| anyhow!("subscribing {key}: {e}"))
+        .map_err(|e| NetError::Declare { what: "subscriber", key: key.into(), reason: e.to_string() })
 }
 
 /// Watches liveliness tokens under `key` (those already alive included) and forwards joins and leaves.
@@ -137,26 +166,16 @@ pub fn forward_liveliness(
             });
         })
         .wait()
-        .map_err(|e| anyhow!("watching liveliness {key}: {e}"))
-}
-
-/// Counts of dropped payloads, by reason, for `summary.json`.
-#[derive(Debug, Default, Clone)]
-pub struct DropCounts(pub std::collections::BTreeMap<String, u64>);
-
-impl DropCounts {
-    pub fn count(&mut self, reason: &str) {
-        *self.0.entry(reason.to_string()).or_default() += 1;
-    }
+        .map_err(|e| NetError::Declare { what: "liveliness subscriber", key: key.into(), reason: e.to_string() })
 }
 
 static INTERRUPT_TARGETS: std::sync::Mutex<Vec<flume::Sender<Inbound>>> = std::sync::Mutex::new(Vec::new());
-static INTERRUPT_HANDLER: std::sync::OnceLock<Result<(), String>> = std::sync::OnceLock::new();
+static INTERRUPT_HANDLER: std::sync::OnceLock<std::result::Result<(), String>> = std::sync::OnceLock::new();
 
 /// Routes SIGINT/SIGTERM into a loop's channel, so every wait ends on it.
 /// The process-wide handler is installed once; each call adds a channel.
 pub fn interrupt_into(tx: flume::Sender<Inbound>) -> Result<()> {
-    INTERRUPT_TARGETS.lock().map_err(|_| anyhow!("interrupt targets poisoned"))?.push(tx);
+    INTERRUPT_TARGETS.lock().map_err(|_| NetError::Interrupt("interrupt targets poisoned".into()))?.push(tx);
     INTERRUPT_HANDLER
         .get_or_init(|| {
             ctrlc::set_handler(|| {
@@ -169,5 +188,5 @@ pub fn interrupt_into(tx: flume::Sender<Inbound>) -> Result<()> {
             .map_err(|e| e.to_string())
         })
         .clone()
-        .map_err(|e| anyhow!("installing the Ctrl-C handler: {e}"))
+        .map_err(NetError::Interrupt)
 }

@@ -1,0 +1,35 @@
+//! Why an agent stopped: every way its flight can end other than the world's `End`.
+
+use uavca_common::keys::BadRunName;
+use uavca_common::scenario::ScenarioError;
+use uavca_net::NetError;
+
+#[derive(Debug, thiserror::Error)]
+pub enum AgentError {
+    #[error(transparent)]
+    Net(#[from] NetError),
+    #[error(transparent)]
+    RunName(#[from] BadRunName),
+    #[error("no world found for {at} within {seconds:.0} s")]
+    NoWorld { at: String, seconds: f64 },
+    #[error("querying {key}: {reason}")]
+    Query { key: String, reason: String },
+    #[error("several runs at {at}: {runs}; choose one with --run")]
+    SeveralRuns { at: String, runs: String },
+    #[error("the world's manifest is not a valid scenario: {0}")]
+    Manifest(ScenarioError),
+    #[error("joining run {run}: {reason}")]
+    Join { run: String, reason: String },
+    #[error("declaring liveliness {key}: {reason}")]
+    Declare { key: String, reason: String },
+    #[error("the world of run {run} did not admit vehicle {id} within {seconds:.0} s")]
+    NotAdmitted { run: String, id: u32, seconds: f64 },
+    #[error("vehicle {id} refused by run {run}: {reason}")]
+    Refused { run: String, id: u32, reason: String },
+    #[error("no word from the world of run {run} for {seconds:.0} s, and it does not answer")]
+    WorldSilent { run: String, seconds: f64 },
+    #[error("the world of run {run} left before the end of the run")]
+    WorldLeft { run: String },
+    #[error("interrupted")]
+    Interrupted,
+}

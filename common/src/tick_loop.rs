@@ -1,0 +1,316 @@
+//! The one tick loop (docs/MODEL.md §7): it drives a [`WorldCore`] against
+//! any [`Transport`] (the in-process fleet on a virtual clock, or Zenoh on the
+//! wall clock), under either clock. What differs between the clocks is a
+//! parameter: when a tick's gathering ends ([`Pace`]) and how the link keys
+//! its deliveries ([`LinkClock`]). Accepting and checking states, relaying
+//! them, holding missing commands and recording events exist once, in
+//! [`WorldCore`], and are called from here only.
+
+use crate::events::{DropCounts, DropReason, EventKind};
+use crate::link::LinkClock;
+use crate::messages::{CommandReply, FromAgent, StateReport, Truth};
+use crate::scenario::{Clock, LinkMode, Scenario};
+use crate::wire::Message;
+use crate::world_core::{Answer, WorldCore};
+use std::cmp::Ordering;
+use std::collections::{BTreeMap, BTreeSet};
+
+/// The transport gave up (interrupted, or it could not send): the run stops.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FleetAbort {
+    #[error("interrupted")]
+    Interrupted,
+    #[error("publishing {what}: {reason}")]
+    Publish { what: String, reason: String },
+    #[error("{0}")]
+    Unsupported(&'static str),
+}
+
+/// When a tick's gathering ends.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Pace {
+    /// Each phase ends when every live agent has answered, or after
+    /// `timeout` nanoseconds on the transport's clock.
+    Lockstep { timeout: u64 },
+    /// Tick k is the window `[k dt, (k + 1) dt)` of the transport's clock.
+    Realtime,
+}
+
+impl Pace {
+    /// The pace of a scenario's clock; `timeout` is lockstep's phase timeout [ns].
+    pub fn of(scenario: &Scenario, timeout: u64) -> Pace {
+        match scenario.sim.clock {
+            Clock::Lockstep => Pace::Lockstep { timeout },
+            Clock::Realtime => Pace::Realtime,
+        }
+    }
+
+    /// How the link keys its deliveries under this pace.
+    pub fn link_clock(self) -> LinkClock {
+        match self {
+            Pace::Lockstep { .. } => LinkClock::Ticks,
+            Pace::Realtime => LinkClock::Nanos,
+        }
+    }
+}
+
+/// What the loop needs from the agents' side: send, receive with a
+/// deadline, presence, and a clock. Times are nanoseconds since the run
+/// started, on the transport's own clock (virtual in process, wall over Zenoh).
+pub trait Transport {
+    fn now(&self) -> u64;
+    /// Sends a message to vehicle `id`'s agent.
+    fn send(&mut self, id: u32, message: &Message) -> Result<(), FleetAbort>;
+    /// Direct link: announces a state where the agents hear each other.
+    fn announce(&mut self, state: &StateReport) -> Result<(), FleetAbort>;
+    /// The next message from an agent, or `None` once the clock reaches
+    /// `deadline`. Payloads that are not messages are counted in `drops`.
+    fn next(&mut self, deadline: u64, drops: &mut DropCounts) -> Result<Option<FromAgent>, FleetAbort>;
+    /// Does a live agent fly vehicle `id` now?
+    fn is_live(&self, id: u32) -> bool;
+    /// Presence changes since the last call: `(id, kind, detail)`.
+    fn presence_events(&mut self) -> Vec<(u32, EventKind, String)> {
+        Vec::new()
+    }
+}
+
+/// Runs the whole flight: ticks until the duration is flown or every vehicle arrived.
+pub fn run_ticks(core: &mut WorldCore, transport: &mut dyn Transport, pace: Pace) -> Result<(), FleetAbort> {
+    debug_assert_eq!(core.link().clock(), pace.link_clock(), "the world's link must be keyed for its pace");
+    record_presence(core, transport);
+    while let Some(truths) = core.begin_tick() {
+        match pace {
+            Pace::Lockstep { timeout } if core.can_merge_phases() => merged_tick(core, transport, &truths, timeout)?,
+            Pace::Lockstep { timeout } => two_phase_tick(core, transport, &truths, timeout)?,
+            Pace::Realtime => realtime_tick(core, transport, &truths)?,
+        }
+        record_presence(core, transport);
+    }
+    core.finish();
+    Ok(())
+}
+
+fn record_presence(core: &mut WorldCore, transport: &mut dyn Transport) {
+    for (id, kind, detail) in transport.presence_events() {
+        core.record(id, kind, detail);
+    }
+}
+
+/// Sends each live vehicle its message for this tick; returns who was sent one.
+fn send_each(
+    transport: &mut dyn Transport,
+    truths: &[Truth],
+    mut make: impl FnMut(&Truth) -> Message,
+) -> Result<BTreeSet<u32>, FleetAbort> {
+    let mut sent = BTreeSet::new();
+    for t in truths {
+        if transport.is_live(t.id) {
+            transport.send(t.id, &make(t))?;
+            sent.insert(t.id);
+        }
+    }
+    Ok(sent)
+}
+
+/// Lockstep: gathers one answer of `tick` that `wanted` accepts from each of
+/// `waiting`, until all are in, their agents are gone, or `deadline` passes.
+fn gather(
+    core: &mut WorldCore,
+    transport: &mut dyn Transport,
+    mut waiting: BTreeSet<u32>,
+    wanted: fn(&FromAgent) -> bool,
+    deadline: u64,
+) -> Result<BTreeMap<u32, FromAgent>, FleetAbort> {
+    let tick = core.tick();
+    let mut got = BTreeMap::new();
+    loop {
+        waiting.retain(|id| transport.is_live(*id));
+        if waiting.is_empty() {
+            return Ok(got);
+        }
+        let Some(m) = transport.next(deadline, core.drops_mut())? else { return Ok(got) };
+        if m.tick() != tick {
+            core.dropped(DropReason::StaleTick);
+        } else if !wanted(&m) {
+            // E.g. a state that missed phase 1 arriving in phase 2: not this phase's answer.
+            core.dropped(DropReason::LateForItsPhase);
+        } else if waiting.remove(&m.id()) {
+            got.insert(m.id(), m);
+        } else {
+            core.dropped(DropReason::DuplicateOrUnasked);
+        }
+    }
+}
+
+/// An agent's answer, or why there is none: its agent is live (missing) or gone (absent).
+fn answer<T>(transport: &dyn Transport, id: u32, got: Option<T>) -> Answer<T> {
+    match got {
+        Some(x) => Answer::Got(x),
+        None if transport.is_live(id) => Answer::Missing,
+        None => Answer::Absent,
+    }
+}
+
+/// Lockstep: checks the answers of every flying vehicle (intruders and
+/// vehicles without an agent stand in with their truth) and relays them.
+fn accept_states(core: &mut WorldCore, transport: &dyn Transport, mut states: BTreeMap<u32, StateReport>) {
+    let checked: Vec<StateReport> = core
+        .flying()
+        .into_iter()
+        .filter_map(|(id, cooperative)| {
+            let a = if cooperative { answer(transport, id, states.remove(&id)) } else { Answer::Absent };
+            core.check_state(id, a)
+        })
+        .collect();
+    let tick = core.tick();
+    core.relay(&checked, tick);
+}
+
+fn command_answers(
+    transport: &dyn Transport,
+    truths: &[Truth],
+    mut commands: BTreeMap<u32, CommandReply>,
+) -> Vec<Answer<CommandReply>> {
+    truths.iter().map(|t| answer(transport, t.id, commands.remove(&t.id))).collect()
+}
+
+/// Lockstep, delay of at least one tick: picture(k) holds only states of
+/// earlier ticks, so truth and picture go out together and state and
+/// command come back together (docs/MODEL.md §7).
+fn merged_tick(
+    core: &mut WorldCore,
+    transport: &mut dyn Transport,
+    truths: &[Truth],
+    timeout: u64,
+) -> Result<(), FleetAbort> {
+    let tick = core.tick();
+    let mut pictures = core.deliver(tick);
+    let sent = send_each(transport, truths, |t| Message::Step {
+        truth: *t,
+        picture: pictures.remove(&t.id).unwrap_or_default(),
+    })?;
+    let deadline = transport.now().saturating_add(timeout);
+    let got = gather(core, transport, sent, |m| matches!(m, FromAgent::StepReply(..)), deadline)?;
+    let (mut states, mut commands) = (BTreeMap::new(), BTreeMap::new());
+    for (id, m) in got {
+        if let FromAgent::StepReply(s, c) = m {
+            states.insert(id, s);
+            commands.insert(id, c);
+        }
+    }
+    accept_states(core, transport, states);
+    core.apply_commands(truths, command_answers(transport, truths, commands));
+    Ok(())
+}
+
+/// Lockstep, zero delay: phase 1 gathers the states of tick k, which picture(k) may already carry.
+fn two_phase_tick(
+    core: &mut WorldCore,
+    transport: &mut dyn Transport,
+    truths: &[Truth],
+    timeout: u64,
+) -> Result<(), FleetAbort> {
+    let tick = core.tick();
+    let sent = send_each(transport, truths, |t| Message::Truth(*t))?;
+    let deadline = transport.now().saturating_add(timeout);
+    let got = gather(core, transport, sent.clone(), |m| matches!(m, FromAgent::State(_)), deadline)?;
+    let states = got.into_iter().filter_map(|(id, m)| if let FromAgent::State(s) = m { Some((id, s)) } else { None });
+    accept_states(core, transport, states.collect());
+    let mut pictures = core.deliver(tick);
+    // Only those sent this tick's truth get its picture.
+    let asked: Vec<Truth> = truths.iter().filter(|t| sent.contains(&t.id)).copied().collect();
+    let sent = send_each(transport, &asked, |t| Message::Picture {
+        tick,
+        states: pictures.remove(&t.id).unwrap_or_default(),
+    })?;
+    let deadline = transport.now().saturating_add(timeout);
+    let got = gather(core, transport, sent, |m| matches!(m, FromAgent::Command(_)), deadline)?;
+    let commands =
+        got.into_iter().filter_map(|(id, m)| if let FromAgent::Command(c) = m { Some((id, c)) } else { None });
+    core.apply_commands(truths, command_answers(transport, truths, commands.collect()));
+    Ok(())
+}
+
+/// Realtime: the relay hands out everything due by now, one picture per live receiver.
+fn hand_out_due(core: &mut WorldCore, transport: &mut dyn Transport) -> Result<(), FleetAbort> {
+    let tick = core.tick();
+    for (dst, states) in core.deliver(transport.now()) {
+        if transport.is_live(dst) {
+            transport.send(dst, &Message::Picture { tick, states })?;
+        }
+    }
+    Ok(())
+}
+
+/// Realtime: puts a checked state into the link now, or, direct link,
+/// announces it when `announce` says the world speaks for the vehicle
+/// (agents announce their own states there).
+fn pass_on(
+    core: &mut WorldCore,
+    transport: &mut dyn Transport,
+    state: StateReport,
+    announce: bool,
+) -> Result<(), FleetAbort> {
+    if core.scenario().link.mode == LinkMode::Direct {
+        return if announce { transport.announce(&state) } else { Ok(()) };
+    }
+    let now = transport.now();
+    core.relay(&[state], now);
+    Ok(())
+}
+
+/// Realtime: tick k is the window `[k dt, (k + 1) dt)` on the transport's
+/// clock, on an absolute schedule (a slow tick does not shift the next ones).
+/// States are checked as they arrive; what is still missing at the window's
+/// end is stood in for with the truth; a command for an earlier tick is late.
+fn realtime_tick(core: &mut WorldCore, transport: &mut dyn Transport, truths: &[Truth]) -> Result<(), FleetAbort> {
+    let tick = core.tick();
+    let end = tick.saturating_add(1).saturating_mul(core.dt_nanos());
+    // Deliveries due at the tick's start reach the agents before their truth.
+    hand_out_due(core, transport)?;
+    let sent = send_each(transport, truths, |t| Message::Truth(*t))?;
+    for (id, cooperative) in core.flying() {
+        if !cooperative || !sent.contains(&id) {
+            // Intruders, and vehicles whose agent is gone: the others keep
+            // seeing them, as they would a non-cooperative aircraft.
+            let stand_in = core.check_state(id, Answer::Absent).expect("flying");
+            pass_on(core, transport, stand_in, true)?;
+        }
+    }
+    let mut states: BTreeSet<u32> = BTreeSet::new();
+    let mut commands: BTreeMap<u32, CommandReply> = BTreeMap::new();
+    loop {
+        hand_out_due(core, transport)?;
+        if transport.now() >= end {
+            break;
+        }
+        let wake = core.next_due().map_or(end, |due| due.min(end));
+        let Some(m) = transport.next(wake, core.drops_mut())? else { continue };
+        match m {
+            FromAgent::State(s) if s.tick != tick => core.dropped(DropReason::StaleTick),
+            FromAgent::State(s) if sent.contains(&s.id) && states.insert(s.id) => {
+                let checked = core.check_state(s.id, Answer::Got(s)).expect("flying");
+                pass_on(core, transport, checked, false)?;
+            }
+            FromAgent::State(_) => core.dropped(DropReason::DuplicateOrUnasked),
+            FromAgent::Command(c) => match c.tick.cmp(&tick) {
+                Ordering::Less => core.command_late(&c),
+                Ordering::Greater => core.dropped(DropReason::StaleTick),
+                Ordering::Equal if sent.contains(&c.id) && !commands.contains_key(&c.id) => {
+                    commands.insert(c.id, c);
+                }
+                Ordering::Equal => core.dropped(DropReason::DuplicateOrUnasked),
+            },
+            FromAgent::StepReply(..) => core.dropped(DropReason::UnexpectedMessage),
+        }
+    }
+    // Whoever was asked and said nothing: the truth stands in (counted when
+    // the agent is live). Direct link: neighbours may have heard the agent
+    // itself, so the world does not speak for it.
+    for &id in sent.difference(&states) {
+        let stand_in = core.check_state(id, answer(transport, id, None)).expect("flying");
+        pass_on(core, transport, stand_in, false)?;
+    }
+    core.apply_commands(truths, command_answers(transport, truths, commands));
+    Ok(())
+}

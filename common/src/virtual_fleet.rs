@@ -1,0 +1,132 @@
+//! The in-process fleet: one [`AgentCore`] per cooperative vehicle behind the
+//! [`Transport`] of the tick loop, on a virtual clock. It is the reference
+//! simulator under both clocks: deterministic, no threads, no wall time.
+//!
+//! Every agent answers a message after `turnaround` nanoseconds of virtual
+//! time (zero by default, `sim.turnaround` in a scenario): the time an agent
+//! process would take to decide, which realtime must fit into its tick.
+
+use crate::agent_core::{AgentAction, AgentCore};
+use crate::events::DropCounts;
+use crate::link::nanos;
+use crate::messages::{FromAgent, StateReport};
+use crate::pilot::PilotError;
+use crate::scenario::{LinkMode, Scenario};
+use crate::tick_loop::{run_ticks, FleetAbort, Pace, Transport};
+use crate::wire::Message;
+use crate::world_core::WorldCore;
+use std::collections::BTreeMap;
+
+pub struct VirtualFleet {
+    agents: BTreeMap<u32, AgentCore>,
+    now: u64,
+    turnaround: u64,
+    /// Answers in flight to the world: `(arrival, send order) -> answer`.
+    inbox: BTreeMap<(u64, u64), FromAgent>,
+    sent: u64,
+}
+
+impl VirtualFleet {
+    pub fn new(scenario: &Scenario) -> Result<Self, PilotError> {
+        let mut agents = BTreeMap::new();
+        for id in scenario.vehicle_ids() {
+            agents.insert(id, AgentCore::new(scenario, id)?);
+        }
+        Ok(VirtualFleet { agents, now: 0, turnaround: nanos(scenario.sim.turnaround), inbox: BTreeMap::new(), sent: 0 })
+    }
+
+    /// The agents, e.g. to read what they dropped.
+    pub fn agents(&self) -> impl Iterator<Item = &AgentCore> {
+        self.agents.values()
+    }
+}
+
+/// An agent's reply as the world's loop takes it.
+fn from_agent(m: Message) -> Option<FromAgent> {
+    match m {
+        Message::State(s) => Some(FromAgent::State(s)),
+        Message::Command(c) => Some(FromAgent::Command(c)),
+        Message::StepReply { state, command } => Some(FromAgent::StepReply(state, command)),
+        _ => None,
+    }
+}
+
+impl Transport for VirtualFleet {
+    fn now(&self) -> u64 {
+        self.now
+    }
+
+    fn send(&mut self, id: u32, message: &Message) -> Result<(), FleetAbort> {
+        let Some(agent) = self.agents.get_mut(&id) else { return Ok(()) };
+        if let AgentAction::Send(replies) = agent.handle(message.clone()) {
+            let arrival = self.now.saturating_add(self.turnaround);
+            for r in replies.into_iter().filter_map(from_agent) {
+                self.sent += 1;
+                self.inbox.insert((arrival, self.sent), r);
+            }
+        }
+        Ok(())
+    }
+
+    fn announce(&mut self, _state: &StateReport) -> Result<(), FleetAbort> {
+        // `sim` refuses `link.mode = "direct"` before it starts: the real network is that link's delay.
+        Err(FleetAbort::Unsupported("the in-process fleet has no direct link"))
+    }
+
+    fn next(&mut self, deadline: u64, _drops: &mut DropCounts) -> Result<Option<FromAgent>, FleetAbort> {
+        match self.inbox.first_key_value() {
+            Some((&(arrival, _), _)) if arrival <= deadline => {
+                self.now = self.now.max(arrival);
+                Ok(self.inbox.pop_first().map(|(_, m)| m))
+            }
+            _ => {
+                self.now = self.now.max(deadline);
+                Ok(None)
+            }
+        }
+    }
+
+    fn is_live(&self, id: u32) -> bool {
+        self.agents.contains_key(&id)
+    }
+}
+
+/// Lockstep's phase timeout in process: answers come at once, or after the
+/// turnaround; this only bounds a phase whose agent has nothing to say.
+const IN_PROCESS_TIMEOUT_NS: u64 = 10_000_000_000;
+
+/// Why the in-process simulator cannot fly a scenario.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum InProcessError {
+    #[error(transparent)]
+    Pilot(#[from] PilotError),
+    #[error(
+        "link.mode = \"direct\": the in-process simulator has no direct link (there the real network is the delay); fly it with `uavca-world run`, or use link.mode = \"relay\""
+    )]
+    DirectLink,
+    #[error("the in-process fleet gave up: {0}")]
+    Abort(#[from] FleetAbort),
+}
+
+/// Can the in-process simulator fly this scenario? (Not on a direct link.)
+pub fn check_flyable(scenario: &Scenario) -> Result<(), InProcessError> {
+    match scenario.link.mode {
+        LinkMode::Direct => Err(InProcessError::DirectLink),
+        LinkMode::Relay => Ok(()),
+    }
+}
+
+/// Flies a scenario in process under its own clock: the reference simulator, start to end.
+pub fn fly_in_process(scenario: &Scenario) -> Result<WorldCore, InProcessError> {
+    check_flyable(scenario)?;
+    let mut fleet = VirtualFleet::new(scenario)?;
+    fly_with(scenario, &mut fleet)
+}
+
+/// Flies a scenario against any in-process transport (tests wrap the fleet to watch it).
+pub fn fly_with(scenario: &Scenario, transport: &mut dyn Transport) -> Result<WorldCore, InProcessError> {
+    let pace = Pace::of(scenario, IN_PROCESS_TIMEOUT_NS);
+    let mut core = WorldCore::new(scenario, pace.link_clock());
+    run_ticks(&mut core, transport, pace)?;
+    Ok(core)
+}
