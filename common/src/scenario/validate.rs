@@ -1,10 +1,13 @@
 //! Validation of a deserialized scenario: every error names the key, the value and what was expected.
 
-use super::{Clock, LinkMode, Scenario, ScenarioError, INTRUDER_ID_BASE};
+use super::{
+    Clock, IntruderSpec, Link, LinkMode, Obstacle, Scenario, ScenarioError, Sim, VehicleSpec, INTRUDER_ID_BASE,
+};
 use crate::geometry::Vec2;
+use crate::params::Params;
 use std::collections::BTreeSet;
 
-/// A scenario that runs but breaks a premise of Theorem 1 (SPEC 4).
+/// A scenario that runs but breaks a premise of Theorem 1 (docs/MODEL.md §4).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Warning(pub String);
 
@@ -43,20 +46,48 @@ fn point(key: &str, p: [f64; 2]) -> Result<Vec2, ScenarioError> {
 }
 
 /// Checks the whole scenario and fills in resolved defaults (intruder ids and speeds).
+/// The sections go in a fixed order (that of `Scenario`'s fields), so a scenario with several
+/// errors always reports the same one.
 pub(super) fn validate(s: &mut Scenario) -> Result<Vec<Warning>, ScenarioError> {
-    if s.name.trim().is_empty() {
-        return Err(invalid("name", format!("{:?}", s.name), "must not be empty"));
-    }
-    positive("sim.dt", s.sim.dt)?;
-    positive("sim.duration", s.sim.duration)?;
-    if s.sim.duration < s.sim.dt {
-        return Err(invalid("sim.duration", s.sim.duration, format!("must be at least sim.dt ({})", s.sim.dt)));
-    }
-    if s.sim.seed > i64::MAX as u64 {
-        return Err(invalid("sim.seed", s.sim.seed, "must fit a TOML integer (at most 2^63 - 1)"));
-    }
+    check_name(&s.name)?;
+    check_sim(&s.sim)?;
+    check_params(&s.params)?;
+    check_link(&s.link, s.sim.clock)?;
+    // Vehicles and intruders share one id space.
+    let mut ids = BTreeSet::new();
+    check_vehicles(&s.vehicles, s.params.goal_radius, &mut ids)?;
+    check_obstacles(&s.obstacles)?;
+    resolve_intruders(&mut s.intruders, &s.params, &mut ids)?;
+    Ok(premise_warnings(&s.params))
+}
 
-    let p = &s.params;
+fn check_name(name: &str) -> Result<(), ScenarioError> {
+    if name.trim().is_empty() {
+        return Err(invalid("name", format!("{name:?}"), "must not be empty"));
+    }
+    Ok(())
+}
+
+fn check_sim(sim: &Sim) -> Result<(), ScenarioError> {
+    positive("sim.dt", sim.dt)?;
+    positive("sim.duration", sim.duration)?;
+    if sim.duration < sim.dt {
+        return Err(invalid("sim.duration", sim.duration, format!("must be at least sim.dt ({})", sim.dt)));
+    }
+    if sim.seed > i64::MAX as u64 {
+        return Err(invalid("sim.seed", sim.seed, "must fit a TOML integer (at most 2^63 - 1)"));
+    }
+    Ok(())
+}
+
+fn check_params(p: &Params) -> Result<(), ScenarioError> {
+    check_speeds(p)?;
+    check_positive_params(p)?;
+    check_cone_and_orca(p)?;
+    check_radii_order(p)
+}
+
+fn check_speeds(p: &Params) -> Result<(), ScenarioError> {
     positive("params.speed", p.speed)?;
     positive("params.v_min", p.v_min)?;
     positive("params.v_max", p.v_max)?;
@@ -70,6 +101,10 @@ pub(super) fn validate(s: &mut Scenario) -> Result<Vec<Warning>, ScenarioError> 
             format!("must lie within [params.v_min, params.v_max] = [{}, {}]", p.v_min, p.v_max),
         ));
     }
+    Ok(())
+}
+
+fn check_positive_params(p: &Params) -> Result<(), ScenarioError> {
     positive("params.omega_max", p.omega_max)?;
     positive("params.r_detect", p.r_detect)?;
     positive("params.r_conflict_in", p.r_conflict_in)?;
@@ -83,6 +118,10 @@ pub(super) fn validate(s: &mut Scenario) -> Result<Vec<Warning>, ScenarioError> 
     if p.horizon.is_nan() || p.horizon <= 0.0 {
         return Err(invalid("params.horizon", p.horizon, "must be greater than 0 (inf for no horizon)"));
     }
+    Ok(())
+}
+
+fn check_cone_and_orca(p: &Params) -> Result<(), ScenarioError> {
     non_negative("params.cone_margin", p.cone_margin)?;
     positive("params.cone_lookahead", p.cone_lookahead)?;
     positive("params.cone_resolution", p.cone_resolution)?;
@@ -100,7 +139,11 @@ pub(super) fn validate(s: &mut Scenario) -> Result<Vec<Warning>, ScenarioError> 
     }
     non_negative("params.cone_switch_margin", p.cone_switch_margin)?;
     non_negative("params.cone_right_bias", p.cone_right_bias)?;
-    positive("params.orca_time_horizon", p.orca_time_horizon)?;
+    positive("params.orca_time_horizon", p.orca_time_horizon)
+}
+
+/// The radii nest `R_s < R_c^i < R_c^o <= R_d`, with `R_c^a > R_s`.
+fn check_radii_order(p: &Params) -> Result<(), ScenarioError> {
     if p.r_conflict_out <= p.r_conflict_in {
         return Err(invalid(
             "params.r_conflict_out",
@@ -138,86 +181,100 @@ pub(super) fn validate(s: &mut Scenario) -> Result<Vec<Warning>, ScenarioError> 
             ),
         ));
     }
+    Ok(())
+}
 
-    let l = &s.link;
+fn check_link(l: &Link, clock: Clock) -> Result<(), ScenarioError> {
     non_negative("link.delay", l.delay)?;
     non_negative("link.jitter", l.jitter)?;
     if !(0.0..=1.0).contains(&l.loss) {
         return Err(invalid("link.loss", l.loss, "must be a probability in [0, 1]"));
     }
-    if l.mode == LinkMode::Direct && s.sim.clock != Clock::Realtime {
+    if l.mode == LinkMode::Direct && clock != Clock::Realtime {
         return Err(invalid(
             "link.mode",
             "\"direct\"",
             "needs sim.clock = \"realtime\": a direct link has no world to hold ticks in step",
         ));
     }
+    Ok(())
+}
 
-    if s.vehicles.is_empty() {
+fn check_vehicles(vehicles: &[VehicleSpec], goal_radius: f64, ids: &mut BTreeSet<u32>) -> Result<(), ScenarioError> {
+    if vehicles.is_empty() {
         return Err(invalid("vehicles", "[]", "at least one [[vehicles]] entry"));
     }
-    let mut ids = BTreeSet::new();
-    let goal_radius = s.params.goal_radius;
-    for (i, v) in s.vehicles.iter().enumerate() {
-        let key = |k: &str| format!("vehicles[{i}].{k}");
-        if !ids.insert(v.id) {
-            return Err(invalid(key("id"), v.id, "must be unique among vehicles and intruders"));
-        }
-        if v.id >= INTRUDER_ID_BASE {
-            // Not fatal for explicit intruder ids, but vehicle ids stay below the intruder range.
-            return Err(invalid(
-                key("id"),
-                v.id,
-                format!("must be below {INTRUDER_ID_BASE} (ids from {INTRUDER_ID_BASE} are intruders')"),
-            ));
-        }
-        let start = point(&key("start"), v.start)?;
-        let route = match (&v.goal, &v.waypoints) {
-            (Some(_), Some(_)) => {
-                return Err(invalid(key("waypoints"), "[...]", "give either goal or waypoints, not both"))
-            }
-            (None, None) => {
-                return Err(ScenarioError::Schema {
-                    key: key("goal"),
-                    message: "required key is missing (or give waypoints)".into(),
-                })
-            }
-            (Some(g), None) => vec![point(&key("goal"), *g)?],
-            (None, Some(w)) => {
-                if w.is_empty() {
-                    return Err(invalid(key("waypoints"), "[]", "at least one waypoint"));
-                }
-                let mut out = Vec::new();
-                for (k, p) in w.iter().enumerate() {
-                    out.push(point(&format!("vehicles[{i}].waypoints[{k}]"), *p)?);
-                }
-                out
-            }
-        };
-        let first = route[0];
-        if (first - start).norm() <= goal_radius {
-            let k = if v.goal.is_some() { key("goal") } else { format!("vehicles[{i}].waypoints[0]") };
-            return Err(invalid(
-                k,
-                format!("[{}, {}]", first.x, first.y),
-                format!(
-                    "must be farther than params.goal_radius ({goal_radius}) from start [{}, {}]",
-                    start.x, start.y
-                ),
-            ));
-        }
-        if let Some(h) = v.heading {
-            if !h.is_finite() {
-                return Err(invalid(key("heading"), h, "must be a finite angle in radians"));
-            }
+    for (i, v) in vehicles.iter().enumerate() {
+        check_vehicle(i, v, goal_radius, ids)?;
+    }
+    Ok(())
+}
+
+fn check_vehicle(i: usize, v: &VehicleSpec, goal_radius: f64, ids: &mut BTreeSet<u32>) -> Result<(), ScenarioError> {
+    let key = |k: &str| format!("vehicles[{i}].{k}");
+    if !ids.insert(v.id) {
+        return Err(invalid(key("id"), v.id, "must be unique among vehicles and intruders"));
+    }
+    if v.id >= INTRUDER_ID_BASE {
+        // Not fatal for explicit intruder ids, but vehicle ids stay below the intruder range.
+        return Err(invalid(
+            key("id"),
+            v.id,
+            format!("must be below {INTRUDER_ID_BASE} (ids from {INTRUDER_ID_BASE} are intruders')"),
+        ));
+    }
+    let start = point(&key("start"), v.start)?;
+    let first = vehicle_route(i, v)?[0];
+    if (first - start).norm() <= goal_radius {
+        let k = if v.goal.is_some() { key("goal") } else { format!("vehicles[{i}].waypoints[0]") };
+        return Err(invalid(
+            k,
+            format!("[{}, {}]", first.x, first.y),
+            format!("must be farther than params.goal_radius ({goal_radius}) from start [{}, {}]", start.x, start.y),
+        ));
+    }
+    if let Some(h) = v.heading {
+        if !h.is_finite() {
+            return Err(invalid(key("heading"), h, "must be a finite angle in radians"));
         }
     }
-    for (i, o) in s.obstacles.iter().enumerate() {
+    Ok(())
+}
+
+/// Vehicle `i`'s route, every point checked: its goal, or its waypoints (never empty).
+fn vehicle_route(i: usize, v: &VehicleSpec) -> Result<Vec<Vec2>, ScenarioError> {
+    let key = |k: &str| format!("vehicles[{i}].{k}");
+    match (&v.goal, &v.waypoints) {
+        (Some(_), Some(_)) => Err(invalid(key("waypoints"), "[...]", "give either goal or waypoints, not both")),
+        (None, None) => Err(ScenarioError::Schema {
+            key: key("goal"),
+            message: "required key is missing (or give waypoints)".into(),
+        }),
+        (Some(g), None) => Ok(vec![point(&key("goal"), *g)?]),
+        (None, Some(w)) => {
+            if w.is_empty() {
+                return Err(invalid(key("waypoints"), "[]", "at least one waypoint"));
+            }
+            let mut out = Vec::new();
+            for (k, p) in w.iter().enumerate() {
+                out.push(point(&format!("vehicles[{i}].waypoints[{k}]"), *p)?);
+            }
+            Ok(out)
+        }
+    }
+}
+
+fn check_obstacles(obstacles: &[Obstacle]) -> Result<(), ScenarioError> {
+    for (i, o) in obstacles.iter().enumerate() {
         point(&format!("obstacles[{i}].center"), o.center)?;
         non_negative(&format!("obstacles[{i}].radius"), o.radius)?;
     }
-    let default_speed = s.params.speed;
-    for (i, t) in s.intruders.iter_mut().enumerate() {
+    Ok(())
+}
+
+/// Checks the intruders, filling in each default id and speed before checking it.
+fn resolve_intruders(intruders: &mut [IntruderSpec], p: &Params, ids: &mut BTreeSet<u32>) -> Result<(), ScenarioError> {
+    for (i, t) in intruders.iter_mut().enumerate() {
         let key = |k: &str| format!("intruders[{i}].{k}");
         let id = *t.id.get_or_insert(INTRUDER_ID_BASE + i as u32);
         if !ids.insert(id) {
@@ -225,19 +282,22 @@ pub(super) fn validate(s: &mut Scenario) -> Result<Vec<Warning>, ScenarioError> 
         }
         let start = point(&key("start"), t.start)?;
         let goal = point(&key("goal"), t.goal)?;
-        if (goal - start).norm() <= goal_radius {
+        if (goal - start).norm() <= p.goal_radius {
             return Err(invalid(
                 key("goal"),
                 format!("[{}, {}]", goal.x, goal.y),
                 "must differ from start by more than params.goal_radius",
             ));
         }
-        let speed = *t.speed.get_or_insert(default_speed);
+        let speed = *t.speed.get_or_insert(p.speed);
         positive(&key("speed"), speed)?;
     }
+    Ok(())
+}
 
+/// Premises of Theorem 1 a runnable scenario may break: warned about, not refused.
+fn premise_warnings(p: &Params) -> Vec<Warning> {
     let mut warnings = Vec::new();
-    let p = &s.params;
     let r_min = p.v_max / p.omega_max;
     if p.r_safe < r_min {
         warnings.push(Warning(format!(
@@ -245,5 +305,5 @@ pub(super) fn validate(s: &mut Scenario) -> Result<Vec<Warning>, ScenarioError> 
             p.r_safe, p.v_max, p.omega_max, r_min
         )));
     }
-    Ok(warnings)
+    warnings
 }
