@@ -52,6 +52,7 @@
 //! `cone_right_bias = 0` and a case whose pairs never latch a pass side (so
 //! without cooperative conflicts) the law is exactly mirror-symmetric.
 
+use super::mission::steer_to;
 use super::{contacts, mission_omega, Contact, Memory, Policy, Situation};
 use crate::dynamics::Command;
 use crate::geometry::{is_clear, velocity, wrap_angle, Vec2};
@@ -284,7 +285,7 @@ impl Policy for ConePolicy {
         let omega = match chosen {
             Some((side, heading)) => {
                 memory.cone.side = Some(side);
-                (p.k_heading * wrap_angle(heading - psi)).clamp(-p.omega_max, p.omega_max)
+                steer_to(heading, psi, p)
             }
             None => {
                 // Deadlock: nothing reachable is clear. Keep turning hard to the

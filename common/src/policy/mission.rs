@@ -5,13 +5,19 @@ use crate::dynamics::Command;
 use crate::geometry::wrap_angle;
 use crate::messages::Decision;
 use crate::modes::Mode;
+use crate::params::Params;
 
-/// Safe mode: `omega = sat(K_psi * wrap(atan2(goal - p) - psi), omega_max)` (SPEC 5).
+/// The heading law `omega = sat(K_psi * wrap(heading - psi), omega_max)` (docs/MODEL.md §5).
+/// The mission law, `cone` and `orca` all steer with it, so a change to the law reaches all three.
+pub(super) fn steer_to(heading: f64, psi: f64, p: &Params) -> f64 {
+    (p.k_heading * wrap_angle(heading - psi)).clamp(-p.omega_max, p.omega_max)
+}
+
+/// Safe mode: the heading law towards the goal bearing, `heading = atan2(goal - p)` (docs/MODEL.md §5).
 pub fn mission_omega(s: &Situation<'_>) -> f64 {
     let to_goal = s.target - s.own.position();
     let bearing = to_goal.y.atan2(to_goal.x);
-    let p = s.params;
-    (p.k_heading * wrap_angle(bearing - s.own.psi)).clamp(-p.omega_max, p.omega_max)
+    steer_to(bearing, s.own.psi, s.params)
 }
 
 /// `none`: the mission only, the baseline that shows what avoidance buys.

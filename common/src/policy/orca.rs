@@ -43,9 +43,9 @@
 //! by the deterministic right turn; so the crate's random draw is never reached
 //! and the policy stays a pure, bit-deterministic function (SPEC 9).
 
+use super::mission::steer_to;
 use super::{mission_omega, Memory, Policy, Situation};
 use crate::dynamics::Command;
-use crate::geometry::wrap_angle;
 use crate::messages::Decision;
 use crate::modes::Mode;
 use dodgy_2d::{Agent, AvoidanceOptions, Vec2 as V32};
@@ -135,7 +135,7 @@ impl Policy for OrcaPolicy {
             return mission;
         }
         let heading = (u.y as f64).atan2(u.x as f64);
-        let omega = (p.k_heading * wrap_angle(heading - s.own.psi)).clamp(-p.omega_max, p.omega_max);
+        let omega = steer_to(heading, s.own.psi, p);
         let v = (u.length() as f64).clamp(p.v_min, p.v_max);
         Decision { command: Command { omega, v }, mode: Mode::Danger, events: Vec::new() }
     }
