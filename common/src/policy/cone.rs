@@ -53,7 +53,7 @@
 //! without cooperative conflicts) the law is exactly mirror-symmetric.
 
 use super::mission::steer_to;
-use super::{contacts, mission_omega, Contact, Memory, Policy, Situation};
+use super::{contacts, forget_unseen, mission_omega, Contact, Memory, Policy, Situation};
 use crate::dynamics::Command;
 use crate::geometry::{is_clear, velocity, wrap_angle, Vec2};
 use crate::messages::{Decision, PairEvent, PairEventKind};
@@ -206,14 +206,9 @@ impl Policy for ConePolicy {
         // mission's heading, with its pass side; it leaves once the mission's
         // heading is admissible against it (clear, and on its side), or when it is lost.
         let own_v = s.own.velocity();
-        let mut events = Vec::new();
+        let mut events = forget_unseen(&mut memory.cone.conflicts, &contacts);
         let close_limit = 2.0 * p.speed / p.omega_max;
         let old = std::mem::take(&mut memory.cone.conflicts);
-        for (other, _) in old.iter() {
-            if !contacts.iter().any(|c| c.other == *other) {
-                events.push(PairEvent { other: *other, kind: PairEventKind::Forgotten });
-            }
-        }
         for c in &contacts {
             let w = own_v - c.v;
             match old.get(&c.other) {

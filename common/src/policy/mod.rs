@@ -14,7 +14,7 @@ pub use mission::mission_omega;
 
 use crate::dynamics::Kinematics;
 use crate::geometry::Vec2;
-use crate::messages::Decision;
+use crate::messages::{Decision, PairEvent, PairEventKind};
 use crate::modes::{Latched, Other};
 use crate::params::{Params, PolicyName};
 use crate::scenario::Obstacle;
@@ -94,6 +94,21 @@ pub(crate) fn contacts(s: &Situation<'_>) -> Vec<Contact> {
         }
     }
     out
+}
+
+/// Drops what is remembered about every pair whose other party is not among
+/// `contacts` (stale, or beyond `R_d`): a pair must not act on a neighbour
+/// no longer heard. Returns a `Forgotten` event for each, in the map's order.
+pub(crate) fn forget_unseen<V>(pairs: &mut BTreeMap<Other, V>, contacts: &[Contact]) -> Vec<PairEvent> {
+    let mut events = Vec::new();
+    pairs.retain(|other, _| {
+        let seen = contacts.iter().any(|c| c.other == *other);
+        if !seen {
+            events.push(PairEvent { other: *other, kind: PairEventKind::Forgotten });
+        }
+        seen
+    });
+    events
 }
 
 /// Per-pair memory a policy keeps between ticks; owned by the agent.

@@ -1,7 +1,7 @@
 //! The paper's law: per-pair modes with the conflict buffer (4.2), the latched
 //! emergency maneuver (23) with `rho` from (26), and the influence-weighted sum (30)–(31).
 
-use super::{contacts, mission_omega, Contact, Memory, Policy, Situation};
+use super::{contacts, forget_unseen, mission_omega, Contact, Memory, Policy, Situation};
 use crate::dynamics::Command;
 use crate::geometry::{gamma, is_clear, wrap_angle};
 use crate::messages::{Decision, PairEvent, PairEventKind};
@@ -46,16 +46,7 @@ pub(crate) fn step_pairs(
     contacts: &[Contact],
 ) -> (Vec<(f64, Latched)>, Vec<PairEvent>) {
     let p = s.params;
-    let mut events = Vec::new();
-    // Forget pairs whose other party is no longer seen (stale or beyond R_d).
-    let seen: Vec<Other> = contacts.iter().map(|c| c.other).collect();
-    memory.pairs.retain(|other, _| {
-        let keep = seen.contains(other);
-        if !keep {
-            events.push(PairEvent { other: *other, kind: PairEventKind::Forgotten });
-        }
-        keep
-    });
+    let mut events = forget_unseen(&mut memory.pairs, contacts);
     let close_limit = 2.0 * p.speed / p.omega_max;
     let mut active = Vec::new();
     let own_v = s.own.velocity();
