@@ -54,7 +54,7 @@
 
 use super::mission::steer_to;
 use super::{contacts, forget_unseen, mission_omega, Contact, Memory, Policy, Situation};
-use crate::dynamics::Command;
+use crate::dynamics::{Command, Kinematics};
 use crate::geometry::{is_clear, velocity, wrap_angle, Vec2};
 use crate::messages::{Decision, PairEvent, PairEventKind};
 use crate::modes::{Mode, Other};
@@ -188,110 +188,144 @@ fn nearest(it: impl Iterator<Item = f64>, bearing: f64) -> Option<f64> {
     best.map(|(_, c)| c)
 }
 
+/// Step 4: updates the per-pair conflicts (latched). A pair enters when it
+/// blocks the mission's heading `mission`, with its pass side; it leaves once
+/// that heading is admissible against it (clear, and on its side), or when it is lost.
+fn update_conflicts(
+    conflicts: &mut BTreeMap<Other, Pass>,
+    contacts: &[Contact],
+    mission: f64,
+    own: &Kinematics,
+    p: &Params,
+) -> Vec<PairEvent> {
+    let speed = own.v;
+    let own_v = own.velocity();
+    let mut events = forget_unseen(conflicts, contacts);
+    let close_limit = 2.0 * p.speed / p.omega_max;
+    let old = std::mem::take(conflicts);
+    for c in contacts {
+        let w = own_v - c.v;
+        match old.get(&c.other) {
+            Some(&pass) if clear_for(c, mission, speed, p) && passes_as(c, pass, mission, speed, p) => {
+                events.push(PairEvent { other: c.other, kind: PairEventKind::ExitDanger { distance: c.d } })
+            }
+            Some(&pass) => {
+                conflicts.insert(c.other, pass);
+            }
+            None if !clear_for(c, mission, speed, p) => {
+                conflicts.insert(c.other, latch_pass(c, w, p));
+                events.push(PairEvent {
+                    other: c.other,
+                    kind: PairEventKind::EnterDanger { distance: c.d, close: c.d < close_limit },
+                });
+            }
+            None => {}
+        }
+    }
+    events
+}
+
+/// Step 3: heading `h` is clear of every contact, and on the latched side of every pair in conflict.
+fn admissible(h: f64, contacts: &[Contact], conflicts: &BTreeMap<Other, Pass>, speed: f64, p: &Params) -> bool {
+    contacts.iter().all(|c| {
+        clear_for(c, h, speed, p)
+            && match conflicts.get(&c.other) {
+                Some(&pass) => passes_as(c, pass, h, speed, p),
+                None => true,
+            }
+    })
+}
+
+/// The admissible candidates, in fan order. When the pass sides leave none,
+/// safety comes before convention: every candidate clear of every contact.
+fn admissible_candidates(
+    cands: &[f64],
+    contacts: &[Contact],
+    conflicts: &BTreeMap<Other, Pass>,
+    speed: f64,
+    p: &Params,
+) -> Vec<f64> {
+    let strict: Vec<f64> = cands.iter().copied().filter(|&h| admissible(h, contacts, conflicts, speed, p)).collect();
+    if !strict.is_empty() {
+        return strict;
+    }
+    cands.iter().copied().filter(|&h| contacts.iter().all(|c| clear_for(c, h, speed, p))).collect()
+}
+
+/// Step 5: the heading to deviate to, with its side of the bearing: the
+/// nearest-to-bearing heading of the side [`choose_side`] keeps. `None` when
+/// nothing is admissible (deadlock).
+fn pick(allowed: &[f64], bearing: f64, remembered: Option<Side>, p: &Params) -> Option<(Side, f64)> {
+    let (mut right, mut left): (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
+    for &c in allowed {
+        match side_of(c, bearing) {
+            Side::Right => right.push(c),
+            Side::Left => left.push(c),
+        }
+    }
+    let best_right = nearest(right.into_iter(), bearing);
+    let best_left = nearest(left.into_iter(), bearing);
+    match (best_right, best_left) {
+        (Some(r), Some(l)) => {
+            let side = choose_side(cost(r, bearing), cost(l, bearing), remembered, p);
+            Some((side, if side == Side::Right { r } else { l }))
+        }
+        (Some(r), None) => Some((Side::Right, r)),
+        (None, Some(l)) => Some((Side::Left, l)),
+        (None, None) => None,
+    }
+}
+
+/// The side to deviate to when both have an admissible heading, of costs `cr`
+/// (right) and `cl` (left): hysteresis on the remembered side, so the vehicle
+/// does not flap between near-equal sides; the rules of the air on a fresh deviation.
+fn choose_side(cr: f64, cl: f64, remembered: Option<Side>, p: &Params) -> Side {
+    match remembered {
+        // Hysteresis: switch only when the other side is better by the margin.
+        Some(Side::Right) if cl + p.cone_switch_margin < cr => Side::Left,
+        Some(Side::Right) => Side::Right,
+        Some(Side::Left) if cr + p.cone_switch_margin < cl => Side::Right,
+        Some(Side::Left) => Side::Left,
+        // Fresh conflict: right unless left is nearer by the bias.
+        None if cl + p.cone_right_bias < cr => Side::Left,
+        None => Side::Right,
+    }
+}
+
+/// Deadlock: nothing reachable is clear. Keep turning hard to the side
+/// already taken, so the vehicle does not dither; with none, turn right.
+fn deadlock_omega(side: &mut Option<Side>, p: &Params) -> f64 {
+    if *side.get_or_insert(Side::Right) == Side::Right {
+        -p.omega_max
+    } else {
+        p.omega_max
+    }
+}
+
 /// `cone`: the signed collision-cone law of this module.
 pub struct ConePolicy;
 
 impl Policy for ConePolicy {
     fn decide(&self, s: &Situation<'_>, memory: &mut Memory) -> Decision {
         let p = s.params;
-        let psi = s.own.psi;
-        let speed = s.own.v;
         let to_goal = s.target - s.own.position();
         let bearing = to_goal.y.atan2(to_goal.x);
         let contacts = contacts(s);
-        let cands = candidates(psi, bearing, p);
+        let cands = candidates(s.own.psi, bearing, p);
         let unconstrained = nearest(cands.iter().copied(), bearing).expect("the fan is never empty");
-
-        // Per-pair conflict status (latched): a pair enters when it blocks the
-        // mission's heading, with its pass side; it leaves once the mission's
-        // heading is admissible against it (clear, and on its side), or when it is lost.
-        let own_v = s.own.velocity();
-        let mut events = forget_unseen(&mut memory.cone.conflicts, &contacts);
-        let close_limit = 2.0 * p.speed / p.omega_max;
-        let old = std::mem::take(&mut memory.cone.conflicts);
-        for c in &contacts {
-            let w = own_v - c.v;
-            match old.get(&c.other) {
-                Some(&pass) if clear_for(c, unconstrained, speed, p) && passes_as(c, pass, unconstrained, speed, p) => {
-                    events.push(PairEvent { other: c.other, kind: PairEventKind::ExitDanger { distance: c.d } })
-                }
-                Some(&pass) => {
-                    memory.cone.conflicts.insert(c.other, pass);
-                }
-                None if !clear_for(c, unconstrained, speed, p) => {
-                    memory.cone.conflicts.insert(c.other, latch_pass(c, w, p));
-                    events.push(PairEvent {
-                        other: c.other,
-                        kind: PairEventKind::EnterDanger { distance: c.d, close: c.d < close_limit },
-                    });
-                }
-                None => {}
-            }
-        }
+        let events = update_conflicts(&mut memory.cone.conflicts, &contacts, unconstrained, &s.own, p);
         let conflicts = &memory.cone.conflicts;
-        // Admissible: clear of every contact, and on the latched side of every pair in conflict.
-        let admissible_strict = |h: f64| {
-            contacts.iter().all(|c| {
-                clear_for(c, h, speed, p)
-                    && match conflicts.get(&c.other) {
-                        Some(&pass) => passes_as(c, pass, h, speed, p),
-                        None => true,
-                    }
-            })
-        };
-        if admissible_strict(unconstrained) {
+        if admissible(unconstrained, &contacts, conflicts, s.own.v, p) {
             memory.cone.side = None;
             return Decision { command: Command { omega: mission_omega(s), v: p.speed }, mode: Mode::Safe, events };
         }
-        let mut admissible: Vec<f64> = cands.iter().copied().filter(|&h| admissible_strict(h)).collect();
-        if admissible.is_empty() {
-            // The convention leaves nothing: safety before convention, clear of every contact.
-            admissible =
-                cands.iter().copied().filter(|&h| contacts.iter().all(|c| clear_for(c, h, speed, p))).collect();
-        }
-        let (mut right, mut left): (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
-        for c in admissible {
-            match side_of(c, bearing) {
-                Side::Right => right.push(c),
-                Side::Left => left.push(c),
-            }
-        }
-        let best_right = nearest(right.into_iter(), bearing);
-        let best_left = nearest(left.into_iter(), bearing);
-        let chosen = match (best_right, best_left) {
-            (Some(r), Some(l)) => {
-                let (cr, cl) = (cost(r, bearing), cost(l, bearing));
-                let side = match memory.cone.side {
-                    // Hysteresis: switch only when the other side is better by the margin.
-                    Some(Side::Right) if cl + p.cone_switch_margin < cr => Side::Left,
-                    Some(Side::Right) => Side::Right,
-                    Some(Side::Left) if cr + p.cone_switch_margin < cl => Side::Right,
-                    Some(Side::Left) => Side::Left,
-                    // Fresh conflict: right unless left is nearer by the bias.
-                    None if cl + p.cone_right_bias < cr => Side::Left,
-                    None => Side::Right,
-                };
-                Some((side, if side == Side::Right { r } else { l }))
-            }
-            (Some(r), None) => Some((Side::Right, r)),
-            (None, Some(l)) => Some((Side::Left, l)),
-            (None, None) => None,
-        };
-        let omega = match chosen {
+        let allowed = admissible_candidates(&cands, &contacts, conflicts, s.own.v, p);
+        let omega = match pick(&allowed, bearing, memory.cone.side, p) {
             Some((side, heading)) => {
                 memory.cone.side = Some(side);
-                steer_to(heading, psi, p)
+                steer_to(heading, s.own.psi, p)
             }
-            None => {
-                // Deadlock: nothing reachable is clear. Keep turning hard to the
-                // side already taken; with none, turn right.
-                let side = *memory.cone.side.get_or_insert(Side::Right);
-                if side == Side::Right {
-                    -p.omega_max
-                } else {
-                    p.omega_max
-                }
-            }
+            None => deadlock_omega(&mut memory.cone.side, p),
         };
         Decision { command: Command { omega, v: p.speed }, mode: Mode::Danger, events }
     }
