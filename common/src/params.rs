@@ -155,10 +155,3 @@ impl Default for Params {
         }
     }
 }
-
-impl Params {
-    /// The minimum turning radius `v / omega_max` at cruise speed.
-    pub fn min_turn_radius(&self) -> f64 {
-        self.speed / self.omega_max
-    }
-}
