@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-/// Which vector (23)'s `gamma` is measured from (SPEC 4).
+/// Which vector (23)'s `gamma` is measured from (docs/MODEL.md §4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum GammaReference {
@@ -26,19 +26,19 @@ pub enum Influence {
     Literal,
 }
 
-/// The avoidance law an agent runs (SPEC 9).
+/// The avoidance law an agent runs (docs/MODEL.md §9).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum PolicyName {
     /// Mission law only: the baseline.
     None,
-    /// The paper's law, sections 4–5 of SPEC.
+    /// The paper's law, docs/MODEL.md §4–5.
     Paper,
     /// A signed collision-cone law: the reachable heading nearest the goal
-    /// for which Theorem 1's clear test holds against every contact (SPEC 9).
+    /// for which Theorem 1's clear test holds against every contact (docs/MODEL.md §9).
     Cone,
     /// ORCA (reciprocal velocity obstacles, crate `dodgy_2d`) mapped to the
-    /// unicycle by heading (SPEC 9).
+    /// unicycle by heading (docs/MODEL.md §9).
     Orca,
 }
 
@@ -76,7 +76,7 @@ pub struct Params {
     pub r_conflict_in: f64,
     /// `R_c^o`, the conflict radius for leaving danger (4.2) [m]; default 2.0.
     pub r_conflict_out: f64,
-    /// `R_s`, the required separation (5) [m]; default 1.0. SPEC 3: the
+    /// `R_s`, the required separation (5) [m]; default 1.0. docs/MODEL.md §3: the
     /// separation is `R_s`, not `2 R_s`.
     pub r_safe: f64,
     /// `R_c^a`, the influence distance of (30) [m]; default 1.7.
@@ -87,7 +87,7 @@ pub struct Params {
     pub k_heading: f64,
     /// A vehicle within this distance of its goal has arrived and leaves the airspace [m]; default 0.3.
     pub goal_radius: f64,
-    /// Extrapolate neighbours from their stamped sim time (SPEC 7); default false.
+    /// Extrapolate neighbours from their stamped sim time (docs/MODEL.md §7); default false.
     pub compensate: bool,
     /// Combination of (31); default `normalized`.
     pub influence: Influence,

@@ -1,10 +1,10 @@
-//! `cone`: a signed collision-cone law (SPEC 9). Of the headings reachable
+//! `cone`: a signed collision-cone law (docs/MODEL.md §9). Of the headings reachable
 //! within a short look-ahead, fly the one nearest the goal bearing for which
-//! Theorem 1's clear test (SPEC 4, (19)–(22)) holds against every contact;
+//! Theorem 1's clear test (docs/MODEL.md §4, (19)–(22)) holds against every contact;
 //! ties and deadlocks go right, as the rules of the air say.
 //!
 //! Why it improves on (23): the paper's `gamma` is unsigned and its law acts
-//! only inside `R_c_in` (SPEC 5). Here every contact within `R_d` counts from
+//! only inside `R_c_in` (docs/MODEL.md §5). Here every contact within `R_d` counts from
 //! the moment it is heard, the turn has a sign (the pair's pass side, agreed
 //! without negotiation, then whichever side of the goal bearing is nearer), and
 //! the heading flown is checked against all contacts at once rather than
@@ -41,7 +41,7 @@
 //!    nearer by `cone_right_bias`. If the pass sides leave no candidate,
 //!    safety comes before convention: any candidate clear of every contact.
 //!    With none at all (deadlock), a full-rate turn to the remembered side, right if none;
-//! 6. `omega = sat(K_psi wrap(chosen - psi), omega_max)` (SPEC 5's heading law).
+//! 6. `omega = sat(K_psi wrap(chosen - psi), omega_max)` (docs/MODEL.md §5's heading law).
 //!
 //! Mirror symmetry: reflecting a scenario about the x axis reflects every
 //! decision (the fan is symmetric about `psi`, the costs are even) except

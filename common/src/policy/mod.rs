@@ -1,4 +1,4 @@
-//! Avoidance policies (SPEC 9): pure functions of what a vehicle knows.
+//! Avoidance policies (docs/MODEL.md §9): pure functions of what a vehicle knows.
 //!
 //! `(own state, neighbour picture, params, per-pair memory) -> command`.
 //! No I/O, no clock, no randomness: the same inputs give the same bits in

@@ -1,13 +1,13 @@
 //! `orca`: ORCA (optimal reciprocal collision avoidance, reciprocal velocity
 //! obstacles) through the maintained crate `dodgy_2d`, mapped to the unicycle
-//! by heading (SPEC 9).
+//! by heading (docs/MODEL.md §9).
 //!
 //! The mapping, per tick:
 //! - the deciding vehicle is a `dodgy_2d::Agent` at the origin (positions are
 //!   taken relative to it, so `f32` loses nothing at scenario scale) with its
 //!   current velocity `V_i` and radius `R_s / 2`;
 //! - every neighbour within `R_d` is an agent of radius `R_s / 2` (so the
-//!   pair's combined radius is the separation `R_s`, SPEC 3) with its current
+//!   pair's combined radius is the separation `R_s`, docs/MODEL.md §3) with its current
 //!   velocity; a cooperative one takes half the avoidance (responsibility 1,
 //!   ORCA's reciprocity), a non-cooperative intruder none (responsibility 0:
 //!   the deciding vehicle takes it all);
@@ -41,7 +41,7 @@
 //! overlap-resolving one, so a zero vector must be normalised). That case is
 //! detected here, with the same `f32` arithmetic, before calling it, and handled
 //! by the deterministic right turn; so the crate's random draw is never reached
-//! and the policy stays a pure, bit-deterministic function (SPEC 9).
+//! and the policy stays a pure, bit-deterministic function (docs/MODEL.md §9).
 
 use super::mission::steer_to;
 use super::{mission_omega, Memory, Policy, Situation};

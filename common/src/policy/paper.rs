@@ -61,7 +61,7 @@ pub(crate) fn step_pairs(
         let clear = is_clear(c.p, w, p.r_safe + c.radius, p.horizon);
         let current = memory.pairs.get(&c.other).copied();
         let (next, transition) = step_pair(current, c.d, clear, p.r_conflict_in, p.r_conflict_out, || {
-            // (23) with rho of (26), gamma from the values at entry (SPEC 5).
+            // (23) with rho of (26), gamma from the values at entry (docs/MODEL.md §5).
             let u = wrap_angle(FRAC_PI_4 + rho * gamma(c.p, w, p.gamma_reference));
             Latched { target_heading: wrap_angle(s.own.psi + u) }
         });
@@ -88,7 +88,7 @@ pub(crate) fn step_pairs(
     (active, events)
 }
 
-/// `paper`: sections 4–5 of SPEC exactly.
+/// `paper`: docs/MODEL.md §4–5 exactly.
 pub struct PaperPolicy;
 
 impl Policy for PaperPolicy {
