@@ -1,7 +1,7 @@
 //! The paper's law: per-pair modes with the conflict buffer (4.2), the latched
 //! emergency maneuver (23) with `rho` from (26), and the influence-weighted sum (30)–(31).
 
-use super::{contacts, mission_omega, Contact, Memory, Policy, Situation};
+use super::{contacts, forget_unseen, mission_omega, Contact, Memory, Policy, Situation};
 use crate::dynamics::Command;
 use crate::geometry::{gamma, is_clear, wrap_angle};
 use crate::messages::{Decision, PairEvent, PairEventKind};
@@ -46,16 +46,7 @@ pub(crate) fn step_pairs(
     contacts: &[Contact],
 ) -> (Vec<(f64, Latched)>, Vec<PairEvent>) {
     let p = s.params;
-    let mut events = Vec::new();
-    // Forget pairs whose other party is no longer seen (stale or beyond R_d).
-    let seen: Vec<Other> = contacts.iter().map(|c| c.other).collect();
-    memory.pairs.retain(|other, _| {
-        let keep = seen.contains(other);
-        if !keep {
-            events.push(PairEvent { other: *other, kind: PairEventKind::Forgotten });
-        }
-        keep
-    });
+    let mut events = forget_unseen(&mut memory.pairs, contacts);
     let close_limit = 2.0 * p.speed / p.omega_max;
     let mut active = Vec::new();
     let own_v = s.own.velocity();
@@ -70,7 +61,7 @@ pub(crate) fn step_pairs(
         let clear = is_clear(c.p, w, p.r_safe + c.radius, p.horizon);
         let current = memory.pairs.get(&c.other).copied();
         let (next, transition) = step_pair(current, c.d, clear, p.r_conflict_in, p.r_conflict_out, || {
-            // (23) with rho of (26), gamma from the values at entry (SPEC 5).
+            // (23) with rho of (26), gamma from the values at entry (docs/MODEL.md §5).
             let u = wrap_angle(FRAC_PI_4 + rho * gamma(c.p, w, p.gamma_reference));
             Latched { target_heading: wrap_angle(s.own.psi + u) }
         });
@@ -97,7 +88,7 @@ pub(crate) fn step_pairs(
     (active, events)
 }
 
-/// `paper`: sections 4–5 of SPEC exactly.
+/// `paper`: docs/MODEL.md §4–5 exactly.
 pub struct PaperPolicy;
 
 impl Policy for PaperPolicy {
