@@ -279,11 +279,9 @@ fn realtime_tick(core: &mut WorldCore, transport: &mut dyn Transport, truths: &[
     }
     let mut states: BTreeSet<u32> = BTreeSet::new();
     let mut commands: BTreeMap<u32, CommandReply> = BTreeMap::new();
-    loop {
+    // What falls due at the window's end belongs to the next tick's start.
+    while transport.now() < end {
         hand_out_due(core, transport)?;
-        if transport.now() >= end {
-            break;
-        }
         let wake = core.next_due().map_or(end, |due| due.min(end));
         let Some(m) = transport.next(wake, core.drops_mut())? else { continue };
         match m {

@@ -77,8 +77,16 @@ fn check_sim(sim: &Sim) -> Result<(), ScenarioError> {
     if sim.seed > i64::MAX as u64 {
         return Err(invalid("sim.seed", sim.seed, "must fit a TOML integer (at most 2^63 - 1)"));
     }
+    non_negative("sim.turnaround", sim.turnaround)?;
+    if sim.turnaround > MAX_TURNAROUND {
+        return Err(invalid("sim.turnaround", sim.turnaround, format!("must be at most {MAX_TURNAROUND} s")));
+    }
     Ok(())
 }
+
+/// The longest modelled agent turnaround [s]: far beyond any tick, and well
+/// inside the in-process lockstep phase timeout.
+const MAX_TURNAROUND: f64 = 1.0;
 
 fn check_params(p: &Params) -> Result<(), ScenarioError> {
     check_speeds(p)?;

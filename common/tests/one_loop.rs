@@ -1,0 +1,221 @@
+//! The one tick loop under both clocks, in process: faults are handled the
+//! same way whatever the clock, and virtual realtime is deterministic, exact
+//! about delays, strict about deadlines, and equal to lockstep where it must be.
+
+use std::collections::BTreeMap;
+use uavca_common::events::{DropCounts, EventKind};
+use uavca_common::link::nanos;
+use uavca_common::messages::{FromAgent, StateReport};
+use uavca_common::record::{events_csv, metrics_csv, trajectory_csv};
+use uavca_common::tick_loop::{FleetAbort, Transport};
+use uavca_common::virtual_fleet::{fly_in_process, fly_with, VirtualFleet};
+use uavca_common::wire::Message;
+use uavca_common::world_core::WorldCore;
+use uavca_common::Scenario;
+
+fn scenario(file: &str, sets: &[&str]) -> Scenario {
+    let path = format!("{}/../scenarios/{file}", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).unwrap();
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    Scenario::parse(&text, &sets).unwrap().0
+}
+
+/// The vehicle whose agent misbehaves.
+const BAD: u32 = 1;
+
+/// The in-process fleet with a faulty agent for vehicle [`BAD`]: it announces
+/// a false position every 7th tick and says nothing at all every 11th.
+/// Everything the world hands the other agents is kept, to check it.
+struct Faulty {
+    inner: VirtualFleet,
+    forged: u64,
+    swallowed_commands: Vec<u64>,
+    swallowed_states: u64,
+    /// Every state of [`BAD`] the other agents were handed.
+    seen_by_others: Vec<StateReport>,
+}
+
+impl Faulty {
+    fn new(s: &Scenario) -> Self {
+        Faulty {
+            inner: VirtualFleet::new(s).unwrap(),
+            forged: 0,
+            swallowed_commands: Vec::new(),
+            swallowed_states: 0,
+            seen_by_others: Vec::new(),
+        }
+    }
+
+    fn forge(&mut self, mut s: StateReport) -> StateReport {
+        if s.tick % 7 == 3 {
+            s.kin.x += 100.0;
+            self.forged += 1;
+        }
+        s
+    }
+}
+
+impl Transport for Faulty {
+    fn now(&self) -> u64 {
+        self.inner.now()
+    }
+
+    fn send(&mut self, id: u32, message: &Message) -> Result<(), FleetAbort> {
+        let states = match message {
+            Message::Picture { states, .. } => states.as_slice(),
+            Message::Step { picture, .. } => picture.as_slice(),
+            _ => &[],
+        };
+        if id != BAD {
+            self.seen_by_others.extend(states.iter().filter(|s| s.id == BAD));
+        }
+        self.inner.send(id, message)
+    }
+
+    fn announce(&mut self, state: &StateReport) -> Result<(), FleetAbort> {
+        self.inner.announce(state)
+    }
+
+    fn next(&mut self, deadline: u64, drops: &mut DropCounts) -> Result<Option<FromAgent>, FleetAbort> {
+        loop {
+            let Some(m) = self.inner.next(deadline, drops)? else { return Ok(None) };
+            if m.id() != BAD {
+                return Ok(Some(m));
+            }
+            let silent = m.tick() % 11 == 5;
+            return Ok(Some(match m {
+                FromAgent::State(s) => FromAgent::State(self.forge(s)),
+                FromAgent::Command(c) if silent => {
+                    self.swallowed_commands.push(c.tick);
+                    continue;
+                }
+                FromAgent::StepReply(_, c) if silent => {
+                    // One message carries both: the state goes missing with the command.
+                    self.swallowed_commands.push(c.tick);
+                    self.swallowed_states += 1;
+                    continue;
+                }
+                FromAgent::StepReply(s, c) => FromAgent::StepReply(self.forge(s), c),
+                other => other,
+            }));
+        }
+    }
+
+    fn is_live(&self, id: u32) -> bool {
+        self.inner.is_live(id)
+    }
+}
+
+fn count(core: &WorldCore, kind: EventKind) -> usize {
+    core.events().iter().filter(|e| e.kind == kind && e.id == BAD).count()
+}
+
+/// The same body under every clock and phase layout.
+#[test]
+fn faults_are_handled_the_same_way_under_both_clocks() {
+    for sets in [
+        vec!["link.delay=0.0"],
+        vec!["link.delay=0.02"],
+        vec!["link.delay=0.02", "sim.clock=\"realtime\""],
+        vec!["link.delay=0.0237", "sim.clock=\"realtime\""],
+    ] {
+        let s = scenario("circle-8.toml", &sets);
+        let mut fleet = Faulty::new(&s);
+        let core = fly_with(&s, &mut fleet).unwrap();
+        let c = core.commands();
+        assert!(fleet.forged > 10 && fleet.swallowed_commands.len() > 5, "{sets:?}: the faults happened");
+        // A state that disagrees with the truth is replaced and counted.
+        assert_eq!(c.states_mismatched, fleet.forged, "{sets:?}");
+        assert_eq!(count(&core, EventKind::StateMismatch) as u64, fleet.forged, "{sets:?}");
+        assert_eq!(c.states_missing, fleet.swallowed_states, "{sets:?}");
+        // A missing command is held and recorded.
+        assert_eq!(c.missing, fleet.swallowed_commands.len() as u64, "{sets:?}");
+        assert_eq!(count(&core, EventKind::CommandMissing), fleet.swallowed_commands.len(), "{sets:?}");
+        let omega: BTreeMap<u64, f64> = core.rows().iter().filter(|r| r.id == BAD).map(|r| (r.tick, r.omega)).collect();
+        for k in &fleet.swallowed_commands {
+            assert_eq!(omega[k], omega[&(k - 1)], "{sets:?}: tick {k} holds the command of tick {}", k - 1);
+        }
+        // Neighbours receive only checked states: each is the truth of its tick.
+        let truth: BTreeMap<u64, StateReport> =
+            core.rows().iter().filter(|r| r.id == BAD).map(|r| (r.tick, *r)).collect();
+        assert!(fleet.seen_by_others.len() > 50, "{sets:?}: neighbours heard vehicle {BAD}");
+        for s in &fleet.seen_by_others {
+            assert_eq!(s.kin, truth[&s.tick].kin, "{sets:?}: a neighbour was handed an unchecked state {s:?}");
+        }
+    }
+}
+
+#[test]
+fn virtual_realtime_holds_and_counts_a_command_that_misses_its_deadline() {
+    // Agents take 1.5 ticks to answer: every command lands in the next tick.
+    let s = scenario("paper-5.2.toml", &["sim.clock=\"realtime\"", "sim.turnaround=0.015", "sim.duration=1.0"]);
+    let core = fly_in_process(&s).unwrap();
+    let c = core.commands();
+    let vehicle_ticks = core.rows().iter().filter(|r| r.id < 1000).count() as u64;
+    assert_eq!(c.missing, vehicle_ticks, "no command was in time");
+    // Every command but those of the last tick arrives late, and is counted so.
+    assert_eq!(c.late, vehicle_ticks - 3);
+    assert_eq!(core.events().iter().filter(|e| e.kind == EventKind::CommandLate).count() as u64, c.late);
+    // Held: each vehicle flies its initial command (straight) throughout.
+    assert!(core.rows().iter().all(|r| r.omega == 0.0));
+    // The states were late too: the truth stood in for each of them.
+    assert_eq!(c.states_missing, vehicle_ticks);
+
+    // Half a tick of turnaround is in time.
+    let s = scenario("paper-5.2.toml", &["sim.clock=\"realtime\"", "sim.turnaround=0.005"]);
+    let c = fly_in_process(&s).unwrap().commands().clone();
+    assert_eq!((c.missing, c.late, c.states_missing), (0, 0, 0));
+}
+
+#[test]
+fn virtual_realtime_delivers_after_exactly_the_injected_delay_plus_turnaround() {
+    for (delay, turnaround) in [(0.0237, 0.0), (0.0237, 0.003), (0.05, 0.0071)] {
+        let sets = [
+            "sim.clock=\"realtime\"".to_string(),
+            format!("link.delay={delay}"),
+            format!("sim.turnaround={turnaround}"),
+        ];
+        let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
+        let core = fly_in_process(&scenario("circle-8.toml", &sets)).unwrap();
+        let ages = &core.link().stats.ages;
+        let expected = (nanos(delay) + nanos(turnaround)) as f64 / 1e9;
+        assert!(ages.len() > 1000, "{delay} {turnaround}: {} deliveries", ages.len());
+        assert!(ages.iter().all(|a| *a == expected), "{delay} {turnaround}: ages other than {expected}");
+    }
+}
+
+fn outputs(core: &WorldCore) -> (String, String, String) {
+    (trajectory_csv(core.rows()), metrics_csv(core.samples()), events_csv(core.events()))
+}
+
+#[test]
+fn virtual_realtime_is_byte_identical_run_to_run() {
+    let sets =
+        ["sim.clock=\"realtime\"", "link.delay=0.013", "link.jitter=0.02", "link.loss=0.2", "sim.turnaround=0.002"];
+    let s = scenario("circle-8.toml", &sets);
+    let a = fly_in_process(&s).unwrap();
+    let b = fly_in_process(&s).unwrap();
+    assert!(a.link().stats.dropped > 0);
+    assert!(outputs(&a) == outputs(&b));
+}
+
+#[test]
+fn virtual_realtime_equals_lockstep_at_whole_tick_delays() {
+    for file in ["paper-5.1.toml", "paper-5.2.toml", "circle-8.toml"] {
+        for link in [["link.delay=0.01", "link.loss=0.0"], ["link.delay=0.03", "link.loss=0.2"]] {
+            let lockstep = fly_in_process(&scenario(file, &link)).unwrap();
+            let mut sets = link.to_vec();
+            sets.push("sim.clock=\"realtime\"");
+            let realtime = fly_in_process(&scenario(file, &sets)).unwrap();
+            assert!(trajectory_csv(lockstep.rows()) == trajectory_csv(realtime.rows()), "{file} {link:?}");
+            assert!(metrics_csv(lockstep.samples()) == metrics_csv(realtime.samples()), "{file} {link:?}");
+            assert_eq!(lockstep.link().stats.delivered, realtime.link().stats.delivered, "{file} {link:?}");
+        }
+    }
+    // At zero delay a realtime agent answers its truth before its neighbours'
+    // states of the same tick exist, so it hears them one tick later than
+    // lockstep's two phases let it: the flights differ (docs/MODEL.md §7).
+    let lockstep = fly_in_process(&scenario("circle-8.toml", &[])).unwrap();
+    let realtime = fly_in_process(&scenario("circle-8.toml", &["sim.clock=\"realtime\""])).unwrap();
+    assert!(trajectory_csv(lockstep.rows()) != trajectory_csv(realtime.rows()));
+}
