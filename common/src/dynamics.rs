@@ -3,7 +3,7 @@
 use crate::geometry::{velocity, wrap_angle, Vec2};
 use serde::{Deserialize, Serialize};
 
-/// Turn rates below this integrate as a straight line (SPEC 2).
+/// Turn rates below this integrate as a straight line (docs/MODEL.md §2).
 pub const STRAIGHT_EPS: f64 = 1e-9;
 
 /// A vehicle's kinematic state: position [m], heading [rad, (-pi, pi]], speed [m/s].
@@ -36,7 +36,7 @@ pub struct Command {
 }
 
 /// The bounds of (2). The paper prints `omega_max <= omega <= omega_max`;
-/// SPEC 2 reads the lower bound as `-omega_max`.
+/// docs/MODEL.md §2 reads the lower bound as `-omega_max`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Limits {
     pub omega_max: f64,

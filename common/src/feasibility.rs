@@ -1,14 +1,14 @@
 //! Feasibility of avoidance: how close two vehicles on a collision course may
-//! start and still keep `R_s` by turning at full rate at once (SPEC 5's
+//! start and still keep `R_s` by turning at full rate at once (docs/MODEL.md §5's
 //! "about 2.24 m head-on"), and how much link delay a detection at `R_d` can afford.
 //!
-//! The encounter (SPEC 2 dynamics, SPEC 3 separation): two vehicles at the
+//! The encounter (docs/MODEL.md §2 dynamics, docs/MODEL.md §3 separation): two vehicles at the
 //! same speed `v` on straight tracks that meet, each the same distance `s`
 //! from the crossing point, so that they would collide there. `theta` is the
 //! angle between their headings (`pi` = head-on); their start distance is
 //! `D = 2 s sin(theta / 2)`. The maneuver: from `t = 0` each turning vehicle
 //! holds `|omega| = omega_max` in its chosen sense until the pair is clear in
-//! Theorem 1's sense with separation `R_s` (SPEC 4: diverging, or straight-line
+//! Theorem 1's sense with separation `R_s` (docs/MODEL.md §4: diverging, or straight-line
 //! miss distance at least `R_s`), then flies straight; straight flight from a
 //! clear state never comes closer than `R_s`, so the pair keeps `R_s` exactly
 //! when its distance stays at least `R_s` during the turn.
@@ -81,7 +81,7 @@ pub fn collision_course(v: f64, encounter_angle: f64, d: f64) -> (Kinematics, Ki
 }
 
 /// Flies the maneuver from `a` and `b`: turn in the given senses until the pair
-/// is clear (SPEC 4, separation `r_safe`), then straight. True when the distance
+/// is clear (docs/MODEL.md §4, separation `r_safe`), then straight. True when the distance
 /// never drops below `r_safe`. Gives up (false) after one full turn, `2 pi / omega_max`:
 /// a pair not clear by then is back where it started.
 pub fn keeps_separation(

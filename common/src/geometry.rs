@@ -7,7 +7,7 @@ use std::f64::consts::PI;
 /// A point or vector in the plane [m] or [m/s].
 pub type Vec2 = Vector2<f64>;
 
-/// Relative speeds below this are "the distance never changes" (SPEC 4).
+/// Relative speeds below this are "the distance never changes" (docs/MODEL.md §4).
 pub const STILL_EPS: f64 = 1e-12;
 
 /// Wraps an angle to (-pi, pi].
@@ -50,7 +50,7 @@ pub fn closest_approach(p: Vec2, w: Vec2) -> Approach {
     Approach { t_star: Some(t_star), miss }
 }
 
-/// Theorem 1's clear test (SPEC 4): the pair diverges (`t* <= 0`), or its
+/// Theorem 1's clear test (docs/MODEL.md §4): the pair diverges (`t* <= 0`), or its
 /// miss distance is at least `separation`, or the closest approach is beyond
 /// the horizon. `separation` is `R_s` (plus an obstacle's radius). A pair
 /// whose distance never changes is clear when it is already at separation.
@@ -66,7 +66,7 @@ pub fn is_clear(p: Vec2, w: Vec2, separation: f64, horizon: f64) -> bool {
 
 /// (23)'s `gamma` in [0, pi] for `P = p_i - p_j` and `W = V_i - V_j`.
 ///
-/// `LineOfSight` measures from `L = -P` (SPEC 4): 0 on a collision course.
+/// `LineOfSight` measures from `L = -P` (docs/MODEL.md §4): 0 on a collision course.
 /// `Literal` measures from `P` as (23) prints it: `pi - ` the former.
 /// Both vehicles of a pair compute the same value (P and W both change sign).
 /// With zero relative speed the angle is undefined; pi/2 (neither closing
@@ -141,7 +141,7 @@ mod tests {
             let w = Vec2::new(wx, wy);
             prop_assume!(w.norm() > 1e-3);
             // A diverging pair counts as clear even if already inside the
-            // separation (SPEC 4); compare on pairs that start separated.
+            // separation (docs/MODEL.md §4); compare on pairs that start separated.
             prop_assume!(p.norm() > sep);
             // Brute force: sample the straight tracks finely over the future.
             let a = closest_approach(p, w);

@@ -75,6 +75,9 @@ impl Keys {
     pub fn picture(&self, id: u32) -> String {
         format!("{}/picture/{id}", self.prefix)
     }
+    pub fn picture_all(&self) -> String {
+        format!("{}/picture/*", self.prefix)
+    }
     pub fn cmd(&self, id: u32) -> String {
         format!("{}/cmd/{id}", self.prefix)
     }

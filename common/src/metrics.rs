@@ -1,5 +1,5 @@
 //! The paper's metrics, shortest distance (32) and safety value (33), and the
-//! per-run and per-vehicle statistics of SPEC 6, accumulated tick by tick.
+//! per-run and per-vehicle statistics of docs/MODEL.md §6, accumulated tick by tick.
 
 use crate::geometry::Vec2;
 use crate::modes::{Mode, Other};
@@ -64,7 +64,7 @@ pub fn samples(tick: u64, t: f64, present: &[Present], obstacles: &[Obstacle]) -
         .collect()
 }
 
-/// Per-vehicle statistics (SPEC 6).
+/// Per-vehicle statistics (docs/MODEL.md §6).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct VehicleStats {
     pub id: u32,

@@ -256,3 +256,44 @@ fn a_sweep_can_fly_agent_processes() {
     assert_eq!(summary["engine"], "run");
     assert_eq!(summary["min_vehicle_separation"].as_f64().unwrap(), 1.199377851630144);
 }
+
+#[test]
+fn sim_refuses_a_direct_link_naming_link_mode_before_anything_starts() {
+    let out = tmp("direct");
+    let o = sim(
+        &repo("scenarios/paper-5.2.toml"),
+        &out,
+        &["--set", "link.mode=\"direct\"", "--set", "sim.clock=\"realtime\""],
+    );
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("link.mode"), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(!out.exists(), "no run folder for a refused run");
+}
+
+#[test]
+fn sim_on_the_realtime_clock_says_what_ran() {
+    let out = tmp("virtual-realtime");
+    let o = sim(
+        &repo("scenarios/paper-5.2.toml"),
+        &out,
+        &["--set", "sim.clock=\"realtime\"", "--set", "link.delay=0.0237"],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let written: toml::Table = std::fs::read_to_string(out.join("scenario.toml")).unwrap().parse().unwrap();
+    assert_eq!(written["sim"]["clock"].as_str(), Some("realtime"));
+    assert_eq!(written["link"]["delay"].as_float(), Some(0.0237));
+    let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["clock"], "realtime");
+    assert_eq!(summary["engine"], "sim");
+    // Sub-tick delay, delivered exactly: lockstep would have rounded it to 2 ticks.
+    assert_eq!(summary["link"]["age"]["p50"].as_f64(), Some(0.0237));
+    // The written scenario reruns to the same flight on the same clock.
+    let again = tmp("virtual-realtime-again");
+    assert!(sim(&out.join("scenario.toml"), &again, &[]).status.success());
+    assert_eq!(
+        std::fs::read(out.join("trajectory.csv")).unwrap(),
+        std::fs::read(again.join("trajectory.csv")).unwrap()
+    );
+}

@@ -1,4 +1,4 @@
-//! Generators for the standard stress cases (SPEC 8), written out as scenario files.
+//! Generators for the standard stress cases (docs/MODEL.md §8), written out as scenario files.
 
 use super::{Clock, ScenarioError};
 use super::{Link, Scenario, Sim, VehicleSpec};

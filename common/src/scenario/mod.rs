@@ -1,4 +1,4 @@
-//! The scenario schema (SPEC 8): parsed once, validated once, then trusted.
+//! The scenario schema (docs/MODEL.md §8): parsed once, validated once, then trusted.
 //!
 //! A scenario file is TOML; unknown keys are refused, and every default lives
 //! in one place: the `Default` impls here and in [`crate::params`].
@@ -30,7 +30,7 @@ pub enum ScenarioError {
     OverrideSyntax(String),
 }
 
-/// The clock a run is paced by (SPEC 7).
+/// The clock a run is paced by (docs/MODEL.md §7).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Clock {
@@ -40,7 +40,7 @@ pub enum Clock {
     Realtime,
 }
 
-/// How neighbour states travel (SPEC 7).
+/// How neighbour states travel (docs/MODEL.md §7).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum LinkMode {
@@ -174,7 +174,7 @@ pub struct Scenario {
 
 impl Scenario {
     /// Parses TOML text, applies `KEY=VALUE` overrides, deserializes and
-    /// validates. Returns the scenario and the premise warnings (SPEC 4).
+    /// validates. Returns the scenario and the premise warnings (docs/MODEL.md §4).
     pub fn parse(text: &str, overrides: &[String]) -> Result<(Scenario, Vec<Warning>), ScenarioError> {
         let mut table: toml::Table =
             toml::from_str(text).map_err(|e| ScenarioError::Syntax(one_line(&e.to_string())))?;
