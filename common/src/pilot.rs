@@ -62,7 +62,7 @@ impl Pilot {
         })?;
         Ok(Pilot {
             id,
-            route: spec.route(),
+            route: spec.route.clone(),
             policy: policy_for(scenario.params.policy),
             memory: Memory::default(),
             heard: BTreeMap::new(),

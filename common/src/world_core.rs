@@ -89,40 +89,21 @@ pub struct WorldCore {
 
 fn bodies(scenario: &Scenario) -> Vec<Body> {
     let speed = scenario.params.speed;
-    let mut bodies: Vec<Body> = scenario
-        .vehicles
-        .iter()
-        .map(|v| {
-            let route = v.route();
-            let start = Vec2::new(v.start[0], v.start[1]);
-            let to = route[0] - start;
-            let psi = crate::geometry::wrap_angle(v.heading.unwrap_or_else(|| to.y.atan2(to.x)));
-            Body {
-                id: v.id,
-                cooperative: true,
-                kin: Kinematics { x: start.x, y: start.y, psi, v: speed },
-                route,
-                waypoint: 0,
-                cmd: Command { omega: 0.0, v: speed },
-                mode: Mode::Safe,
-                present: true,
-            }
-        })
-        .collect();
-    for (i, t) in scenario.intruders.iter().enumerate() {
-        let (start, goal) = (Vec2::new(t.start[0], t.start[1]), Vec2::new(t.goal[0], t.goal[1]));
-        let to = goal - start;
-        let speed = t.speed.unwrap_or(speed);
-        bodies.push(Body {
-            id: scenario.intruder_id(i),
-            cooperative: false,
-            kin: Kinematics { x: start.x, y: start.y, psi: to.y.atan2(to.x), v: speed },
-            route: vec![goal],
-            waypoint: 0,
-            cmd: Command { omega: 0.0, v: speed },
-            mode: Mode::Safe,
-            present: true,
-        });
+    let body = |id, cooperative, start: Vec2, psi, route: Vec<Vec2>, v| Body {
+        id,
+        cooperative,
+        kin: Kinematics { x: start.x, y: start.y, psi, v },
+        route,
+        waypoint: 0,
+        cmd: Command { omega: 0.0, v },
+        mode: Mode::Safe,
+        present: true,
+    };
+    let mut bodies: Vec<Body> =
+        scenario.vehicles.iter().map(|v| body(v.id, true, v.start, v.heading, v.route.clone(), speed)).collect();
+    for t in &scenario.intruders {
+        let to = t.goal - t.start;
+        bodies.push(body(t.id, false, t.start, to.y.atan2(to.x), vec![t.goal], t.speed));
     }
     bodies.sort_by_key(|b| b.id);
     bodies

@@ -64,7 +64,7 @@ impl Vehicle {
 impl Vehicles {
     fn new(scenario: &Scenario, rows: &[TrajectoryRow], samples: &[Sample]) -> Self {
         let mut ids: Vec<u32> = scenario.vehicle_ids();
-        ids.extend((0..scenario.intruders.len()).map(|i| scenario.intruder_id(i)));
+        ids.extend(scenario.intruders.iter().map(|t| t.id));
         let mut extra: Vec<u32> = rows.iter().map(|r| r.id).chain(samples.iter().map(|s| s.id)).collect();
         extra.sort_unstable();
         extra.dedup();
@@ -267,10 +267,9 @@ fn trajectories(
             let points: Vec<(f64, f64)> =
                 own.iter().map(|r| (r.kin.x, r.kin.y)).filter(|p| p.0.is_finite() && p.1.is_finite()).collect();
             let (start, route) = if let Some(spec) = scenario.vehicle(v.id) {
-                (Some((spec.start[0], spec.start[1])), spec.route().iter().map(|w| (w.x, w.y)).collect())
-            } else if let Some(i) = (0..scenario.intruders.len()).find(|&i| scenario.intruder_id(i) == v.id) {
-                let t = &scenario.intruders[i];
-                (Some((t.start[0], t.start[1])), vec![(t.goal[0], t.goal[1])])
+                (Some((spec.start.x, spec.start.y)), spec.route.iter().map(|w| (w.x, w.y)).collect())
+            } else if let Some(t) = scenario.intruders.iter().find(|t| t.id == v.id) {
+                (Some((t.start.x, t.start.y)), vec![(t.goal.x, t.goal.y)])
             } else {
                 (points.first().copied(), Vec::new())
             };

@@ -97,9 +97,8 @@ impl WorldNet {
             picture.insert(id, net::tick_publisher(&session, keys.picture(id), true)?);
         }
         let mut state = BTreeMap::new();
-        for i in 0..scenario.intruders.len() {
-            let id = scenario.intruder_id(i);
-            state.insert(id, net::tick_publisher(&session, keys.state(id), false)?);
+        for t in &scenario.intruders {
+            state.insert(t.id, net::tick_publisher(&session, keys.state(t.id), false)?);
         }
         Ok(WorldNet {
             presence: Presence::new(scenario.vehicle_ids()),

@@ -1,7 +1,7 @@
 //! Generators for the standard stress cases (docs/MODEL.md §8), written out as scenario files.
 
 use super::{Clock, ScenarioError};
-use super::{Link, Scenario, Sim, VehicleSpec};
+use super::{Link, Scenario, ScenarioFile, Sim, VehicleSpec};
 use crate::params::Params;
 use crate::rng::{draw_unit, Stream};
 use std::f64::consts::PI;
@@ -32,8 +32,8 @@ pub struct RandomSpec {
     pub params: Params,
 }
 
-fn base(name: String, dt: f64, duration: f64, seed: u64, params: Params) -> Scenario {
-    Scenario {
+fn base(name: String, dt: f64, duration: f64, seed: u64, params: Params) -> ScenarioFile {
+    ScenarioFile {
         name,
         sim: Sim { dt, duration, clock: Clock::Lockstep, seed, turnaround: 0.0 },
         params,
@@ -44,10 +44,8 @@ fn base(name: String, dt: f64, duration: f64, seed: u64, params: Params) -> Scen
     }
 }
 
-fn checked(mut s: Scenario) -> Result<Scenario, ScenarioError> {
-    let text = s.to_toml();
-    s = Scenario::parse(&text, &[])?.0;
-    Ok(s)
+fn checked(file: ScenarioFile) -> Result<Scenario, ScenarioError> {
+    Ok(Scenario::load(&file.to_toml(), &[])?.scenario)
 }
 
 /// Builds a `circle` scenario; validated like a file.

@@ -97,7 +97,7 @@ impl Default for Link {
     }
 }
 
-/// `[[vehicles]]`: a cooperative UAV, flown by its own agent.
+/// `[[vehicles]]` as written: a cooperative UAV, flown by its own agent.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct VehicleSpec {
@@ -112,17 +112,6 @@ pub struct VehicleSpec {
     /// Initial heading [rad]; default: towards the first waypoint.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub heading: Option<f64>,
-}
-
-impl VehicleSpec {
-    /// The waypoints in order; the last is the goal. Never empty once validated.
-    pub fn route(&self) -> Vec<Vec2> {
-        match (&self.waypoints, &self.goal) {
-            (Some(w), _) => w.iter().map(|p| Vec2::new(p[0], p[1])).collect(),
-            (None, Some(g)) => vec![Vec2::new(g[0], g[1])],
-            (None, None) => Vec::new(),
-        }
-    }
 }
 
 /// `[[obstacles]]`: a static disc.
@@ -141,24 +130,24 @@ impl Obstacle {
     }
 }
 
-/// `[[intruders]]`: scripted, non-cooperative, straight from start to goal.
+/// `[[intruders]]` as written: scripted, non-cooperative, straight from start to goal.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct IntruderSpec {
-    /// Default `1000 + index`; filled in on validation.
+    /// Default `1000 + index`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub id: Option<u32>,
     pub start: [f64; 2],
     pub goal: [f64; 2],
-    /// Default `params.speed`; filled in on validation.
+    /// Default `params.speed`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub speed: Option<f64>,
 }
 
-/// A validated scenario. Build it with [`Scenario::parse`]; after that nothing re-checks.
+/// A scenario file as written, before validation: what serde reads and writes.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Scenario {
+pub struct ScenarioFile {
     pub name: String,
     pub sim: Sim,
     #[serde(default)]
@@ -172,7 +161,74 @@ pub struct Scenario {
     pub intruders: Vec<IntruderSpec>,
 }
 
+impl ScenarioFile {
+    /// The file as TOML.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a scenario file always serializes")
+    }
+}
+
+/// A cooperative vehicle of a validated scenario: every default resolved.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Vehicle {
+    pub id: u32,
+    pub start: Vec2,
+    /// The waypoints in order, the last one the goal; never empty.
+    pub route: Vec<Vec2>,
+    /// Initial heading [rad], in (-pi, pi].
+    pub heading: f64,
+}
+
+impl Vehicle {
+    pub fn goal(&self) -> Vec2 {
+        self.route[self.route.len() - 1]
+    }
+}
+
+/// A scripted intruder of a validated scenario: every default resolved.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Intruder {
+    pub id: u32,
+    pub start: Vec2,
+    pub goal: Vec2,
+    pub speed: f64,
+}
+
+/// A validated scenario. Build it with [`Scenario::load`] (or [`Scenario::parse`]);
+/// it has no optional field left: after validation nothing re-checks.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    pub name: String,
+    pub sim: Sim,
+    pub params: Params,
+    pub link: Link,
+    pub vehicles: Vec<Vehicle>,
+    pub obstacles: Vec<Obstacle>,
+    pub intruders: Vec<Intruder>,
+}
+
+/// A loaded scenario and the premise warnings it raised (docs/MODEL.md §4).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Loaded {
+    pub scenario: Scenario,
+    pub warnings: Vec<Warning>,
+}
+
 impl Scenario {
+    /// The one loader: parses TOML text, applies `KEY=VALUE` overrides,
+    /// validates, and returns the scenario in canonical form (exactly what
+    /// its `to_toml` reads back as, so the world and every agent fly the same).
+    pub fn load(text: &str, overrides: &[String]) -> Result<Loaded, ScenarioError> {
+        let (scenario, warnings) = Scenario::parse(text, overrides)?;
+        let (canonical, _) = Scenario::parse(&scenario.to_toml(), &[])?;
+        Ok(Loaded { scenario: canonical, warnings })
+    }
+
+    /// This scenario with more overrides, validated again (sweep cells, suite variants).
+    pub fn with(&self, overrides: &[String]) -> Result<Scenario, ScenarioError> {
+        Ok(Scenario::load(&self.to_toml(), overrides)?.scenario)
+    }
+
     /// Parses TOML text, applies `KEY=VALUE` overrides, deserializes and
     /// validates. Returns the scenario and the premise warnings (docs/MODEL.md §4).
     pub fn parse(text: &str, overrides: &[String]) -> Result<(Scenario, Vec<Warning>), ScenarioError> {
@@ -181,15 +237,48 @@ impl Scenario {
         for o in overrides {
             overrides::apply(&mut table, o)?;
         }
-        let mut scenario: Scenario =
+        let mut file: ScenarioFile =
             serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(schema_error)?;
-        let warnings = validate::validate(&mut scenario)?;
-        Ok((scenario, warnings))
+        let warnings = validate::validate(&mut file)?;
+        Ok((validate::resolve(file), warnings))
+    }
+
+    /// The scenario as a file with every default written out: what `scenario.toml` holds.
+    pub fn to_file(&self) -> ScenarioFile {
+        let pair = |p: Vec2| [p.x, p.y];
+        ScenarioFile {
+            name: self.name.clone(),
+            sim: self.sim.clone(),
+            params: self.params.clone(),
+            link: self.link.clone(),
+            vehicles: self
+                .vehicles
+                .iter()
+                .map(|v| VehicleSpec {
+                    id: v.id,
+                    start: pair(v.start),
+                    goal: (v.route.len() == 1).then(|| pair(v.route[0])),
+                    waypoints: (v.route.len() > 1).then(|| v.route.iter().map(|p| pair(*p)).collect()),
+                    heading: Some(v.heading),
+                })
+                .collect(),
+            obstacles: self.obstacles.clone(),
+            intruders: self
+                .intruders
+                .iter()
+                .map(|t| IntruderSpec {
+                    id: Some(t.id),
+                    start: pair(t.start),
+                    goal: pair(t.goal),
+                    speed: Some(t.speed),
+                })
+                .collect(),
+        }
     }
 
     /// The scenario as TOML with every default written out: what `scenario.toml` holds.
     pub fn to_toml(&self) -> String {
-        toml::to_string(self).expect("a validated scenario always serializes")
+        self.to_file().to_toml()
     }
 
     /// Number of ticks the run lasts at most.
@@ -202,18 +291,13 @@ impl Scenario {
         self.vehicles.iter().map(|v| v.id).collect()
     }
 
-    pub fn vehicle(&self, id: u32) -> Option<&VehicleSpec> {
+    pub fn vehicle(&self, id: u32) -> Option<&Vehicle> {
         self.vehicles.iter().find(|v| v.id == id)
-    }
-
-    /// The resolved id of intruder `index` (validated scenarios have it set).
-    pub fn intruder_id(&self, index: usize) -> u32 {
-        self.intruders[index].id.unwrap_or(INTRUDER_ID_BASE + index as u32)
     }
 
     /// Is this id a scripted, non-cooperative intruder?
     pub fn is_intruder(&self, id: u32) -> bool {
-        (0..self.intruders.len()).any(|i| self.intruder_id(i) == id)
+        self.intruders.iter().any(|t| t.id == id)
     }
 }
 

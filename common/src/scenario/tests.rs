@@ -95,7 +95,7 @@ fn overrides_apply_and_validate() {
     let (s, _) = Scenario::parse(BASE, &o).unwrap();
     assert_eq!(s.params.policy, crate::params::PolicyName::None);
     assert_eq!(s.link.delay, 0.05);
-    assert_eq!(s.vehicles[1].start, [9.0, 1.0]);
+    assert_eq!(s.vehicles[1].start, Vec2::new(9.0, 1.0));
     assert!(err(BASE, &["nokey"]).contains("KEY=VALUE"));
 }
 
@@ -111,7 +111,7 @@ fn written_scenario_reads_back_identical() {
     let text =
         format!("{BASE}\n[[obstacles]]\ncenter = [2.0, 3.0]\n[[intruders]]\nstart = [12.0, 0.1]\ngoal = [0.0, 12.0]\n");
     let (s, _) = Scenario::parse(&text, &["params.speed=5.000000000000001".into(), "params.v_max=6".into()]).unwrap();
-    assert_eq!(s.intruder_id(0), 1000);
+    assert_eq!(s.intruders[0].id, 1000);
     let (back, _) = Scenario::parse(&s.to_toml(), &[]).unwrap();
     assert_eq!(back, s);
     assert_eq!(back.to_toml(), s.to_toml());
@@ -137,7 +137,7 @@ fn generators_are_valid_and_seeded() {
     .unwrap();
     assert_eq!(c.vehicles.len(), 8);
     let v = &c.vehicles[2];
-    assert!((v.start[0] + v.goal.unwrap()[0]).abs() < 1e-12);
+    assert!((v.start.x + v.goal().x).abs() < 1e-12);
     let spec = RandomSpec { n: 5, size: 20.0, dt: 0.01, duration: None, seed: 3, params: Params::default() };
     let a = random_crossings(&spec).unwrap();
     let b = random_crossings(&spec).unwrap();

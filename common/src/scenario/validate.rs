@@ -1,9 +1,10 @@
 //! Validation of a deserialized scenario: every error names the key, the value and what was expected.
 
 use super::{
-    Clock, IntruderSpec, Link, LinkMode, Obstacle, Scenario, ScenarioError, Sim, VehicleSpec, INTRUDER_ID_BASE,
+    Clock, Intruder, IntruderSpec, Link, LinkMode, Obstacle, Scenario, ScenarioError, ScenarioFile, Sim, Vehicle,
+    VehicleSpec, INTRUDER_ID_BASE,
 };
-use crate::geometry::Vec2;
+use crate::geometry::{wrap_angle, Vec2};
 use crate::params::Params;
 use std::collections::BTreeSet;
 
@@ -48,7 +49,7 @@ fn point(key: &str, p: [f64; 2]) -> Result<Vec2, ScenarioError> {
 /// Checks the whole scenario and fills in resolved defaults (intruder ids and speeds).
 /// The sections go in a fixed order (that of `Scenario`'s fields), so a scenario with several
 /// errors always reports the same one.
-pub(super) fn validate(s: &mut Scenario) -> Result<Vec<Warning>, ScenarioError> {
+pub(super) fn validate(s: &mut ScenarioFile) -> Result<Vec<Warning>, ScenarioError> {
     check_name(&s.name)?;
     check_sim(&s.sim)?;
     check_params(&s.params)?;
@@ -314,4 +315,44 @@ fn premise_warnings(p: &Params) -> Vec<Warning> {
         )));
     }
     warnings
+}
+
+/// The validated file with every default resolved: routes, headings, intruder ids and speeds.
+pub(super) fn resolve(file: ScenarioFile) -> Scenario {
+    let vec2 = |p: [f64; 2]| Vec2::new(p[0], p[1]);
+    let vehicles = file
+        .vehicles
+        .iter()
+        .map(|v| {
+            let route: Vec<Vec2> = match (&v.waypoints, &v.goal) {
+                (Some(w), _) => w.iter().map(|p| vec2(*p)).collect(),
+                (None, Some(g)) => vec![vec2(*g)],
+                (None, None) => unreachable!("validation requires a goal or waypoints"),
+            };
+            let start = vec2(v.start);
+            let to = route[0] - start;
+            let heading = wrap_angle(v.heading.unwrap_or_else(|| to.y.atan2(to.x)));
+            Vehicle { id: v.id, start, route, heading }
+        })
+        .collect();
+    let intruders = file
+        .intruders
+        .iter()
+        .enumerate()
+        .map(|(i, t)| Intruder {
+            id: t.id.unwrap_or(INTRUDER_ID_BASE + i as u32),
+            start: vec2(t.start),
+            goal: vec2(t.goal),
+            speed: t.speed.unwrap_or(file.params.speed),
+        })
+        .collect();
+    Scenario {
+        name: file.name,
+        sim: file.sim,
+        params: file.params,
+        link: file.link,
+        vehicles,
+        obstacles: file.obstacles,
+        intruders,
+    }
 }
