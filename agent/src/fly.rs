@@ -183,7 +183,12 @@ fn answer_ticks(
         };
         match agent.handle(message) {
             AgentAction::End => {
-                tracing::info!(id = cfg.id, drops = ?agent.drops(), nonsense_ticks = agent.nonsense_ticks(), "run over");
+                let drops: Vec<String> = agent.drops().0.iter().map(|(r, n)| format!("{r}={n}")).collect();
+                tracing::info!(
+                    id = cfg.id,
+                    "run over; dropped: {}",
+                    if drops.is_empty() { "none".into() } else { drops.join(", ") }
+                );
                 return Ok(());
             }
             AgentAction::Send(out) => {

@@ -42,19 +42,16 @@ impl AgentCore {
         self.pilot.id()
     }
 
-    /// Messages the agent dropped, by reason.
-    pub fn drops(&self) -> &DropCounts {
-        &self.drops
+    /// Messages the agent and its pilot dropped, by reason.
+    pub fn drops(&self) -> DropCounts {
+        let mut all = self.drops.clone();
+        all.merge(self.pilot.drops());
+        all
     }
 
     /// Counts a payload dropped before it became a message (malformed, wrong version).
     pub fn dropped(&mut self, reason: DropReason) {
         self.drops.count(reason);
-    }
-
-    /// Truths and neighbour states the pilot dropped for a tick that makes no sense.
-    pub fn nonsense_ticks(&self) -> u64 {
-        self.pilot.dropped()
     }
 
     /// Reacts to one message from the world (or, direct link, from a neighbour).
@@ -63,23 +60,28 @@ impl AgentCore {
         let mut out = Vec::new();
         match message {
             Message::Truth(truth) if truth.id == id => {
-                out.push(Message::State(self.pilot.on_truth(&truth)));
-                if self.realtime {
-                    // Realtime: act at once on the newest information there is.
-                    let pending = std::mem::take(&mut self.pending);
-                    out.extend(self.pilot.on_picture(&pending).map(Message::Command));
+                // A truth it cannot expect next is dropped by the pilot (counted): no answer.
+                if let Some(state) = self.pilot.on_truth(&truth) {
+                    out.push(Message::State(state));
+                    if self.realtime {
+                        // Realtime: act at once on the newest information there is.
+                        let pending = std::mem::take(&mut self.pending);
+                        out.extend(self.pilot.on_picture(&pending).map(Message::Command));
+                    }
                 }
             }
-            Message::Picture { states, .. } if self.realtime => self.pending.extend(states),
-            // A picture before any truth (joined mid-tick) has no tick to answer: on_picture says None.
-            Message::Picture { states, .. } => out.extend(self.pilot.on_picture(&states).map(Message::Command)),
+            Message::Picture { tick, states } => match self.pilot.check_picture_tick(tick, self.realtime) {
+                Err(reason) => self.drops.count(reason),
+                Ok(()) if self.realtime => self.pending.extend(states),
+                // A picture before any truth (joined mid-tick) has no tick to answer: on_picture says None.
+                Ok(()) => out.extend(self.pilot.on_picture(&states).map(Message::Command)),
+            },
             Message::State(s) if self.direct && s.id != id => self.pending.push(s),
             // Our own state, echoed back, or a relay run's broadcast: nothing to do.
             Message::State(_) => {}
             Message::Step { truth, picture } if truth.id == id => {
-                let state = self.pilot.on_truth(&truth);
-                if let Some(command) = self.pilot.on_picture(&picture) {
-                    out.push(Message::StepReply { state, command });
+                if let Some(state) = self.pilot.on_truth(&truth) {
+                    out.extend(self.pilot.on_picture(&picture).map(|command| Message::StepReply { state, command }));
                 }
             }
             Message::Control(Control::End) => return AgentAction::End,
@@ -87,5 +89,69 @@ impl AgentCore {
             _ => self.drops.count(DropReason::UnexpectedMessage),
         }
         AgentAction::Send(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::events::DropReason;
+    use crate::messages::Truth;
+
+    fn scenario() -> Scenario {
+        let text = "name = \"t\"\n[sim]\ndt = 0.01\nduration = 2.0\n[[vehicles]]\nid = 0\nstart = [0.0, 0.0]\ngoal = [10.0, 0.0]\n[[vehicles]]\nid = 1\nstart = [0.0, 5.0]\ngoal = [10.0, 5.0]\n";
+        Scenario::parse(text, &[]).unwrap().0
+    }
+
+    fn truth(tick: u64) -> Truth {
+        let kin = crate::dynamics::Kinematics { x: tick as f64 * 0.05, y: 0.0, psi: 0.0, v: 5.0 };
+        Truth { tick, t: tick as f64 * 0.01, id: 0, kin, waypoint: 0, omega: 0.0 }
+    }
+
+    fn answers(a: AgentAction) -> Vec<Message> {
+        match a {
+            AgentAction::Send(m) => m,
+            AgentAction::End => panic!("ended"),
+        }
+    }
+
+    #[test]
+    fn a_truth_from_far_ahead_is_dropped_and_does_not_wedge_the_pilot() {
+        let mut agent = AgentCore::new(&scenario(), 0).unwrap();
+        assert_eq!(answers(agent.handle(Message::Truth(truth(3)))).len(), 1);
+        let mut forged = truth(u64::MAX);
+        forged.t = u64::MAX as f64 * 0.01;
+        assert!(answers(agent.handle(Message::Truth(forged))).is_empty(), "beyond the run");
+        // A jump ahead within the bound is taken (ticks can be missed).
+        assert_eq!(answers(agent.handle(Message::Truth(truth(199)))).len(), 1);
+        let mut skewed = truth(199);
+        skewed.t += 1.0;
+        assert!(answers(agent.handle(Message::Truth(skewed))).is_empty(), "a time not its tick's");
+        assert!(answers(agent.handle(Message::Truth(truth(150)))).is_empty(), "older than the last");
+        let d = agent.drops();
+        assert_eq!(d.get(DropReason::FutureTick), 1);
+        assert_eq!(d.get(DropReason::InconsistentTime), 1);
+        assert_eq!(d.get(DropReason::StaleTick), 1);
+        // The pilot still flies on the newest real truth: no wedge.
+        assert!(matches!(
+            answers(agent.handle(Message::Picture { tick: 199, states: vec![] }))[..],
+            [Message::Command(_)]
+        ));
+    }
+
+    #[test]
+    fn lockstep_pictures_of_another_tick_and_untimely_neighbour_states_are_dropped() {
+        let mut agent = AgentCore::new(&scenario(), 0).unwrap();
+        answers(agent.handle(Message::Truth(truth(10))));
+        assert!(answers(agent.handle(Message::Picture { tick: 11, states: vec![] })).is_empty());
+        assert!(answers(agent.handle(Message::Picture { tick: 9, states: vec![] })).is_empty());
+        let mut liar = truth(10).report(crate::modes::Mode::Safe);
+        liar.id = 1;
+        liar.t = 1e9; // would never go stale
+        let out = answers(agent.handle(Message::Picture { tick: 10, states: vec![liar] }));
+        assert!(matches!(out[..], [Message::Command(_)]));
+        let d = agent.drops();
+        assert_eq!((d.get(DropReason::FutureTick), d.get(DropReason::StaleTick)), (1, 1));
+        assert_eq!(d.get(DropReason::InconsistentTime), 1);
     }
 }

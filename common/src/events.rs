@@ -91,8 +91,14 @@ named_enum! {
         IdMismatch => "id_mismatch",
         /// An id that is not in the roster.
         UnknownId => "unknown_id",
-        /// A message for another tick than the one being gathered.
+        /// A message for another tick than the one being gathered, or one already past.
         StaleTick => "stale_tick",
+        /// A tick beyond the run, or further ahead than a vehicle can be.
+        FutureTick => "future_tick",
+        /// A sim time that is not the time of the message's tick.
+        InconsistentTime => "inconsistent_time",
+        /// A message from a vehicle whose agent the world has not admitted.
+        NotAdmitted => "not_admitted",
         /// Lockstep: an answer of the other phase of this tick.
         LateForItsPhase => "late_for_its_phase",
         /// A second answer from the same vehicle, or one nobody asked for.

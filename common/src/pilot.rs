@@ -4,6 +4,7 @@
 //! same type, so the distributed run equals the reference by construction.
 
 use crate::dynamics::{integrate, Command, Kinematics};
+use crate::events::{DropCounts, DropReason};
 use crate::geometry::Vec2;
 use crate::messages::{CommandReply, StateReport, Truth};
 use crate::modes::Mode;
@@ -48,10 +49,15 @@ pub struct Pilot {
     /// Newest state heard from each neighbour.
     heard: BTreeMap<u32, StateReport>,
     own: Option<Truth>,
-    /// Truths and neighbour states dropped for a tick that makes no sense.
-    dropped: u64,
+    /// Truths, pictures and neighbour states dropped for a tick that makes no sense.
+    drops: DropCounts,
     mode: Mode,
 }
+
+/// The longest jump forward a truth may make [s]: a vehicle may miss ticks
+/// (a partition, a slow host), but a truth from further ahead is nonsense, and
+/// adopting it would make the pilot drop every real truth until then.
+const MAX_TRUTH_JUMP_SECONDS: f64 = 10.0;
 
 impl Pilot {
     pub fn new(scenario: &Scenario, id: u32) -> Result<Self, PilotError> {
@@ -67,7 +73,7 @@ impl Pilot {
             memory: Memory::default(),
             heard: BTreeMap::new(),
             own: None,
-            dropped: 0,
+            drops: DropCounts::default(),
             mode: Mode::Safe,
             scenario: scenario.clone(),
         })
@@ -77,20 +83,66 @@ impl Pilot {
         self.id
     }
 
-    /// Messages dropped for a tick that makes no sense (stale truths, states from the future).
-    pub fn dropped(&self) -> u64 {
-        self.dropped
+    /// Messages dropped for a tick or a time that makes no sense, by reason.
+    pub fn drops(&self) -> &DropCounts {
+        &self.drops
     }
 
-    /// Phase 1: the vehicle's own state arrives; answer with the state it announces.
-    pub fn on_truth(&mut self, truth: &Truth) -> StateReport {
-        // Truths that are not newer than the last one make no sense: ignore them.
-        if self.own.is_some_and(|o| truth.tick <= o.tick) {
-            self.dropped += 1;
-        } else {
-            self.own = Some(*truth);
+    /// Sim time of `tick`, as the world stamps it.
+    fn time_of(&self, tick: u64) -> f64 {
+        tick as f64 * self.scenario.sim.dt
+    }
+
+    /// Is `truth` one this vehicle can expect next? Newer than the last one,
+    /// not beyond the run, not an implausible jump ahead, and stamped with the
+    /// sim time of its tick. Anything else is dropped, never adopted.
+    fn check_truth(&self, truth: &Truth) -> Result<(), DropReason> {
+        if truth.id != self.id {
+            return Err(DropReason::IdMismatch);
         }
-        truth.report(self.mode)
+        if truth.t != self.time_of(truth.tick) {
+            return Err(DropReason::InconsistentTime);
+        }
+        if truth.tick >= self.scenario.ticks() {
+            return Err(DropReason::FutureTick);
+        }
+        match self.own {
+            Some(o) if truth.tick <= o.tick => Err(DropReason::StaleTick),
+            Some(o) if truth.tick - o.tick > (MAX_TRUTH_JUMP_SECONDS / self.scenario.sim.dt).ceil() as u64 => {
+                Err(DropReason::FutureTick)
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// Phase 1: the vehicle's own state arrives; answer with the state it
+    /// announces. `None` (dropped and counted) for a truth it cannot expect.
+    pub fn on_truth(&mut self, truth: &Truth) -> Option<StateReport> {
+        if let Err(reason) = self.check_truth(truth) {
+            self.drops.count(reason);
+            return None;
+        }
+        self.own = Some(*truth);
+        Some(truth.report(self.mode))
+    }
+
+    /// Is a picture stamped `tick` one for the current truth? Lockstep: its
+    /// tick exactly. Realtime: its tick or the next (a delivery due at a
+    /// tick's start goes out before that tick's truth).
+    pub fn check_picture_tick(&self, tick: u64, realtime: bool) -> Result<(), DropReason> {
+        let Some(own) = self.own else { return Ok(()) };
+        if tick > own.tick + realtime as u64 {
+            Err(DropReason::FutureTick)
+        } else if !realtime && tick < own.tick {
+            Err(DropReason::StaleTick)
+        } else {
+            Ok(())
+        }
+    }
+
+    /// Counts a message dropped for `reason` outside the pilot's own checks.
+    pub fn dropped(&mut self, reason: DropReason) {
+        self.drops.count(reason);
     }
 
     /// Phase 2: the link's deliveries for this tick arrive; decide the command
@@ -98,11 +150,19 @@ impl Pilot {
     pub fn on_picture(&mut self, states: &[StateReport]) -> Option<CommandReply> {
         let own = self.own?;
         for s in states {
-            // Our own echo, or a state from beyond the next tick (a tick that
-            // makes no sense): dropped and counted. One tick ahead is normal in
+            // Our own echo: nothing to learn. A state from beyond the next tick,
+            // or stamped with another time than its tick's (it would never go
+            // stale): dropped and counted. One tick ahead is normal in
             // realtime, where a neighbour's state can beat our own truth.
-            if s.id == self.id || s.tick > own.tick + 1 {
-                self.dropped += (s.id != self.id) as u64;
+            if s.id == self.id {
+                continue;
+            }
+            if s.tick > own.tick + 1 {
+                self.drops.count(DropReason::FutureTick);
+                continue;
+            }
+            if s.t != self.time_of(s.tick) {
+                self.drops.count(DropReason::InconsistentTime);
                 continue;
             }
             match self.heard.get(&s.id) {

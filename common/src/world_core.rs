@@ -246,7 +246,14 @@ impl WorldCore {
         let (tick, t) = (self.tick, self.time());
         let truth = self.bodies.iter().find(|b| b.present && b.id == id)?.report(tick, t);
         match answer {
-            Answer::Got(s) if s.tick == tick && s.id == id && s.kin == truth.kin => Some(s),
+            // Everything a neighbour uses must be the truth: position, heading,
+            // speed, the time stamp (staleness, compensation) and the turn rate
+            // in force (compensation). Only the mode is the agent's own to say.
+            Answer::Got(s)
+                if s.tick == tick && s.id == id && s.kin == truth.kin && s.t == truth.t && s.omega == truth.omega =>
+            {
+                Some(s)
+            }
             Answer::Got(s) => {
                 self.commands.states_mismatched += 1;
                 let detail = format!("announced tick {} at ({}, {})", s.tick, s.kin.x, s.kin.y);

@@ -188,6 +188,9 @@ impl WorldNet {
         if m.id() != key_id {
             return Err(DropReason::IdMismatch);
         }
+        if self.truth.contains_key(&key_id) && !self.presence.is_live(key_id) {
+            return Err(DropReason::NotAdmitted);
+        }
         // The world's own intruder broadcasts (direct link) come back to it: not an agent's.
         Ok((!self.state.contains_key(&key_id)).then_some(m))
     }

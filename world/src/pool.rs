@@ -37,7 +37,9 @@ pub fn parallel_map<T: Sync, R: Send>(
                 drop(d);
                 match &bar {
                     Some(b) => b.inc(1),
-                    None if n.is_multiple_of(every) || n == items.len() => eprintln!("[{n}/{}] {}", items.len(), describe(item)),
+                    None if n.is_multiple_of(every) || n == items.len() => {
+                        eprintln!("[{n}/{}] {}", items.len(), describe(item))
+                    }
                     None => {}
                 }
             });
