@@ -143,6 +143,18 @@ pub enum Command {
         #[arg(long = "for")]
         seconds: Option<f64>,
     },
+    /// Write a certificate set for mutual TLS: a CA, the world, and one per vehicle id.
+    Certs {
+        /// Folder to write ca.pem, world.pem/.key and agent-<id>.pem/.key into.
+        #[arg(long)]
+        out: PathBuf,
+        /// Vehicle ids, e.g. `0,1,2` or `0-7`.
+        #[arg(long, value_parser = crate::cli::parse_ids)]
+        ids: IdList,
+        /// Another name the world's host is reached by (DNS name or IP address); repeat for several.
+        #[arg(long = "host", value_name = "NAME")]
+        hosts: Vec<String>,
+    },
     /// Write a generated scenario file.
     Gen {
         #[command(subcommand)]
@@ -192,4 +204,29 @@ pub enum GenKind {
         #[arg(long, default_value_t = 20.0)]
         size: f64,
     },
+}
+
+/// Vehicle ids given as `0,1,2`, `0-7` or a mix (`0-3,7`).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct IdList(pub Vec<u32>);
+
+/// Parses an [`IdList`], refusing anything but ids and ascending ranges.
+pub fn parse_ids(text: &str) -> Result<IdList, String> {
+    let mut ids = Vec::new();
+    for part in text.split(',').map(str::trim) {
+        let bad = || format!("`{part}`: expected an id (e.g. 3) or a range (e.g. 0-7)");
+        match part.split_once('-') {
+            Some((a, b)) => {
+                let (a, b): (u32, u32) = (a.trim().parse().map_err(|_| bad())?, b.trim().parse().map_err(|_| bad())?);
+                if a > b || b - a > 100_000 {
+                    return Err(bad());
+                }
+                ids.extend(a..=b);
+            }
+            None => ids.push(part.parse().map_err(|_| bad())?),
+        }
+    }
+    ids.sort_unstable();
+    ids.dedup();
+    Ok(IdList(ids))
 }

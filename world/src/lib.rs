@@ -2,6 +2,7 @@
 //! processes over Zenoh, and writes the run folder.
 
 pub mod bench;
+pub mod certs;
 pub mod cli;
 pub mod distributed;
 pub mod feasibility_cmd;
@@ -79,6 +80,11 @@ pub fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
         Command::Gen { kind } => gen::generate(&kind),
+        Command::Certs { out, ids, hosts } => {
+            let dir = certs::write_certs(&out, &ids.0, &hosts)?;
+            println!("certificates for the world and vehicle(s) {:?} in {}", ids.0, dir.0.display());
+            Ok(())
+        }
         Command::Run { scenario, net, agent_bin, join_timeout } => {
             let bin = procs::agent_binary(agent_bin.as_deref())?;
             fly_distributed(&scenario, &net, Some(&bin), join_timeout, false)

@@ -1,0 +1,93 @@
+//! `uavca-world certs`: one certificate authority, a certificate for the world
+//! and one per vehicle, for mutual TLS. The file names and common names are the
+//! interface the access-control rules match: `ca.pem`; `world.pem`/`world.key`
+//! (`uavca-world`); `agent-<id>.pem`/`agent-<id>.key` (`uavca-agent-<id>`).
+
+use anyhow::{bail, Context, Result};
+use rcgen::{BasicConstraints, Certificate, CertificateParams, DnType, IsCa, KeyPair, KeyUsagePurpose};
+use std::io::Write;
+use std::os::unix::fs::OpenOptionsExt;
+use std::path::{Path, PathBuf};
+
+/// The world's certificate common name.
+pub const WORLD_NAME: &str = "uavca-world";
+
+/// Agent `id`'s certificate common name.
+pub fn agent_name(id: u32) -> String {
+    format!("uavca-agent-{id}")
+}
+
+/// The files of one identity in a certificate folder.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Identity {
+    pub certificate: PathBuf,
+    pub key: PathBuf,
+}
+
+/// Where the CA and each identity live in a folder written by [`write_certs`].
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct CertDir(pub PathBuf);
+
+impl CertDir {
+    pub fn ca(&self) -> PathBuf {
+        self.0.join("ca.pem")
+    }
+    pub fn world(&self) -> Identity {
+        Identity { certificate: self.0.join("world.pem"), key: self.0.join("world.key") }
+    }
+    pub fn agent(&self, id: u32) -> Identity {
+        Identity { certificate: self.0.join(format!("agent-{id}.pem")), key: self.0.join(format!("agent-{id}.key")) }
+    }
+
+    /// Refuses a folder that lacks a file this identity needs, naming it.
+    pub fn check(&self, who: &Identity) -> Result<()> {
+        for f in [self.ca(), who.certificate.clone(), who.key.clone()] {
+            if !f.is_file() {
+                bail!("--tls {}: {} is missing (write the set with `uavca-world certs --out DIR --ids ...`)", self.0.display(), f.display());
+            }
+        }
+        Ok(())
+    }
+}
+
+fn write_file(path: &Path, text: &str, private: bool) -> Result<()> {
+    let mut options = std::fs::OpenOptions::new();
+    options.write(true).create(true).truncate(true).mode(if private { 0o600 } else { 0o644 });
+    let mut f = options.open(path).with_context(|| format!("writing {}", path.display()))?;
+    f.write_all(text.as_bytes()).with_context(|| format!("writing {}", path.display()))
+}
+
+fn leaf(name: &str, sans: Vec<String>, ca: &Certificate, ca_key: &KeyPair) -> Result<(Certificate, KeyPair)> {
+    let mut params = CertificateParams::new(sans).with_context(|| format!("certificate names for {name}"))?;
+    params.distinguished_name.push(DnType::CommonName, name);
+    params.key_usages = vec![KeyUsagePurpose::DigitalSignature, KeyUsagePurpose::KeyEncipherment];
+    params.extended_key_usages =
+        vec![rcgen::ExtendedKeyUsagePurpose::ServerAuth, rcgen::ExtendedKeyUsagePurpose::ClientAuth];
+    let key = KeyPair::generate().context("generating a key")?;
+    let cert = params.signed_by(&key, ca, ca_key).with_context(|| format!("signing the certificate of {name}"))?;
+    Ok((cert, key))
+}
+
+/// Writes a fresh set into `out`: the CA, the world (names `localhost`,
+/// `127.0.0.1` and each of `hosts`), and one agent per id. Keys are mode 0600.
+pub fn write_certs(out: &Path, ids: &[u32], hosts: &[String]) -> Result<CertDir> {
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let dir = CertDir(out.to_path_buf());
+    let mut params = CertificateParams::new(Vec::<String>::new()).context("CA parameters")?;
+    params.distinguished_name.push(DnType::CommonName, "uavca-ca");
+    params.is_ca = IsCa::Ca(BasicConstraints::Unconstrained);
+    params.key_usages = vec![KeyUsagePurpose::KeyCertSign, KeyUsagePurpose::CrlSign];
+    let ca_key = KeyPair::generate().context("generating the CA key")?;
+    let ca = params.self_signed(&ca_key).context("signing the CA")?;
+    write_file(&dir.ca(), &ca.pem(), false)?;
+    let mut sans = vec!["localhost".to_string(), "127.0.0.1".to_string()];
+    sans.extend(hosts.iter().cloned());
+    let identities = std::iter::once((WORLD_NAME.to_string(), sans, dir.world()))
+        .chain(ids.iter().map(|&id| (agent_name(id), vec!["localhost".to_string()], dir.agent(id))));
+    for (name, sans, files) in identities {
+        let (cert, key) = leaf(&name, sans, &ca, &ca_key)?;
+        write_file(&files.certificate, &cert.pem(), false)?;
+        write_file(&files.key, &key.serialize_pem(), true)?;
+    }
+    Ok(dir)
+}
