@@ -30,7 +30,8 @@ fn forged_states_never_reach_a_neighbour_in_a_realtime_relay_run() {
             .arg(&dir),
     );
     let keys = Keys::new(&run).unwrap();
-    let session = net::open_within(net::client_config(&ep).unwrap(), T, &ep).expect("the hostile client connects");
+    let session = net::open_within(net::client_config(&ep, &Default::default()).unwrap(), T, &ep)
+        .expect("the hostile client connects");
     let (tx, rx) = flume::unbounded();
     let _pictures = net::forward(&session, &keys.picture_all(), tx.clone()).unwrap();
     let _truths = net::forward(&session, &keys.truth(1), tx).unwrap();

@@ -27,6 +27,8 @@ pub struct AgentConfig {
     pub wait: Duration,
     /// Longest silence from the world during a run before checking it is still there.
     pub idle: Duration,
+    /// TLS and a base zenoh config for the session.
+    pub session: net::SessionOptions,
 }
 
 impl AgentConfig {
@@ -204,7 +206,7 @@ fn answer_ticks(
 /// Flies one vehicle until the world ends the run.
 pub fn fly(cfg: AgentConfig) -> Result<()> {
     let deadline = Instant::now() + cfg.wait;
-    let session = net::open_within(net::client_config(&cfg.connect)?, cfg.wait, &cfg.where_())?;
+    let session = net::open_within(net::client_config(&cfg.connect, &cfg.session)?, cfg.wait, &cfg.where_())?;
     let (keys, scenario) = fetch_manifest(&session, &cfg, deadline)?;
     let mut agent = AgentCore::new(&scenario, cfg.id)
         .map_err(|e| AgentError::Join { run: keys.run().to_string(), reason: e.to_string() })?;

@@ -22,6 +22,13 @@ struct Args {
     /// After this many seconds without a message, check that the world is still there (and give up if not).
     #[arg(long, default_value_t = 60.0)]
     idle: f64,
+    /// Mutual TLS with the certificates in DIR (`uavca-world certs`): ca.pem and agent-<id>.pem/.key.
+    /// The endpoint is then `tls/HOST:PORT`.
+    #[arg(long, value_name = "DIR")]
+    tls: Option<std::path::PathBuf>,
+    /// A zenoh config file (json5) as the base; uavca's settings go on top (see the README).
+    #[arg(long, value_name = "FILE")]
+    zenoh_config: Option<std::path::PathBuf>,
 }
 
 /// Longest wait a flag may ask for: about 11.6 days.
@@ -49,7 +56,13 @@ fn main() -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
-    let cfg = uavca_agent::AgentConfig { id: a.id, connect: a.connect, run: a.run, wait, idle };
+    let tls = a.tls.as_deref().map(|dir| uavca_net::TlsFiles::in_dir(dir, uavca_net::Who::Agent(a.id)));
+    if let Some(Err(e)) = tls.as_ref().map(uavca_net::TlsFiles::check) {
+        eprintln!("error: uavca-agent {}: --tls: {e}", a.id);
+        return ExitCode::FAILURE;
+    }
+    let session = uavca_net::SessionOptions { base: a.zenoh_config, tls, access_control: None };
+    let cfg = uavca_agent::AgentConfig { id: a.id, connect: a.connect, run: a.run, wait, idle, session };
     let id = cfg.id;
     match uavca_agent::fly(cfg) {
         Ok(()) => ExitCode::SUCCESS,

@@ -53,6 +53,10 @@ impl Keys {
     pub fn alive(&self, id: u32, session: &str) -> String {
         format!("{}/alive/{id}/{session}", self.prefix)
     }
+    /// Every liveliness claim of vehicle `id`, whatever its session.
+    pub fn alive_of(&self, id: u32) -> String {
+        format!("{}/alive/{id}/*", self.prefix)
+    }
     pub fn alive_all(&self) -> String {
         format!("{}/alive/*/*", self.prefix)
     }
@@ -74,6 +78,12 @@ impl Keys {
     }
     pub fn picture(&self, id: u32) -> String {
         format!("{}/picture/{id}", self.prefix)
+    }
+    pub fn truth_all(&self) -> String {
+        format!("{}/truth/*", self.prefix)
+    }
+    pub fn admission_all(&self) -> String {
+        format!("{}/admission/*", self.prefix)
     }
     pub fn picture_all(&self) -> String {
         format!("{}/picture/*", self.prefix)

@@ -2,6 +2,7 @@
 //! mode machine, the link model, metrics, the scenario schema, the wire format
 //! and the world's tick loop. No tokio, no zenoh, no I/O, no clock.
 
+pub mod acl;
 pub mod agent_core;
 pub mod dynamics;
 pub mod events;

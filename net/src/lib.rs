@@ -40,53 +40,16 @@ pub enum NetError {
     Publish { key: String, reason: String },
     #[error("installing the Ctrl-C handler: {0}")]
     Interrupt(String),
+    #[error("reading the zenoh config {path}: {reason}")]
+    ConfigFile { path: String, reason: String },
+    #[error("{path} is missing (write a set with `uavca-world certs --out DIR --ids ...`)")]
+    MissingTlsFile { path: String },
 }
 
 pub type Result<T> = std::result::Result<T, NetError>;
 
-fn insert(c: &mut Config, key: &str, value: &str) -> Result<()> {
-    c.insert_json5(key, value).map_err(|e| NetError::Config {
-        key: key.into(),
-        value: value.into(),
-        reason: e.to_string(),
-    })
-}
-
-fn common(c: &mut Config) -> Result<()> {
-    // Multicast scouting off: peers are found only through the endpoints given.
-    insert(c, "scouting/multicast/enabled", "false")?;
-    insert(c, "scouting/gossip/enabled", "false")?;
-    Ok(())
-}
-
-/// A client that connects to `endpoint`, retrying until the router is there
-/// (`connect/timeout_ms = -1`, so an agent may start before the world).
-pub fn client_config(endpoint: &str) -> Result<Config> {
-    let mut c = Config::default();
-    insert(&mut c, "mode", r#""client""#)?;
-    insert(&mut c, "connect/endpoints", &serde_json_string_list(endpoint))?;
-    insert(&mut c, "connect/timeout_ms", "-1")?;
-    insert(&mut c, "connect/retry", "{ period_init_ms: 50, period_max_ms: 500, period_increase_factor: 2 }")?;
-    common(&mut c)?;
-    Ok(c)
-}
-
-/// An embedded router listening on `endpoint`.
-pub fn router_config(endpoint: &str) -> Result<Config> {
-    let mut c = Config::default();
-    insert(&mut c, "mode", r#""router""#)?;
-    insert(&mut c, "listen/endpoints", &serde_json_string_list(endpoint))?;
-    // A router sleeps `scouting/delay` on open even with multicast off.
-    insert(&mut c, "scouting/delay", "0")?;
-    insert(&mut c, "transport/unicast/accept_pending", "1024")?;
-    insert(&mut c, "transport/unicast/max_sessions", "4096")?;
-    common(&mut c)?;
-    Ok(c)
-}
-
-fn serde_json_string_list(endpoint: &str) -> String {
-    format!("[\"{}\"]", endpoint.replace('\\', "\\\\").replace('"', "\\\""))
-}
+mod config;
+pub use config::{client_config, is_loopback, router_config, SessionOptions, TlsFiles, Who};
 
 /// Opens a session, giving up after `wait` with a message naming `what`.
 /// (`open` blocks while a client retries its router, so it runs on its own thread.)

@@ -3,52 +3,13 @@
 //! interface the access-control rules match: `ca.pem`; `world.pem`/`world.key`
 //! (`uavca-world`); `agent-<id>.pem`/`agent-<id>.key` (`uavca-agent-<id>`).
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use rcgen::{BasicConstraints, Certificate, CertificateParams, DnType, IsCa, KeyPair, KeyUsagePurpose};
 use std::io::Write;
 use std::os::unix::fs::OpenOptionsExt;
-use std::path::{Path, PathBuf};
-
-/// The world's certificate common name.
-pub const WORLD_NAME: &str = "uavca-world";
-
-/// Agent `id`'s certificate common name.
-pub fn agent_name(id: u32) -> String {
-    format!("uavca-agent-{id}")
-}
-
-/// The files of one identity in a certificate folder.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Identity {
-    pub certificate: PathBuf,
-    pub key: PathBuf,
-}
-
-/// Where the CA and each identity live in a folder written by [`write_certs`].
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct CertDir(pub PathBuf);
-
-impl CertDir {
-    pub fn ca(&self) -> PathBuf {
-        self.0.join("ca.pem")
-    }
-    pub fn world(&self) -> Identity {
-        Identity { certificate: self.0.join("world.pem"), key: self.0.join("world.key") }
-    }
-    pub fn agent(&self, id: u32) -> Identity {
-        Identity { certificate: self.0.join(format!("agent-{id}.pem")), key: self.0.join(format!("agent-{id}.key")) }
-    }
-
-    /// Refuses a folder that lacks a file this identity needs, naming it.
-    pub fn check(&self, who: &Identity) -> Result<()> {
-        for f in [self.ca(), who.certificate.clone(), who.key.clone()] {
-            if !f.is_file() {
-                bail!("--tls {}: {} is missing (write the set with `uavca-world certs --out DIR --ids ...`)", self.0.display(), f.display());
-            }
-        }
-        Ok(())
-    }
-}
+use std::path::Path;
+use uavca_common::acl::{agent_cn, WORLD_CN};
+use uavca_net::{TlsFiles, Who};
 
 fn write_file(path: &Path, text: &str, private: bool) -> Result<()> {
     let mut options = std::fs::OpenOptions::new();
@@ -70,24 +31,24 @@ fn leaf(name: &str, sans: Vec<String>, ca: &Certificate, ca_key: &KeyPair) -> Re
 
 /// Writes a fresh set into `out`: the CA, the world (names `localhost`,
 /// `127.0.0.1` and each of `hosts`), and one agent per id. Keys are mode 0600.
-pub fn write_certs(out: &Path, ids: &[u32], hosts: &[String]) -> Result<CertDir> {
+pub fn write_certs(out: &Path, ids: &[u32], hosts: &[String]) -> Result<()> {
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-    let dir = CertDir(out.to_path_buf());
     let mut params = CertificateParams::new(Vec::<String>::new()).context("CA parameters")?;
     params.distinguished_name.push(DnType::CommonName, "uavca-ca");
     params.is_ca = IsCa::Ca(BasicConstraints::Unconstrained);
     params.key_usages = vec![KeyUsagePurpose::KeyCertSign, KeyUsagePurpose::CrlSign];
     let ca_key = KeyPair::generate().context("generating the CA key")?;
     let ca = params.self_signed(&ca_key).context("signing the CA")?;
-    write_file(&dir.ca(), &ca.pem(), false)?;
+    write_file(&TlsFiles::in_dir(out, Who::World).ca, &ca.pem(), false)?;
     let mut sans = vec!["localhost".to_string(), "127.0.0.1".to_string()];
     sans.extend(hosts.iter().cloned());
-    let identities = std::iter::once((WORLD_NAME.to_string(), sans, dir.world()))
-        .chain(ids.iter().map(|&id| (agent_name(id), vec!["localhost".to_string()], dir.agent(id))));
-    for (name, sans, files) in identities {
+    let identities = std::iter::once((WORLD_CN.to_string(), sans, Who::World))
+        .chain(ids.iter().map(|&id| (agent_cn(id), vec!["localhost".to_string()], Who::Agent(id))));
+    for (name, sans, who) in identities {
+        let files = TlsFiles::in_dir(out, who);
         let (cert, key) = leaf(&name, sans, &ca, &ca_key)?;
         write_file(&files.certificate, &cert.pem(), false)?;
         write_file(&files.key, &key.serialize_pem(), true)?;
     }
-    Ok(dir)
+    Ok(())
 }

@@ -45,6 +45,33 @@ pub struct NetArgs {
     /// Longest wait for one lockstep phase's answers [s]; a missing answer holds the last command.
     #[arg(long, default_value_t = 2.0)]
     pub tick_timeout: f64,
+    #[command(flatten)]
+    pub security: SecurityArgs,
+}
+
+/// TLS and zenoh config options of `run`, `serve` and `router`.
+#[derive(Debug, Clone, Args)]
+pub struct SecurityArgs {
+    /// Mutual TLS with the certificates in DIR (`uavca-world certs`), and access
+    /// control per vehicle on the router; endpoints are then tls/HOST:PORT.
+    #[arg(long, value_name = "DIR")]
+    pub tls: Option<PathBuf>,
+    /// Listen beyond loopback in plain TCP anyway (anyone who reaches the port can steer every vehicle).
+    #[arg(long)]
+    pub insecure: bool,
+    /// A zenoh config file (json5) as the base of this process's session; uavca's settings go on top.
+    #[arg(long, value_name = "FILE")]
+    pub zenoh_config: Option<PathBuf>,
+}
+
+impl SecurityArgs {
+    pub fn security(&self) -> crate::security::Security {
+        crate::security::Security {
+            tls: self.tls.clone(),
+            zenoh_config: self.zenoh_config.clone(),
+            insecure: self.insecure,
+        }
+    }
 }
 
 #[derive(Debug, Subcommand)]
@@ -60,6 +87,10 @@ pub enum Command {
         /// The uavca-agent binary (default: next to uavca-world).
         #[arg(long)]
         agent_bin: Option<PathBuf>,
+        /// Secure this run with fresh certificates in a private temporary folder:
+        /// mutual TLS and access control, on loopback.
+        #[arg(long, conflicts_with = "tls")]
+        secure: bool,
         /// Longest wait for every agent to join [s].
         #[arg(long, default_value_t = 30.0)]
         join_timeout: f64,
@@ -135,13 +166,37 @@ pub enum Command {
         #[arg(long)]
         quick: bool,
     },
-    /// A plain Zenoh router (a stand-in for zenohd).
+    /// A plain Zenoh router (a stand-in for zenohd); with --tls and a scenario, it enforces the run's access control.
     Router {
         #[arg(long, value_name = "ENDPOINT")]
         listen: String,
+        #[command(flatten)]
+        security: SecurityArgs,
+        /// With --tls: the scenario whose roster the access-control rules are generated for.
+        #[arg(long, value_name = "SCENARIO", requires = "tls")]
+        scenario: Option<PathBuf>,
+        /// With --scenario: the run name (default: from the scenario name).
+        #[arg(long, requires = "scenario")]
+        run: Option<String>,
         /// Stop after this many seconds (default: until Ctrl-C).
         #[arg(long = "for")]
         seconds: Option<f64>,
+    },
+    /// Print a zenoh router config (json5) with mutual TLS and the run's access control, for your own zenohd.
+    Acl {
+        /// Scenario file (its roster and link mode decide the rules).
+        scenario: PathBuf,
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        overrides: Vec<String>,
+        /// The certificate folder (`uavca-world certs`); the router uses world.pem/world.key.
+        #[arg(long, value_name = "DIR")]
+        tls: PathBuf,
+        /// Run name (default: from the scenario name).
+        #[arg(long)]
+        run: Option<String>,
+        /// The endpoint zenohd listens on.
+        #[arg(long, default_value = "tls/0.0.0.0:7447")]
+        listen: String,
     },
     /// Write a certificate set for mutual TLS: a CA, the world, and one per vehicle id.
     Certs {

@@ -3,14 +3,19 @@
 use crate::net_world::{Attach, WorldNet};
 use crate::output::{write_run, RunOutput};
 use crate::procs::Agents;
+use crate::security::Security;
 use crate::zenoh_transport::ZenohTransport;
 use anyhow::{anyhow, Result};
 use std::path::Path;
 use std::time::{Duration, Instant};
+use uavca_common::acl::{access_control, WorldSeat};
+use uavca_common::keys::Keys;
 use uavca_common::link::nanos;
+use uavca_common::scenario::LinkMode;
 use uavca_common::tick_loop::{run_ticks, Pace};
 use uavca_common::world_core::WorldCore;
 use uavca_common::Scenario;
+use uavca_net::Who;
 
 /// How a distributed run is set up.
 pub struct RunSetup<'a> {
@@ -22,14 +27,25 @@ pub struct RunSetup<'a> {
     pub tick_timeout: Duration,
     /// Where to write the MCAP log (default: `run.mcap` in the run folder).
     pub mcap: Option<std::path::PathBuf>,
+    pub security: Security,
 }
 
 /// Flies the scenario with agent processes and writes the run folder into `dir`.
 pub fn fly_distributed(scenario: &Scenario, dir: &Path, setup: RunSetup<'_>) -> Result<RunOutput> {
-    let mut net = WorldNet::open(scenario, &setup.run, setup.attach.clone())?;
+    let keys = Keys::new(&setup.run)?;
+    let direct = scenario.link.mode == LinkMode::Direct;
+    // The embedded router enforces the run's access control; someone else's router, its own.
+    let acl = match &setup.attach {
+        Attach::Listen(_) => Some(access_control(&keys, &scenario.vehicle_ids(), direct, WorldSeat::Embedded)),
+        Attach::Connect(_) => None,
+    };
+    let options = setup.security.options(Who::World, acl)?;
+    let mut net = WorldNet::open(scenario, &setup.run, setup.attach.clone(), &options)?;
     let endpoint = setup.attach.agent_endpoint();
     let mut agents = match setup.spawn {
-        Some(bin) => Some(Agents::spawn(bin, &scenario.vehicle_ids(), &endpoint, &setup.run)?),
+        Some(bin) => {
+            Some(Agents::spawn(bin, &scenario.vehicle_ids(), &endpoint, &setup.run, &setup.security.agent_args())?)
+        }
         None => {
             eprintln!(
                 "serving run {} at {endpoint}: waiting for vehicle(s) {:?} (uavca-agent --id N --connect {endpoint} --run {})",

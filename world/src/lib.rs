@@ -1,6 +1,7 @@
 //! The uavca world: loads scenarios, flies them in process or against agent
 //! processes over Zenoh, and writes the run folder.
 
+pub mod acl;
 pub mod bench;
 pub mod certs;
 pub mod cli;
@@ -16,6 +17,7 @@ pub mod procs;
 pub mod report;
 pub mod router;
 pub mod scenario_file;
+pub mod security;
 pub mod sim;
 pub mod sweep;
 pub mod table;
@@ -39,18 +41,24 @@ fn fly_distributed(
     net: &NetArgs,
     spawn: Option<&Path>,
     join_timeout: f64,
-    serve: bool,
+    security: security::Security,
 ) -> Result<()> {
     let scenario = scenario_file::load(&args.scenario, &args.overrides)?;
     let run = match &net.run {
         Some(r) => Keys::new(r)?.run().to_string(),
         None => Keys::sanitize(&scenario.name),
     };
+    let scheme = if security.tls.is_some() { "tls" } else { "tcp" };
     let attach = match (&net.listen, &net.connect) {
         (_, Some(c)) => net_world::Attach::Connect(c.clone()),
-        (Some(l), None) => net_world::Attach::Listen(l.clone()),
-        (None, None) if serve => bail!("serve needs --listen ENDPOINT (e.g. tcp/0.0.0.0:7447) or --connect ENDPOINT"),
-        (None, None) => net_world::Attach::Listen(net_world::free_loopback_endpoint()?),
+        (Some(l), None) => {
+            security.check_listen(l)?;
+            net_world::Attach::Listen(l.clone())
+        }
+        (None, None) if spawn.is_none() => {
+            bail!("serve needs --listen ENDPOINT (e.g. tls/0.0.0.0:7447 with --tls DIR) or --connect ENDPOINT")
+        }
+        (None, None) => net_world::Attach::Listen(net_world::free_loopback_endpoint(scheme)?),
     };
     let setup = distributed::RunSetup {
         run,
@@ -59,12 +67,47 @@ fn fly_distributed(
         join_timeout: seconds("join-timeout", join_timeout)?,
         tick_timeout: seconds("tick-timeout", net.tick_timeout)?,
         mcap: args.mcap.clone(),
+        security,
     };
     let dir = output::run_dir(args.out.as_deref(), &scenario.name, "run")?;
     let out = distributed::fly_distributed(&scenario, &dir, setup)?;
     print!("{}", table::render(&out.summary));
     println!("run folder: {}", out.dir.display());
     Ok(())
+}
+
+/// `run`: spawns the agents; `--secure` makes a fresh certificate set for this run only.
+fn run_with_agents(scenario: &ScenarioArgs, net: &NetArgs, bin: &Path, join_timeout: f64, secure: bool) -> Result<()> {
+    let mut security = net.security.security();
+    let _certs = if secure {
+        let ids = scenario_file::load(&scenario.scenario, &scenario.overrides)?.vehicle_ids();
+        let certs = security::EphemeralCerts::new(&ids)?;
+        security.tls = Some(certs.path().to_path_buf());
+        Some(certs)
+    } else {
+        None
+    };
+    fly_distributed(scenario, net, Some(bin), join_timeout, security)
+}
+
+/// `router`: a plain router, or with `--tls` and a scenario, one that enforces its run's access control.
+fn router(
+    listen: &str,
+    seconds: Option<f64>,
+    sec: &cli::SecurityArgs,
+    scenario: Option<&Path>,
+    run: Option<&str>,
+) -> Result<()> {
+    let security = sec.security();
+    security.check_listen(listen)?;
+    let acl = match scenario {
+        Some(path) => Some(acl::rules_for(&scenario_file::load(path, &[])?, run)?),
+        None => None,
+    };
+    if security.tls.is_some() && acl.is_none() {
+        bail!("router --tls: give --scenario SCENARIO too, so the router knows whose certificates may do what");
+    }
+    router::serve_router(listen, seconds, &security.options(uavca_net::Who::World, acl)?)
 }
 
 /// Runs one command of the CLI.
@@ -81,15 +124,22 @@ pub fn run(cli: Cli) -> Result<()> {
         }
         Command::Gen { kind } => gen::generate(&kind),
         Command::Certs { out, ids, hosts } => {
-            let dir = certs::write_certs(&out, &ids.0, &hosts)?;
-            println!("certificates for the world and vehicle(s) {:?} in {}", ids.0, dir.0.display());
+            certs::write_certs(&out, &ids.0, &hosts)?;
+            println!("certificates for the world and vehicle(s) {:?} in {}", ids.0, out.display());
             Ok(())
         }
-        Command::Run { scenario, net, agent_bin, join_timeout } => {
+        Command::Run { scenario, net, agent_bin, join_timeout, secure } => {
             let bin = procs::agent_binary(agent_bin.as_deref())?;
-            fly_distributed(&scenario, &net, Some(&bin), join_timeout, false)
+            run_with_agents(&scenario, &net, &bin, join_timeout, secure)
         }
-        Command::Serve { scenario, net, join_timeout } => fly_distributed(&scenario, &net, None, join_timeout, true),
+        Command::Serve { scenario, net, join_timeout } => {
+            fly_distributed(&scenario, &net, None, join_timeout, net.security.security())
+        }
+        Command::Acl { scenario, overrides, tls, run, listen } => {
+            let s = scenario_file::load(&scenario, &overrides)?;
+            println!("{}", acl::zenohd_config(&s, run.as_deref(), &tls, &listen)?);
+            Ok(())
+        }
         Command::Sweep { scenario, vary, overrides, seeds, start_jitter, engine, jobs, out, metric } => {
             if !sweep::HEADLINE.contains(&metric.as_str()) {
                 bail!("--metric {metric}: expected one of {}", sweep::HEADLINE.join(", "));
@@ -117,6 +167,8 @@ pub fn run(cli: Cli) -> Result<()> {
             println!("wrote {}", path.display());
             Ok(())
         }
-        Command::Router { listen, seconds } => router::serve_router(&listen, seconds),
+        Command::Router { listen, seconds, security, scenario, run } => {
+            router(&listen, seconds, &security, scenario.as_deref(), run.as_deref())
+        }
     }
 }

@@ -35,10 +35,11 @@ impl Attach {
     }
 }
 
-/// A free TCP port on loopback for the embedded router (bound, read, released).
-pub fn free_loopback_endpoint() -> Result<String> {
+/// A free TCP port on loopback for the embedded router (bound, read, released),
+/// as a `tcp/` or `tls/` endpoint.
+pub fn free_loopback_endpoint(scheme: &str) -> Result<String> {
     let l = std::net::TcpListener::bind("127.0.0.1:0").context("finding a free loopback port")?;
-    Ok(format!("tcp/127.0.0.1:{}", l.local_addr().context("reading the bound port")?.port()))
+    Ok(format!("{scheme}/127.0.0.1:{}", l.local_addr().context("reading the bound port")?.port()))
 }
 
 pub struct WorldNet {
@@ -61,11 +62,12 @@ pub struct WorldNet {
 
 impl WorldNet {
     /// Opens the session and declares everything a run needs, once.
-    pub fn open(scenario: &Scenario, run: &str, attach: Attach) -> Result<Self> {
+    /// `options` carry TLS and the access control the embedded router enforces.
+    pub fn open(scenario: &Scenario, run: &str, attach: Attach, options: &net::SessionOptions) -> Result<Self> {
         let keys = Keys::new(run)?;
         let (config, what) = match &attach {
-            Attach::Listen(ep) => (net::router_config(ep)?, format!("listen on {ep}")),
-            Attach::Connect(ep) => (net::client_config(ep)?, ep.clone()),
+            Attach::Listen(ep) => (net::router_config(ep, options)?, format!("listen on {ep}")),
+            Attach::Connect(ep) => (net::client_config(ep, options)?, ep.clone()),
         };
         let session = net::open_within(config, std::time::Duration::from_secs(30), &what)?;
         let (tx, rx) = flume::unbounded();

@@ -28,11 +28,13 @@ pub struct Agents {
 }
 
 impl Agents {
-    pub fn spawn(bin: &Path, ids: &[u32], endpoint: &str, run: &str) -> Result<Self> {
+    /// Starts one agent per id, each with `extra` flags (e.g. `--tls DIR`).
+    pub fn spawn(bin: &Path, ids: &[u32], endpoint: &str, run: &str, extra: &[std::ffi::OsString]) -> Result<Self> {
         let mut agents = Agents { children: Vec::new() };
         for &id in ids {
             let child = Command::new(bin)
                 .args(["--id", &id.to_string(), "--connect", endpoint, "--run", run])
+                .args(extra)
                 .stdin(Stdio::null())
                 .spawn()
                 .with_context(|| format!("starting {} for vehicle {id}", bin.display()))?;

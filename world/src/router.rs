@@ -5,15 +5,19 @@ use anyhow::Result;
 use std::time::Duration;
 use uavca_net::{self as net, Inbound};
 
-/// Routes until interrupted, or for `seconds` if given.
-pub fn serve_router(listen: &str, seconds: Option<f64>) -> Result<()> {
+/// Routes until interrupted, or for `seconds` if given, with `options`
+/// (TLS, access control, a base config).
+pub fn serve_router(listen: &str, seconds: Option<f64>, options: &net::SessionOptions) -> Result<()> {
     let limit = match seconds {
         Some(s) if s.is_finite() && s > 0.0 => Duration::from_secs_f64(s),
         Some(s) => anyhow::bail!("--for = {s}: expected a positive number of seconds"),
         None => Duration::from_secs(u32::MAX as u64),
     };
-    let session =
-        net::open_within(net::router_config(listen)?, Duration::from_secs(30), &format!("listen on {listen}"))?;
+    let session = net::open_within(
+        net::router_config(listen, options)?,
+        Duration::from_secs(30),
+        &format!("listen on {listen}"),
+    )?;
     eprintln!("zenoh router listening on {listen} (Ctrl-C to stop)");
     let (tx, rx) = flume::bounded::<Inbound>(1);
     net::interrupt_into(tx)?;
