@@ -97,8 +97,15 @@ fn hosts_or_skip(test: &str, tag: u32) -> Option<Hosts> {
     Some(Hosts::create(tag).unwrap_or_else(|e| panic!("creating network namespaces: {e}")))
 }
 
-fn fly_across(h: &Hosts, sets: &[&str], out: &std::path::Path) -> serde_json::Value {
-    let ep = format!("tcp/{}:7447", h.world_ip);
+/// Flies paper-5.2 with the world in one namespace and its agents in the
+/// other: mutual TLS with the certificates in `tls`, or plain TCP (which
+/// beyond loopback needs `--insecure`; here the link is the test's own veth pair).
+fn fly_across(h: &Hosts, sets: &[&str], out: &std::path::Path, tls: Option<&std::path::Path>) -> serde_json::Value {
+    let ep = format!("{}/{}:7447", if tls.is_some() { "tls" } else { "tcp" }, h.world_ip);
+    let security: Vec<std::ffi::OsString> = match tls {
+        Some(dir) => vec!["--tls".into(), dir.into()],
+        None => vec!["--insecure".into()],
+    };
     let mut serve = h.exec(&h.world, "uavca-world");
     serve.arg("serve").arg(repo("scenarios/paper-5.2.toml")).args([
         "--listen",
@@ -108,6 +115,7 @@ fn fly_across(h: &Hosts, sets: &[&str], out: &std::path::Path) -> serde_json::Va
         "--join-timeout",
         "60",
     ]);
+    serve.args(&security);
     for s in sets {
         serve.args(["--set", s]);
     }
@@ -115,14 +123,11 @@ fn fly_across(h: &Hosts, sets: &[&str], out: &std::path::Path) -> serde_json::Va
     w.wait_line("serving run", T);
     let mut agents: Vec<Proc> = (0..3)
         .map(|id| {
-            Proc::start(h.exec(&h.agents, "uavca-agent").args([
-                "--id",
-                &id.to_string(),
-                "--connect",
-                &ep,
-                "--run",
-                "hosts",
-            ]))
+            Proc::start(
+                h.exec(&h.agents, "uavca-agent")
+                    .args(["--id", &id.to_string(), "--connect", &ep, "--run", "hosts"])
+                    .args(tls.map(|d| vec![std::ffi::OsString::from("--tls"), d.into()]).unwrap_or_default()),
+            )
         })
         .collect();
     let (status, output) = w.wait_exit(T);
@@ -138,20 +143,56 @@ fn fly_across(h: &Hosts, sets: &[&str], out: &std::path::Path) -> serde_json::Va
 fn lockstep_across_hosts_equals_the_reference() {
     let Some(h) = hosts_or_skip("lockstep_across_hosts_equals_the_reference", 1) else { return };
     let dir = tmp("netns-lockstep");
-    let s = fly_across(&h, &["link.delay=0.03"], &dir.join("run"));
+    let s = fly_across(&h, &["link.delay=0.03"], &dir.join("run"), None);
     assert_eq!(s["arrived"], 3);
+    assert!(
+        sim_trajectory(&dir, &["link.delay=0.03"]) == read(&dir.join("run"), "trajectory.csv"),
+        "agents on another host changed the flight"
+    );
+}
+
+/// The reference flight of paper-5.2 with `sets`, flown by `sim` into `dir/sim`.
+fn sim_trajectory(dir: &std::path::Path, sets: &[&str]) -> String {
+    let mut cmd = Command::new(bin("uavca-world"));
+    cmd.arg("sim").arg(repo("scenarios/paper-5.2.toml")).arg("--out").arg(dir.join("sim"));
+    for s in sets {
+        cmd.args(["--set", s]);
+    }
+    let o = output_within(&mut cmd, T);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    read(&dir.join("sim"), "trajectory.csv")
+}
+
+#[test]
+fn secured_lockstep_across_hosts_equals_the_reference() {
+    let Some(h) = hosts_or_skip("secured_lockstep_across_hosts_equals_the_reference", 3) else { return };
+    let dir = tmp("netns-secured");
+    let certs = dir.join("certs");
     let o = output_within(
-        Command::new(bin("uavca-world"))
-            .arg("sim")
-            .arg(repo("scenarios/paper-5.2.toml"))
-            .args(["--set", "link.delay=0.03", "--out"])
-            .arg(dir.join("sim")),
+        Command::new(bin("uavca-world")).arg("certs").arg("--out").arg(&certs).args([
+            "--ids",
+            "0-2",
+            "--host",
+            &h.world_ip,
+        ]),
         T,
     );
-    assert!(o.status.success());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // Plain TCP to the world's host is refused without --insecure: the deployment is secured by default.
+    let refused = output_within(
+        h.exec(&h.world, "uavca-world")
+            .arg("serve")
+            .arg(repo("scenarios/paper-5.2.toml"))
+            .args(["--listen", &format!("tcp/{}:7447", h.world_ip)]),
+        T,
+    );
+    assert!(!refused.status.success());
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("--tls"));
+    let s = fly_across(&h, &["link.delay=0.03"], &dir.join("run"), Some(&certs));
+    assert_eq!(s["arrived"], 3);
     assert!(
-        read(&dir.join("run"), "trajectory.csv") == read(&dir.join("sim"), "trajectory.csv"),
-        "agents on another host changed the flight"
+        sim_trajectory(&dir, &["link.delay=0.03"]) == read(&dir.join("run"), "trajectory.csv"),
+        "a secured run across hosts changed the flight"
     );
 }
 
@@ -160,7 +201,7 @@ fn direct_link_across_hosts_flies_in_realtime() {
     let Some(h) = hosts_or_skip("direct_link_across_hosts_flies_in_realtime", 2) else { return };
     let dir = tmp("netns-direct");
     // Direct link: agents hear each other on Zenoh, no world in the path; the real network is the delay.
-    let s = fly_across(&h, &["sim.clock=\"realtime\"", "link.mode=\"direct\""], &dir.join("run"));
+    let s = fly_across(&h, &["sim.clock=\"realtime\"", "link.mode=\"direct\""], &dir.join("run"), None);
     assert_eq!(s["arrived"], 3, "{s}");
     let (sim_time, wall) = (s["sim_time"].as_f64().unwrap(), s["wall_seconds"].as_f64().unwrap());
     assert!((wall - sim_time).abs() / sim_time < 0.05, "realtime pace: {sim_time} s of ticks in {wall} s");

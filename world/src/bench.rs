@@ -2,14 +2,15 @@
 //! policy, at several link delays with and without compensation. Writes a CSV
 //! of every run, a markdown table per policy and case group, and a plot per metric.
 
+use crate::scenario_file;
 use anyhow::{Context, Result};
 use std::collections::BTreeMap;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 use uavca_common::params::Params;
-use uavca_common::scenario::{circle, random_crossings, CircleSpec, RandomSpec};
+use uavca_common::scenario::{circle, random_crossings, CircleSpec, RandomSpec, ScenarioError};
 use uavca_common::summary::Summary;
-use uavca_common::virtual_fleet::fly_in_process;
+use uavca_common::virtual_fleet::{fly_in_process, InProcessError};
 use uavca_common::Scenario;
 
 pub const POLICIES: &[&str] = &["none", "paper", "cone", "orca"];
@@ -22,8 +23,9 @@ pub struct Case {
     pub scenario: Scenario,
 }
 
-fn parse(text: &str) -> Result<Scenario> {
-    Ok(Scenario::parse(text, &[]).context("building a suite case")?.0)
+/// A case written inline, as scenario TOML.
+fn inline(text: &str) -> Result<Scenario> {
+    Ok(Scenario::load(text, &[]).context("building a suite case")?.scenario)
 }
 
 /// Two vehicles whose straight tracks cross at the origin at the same time,
@@ -31,7 +33,7 @@ fn parse(text: &str) -> Result<Scenario> {
 fn crossing(angle: f64) -> Result<Scenario> {
     let a = angle.to_radians();
     let (c, s) = (5.0 * a.cos(), 5.0 * a.sin());
-    parse(&format!(
+    inline(&format!(
         "name = \"crossing-{angle}\"\n[sim]\ndt = 0.01\nduration = 4.0\n[[vehicles]]\nid = 0\nstart = [-5.0, 0.0]\ngoal = [5.0, 0.0]\n[[vehicles]]\nid = 1\nstart = [{:?}, {:?}]\ngoal = [{:?}, {:?}]\n",
         -c, -s, c, s
     ))
@@ -39,10 +41,7 @@ fn crossing(angle: f64) -> Result<Scenario> {
 
 /// The suite; `quick` is the subset CI runs.
 pub fn suite(repo: &Path, quick: bool) -> Result<Vec<Case>> {
-    let file = |name: &str| -> Result<Scenario> {
-        let path = repo.join("scenarios").join(format!("{name}.toml"));
-        parse(&std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?)
-    };
+    let file = |name: &str| scenario_file::load(&repo.join("scenarios").join(format!("{name}.toml")), &[]);
     let mut cases = Vec::new();
     let mut add = |group: &'static str, name: String, scenario: Scenario| cases.push(Case { group, name, scenario });
     add("paper", "paper-5.2".into(), file("paper-5.2")?);
@@ -80,12 +79,12 @@ pub fn suite(repo: &Path, quick: bool) -> Result<Vec<Case>> {
         add(
             "obstacles+intruders",
             "obstacle-on-track".into(),
-            parse("name = \"obstacle-on-track\"\n[sim]\ndt = 0.01\nduration = 4.0\n[[vehicles]]\nid = 0\nstart = [0.0, 0.0]\ngoal = [10.0, 0.0]\n[[obstacles]]\ncenter = [5.0, 0.05]\nradius = 0.5\n")?,
+            inline("name = \"obstacle-on-track\"\n[sim]\ndt = 0.01\nduration = 4.0\n[[vehicles]]\nid = 0\nstart = [0.0, 0.0]\ngoal = [10.0, 0.0]\n[[obstacles]]\ncenter = [5.0, 0.05]\nradius = 0.5\n")?,
         );
         add(
             "obstacles+intruders",
             "intruder-crossing".into(),
-            parse("name = \"intruder-crossing\"\n[sim]\ndt = 0.01\nduration = 4.0\n[[vehicles]]\nid = 0\nstart = [0.0, 0.0]\ngoal = [10.0, 0.0]\n[[intruders]]\nstart = [5.0, -5.0]\ngoal = [5.0, 5.0]\n")?,
+            inline("name = \"intruder-crossing\"\n[sim]\ndt = 0.01\nduration = 4.0\n[[vehicles]]\nid = 0\nstart = [0.0, 0.0]\ngoal = [10.0, 0.0]\n[[intruders]]\nstart = [5.0, -5.0]\ngoal = [5.0, 5.0]\n")?,
         );
     }
     Ok(cases)
@@ -99,18 +98,29 @@ pub struct BenchRun {
     pub group: &'static str,
     pub delay: f64,
     pub compensate: bool,
-    pub result: Result<Summary, String>,
+    pub result: Result<Summary, FlyError>,
 }
 
-pub fn fly(case: &Case, policy: &str, delay: f64, compensate: bool) -> Result<Summary, String> {
+/// Why one run of the suite could not be flown; its text is the run's `status` in `bench.csv`.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FlyError {
+    /// The policy, delay or compensation setting makes the case invalid.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    #[error(transparent)]
+    InProcess(#[from] InProcessError),
+}
+
+/// Flies one case in process with this policy, link delay and compensation setting.
+pub fn fly(case: &Case, policy: &str, delay: f64, compensate: bool) -> Result<Summary, FlyError> {
     let o = vec![
         format!("params.policy={policy}"),
         format!("link.delay={delay}"),
         format!("params.compensate={compensate}"),
     ];
-    let (s, _) = Scenario::parse(&case.scenario.to_toml(), &o).map_err(|e| e.to_string())?;
+    let s = case.scenario.with(&o)?;
     let started = std::time::Instant::now();
-    let core = fly_in_process(&s).map_err(|e| e.to_string())?;
+    let core = fly_in_process(&s)?;
     Ok(Summary::new(&core, "sim", started.elapsed().as_secs_f64()))
 }
 
@@ -182,10 +192,28 @@ pub struct BenchOutput {
 /// Runs the suite for every policy and writes the outputs into `out`.
 pub fn bench(repo: &Path, out: &Path, quick: bool, jobs: usize) -> Result<BenchOutput> {
     let cases = suite(repo, quick)?;
+    let grid = grid(&cases, quick);
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let runs = fly_grid(&grid, jobs);
+    let csv_path = out.join("bench.csv");
+    std::fs::write(&csv_path, runs_csv(&runs)).with_context(|| format!("writing {}", csv_path.display()))?;
+    let (by_group, by_delay) = aggregate(&runs);
+    let table = format!("{}\nBy delay, over every case:\n\n{}", group_table(&by_group), delay_table(&by_delay));
+    let md_path = out.join("bench.md");
+    std::fs::write(&md_path, &table).with_context(|| format!("writing {}", md_path.display()))?;
+    plot_metrics(out, &by_delay)?;
+    Ok(BenchOutput { csv: csv_path, table, runs })
+}
+
+/// One run to fly: policy, case, link delay [s], compensation.
+type Job<'a> = (&'static str, &'a Case, f64, bool);
+
+/// Every policy × case × delay × compensation, in that nesting order.
+fn grid(cases: &[Case], quick: bool) -> Vec<Job<'_>> {
     let delays: &[f64] = if quick { &[0.0, 0.05] } else { &[0.0, 0.02, 0.05, 0.1] };
     let mut grid = Vec::new();
     for policy in POLICIES {
-        for case in &cases {
+        for case in cases {
             for &delay in delays {
                 for compensate in [false, true] {
                     grid.push((*policy, case, delay, compensate));
@@ -193,9 +221,13 @@ pub fn bench(repo: &Path, out: &Path, quick: bool, jobs: usize) -> Result<BenchO
             }
         }
     }
-    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-    let runs: Vec<BenchRun> = crate::pool::parallel_map(
-        &grid,
+    grid
+}
+
+/// Flies the grid on `jobs` threads; runs in grid order.
+fn fly_grid(grid: &[Job], jobs: usize) -> Vec<BenchRun> {
+    crate::pool::parallel_map(
+        grid,
         jobs,
         |(policy, case, delay, compensate)| format!("{policy} {} delay {delay} compensate {compensate}", case.name),
         |&(policy, case, delay, compensate)| BenchRun {
@@ -206,11 +238,13 @@ pub fn bench(repo: &Path, out: &Path, quick: bool, jobs: usize) -> Result<BenchO
             compensate,
             result: fly(case, policy, delay, compensate),
         },
-    );
+    )
+}
 
-    // Every run.
+/// `bench.csv`: every run, a failed one with its error as the status.
+fn runs_csv(runs: &[BenchRun]) -> String {
     let mut csv = String::from("policy,group,case,delay,compensate,status,min_separation,los_events,collisions,arrived,vehicles,mean_path_ratio,mean_time_to_goal,mean_control_effort\n");
-    for r in &runs {
+    for r in runs {
         let _ = write!(csv, "{},{},{},{},{},", r.policy, r.group, r.case, r.delay, r.compensate);
         match &r.result {
             Ok(s) => {
@@ -234,20 +268,30 @@ pub fn bench(repo: &Path, out: &Path, quick: bool, jobs: usize) -> Result<BenchO
             }
         }
     }
-    let csv_path = out.join("bench.csv");
-    std::fs::write(&csv_path, csv).with_context(|| format!("writing {}", csv_path.display()))?;
+    csv
+}
 
-    // Per policy and group, over every delay and compensation setting.
-    let mut by_group: BTreeMap<(usize, &str), Aggregate> = BTreeMap::new();
-    let mut by_delay: BTreeMap<(usize, bool, u64), Aggregate> = BTreeMap::new();
-    for r in &runs {
+/// Aggregates per (policy index, group), "all" included, over every delay and compensation setting.
+type ByGroup = BTreeMap<(usize, &'static str), Aggregate>;
+/// Aggregates per (policy index, compensate, delay [ms]), over every case.
+type ByDelay = BTreeMap<(usize, bool, u64), Aggregate>;
+
+fn aggregate(runs: &[BenchRun]) -> (ByGroup, ByDelay) {
+    let mut by_group = ByGroup::new();
+    let mut by_delay = ByDelay::new();
+    for r in runs {
         let pi = POLICIES.iter().position(|p| *p == r.policy).unwrap_or(0);
         by_group.entry((pi, r.group)).or_default().add(r);
         by_group.entry((pi, "all")).or_default().add(r);
         by_delay.entry((pi, r.compensate, (r.delay * 1000.0).round() as u64)).or_default().add(r);
     }
+    (by_group, by_delay)
+}
+
+/// The markdown table per policy and case group.
+fn group_table(by_group: &ByGroup) -> String {
     let mut table = String::from("| policy | group | runs | runs with LoS | collisions | min separation | arrived | mean path ratio | mean time to goal | mean control effort |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
-    for ((pi, group), a) in &by_group {
+    for ((pi, group), a) in by_group {
         let _ = writeln!(
             table,
             "| {} | {group} | {} | {:.0}% | {} | {:.3} | {:.0}% | {:.3} | {:.2} | {:.2} |",
@@ -262,10 +306,15 @@ pub fn bench(repo: &Path, out: &Path, quick: bool, jobs: usize) -> Result<BenchO
             a.mean_effort()
         );
     }
-    let mut delay_table = String::from("| policy | compensate | delay [s] | runs with LoS | collisions | min separation | arrived |\n| --- | --- | --- | --- | --- | --- | --- |\n");
-    for ((pi, comp, ms), a) in &by_delay {
+    table
+}
+
+/// The markdown table per policy, compensation and delay.
+fn delay_table(by_delay: &ByDelay) -> String {
+    let mut table = String::from("| policy | compensate | delay [s] | runs with LoS | collisions | min separation | arrived |\n| --- | --- | --- | --- | --- | --- | --- |\n");
+    for ((pi, comp, ms), a) in by_delay {
         let _ = writeln!(
-            delay_table,
+            table,
             "| {} | {comp} | {} | {:.0}% | {} | {:.3} | {:.0}% |",
             POLICIES[*pi],
             *ms as f64 / 1000.0,
@@ -275,11 +324,11 @@ pub fn bench(repo: &Path, out: &Path, quick: bool, jobs: usize) -> Result<BenchO
             100.0 * a.arrival_share()
         );
     }
-    let table = format!("{table}\nBy delay, over every case:\n\n{delay_table}");
-    std::fs::write(out.join("bench.md"), &table)
-        .with_context(|| format!("writing {}", out.join("bench.md").display()))?;
+    table
+}
 
-    // One plot per metric against the delay, a line per policy and compensation.
+/// One plot per metric against the delay, a line per policy and compensation.
+fn plot_metrics(out: &Path, by_delay: &ByDelay) -> Result<()> {
     type Metric = (&'static str, &'static str, fn(&Aggregate) -> f64);
     let metrics: [Metric; 7] = [
         ("los-share", "share of runs with LoS", Aggregate::los_share),
@@ -292,7 +341,7 @@ pub fn bench(repo: &Path, out: &Path, quick: bool, jobs: usize) -> Result<BenchO
     ];
     for (stem, label, f) in metrics {
         let mut series: BTreeMap<String, Vec<(f64, f64, Option<f64>)>> = BTreeMap::new();
-        for ((pi, comp, ms), a) in &by_delay {
+        for ((pi, comp, ms), a) in by_delay {
             let name = format!("{}{}", POLICIES[*pi], if *comp { " + compensation" } else { "" });
             series.entry(name).or_default().push((*ms as f64 / 1000.0, f(a), None));
         }
@@ -306,5 +355,5 @@ pub fn bench(repo: &Path, out: &Path, quick: bool, jobs: usize) -> Result<BenchO
             &series,
         )?;
     }
-    Ok(BenchOutput { csv: csv_path, table, runs })
+    Ok(())
 }

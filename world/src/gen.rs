@@ -10,8 +10,8 @@ fn params(common: &GenCommon) -> Result<Params> {
     // The policy name goes through the scenario validation, so a bad name is refused the same way.
     let text =
         "name = \"x\"\n[sim]\ndt = 0.01\nduration = 1.0\n[[vehicles]]\nid = 0\nstart = [0.0, 0.0]\ngoal = [1.0, 1.0]\n";
-    let (s, _) = Scenario::parse(text, &[format!("params.policy={}", common.policy)]).context("--policy")?;
-    Ok(s.params)
+    let loaded = Scenario::load(text, &[format!("params.policy={}", common.policy)]).context("--policy")?;
+    Ok(loaded.scenario.params)
 }
 
 pub fn generate(kind: &GenKind) -> Result<()> {

@@ -11,8 +11,7 @@ use uavca_common::Scenario;
 
 fn scenario(repo: &Path, name: &str, overrides: &[String]) -> Result<Scenario> {
     let path = repo.join("scenarios").join(format!("{name}.toml"));
-    let text = std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
-    Ok(Scenario::parse(&text, overrides).with_context(|| format!("{} with {overrides:?}", path.display()))?.0)
+    crate::scenario_file::load(&path, overrides).with_context(|| format!("{} with {overrides:?}", path.display()))
 }
 
 fn quiet(repo: &Path, name: &str, overrides: &[String], scratch: &Path) -> Result<Summary> {
@@ -44,17 +43,32 @@ pub fn report(repo: &Path, quick: bool) -> Result<PathBuf> {
     let scratch = out.join("scratch");
     std::fs::create_dir_all(&scratch).with_context(|| format!("creating {}", scratch.display()))?;
     let mut md = String::new();
+    preamble(&mut md);
+    paper_scenarios(repo, &out, &scratch, &mut md)?;
+    fig6_sweep(repo, &out, &scratch, &mut md)?;
+    delay_study(repo, &out, &scratch, &mut md)?;
+    beyond_the_paper(repo, &out, quick, &mut md)?;
+    let _ = std::fs::remove_dir_all(&scratch);
+    let path = repo.join("RESULTS.md");
+    std::fs::write(&path, md).with_context(|| format!("writing {}", path.display()))?;
+    Ok(path)
+}
+
+/// The title, how to regenerate the file, and what the numbers are.
+fn preamble(md: &mut String) {
     let _ = writeln!(md, "# Results\n");
     let _ = writeln!(md, "Regenerate this file and every figure it shows with:\n\n```sh\ncargo build --release && ./target/release/uavca-world report\n```\n");
     let _ = writeln!(md, "All runs are the in-process reference simulator (`sim`), which `run` equals bit for bit (tests/distributed.rs). Lengths in metres, times in seconds; `R_s = 1`, wingspan 0.4. \"Min separation\" is the smallest shortest distance (32) of any vehicle over the run: to another vehicle centre to centre, or to an obstacle's surface (so in paper-5.1 it is the obstacle clearance; `summary.json` also has `min_vehicle_separation`).\n");
+}
 
-    // 1. The paper's scenarios.
+/// 1. The paper's scenarios, each policy and gamma reference, and their figures.
+fn paper_scenarios(repo: &Path, out: &Path, scratch: &Path, md: &mut String) -> Result<()> {
     let _ = writeln!(md, "## The paper's scenarios rerun\n");
     let _ = writeln!(md, "| scenario | policy | gamma reference | min separation | LoS events | collisions | arrived |\n| --- | --- | --- | --- | --- | --- | --- |");
     for name in ["paper-5.1", "paper-5.2"] {
         for (policy, gamma) in [("none", "line_of_sight"), ("paper", "line_of_sight"), ("paper", "literal")] {
             let o = vec![format!("params.policy={policy}"), format!("params.gamma_reference={gamma}")];
-            let s = quiet(repo, name, &o, &scratch)?;
+            let s = quiet(repo, name, &o, scratch)?;
             let _ = writeln!(
                 md,
                 "| {name} | {policy} | {gamma} | {} | {} | {} | {}/{} |",
@@ -74,8 +88,11 @@ pub fn report(repo: &Path, quick: bool) -> Result<PathBuf> {
         let _ = writeln!(md, "**{name}** (policy `paper`): trajectories (the paper's Fig. {}), shortest distance and safety value (Fig. {}).\n", if name == "paper-5.1" { 5 } else { 7 }, if name == "paper-5.1" { 6 } else { 8 });
         let _ = writeln!(md, "![{name} trajectories](results/{name}/trajectories.png)\n![{name} distance](results/{name}/distance.png)\n![{name} safety](results/{name}/safety.png)\n");
     }
+    Ok(())
+}
 
-    // 2. Fig. 6 as a sweep of the conflict radius, with and without the buffer.
+/// 2. Fig. 6 as a sweep of the conflict radius, with and without the buffer.
+fn fig6_sweep(repo: &Path, out: &Path, scratch: &Path, md: &mut String) -> Result<()> {
     let _ = writeln!(md, "## Fig. 6: the conflict radius, with and without the buffer\n");
     let _ = writeln!(md, "`r_conflict_in` swept; with the buffer `r_conflict_out = r_conflict_in + 0.5` (the paper's 1.5/2.0), without it `r_conflict_out = r_conflict_in + 0.001` (validation requires out > in). Minimum separation (32) and total mode switches (chattering).\n");
     let _ = writeln!(md, "| scenario | r_conflict_in | min sep, buffer | min sep, no buffer | LoS, buffer | LoS, no buffer | switches, buffer | switches, no buffer |\n| --- | --- | --- | --- | --- | --- | --- | --- |");
@@ -90,10 +107,9 @@ pub fn report(repo: &Path, quick: bool) -> Result<PathBuf> {
                 repo,
                 name,
                 &[base.clone(), vec![format!("params.r_conflict_out={}", r + 0.5)]].concat(),
-                &scratch,
+                scratch,
             )?;
-            let n =
-                quiet(repo, name, &[base, vec![format!("params.r_conflict_out={}", r + 0.001)]].concat(), &scratch)?;
+            let n = quiet(repo, name, &[base, vec![format!("params.r_conflict_out={}", r + 0.001)]].concat(), scratch)?;
             let _ = writeln!(
                 md,
                 "| {name} | {r} | {} | {} | {} | {} | {} | {} |",
@@ -121,8 +137,49 @@ pub fn report(repo: &Path, quick: bool) -> Result<PathBuf> {
     )?;
     let _ = writeln!(md, "\nOver the whole sweep the buffer takes the mode switches from {switches_without} to {switches_with}: that is the chattering it exists to stop.");
     let _ = writeln!(md, "\nR_d is raised to 3.5 m in this sweep so that `r_conflict_out` up to 2.9 m stays within detection.\n\n![Fig. 6 rerun](results/fig6-conflict-radius.png)\n");
+    Ok(())
+}
 
-    // 3. Delay study.
+/// One case of the delay study: its rows of the two tables and where it first lost separation.
+struct DelayCase {
+    name: &'static str,
+    /// `| name | min separation per delay |`.
+    sep_row: String,
+    /// `| name | LoS events per delay |`.
+    los_row: String,
+    points: Vec<(f64, f64, Option<f64>)>,
+    /// The smallest delay with a LoS event.
+    lost_at: Option<f64>,
+    /// At `lost_at` the closest approach was to a static obstacle, not a vehicle.
+    obstacle_bound: bool,
+}
+
+/// Flies one case at every delay of the study.
+fn delay_case(repo: &Path, name: &'static str, scratch: &Path) -> Result<DelayCase> {
+    let mut c = DelayCase {
+        name,
+        sep_row: format!("| {name} |"),
+        los_row: format!("| {name} |"),
+        points: Vec::new(),
+        lost_at: None,
+        obstacle_bound: false,
+    };
+    for &d in DELAYS {
+        let s = quiet(repo, name, &[format!("link.delay={d}")], scratch)?;
+        let _ = write!(c.sep_row, " {} |", f3(s.min_separation));
+        let _ = write!(c.los_row, " {} |", s.los_events);
+        if s.los_events > 0 && c.lost_at.is_none() {
+            c.lost_at = Some(d);
+            // The closest approach was to a static obstacle, not a vehicle.
+            c.obstacle_bound = s.min_separation < s.min_vehicle_separation;
+        }
+        c.points.push((d, s.min_separation, None));
+    }
+    Ok(c)
+}
+
+/// 3. The delay study: minimum separation and LoS events against a constant link delay.
+fn delay_study(repo: &Path, out: &Path, scratch: &Path, md: &mut String) -> Result<()> {
     let _ = writeln!(md, "## Delay study: what Remark 1's no-delay assumption hides\n");
     let _ = writeln!(md, "Policy `paper`, relay link with a constant delay (lockstep: whole ticks of 0.01 s).\n");
     let mut header = String::from("| scenario |");
@@ -131,36 +188,17 @@ pub fn report(repo: &Path, quick: bool) -> Result<PathBuf> {
         let _ = write!(header, " {d} |");
         rule.push_str(" --- |");
     }
+    let cases = DELAY_CASES.iter().map(|&name| delay_case(repo, name, scratch)).collect::<Result<Vec<_>>>()?;
     let _ = writeln!(md, "Minimum separation:\n\n{header}\n{rule}");
-    let mut sep_series = Vec::new();
-    let mut los_rows = Vec::new();
-    let mut first_loss = Vec::new();
-    for name in DELAY_CASES {
-        let mut row = format!("| {name} |");
-        let mut los = format!("| {name} |");
-        let mut pts = Vec::new();
-        let mut lost_at = None;
-        let mut obstacle_bound = false;
-        for &d in DELAYS {
-            let s = quiet(repo, name, &[format!("link.delay={d}")], &scratch)?;
-            let _ = write!(row, " {} |", f3(s.min_separation));
-            let _ = write!(los, " {} |", s.los_events);
-            if s.los_events > 0 && lost_at.is_none() {
-                lost_at = Some(d);
-                // The closest approach was to a static obstacle, not a vehicle.
-                obstacle_bound = s.min_separation < s.min_vehicle_separation;
-            }
-            pts.push((d, s.min_separation, None));
-        }
-        let _ = writeln!(md, "{row}");
-        los_rows.push(los);
-        first_loss.push((name, lost_at, obstacle_bound));
-        sep_series.push(uavca_plots::Series { label: name.to_string(), points: pts });
+    for c in &cases {
+        let _ = writeln!(md, "{}", c.sep_row);
     }
     let _ = writeln!(md, "\nLoS events:\n\n{header}\n{rule}");
-    for l in los_rows {
-        let _ = writeln!(md, "{l}");
+    for c in &cases {
+        let _ = writeln!(md, "{}", c.los_row);
     }
+    let sep_series: Vec<uavca_plots::Series> =
+        cases.iter().map(|c| uavca_plots::Series { label: c.name.to_string(), points: c.points.clone() }).collect();
     uavca_plots::line_chart(
         &out.join("delay-min-separation"),
         "Delay study · policy paper",
@@ -169,10 +207,17 @@ pub fn report(repo: &Path, quick: bool) -> Result<PathBuf> {
         &sep_series,
     )?;
     let _ = writeln!(md, "\n![delay study](results/delay-min-separation.png)\n");
+    remark1(&cases, md);
+    Ok(())
+}
+
+/// What the delay study says about Remark 1: a line per case, then the reading.
+fn remark1(cases: &[DelayCase], md: &mut String) {
     let _ = writeln!(md, "### What this says about Remark 1\n");
-    for (name, d, obstacle_bound) in &first_loss {
-        match d {
-            Some(0.0) if *obstacle_bound => {
+    for c in cases {
+        let name = c.name;
+        match c.lost_at {
+            Some(0.0) if c.obstacle_bound => {
                 let _ = writeln!(md, "- {name}: loses separation already without delay, and its closest approach is to a static obstacle: obstacles are map data that the link does not delay, so the minimum separation cannot move with the delay (the intruders' delayed tracks change the path, not that minimum).");
             }
             Some(0.0) => {
@@ -186,10 +231,10 @@ pub fn report(repo: &Path, quick: bool) -> Result<PathBuf> {
             }
         }
     }
-    let no_margin: Vec<&str> = first_loss.iter().filter(|(_, d, _)| *d == Some(0.0)).map(|(n, _, _)| **n).collect();
-    let broken: Vec<String> = first_loss
+    let no_margin: Vec<&str> = cases.iter().filter(|c| c.lost_at == Some(0.0)).map(|c| c.name).collect();
+    let broken: Vec<String> = cases
         .iter()
-        .filter_map(|(n, d, _)| d.filter(|d| *d > 0.0).map(|d| format!("{n} at {:.0} ms", d * 1000.0)))
+        .filter_map(|c| c.lost_at.filter(|d| *d > 0.0).map(|d| format!("{} at {:.0} ms", c.name, d * 1000.0)))
         .collect();
     let _ = writeln!(
         md,
@@ -197,13 +242,6 @@ pub fn report(repo: &Path, quick: bool) -> Result<PathBuf> {
         if no_margin.is_empty() { "none here".to_string() } else { no_margin.join(", ") },
         if broken.is_empty() { "no delay of this study".to_string() } else { broken.join(", ") }
     );
-
-    beyond_the_paper(repo, &out, quick, &mut md)?;
-
-    let _ = std::fs::remove_dir_all(&scratch);
-    let path = repo.join("RESULTS.md");
-    std::fs::write(&path, md).with_context(|| format!("writing {}", path.display()))?;
-    Ok(path)
 }
 
 /// The physical limit (feasibility) and the policy suite, side by side.
@@ -235,7 +273,12 @@ fn beyond_the_paper(repo: &Path, out: &Path, quick: bool, md: &mut String) -> Re
         let _ = writeln!(md, "![{m}](results/bench/bench-{m}.png)");
     }
     md.push('\n');
-    // Headline and critical delays, computed from the runs.
+    headline(&b, md);
+    Ok(())
+}
+
+/// The headline per policy and its critical delay, computed from the runs.
+fn headline(b: &crate::bench::BenchOutput, md: &mut String) {
     let _ = writeln!(md, "### Headline\n");
     let agg = |policy: &str, delay: Option<f64>, comp: Option<bool>| {
         let mut a = crate::bench::Aggregate::default();
@@ -285,5 +328,4 @@ fn beyond_the_paper(repo: &Path, out: &Path, quick: bool, md: &mut String) -> Re
         );
     }
     let _ = writeln!(md, "\nWhat the numbers say: `none` shows what the geometry alone does. The paper's law (`paper`) acts only inside R_c^i and so, as the feasibility table predicts, loses separation in most wide encounters even without delay; where it already keeps R_s (its own scenario 5.2) a few tens of milliseconds of delay break it. `cone` acts from R_d on Theorem 1's own clear test, signed, with a pass-side rule, and keeps R_s in nearly every run at zero delay; it degrades once the delay approaches the budget of the feasibility section. `orca` (through `dodgy_2d`) treats the vehicles as if they could change velocity at once: the unicycle cannot (bounded turn rate, no slowing below v_min), so its reciprocal guarantee does not carry over and it loses separation often. Compensation extrapolates stale states along their reported turn rate but cannot bring back states the link never delivered (a delayed link also detects later); what it buys per law and delay is in the lines above, measured, not assumed.\n");
-    Ok(())
 }

@@ -5,15 +5,23 @@ use std::path::Path;
 use uavca_common::Scenario;
 
 /// Reads, overrides and validates a scenario; prints the Theorem 1 premise warnings.
+/// The scenario is in canonical form: the world and every agent run exactly what `scenario.toml` says.
 pub fn load(path: &Path, overrides: &[String]) -> Result<Scenario> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("reading scenario file {}", path.display()))?;
-    let (scenario, warnings) =
-        Scenario::parse(&text, overrides).with_context(|| format!("scenario file {} is not valid", path.display()))?;
-    for w in warnings {
+    from_text(path, &read(path)?, overrides)
+}
+
+/// The text of a scenario file.
+pub fn read(path: &Path) -> Result<String> {
+    std::fs::read_to_string(path).with_context(|| format!("reading scenario file {}", path.display()))
+}
+
+/// [`load`] for the already read `text` of the file at `path`.
+pub fn from_text(path: &Path, text: &str, overrides: &[String]) -> Result<Scenario> {
+    let loaded =
+        Scenario::load(text, overrides).with_context(|| format!("scenario file {} is not valid", path.display()))?;
+    for w in loaded.warnings {
         tracing::warn!("{}: {w}", path.display());
         eprintln!("warning: {w}");
     }
-    // Canonical form: the world and every agent run exactly what `scenario.toml` says.
-    let (canonical, _) = Scenario::parse(&scenario.to_toml(), &[]).context("re-reading the scenario as written")?;
-    Ok(canonical)
+    Ok(loaded.scenario)
 }

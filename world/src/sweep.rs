@@ -7,6 +7,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use uavca_common::record::csv_field;
 use uavca_common::rng::{draw_unit, Stream};
+use uavca_common::scenario::ScenarioError;
 use uavca_common::Scenario;
 
 /// Which engine flies each run of a sweep.
@@ -79,8 +80,33 @@ struct Cell {
     seed: u64,
 }
 
+/// Why one cell failed; its `to_string()` is the cell's `error` column in `sweep.csv`.
+#[derive(Debug, thiserror::Error)]
+pub enum CellError {
+    /// The cell's overrides make the scenario invalid.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    #[error("creating {}: {source}", path.display())]
+    CreateDir { path: PathBuf, source: std::io::Error },
+    /// The in-process run failed.
+    #[error("{0:#}")]
+    Sim(anyhow::Error),
+    /// The path of `uavca-world` itself, to start `run` with.
+    #[error(transparent)]
+    CurrentExe(std::io::Error),
+    #[error("starting uavca-world run: {0}")]
+    Spawn(std::io::Error),
+    /// `uavca-world run` failed: the last line of its stderr.
+    #[error("{0}")]
+    RunFailed(String),
+    #[error("reading summary.json: {source}")]
+    ReadSummary { path: PathBuf, source: std::io::Error },
+    #[error(transparent)]
+    Json(#[from] serde_json::Error),
+}
+
 /// The result of a cell: the headline numbers, or the error.
-type Outcome = Result<BTreeMap<String, serde_json::Value>, String>;
+type Outcome = Result<BTreeMap<String, serde_json::Value>, CellError>;
 
 fn cells(spec: &SweepSpec) -> Vec<Cell> {
     let mut grid: Vec<Vec<String>> = vec![Vec::new()];
@@ -121,41 +147,44 @@ fn headline(summary: &serde_json::Value) -> BTreeMap<String, serde_json::Value> 
 
 fn fly_cell(spec: &SweepSpec, text: &str, base: &Scenario, cell: &Cell) -> Outcome {
     let overrides = cell_overrides(spec, base, cell);
+    // Validated first, so a bad cell is reported without starting anything. From the
+    // file's text, as `run` reads it: derived defaults (headings, intruder speeds)
+    // follow the cell's overrides, which `base.with` would keep at the base's values.
+    let scenario = Scenario::load(text, &overrides)?.scenario;
     let dir = spec.out.join("runs").join(format!("{:04}", cell.index));
     match spec.engine {
-        Engine::Sim => {
-            let (scenario, _) = Scenario::parse(text, &overrides).map_err(|e| e.to_string())?;
-            std::fs::create_dir_all(&dir).map_err(|e| format!("creating {}: {e}", dir.display()))?;
-            let out = crate::sim::simulate_quiet(&scenario, &dir).map_err(|e| format!("{e:#}"))?;
-            Ok(headline(&serde_json::to_value(&out).map_err(|e| e.to_string())?))
-        }
-        Engine::Run => {
-            // Validate first, so a bad cell is reported without starting anything.
-            Scenario::parse(text, &overrides).map_err(|e| e.to_string())?;
-            let exe = std::env::current_exe().map_err(|e| e.to_string())?;
-            let mut cmd = std::process::Command::new(exe);
-            cmd.arg("run").arg(&spec.scenario).arg("--out").arg(&dir).arg("--run").arg(format!(
-                "sweep-{}-{}",
-                std::process::id(),
-                cell.index
-            ));
-            for o in &overrides {
-                cmd.arg("--set").arg(o);
-            }
-            let out = cmd.output().map_err(|e| format!("starting uavca-world run: {e}"))?;
-            if !out.status.success() {
-                return Err(String::from_utf8_lossy(&out.stderr)
-                    .trim()
-                    .lines()
-                    .last()
-                    .unwrap_or("run failed")
-                    .to_string());
-            }
-            let text =
-                std::fs::read_to_string(dir.join("summary.json")).map_err(|e| format!("reading summary.json: {e}"))?;
-            Ok(headline(&serde_json::from_str(&text).map_err(|e| e.to_string())?))
-        }
+        Engine::Sim => fly_sim(&scenario, &dir),
+        Engine::Run => fly_run(spec, cell, &overrides, &dir),
     }
+}
+
+/// One cell in process, on this thread.
+fn fly_sim(scenario: &Scenario, dir: &Path) -> Outcome {
+    std::fs::create_dir_all(dir).map_err(|source| CellError::CreateDir { path: dir.to_path_buf(), source })?;
+    let out = crate::sim::simulate_quiet(scenario, dir).map_err(CellError::Sim)?;
+    Ok(headline(&serde_json::to_value(&out)?))
+}
+
+/// One cell as a `uavca-world run` subprocess, agents as processes.
+fn fly_run(spec: &SweepSpec, cell: &Cell, overrides: &[String], dir: &Path) -> Outcome {
+    let exe = std::env::current_exe().map_err(CellError::CurrentExe)?;
+    let mut cmd = std::process::Command::new(exe);
+    cmd.arg("run").arg(&spec.scenario).arg("--out").arg(dir).arg("--run").arg(format!(
+        "sweep-{}-{}",
+        std::process::id(),
+        cell.index
+    ));
+    for o in overrides {
+        cmd.arg("--set").arg(o);
+    }
+    let out = cmd.output().map_err(CellError::Spawn)?;
+    if !out.status.success() {
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        return Err(CellError::RunFailed(stderr.trim().lines().last().unwrap_or("run failed").to_string()));
+    }
+    let path = dir.join("summary.json");
+    let text = std::fs::read_to_string(&path).map_err(|source| CellError::ReadSummary { path, source })?;
+    Ok(headline(&serde_json::from_str(&text)?))
 }
 
 /// Runs the sweep; returns the path of `sweep.csv`.
@@ -163,11 +192,9 @@ pub fn sweep(spec: &SweepSpec) -> Result<PathBuf> {
     if spec.seeds == 0 {
         bail!("--seeds 0: expected at least 1");
     }
-    let text = std::fs::read_to_string(&spec.scenario)
-        .with_context(|| format!("reading scenario file {}", spec.scenario.display()))?;
+    let text = crate::scenario_file::read(&spec.scenario)?;
     // The base scenario must be valid on its own; single cells may still fail.
-    let (base, _) = Scenario::parse(&text, &spec.overrides)
-        .with_context(|| format!("scenario file {} is not valid", spec.scenario.display()))?;
+    let base = crate::scenario_file::from_text(&spec.scenario, &text, &spec.overrides)?;
     std::fs::create_dir_all(&spec.out).with_context(|| format!("creating {}", spec.out.display()))?;
     let cells = cells(spec);
     let outcomes = crate::pool::parallel_map(
@@ -177,6 +204,17 @@ pub fn sweep(spec: &SweepSpec) -> Result<PathBuf> {
         |c| fly_cell(spec, &text, &base, c),
     );
     let results: BTreeMap<usize, Outcome> = cells.iter().map(|c| c.index).zip(outcomes).collect();
+    let csv_path = spec.out.join("sweep.csv");
+    std::fs::write(&csv_path, csv(spec, &cells, &results))
+        .with_context(|| format!("writing {}", csv_path.display()))?;
+    plot(spec, &cells, &results)?;
+    let failed = results.values().filter(|r| r.is_err()).count();
+    eprintln!("{} runs, {failed} failed; {}", cells.len(), csv_path.display());
+    Ok(csv_path)
+}
+
+/// `sweep.csv`: a row per cell, its varied values, seed, status, error and headline numbers.
+fn csv(spec: &SweepSpec, cells: &[Cell], results: &BTreeMap<usize, Outcome>) -> String {
     let mut csv = String::from("index,");
     for v in &spec.vary {
         csv.push_str(&csv_field(&v.key));
@@ -185,8 +223,7 @@ pub fn sweep(spec: &SweepSpec) -> Result<PathBuf> {
     csv.push_str("seed,status,error,");
     csv.push_str(&HEADLINE.join(","));
     csv.push('\n');
-    let mut failed = 0;
-    for cell in &cells {
+    for cell in cells {
         csv.push_str(&format!("{},", cell.index));
         for v in &cell.values {
             csv.push_str(&csv_field(v));
@@ -200,18 +237,13 @@ pub fn sweep(spec: &SweepSpec) -> Result<PathBuf> {
                 csv.push_str(&nums.join(","));
             }
             Err(e) => {
-                failed += 1;
-                csv.push_str(&format!("{},error,{},", cell.seed, csv_field(e)));
+                csv.push_str(&format!("{},error,{},", cell.seed, csv_field(&e.to_string())));
                 csv.push_str(&vec![""; HEADLINE.len()].join(","));
             }
         }
         csv.push('\n');
     }
-    let csv_path = spec.out.join("sweep.csv");
-    std::fs::write(&csv_path, csv).with_context(|| format!("writing {}", csv_path.display()))?;
-    plot(spec, &cells, &results)?;
-    eprintln!("{} runs, {failed} failed; {}", cells.len(), csv_path.display());
-    Ok(csv_path)
+    csv
 }
 
 fn value_text(v: &serde_json::Value) -> String {
@@ -272,9 +304,4 @@ fn plot(spec: &SweepSpec, cells: &[Cell], results: &BTreeMap<usize, Outcome>) ->
     )
     .context("plotting the sweep")?;
     Ok(())
-}
-
-/// The run folder of one cell (for reading details after a sweep).
-pub fn cell_dir(out: &Path, index: usize) -> PathBuf {
-    out.join("runs").join(format!("{index:04}"))
 }

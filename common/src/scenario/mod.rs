@@ -183,6 +183,17 @@ impl Vehicle {
     pub fn goal(&self) -> Vec2 {
         self.route[self.route.len() - 1]
     }
+
+    /// The heading a vehicle starts with when none is given: at its first waypoint.
+    pub fn default_heading(&self) -> f64 {
+        heading_towards(self.start, self.route[0])
+    }
+}
+
+/// The heading from `from` to `to`, in (-pi, pi].
+pub(crate) fn heading_towards(from: Vec2, to: Vec2) -> f64 {
+    let d = to - from;
+    crate::geometry::wrap_angle(d.y.atan2(d.x))
 }
 
 /// A scripted intruder of a validated scenario: every default resolved.
@@ -259,18 +270,20 @@ impl Scenario {
                     start: pair(v.start),
                     goal: (v.route.len() == 1).then(|| pair(v.route[0])),
                     waypoints: (v.route.len() > 1).then(|| v.route.iter().map(|p| pair(*p)).collect()),
-                    heading: Some(v.heading),
+                    // Derived defaults stay derived, so an override of what they derive from applies.
+                    heading: (v.heading != v.default_heading()).then_some(v.heading),
                 })
                 .collect(),
             obstacles: self.obstacles.clone(),
             intruders: self
                 .intruders
                 .iter()
-                .map(|t| IntruderSpec {
-                    id: Some(t.id),
+                .enumerate()
+                .map(|(i, t)| IntruderSpec {
+                    id: (t.id != INTRUDER_ID_BASE + i as u32).then_some(t.id),
                     start: pair(t.start),
                     goal: pair(t.goal),
-                    speed: Some(t.speed),
+                    speed: (t.speed != self.params.speed).then_some(t.speed),
                 })
                 .collect(),
         }

@@ -1,8 +1,8 @@
 //! Validation of a deserialized scenario: every error names the key, the value and what was expected.
 
 use super::{
-    Clock, Intruder, IntruderSpec, Link, LinkMode, Obstacle, Scenario, ScenarioError, ScenarioFile, Sim, Vehicle,
-    VehicleSpec, INTRUDER_ID_BASE,
+    heading_towards, Clock, Intruder, IntruderSpec, Link, LinkMode, Obstacle, Scenario, ScenarioError, ScenarioFile,
+    Sim, Vehicle, VehicleSpec, INTRUDER_ID_BASE,
 };
 use crate::geometry::{wrap_angle, Vec2};
 use crate::params::Params;
@@ -330,8 +330,7 @@ pub(super) fn resolve(file: ScenarioFile) -> Scenario {
                 (None, None) => unreachable!("validation requires a goal or waypoints"),
             };
             let start = vec2(v.start);
-            let to = route[0] - start;
-            let heading = wrap_angle(v.heading.unwrap_or_else(|| to.y.atan2(to.x)));
+            let heading = v.heading.map_or_else(|| heading_towards(start, route[0]), wrap_angle);
             Vehicle { id: v.id, start, route, heading }
         })
         .collect();

@@ -1,0 +1,300 @@
+//! Mutual TLS and per-vehicle access control, on loopback with certificates the
+//! tests generate: a secured run flies exactly as the reference; no certificate
+//! (or one from another CA) gets no session; a client holding agent 1's
+//! certificate that forges every other message of vehicle 2 and of the world
+//! changes nothing, while the same attack on a plain run does; an agent with
+//! another vehicle's certificate is refused; plain TCP beyond loopback is refused.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::{Duration, Instant};
+use uavca_common::keys::Keys;
+use uavca_common::modes::Mode;
+use uavca_common::wire::{decode, encode, Admission, Control, Message};
+use uavca_net::{self as net, SessionOptions, TlsFiles, Who};
+use uavca_tests::*;
+use zenoh::Wait;
+
+const T: Duration = Duration::from_secs(60);
+
+fn world() -> Command {
+    Command::new(bin("uavca-world"))
+}
+
+/// A fresh certificate set for vehicles 0–7 in `dir`.
+fn certs(dir: &Path) -> PathBuf {
+    let o = output_within(world().arg("certs").arg("--out").arg(dir).args(["--ids", "0-7"]), T);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    dir.to_path_buf()
+}
+
+fn sim(scenario: &str, sets: &[&str], out: &Path) -> String {
+    let mut cmd = world();
+    cmd.arg("sim").arg(repo(scenario)).arg("--out").arg(out);
+    for s in sets {
+        cmd.args(["--set", s]);
+    }
+    let o = output_within(&mut cmd, T);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    read(out, "trajectory.csv")
+}
+
+/// `uavca-world run` with `extra` flags; returns its folder's trajectory.
+fn run(scenario: &str, sets: &[&str], extra: &[&str], out: &Path) -> String {
+    let mut cmd = world();
+    cmd.arg("run").arg(repo(scenario)).arg("--out").arg(out).args(extra);
+    for s in sets {
+        cmd.args(["--set", s]);
+    }
+    let (status, output) = Proc::start(&mut cmd).wait_exit(T);
+    assert!(status.success(), "run {scenario} {sets:?} {extra:?}:\n{output}");
+    read(out, "trajectory.csv")
+}
+
+#[test]
+fn a_secured_run_flies_exactly_as_the_reference() {
+    let dir = tmp("secured-equal");
+    for sets in [vec![], vec!["link.delay=0.03"]] {
+        let reference = sim("scenarios/paper-5.2.toml", &sets, &dir.join("sim"));
+        let secured = run("scenarios/paper-5.2.toml", &sets, &["--secure"], &dir.join("run"));
+        assert!(reference == secured, "{sets:?}: a secured run differs from sim");
+    }
+    // A realtime run completes over mutual TLS too, with the certificates of `certs`.
+    let set = certs(&dir.join("certs"));
+    let ep = free_endpoint().replace("tcp/", "tls/");
+    let realtime = ["sim.clock=\"realtime\"", "sim.duration=2.0"];
+    let tls = set.to_str().unwrap();
+    run("scenarios/circle-8.toml", &realtime, &["--tls", tls, "--listen", &ep], &dir.join("rt"));
+    assert!(summary(&dir.join("rt"))["ticks"].as_u64().unwrap() >= 199);
+    assert!(!std::fs::read_dir(std::env::temp_dir())
+        .unwrap()
+        .flatten()
+        .any(|e| e.file_name().to_string_lossy().starts_with(&format!("uavca-secure-{}-", std::process::id()))));
+}
+
+/// Opens a client session to `ep` with `tls`, within `wait`.
+fn client(ep: &str, tls: Option<TlsFiles>, wait: Duration) -> Result<zenoh::Session, net::NetError> {
+    let options = SessionOptions { tls, ..Default::default() };
+    net::open_within(net::client_config(ep, &options).unwrap(), wait, ep)
+}
+
+#[test]
+fn without_a_certificate_of_the_run_there_is_no_session() {
+    let dir = tmp("secured-nocert");
+    let set = certs(&dir.join("certs"));
+    let other = certs(&dir.join("other-ca"));
+    let ep = free_endpoint().replace("tcp/", "tls/");
+    let mut w = Proc::start(world().arg("serve").arg(repo("scenarios/paper-5.2.toml")).args([
+        "--tls",
+        set.to_str().unwrap(),
+        "--listen",
+        &ep,
+        "--join-timeout",
+        "30",
+    ]));
+    w.wait_line("serving run", T);
+    // The positive control: agent 0's own certificate opens a session.
+    assert!(client(&ep, Some(TlsFiles::in_dir(&set, Who::Agent(0))), T).is_ok());
+    let plain = client(&ep, None, Duration::from_secs(3));
+    assert!(plain.is_err(), "a client without a certificate opened a session");
+    let foreign = client(&ep, Some(TlsFiles::in_dir(&other, Who::Agent(1))), Duration::from_secs(3));
+    assert!(foreign.is_err(), "a certificate from another CA opened a session");
+    let tcp = client(&ep.replace("tls/", "tcp/"), None, Duration::from_secs(3));
+    assert!(tcp.is_err(), "plain TCP reached the secured router");
+}
+
+/// The attack: holding agent 1's certificate, on every truth of vehicle 1,
+/// publish valid messages built with the project's own encoder on every key
+/// that is not agent 1's: vehicle 2's command, state, truth, merged step,
+/// picture and admission, the world's control, and a claim of vehicle 2.
+/// Returns how many bursts were sent before the run ended.
+fn attack(
+    ep: &str,
+    tls: Option<TlsFiles>,
+    run: &str,
+    stop: &std::sync::atomic::AtomicBool,
+    ready: flume::Sender<()>,
+) -> u64 {
+    let session = client(ep, tls, T).expect("the attacker connects");
+    let keys = Keys::new(run).unwrap();
+    let (tx, rx) = flume::unbounded();
+    let _heard = net::forward(&session, &keys.truth(1), tx).unwrap();
+    let _claim = session.liveliness().declare_token(keys.alive(2, "x")).wait().unwrap();
+    // The world's token answers once the declarations above have reached the router (one link, in order).
+    let replies = session.liveliness().get(keys.world()).timeout(T).wait().unwrap();
+    assert!(replies.recv().is_ok_and(|r| r.result().is_ok()), "the attacker sees the world");
+    let _ = ready.send(());
+    let put = |key: String, m: &Message| {
+        let _ = session.put(key, encode(m)).wait();
+    };
+    let mut bursts = 0;
+    while !stop.load(std::sync::atomic::Ordering::Relaxed) {
+        let Ok(net::Inbound::Data { payload, .. }) = rx.recv_timeout(Duration::from_millis(200)) else { continue };
+        let Ok(Message::Truth(t)) = decode(&payload) else { continue };
+        let mut truth = t;
+        truth.id = 2;
+        truth.kin.x += 3.0;
+        let mut state = truth.report(Mode::Danger);
+        state.kin.y -= 3.0;
+        let mut next = truth;
+        next.tick += 1;
+        next.t = next.tick as f64 * 0.01;
+        let command = uavca_common::messages::CommandReply {
+            tick: t.tick,
+            id: 2,
+            decision: uavca_common::messages::Decision {
+                command: uavca_common::dynamics::Command { omega: 5.0, v: 5.0 },
+                mode: Mode::Danger,
+                events: Vec::new(),
+            },
+        };
+        put(keys.cmd(2), &Message::Command(command.clone()));
+        put(keys.cmd(2), &Message::StepReply { state, command });
+        put(keys.state(2), &Message::State(state));
+        put(keys.truth(2), &Message::Truth(next));
+        put(keys.truth(2), &Message::Step { truth: next, picture: vec![state] });
+        put(keys.picture(2), &Message::Picture { tick: t.tick, states: vec![state] });
+        put(
+            keys.admission(2),
+            &Message::Admission(Admission { id: 2, session: "x".into(), refused: Some("forged".into()) }),
+        );
+        if t.tick > 20 {
+            put(keys.control(), &Message::Control(Control::End));
+        }
+        bursts += 1;
+    }
+    bursts
+}
+
+/// One `uavca-agent` per id for run `run` at `ep`, with `--tls certs` if given.
+fn agents(ep: &str, run: &str, ids: std::ops::Range<u32>, certs: Option<&Path>, wait: &str) -> Vec<Proc> {
+    ids.map(|id| {
+        let mut cmd = Command::new(bin("uavca-agent"));
+        cmd.args(["--id", &id.to_string(), "--connect", ep, "--run", run, "--wait", wait]);
+        if let Some(dir) = certs {
+            cmd.arg("--tls").arg(dir);
+        }
+        Proc::start(&mut cmd)
+    })
+    .collect()
+}
+
+/// Sets the flag when dropped, so the attacker thread stops also when an assertion fails.
+struct StopOnDrop<'a>(&'a std::sync::atomic::AtomicBool);
+
+impl Drop for StopOnDrop<'_> {
+    fn drop(&mut self) {
+        self.0.store(true, std::sync::atomic::Ordering::Relaxed);
+    }
+}
+
+/// Serves circle-8 in lockstep; the attacker is connected and listening
+/// before the agents start. Returns the trajectory (`None` if the world
+/// failed) and the bursts sent.
+fn attacked_run(
+    dir: &Path,
+    certs: Option<&Path>,
+    attacker_tls: Option<TlsFiles>,
+    tick_timeout: &str,
+) -> (Option<String>, u64) {
+    let scheme = if certs.is_some() { "tls/" } else { "tcp/" };
+    let ep = free_endpoint().replace("tcp/", scheme);
+    let run_name = format!("attacked{}", std::process::id());
+    let mut serve = world();
+    serve.arg("serve").arg(repo("scenarios/circle-8.toml")).args(["--listen", &ep, "--run", &run_name]);
+    serve.args(["--set", "sim.duration=1.0", "--join-timeout", "10", "--tick-timeout", tick_timeout, "--out"]).arg(dir);
+    if let Some(c) = certs {
+        serve.arg("--tls").arg(c);
+    }
+    let mut w = Proc::start(&mut serve);
+    w.wait_line("serving run", T);
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    let (ready_tx, ready_rx) = flume::bounded(1);
+    std::thread::scope(|s| {
+        let attacker = s.spawn(|| attack(&ep, attacker_tls, &run_name, &stop, ready_tx));
+        let stopper = StopOnDrop(&stop);
+        ready_rx.recv_timeout(T).expect("the attacker is connected and subscribed");
+        let mut fleet = agents(&ep, &run_name, 0..8, certs, "30");
+        let (status, output) = w.wait_exit(T);
+        drop(stopper);
+        for a in &mut fleet {
+            a.kill();
+        }
+        eprintln!("world exit {status}");
+        let trajectory = status.success().then(|| read(dir, "trajectory.csv"));
+        if certs.is_some() {
+            assert!(status.success(), "the secured run failed under attack:\n{output}");
+        }
+        (trajectory, attacker.join().unwrap())
+    })
+}
+
+#[test]
+fn forged_messages_from_agent_1_change_nothing_when_secured() {
+    let dir = tmp("secured-attack");
+    let set = certs(&dir.join("certs"));
+    let reference = sim("scenarios/circle-8.toml", &["sim.duration=1.0"], &dir.join("sim"));
+    let started = Instant::now();
+    let (secured, bursts) =
+        attacked_run(&dir.join("secured"), Some(&set), Some(TlsFiles::in_dir(&set, Who::Agent(1))), "2");
+    eprintln!("secured: {bursts} bursts of 8 forged messages in {:.1} s", started.elapsed().as_secs_f64());
+    assert!(bursts > 50, "the attack ran throughout: {bursts} bursts");
+    assert!(secured.as_ref() == Some(&reference), "a forged message changed the secured flight");
+    // The same attack on a plain run is real: it changes the flight, or stops it.
+    // (Its claim of vehicle 2 comes first and is admitted; that "agent" never
+    // answers, so each phase waits out its timeout: keep that short here.)
+    let (plain, bursts) = attacked_run(&dir.join("plain"), None, None, "0.05");
+    eprintln!("plain: {bursts} bursts, run {}", if plain.is_some() { "completed" } else { "failed" });
+    assert!(plain.as_ref() != Some(&reference), "the attack did nothing even without TLS: the test proves nothing");
+}
+
+#[test]
+fn an_agent_with_another_vehicles_certificate_is_refused() {
+    let dir = tmp("secured-imposter");
+    let set = certs(&dir.join("certs"));
+    // A folder where "agent 2" holds agent 1's certificate and key.
+    let fake = dir.join("fake");
+    std::fs::create_dir_all(&fake).unwrap();
+    std::fs::copy(set.join("ca.pem"), fake.join("ca.pem")).unwrap();
+    std::fs::copy(set.join("agent-1.pem"), fake.join("agent-2.pem")).unwrap();
+    std::fs::copy(set.join("agent-1.key"), fake.join("agent-2.key")).unwrap();
+    let ep = free_endpoint().replace("tcp/", "tls/");
+    let tls = set.to_str().unwrap();
+    let mut w = Proc::start(
+        world()
+            .arg("serve")
+            .arg(repo("scenarios/paper-5.2.toml"))
+            .args(["--tls", tls, "--listen", &ep, "--run", "imposter", "--join-timeout", "60", "--out"])
+            .arg(dir.join("run")),
+    );
+    w.wait_line("serving run", T);
+    let mut imposter = agents(&ep, "imposter", 2..3, Some(&fake), "3");
+    let (status, out) = imposter[0].wait_exit(T);
+    assert!(!status.success(), "the imposter was admitted:\n{out}");
+    assert!(out.contains("did not admit vehicle 2"), "{out}");
+    let mut real = agents(&ep, "imposter", 0..3, Some(&set), "30");
+    let (status, out) = w.wait_exit(T);
+    assert!(status.success(), "{out}");
+    for a in &mut real {
+        let (s, o) = a.wait_exit(T);
+        assert!(s.success(), "{o}");
+    }
+    assert!(read(&dir.join("run"), "trajectory.csv") == sim("scenarios/paper-5.2.toml", &[], &dir.join("sim")));
+}
+
+#[test]
+fn plain_tcp_beyond_loopback_is_refused_with_the_way_to_secure_it() {
+    let port = free_endpoint().rsplit(':').next().unwrap().to_string();
+    for cmd in [
+        world().arg("serve").arg(repo("scenarios/paper-5.2.toml")).args(["--listen", &format!("tcp/0.0.0.0:{port}")]),
+        world().args(["router", "--listen", &format!("tcp/0.0.0.0:{port}")]),
+    ] {
+        let o = output_within(cmd, T);
+        assert!(!o.status.success());
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+        assert!(err.contains("--tls") && err.contains("uavca-world certs") && err.contains("--insecure"), "{err}");
+    }
+    // --insecure is accepted (the refusal is a default, not a wall); the
+    // namespace test flies a run that way on an address of its own network.
+}
