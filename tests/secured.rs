@@ -298,3 +298,52 @@ fn plain_tcp_beyond_loopback_is_refused_with_the_way_to_secure_it() {
     // --insecure is accepted (the refusal is a default, not a wall); the
     // namespace test flies a run that way on an address of its own network.
 }
+
+#[test]
+fn the_direct_link_flows_agent_to_agent_under_access_control() {
+    let dir = tmp("secured-direct");
+    let sets = ["sim.clock=\"realtime\"", "link.mode=\"direct\"", "sim.duration=3.0"];
+    run("scenarios/circle-8.toml", &sets, &["--secure"], &dir);
+    let s = summary(&dir);
+    assert_eq!(s["link"]["delivered"], 0, "the world relayed nothing: {s}");
+    // The eight meet in the middle: they entered danger only if they heard each other.
+    let switches: u64 = s["vehicles"].as_array().unwrap().iter().map(|v| v["mode_switches"].as_u64().unwrap()).sum();
+    assert!(switches > 8, "the agents heard each other directly: {switches} mode switches");
+}
+
+/// A router the world joins as a client, enforcing the run's rules with the
+/// world as a remote subject: `uavca-world router --tls --scenario`, or
+/// zenohd-style from the config `uavca-world acl` prints.
+#[test]
+fn a_separate_router_enforces_the_rules_with_the_world_as_a_client() {
+    let dir = tmp("secured-router");
+    let set = certs(&dir.join("certs"));
+    let tls = set.to_str().unwrap();
+    let reference = sim("scenarios/paper-5.2.toml", &["link.delay=0.03"], &dir.join("sim"));
+    let acl = output_within(
+        world().arg("acl").arg(repo("scenarios/paper-5.2.toml")).args(["--tls", tls, "--run", "joined"]),
+        T,
+    );
+    assert!(acl.status.success(), "{}", String::from_utf8_lossy(&acl.stderr));
+    let config = dir.join("zenohd.json5");
+    std::fs::write(&config, &acl.stdout).unwrap();
+    let routers: [Vec<String>; 2] = [
+        ["--tls", tls, "--scenario", repo("scenarios/paper-5.2.toml").to_str().unwrap(), "--run", "joined"]
+            .map(String::from)
+            .to_vec(),
+        vec!["--zenoh-config".into(), config.to_str().unwrap().into()],
+    ];
+    for (i, extra) in routers.iter().enumerate() {
+        let ep = free_endpoint().replace("tcp/", "tls/");
+        let mut router = Proc::start(world().args(["router", "--listen", &ep, "--for", "60"]).args(extra));
+        router.wait_line("zenoh router listening", T);
+        let out = dir.join(format!("run{i}"));
+        let flown = run(
+            "scenarios/paper-5.2.toml",
+            &["link.delay=0.03"],
+            &["--connect", &ep, "--tls", tls, "--run", "joined"],
+            &out,
+        );
+        assert!(flown == reference, "router {extra:?}: the joined run differs from sim");
+    }
+}
