@@ -60,6 +60,11 @@ fn figure(title: &str, x_label: &str, y_label: &str, series: &[Series]) -> LineF
             errors,
         });
     }
+    if !(x_lo.is_finite() && y_lo.is_finite()) {
+        // Nothing to draw (every cell failed, or the key is not a number): an
+        // empty frame, not infinite ranges (which would never finish drawing).
+        (x_lo, x_hi, y_lo, y_hi) = (0.0, 1.0, 0.0, 1.0);
+    }
     let x_range = if x_hi > x_lo { padded(x_lo, x_hi, 0.04, 0.0) } else { padded(x_lo, x_hi, 0.0, 2.0) };
     let y_range =
         if y_hi > y_lo { padded(y_lo, y_hi, 0.06, 0.0) } else { padded(y_lo, y_hi, 0.0, y_hi.abs().max(1.0)) };
@@ -91,5 +96,11 @@ mod tests {
         let one = Series { label: "b".into(), points: vec![(1.0, 1.0, None)] };
         let f = figure("t", "x", "y", &[one]);
         assert!(f.x_range.1 > f.x_range.0 && f.y_range.1 > f.y_range.0);
+        // No finite point at all: finite ranges (a sweep whose every cell failed).
+        let none = Series { label: "c".into(), points: vec![(f64::NAN, f64::INFINITY, None)] };
+        let f = figure("t", "x", "y", &[none]);
+        assert!(
+            f.x_range.0.is_finite() && f.x_range.1.is_finite() && f.y_range.0.is_finite() && f.y_range.1.is_finite()
+        );
     }
 }
