@@ -17,3 +17,18 @@ fn no_world_within_wait_exits_nonzero_naming_endpoint_and_run() {
     assert!(err.contains(&ep) && err.contains("nowhere"), "{err}");
     assert!(err.trim().lines().count() == 1, "{err}");
 }
+
+#[test]
+fn a_bad_wait_is_refused_with_one_line() {
+    for wait in ["1e20", "0", "-3", "NaN"] {
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_uavca-agent"));
+        cmd.args(["--id", "0", "--connect", "tcp/127.0.0.1:9", &format!("--wait={wait}")])
+            .stderr(std::process::Stdio::piped());
+        let out = uavca_tests::output_within(&mut cmd, Duration::from_secs(30));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            !out.status.success() && err.contains("--wait") && err.trim().lines().count() == 1,
+            "--wait {wait}: {err}"
+        );
+    }
+}

@@ -98,7 +98,12 @@ pub fn decode(bytes: &[u8]) -> Result<Message, WireError> {
     if version != PROTOCOL_VERSION {
         return Err(WireError::Version { got: version });
     }
-    let m: Message = postcard::from_bytes(body).map_err(|e| WireError::Malformed(e.to_string()))?;
+    let (m, rest): (Message, &[u8]) =
+        postcard::take_from_bytes(body).map_err(|e| WireError::Malformed(e.to_string()))?;
+    // One message per payload: bytes after it are not ours to ignore.
+    if !rest.is_empty() {
+        return Err(WireError::Malformed(format!("{} trailing bytes", rest.len())));
+    }
     check_finite(&m)?;
     Ok(m)
 }
@@ -179,6 +184,9 @@ mod tests {
         assert_eq!(decode(&[PROTOCOL_VERSION, 200, 1, 2]).unwrap_err().counter(), DropReason::Malformed);
         let full = encode(&Message::Picture { tick: 9, states: vec![state(1.0)] });
         assert!(decode(&full[..full.len() - 3]).is_err());
+        let mut trailing = encode(&Message::Control(Control::End));
+        trailing.push(0);
+        assert_eq!(decode(&trailing), Err(WireError::Malformed("1 trailing bytes".into())));
     }
 
     proptest! {

@@ -9,8 +9,7 @@ use uavca_net::{self as net, Inbound};
 /// (TLS, access control, a base config).
 pub fn serve_router(listen: &str, seconds: Option<f64>, options: &net::SessionOptions) -> Result<()> {
     let limit = match seconds {
-        Some(s) if s.is_finite() && s > 0.0 => Duration::from_secs_f64(s),
-        Some(s) => anyhow::bail!("--for = {s}: expected a positive number of seconds"),
+        Some(s) => crate::seconds("for", s)?,
         None => Duration::from_secs(u32::MAX as u64),
     };
     let session = net::open_within(

@@ -297,3 +297,22 @@ fn sim_on_the_realtime_clock_says_what_ran() {
         std::fs::read(again.join("trajectory.csv")).unwrap()
     );
 }
+
+#[test]
+fn huge_or_nonsense_durations_are_refused_naming_the_flag() {
+    let port = std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port();
+    let ep = format!("tcp/127.0.0.1:{port}");
+    let scenario = repo("scenarios/paper-5.2.toml");
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["router", "--listen", &ep, "--for", "1e20"], "--for"),
+        (vec!["router", "--listen", &ep, "--for", "NaN"], "--for"),
+        (vec!["run", scenario.to_str().unwrap(), "--tick-timeout", "1e20"], "--tick-timeout"),
+        (vec!["serve", scenario.to_str().unwrap(), "--listen", &ep, "--join-timeout=-1"], "--join-timeout"),
+    ];
+    for (args, flag) in cases {
+        let o = world().args(&args).run();
+        assert!(!o.status.success(), "{args:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(flag) && err.trim().lines().count() == 1, "{args:?}: {err}");
+    }
+}

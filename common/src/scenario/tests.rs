@@ -57,6 +57,11 @@ fn validation_errors_name_the_key() {
     refused_naming(&["params.colour=1"], "params.colour");
     refused_naming(&["link.loss=1.5"], "link.loss");
     refused_naming(&["vehicles.5.id=3"], "vehicles.5.id");
+    refused_naming(&["name=\"../..\""], "name");
+    refused_naming(&["name=\"a/b\""], "name");
+    refused_naming(&["link.delay=1e20"], "link.delay");
+    refused_naming(&["sim.turnaround=2.0"], "sim.turnaround");
+    refused_naming(&["sim.turnaround=-1.0"], "sim.turnaround");
 }
 
 #[test]

@@ -53,7 +53,7 @@ pub(super) fn validate(s: &mut ScenarioFile) -> Result<Vec<Warning>, ScenarioErr
     check_name(&s.name)?;
     check_sim(&s.sim)?;
     check_params(&s.params)?;
-    check_link(&s.link, s.sim.clock)?;
+    check_link(&s.link, &s.sim)?;
     // Vehicles and intruders share one id space.
     let mut ids = BTreeSet::new();
     check_vehicles(&s.vehicles, s.params.goal_radius, &mut ids)?;
@@ -62,9 +62,20 @@ pub(super) fn validate(s: &mut ScenarioFile) -> Result<Vec<Warning>, ScenarioErr
     Ok(premise_warnings(&s.params))
 }
 
+/// The name names the run folder (`runs/<name>-...`): a plain file name, never a path.
 fn check_name(name: &str) -> Result<(), ScenarioError> {
     if name.trim().is_empty() {
         return Err(invalid("name", format!("{name:?}"), "must not be empty"));
+    }
+    let plain = name.len() <= 100
+        && !name.starts_with('.')
+        && name.chars().all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.' | ' '));
+    if !plain {
+        return Err(invalid(
+            "name",
+            format!("{name:?}"),
+            "must be a plain file name: up to 100 of [A-Za-z0-9 _.-], not starting with '.'",
+        ));
     }
     Ok(())
 }
@@ -193,9 +204,18 @@ fn check_radii_order(p: &Params) -> Result<(), ScenarioError> {
     Ok(())
 }
 
-fn check_link(l: &Link, clock: Clock) -> Result<(), ScenarioError> {
+fn check_link(l: &Link, sim: &Sim) -> Result<(), ScenarioError> {
+    let clock = sim.clock;
     non_negative("link.delay", l.delay)?;
     non_negative("link.jitter", l.jitter)?;
+    // A state delayed beyond the run is never delivered: such a delay is a mistake, not a link.
+    if l.delay + l.jitter > sim.duration {
+        return Err(invalid(
+            "link.delay",
+            l.delay,
+            format!("with link.jitter ({}) must be at most sim.duration ({})", l.jitter, sim.duration),
+        ));
+    }
     if !(0.0..=1.0).contains(&l.loss) {
         return Err(invalid("link.loss", l.loss, "must be a probability in [0, 1]"));
     }
