@@ -107,18 +107,21 @@ fn without_a_certificate_of_the_run_there_is_no_session() {
 /// publish valid messages built with the project's own encoder on every key
 /// that is not agent 1's: vehicle 2's command, state, truth, merged step,
 /// picture and admission, the world's control, and a claim of vehicle 2.
-/// Returns how many bursts were sent before the run ended.
+/// Returns how many bursts were sent before the run ended, and how many
+/// states of other agents it overheard.
 fn attack(
     ep: &str,
     tls: Option<TlsFiles>,
     run: &str,
     stop: &std::sync::atomic::AtomicBool,
     ready: flume::Sender<()>,
-) -> u64 {
+) -> (u64, u64) {
     let session = client(ep, tls, T).expect("the attacker connects");
     let keys = Keys::new(run).unwrap();
     let (tx, rx) = flume::unbounded();
-    let _heard = net::forward(&session, &keys.truth(1), tx).unwrap();
+    let _heard = net::forward(&session, &keys.truth(1), tx.clone()).unwrap();
+    // Eavesdropping too: in a relay run no agent may hear the others' raw states.
+    let _eaves = net::forward(&session, &keys.state_all(), tx).unwrap();
     let _claim = session.liveliness().declare_token(keys.alive(2, "x")).wait().unwrap();
     // The world's token answers once the declarations above have reached the router (one link, in order).
     let replies = session.liveliness().get(keys.world()).timeout(T).wait().unwrap();
@@ -127,10 +130,18 @@ fn attack(
     let put = |key: String, m: &Message| {
         let _ = session.put(key, encode(m)).wait();
     };
-    let mut bursts = 0;
+    let (mut bursts, mut overheard) = (0, 0);
     while !stop.load(std::sync::atomic::Ordering::Relaxed) {
         let Ok(net::Inbound::Data { payload, .. }) = rx.recv_timeout(Duration::from_millis(200)) else { continue };
-        let Ok(Message::Truth(t)) = decode(&payload) else { continue };
+        let t = match decode(&payload) {
+            Ok(Message::Truth(t)) => t,
+            // Another agent's state (not our own forgeries of vehicle 2, which come back to us locally).
+            Ok(Message::State(s)) if s.id != 1 && s.id != 2 => {
+                overheard += 1;
+                continue;
+            }
+            _ => continue,
+        };
         let mut truth = t;
         truth.id = 2;
         truth.kin.x += 3.0;
@@ -163,7 +174,7 @@ fn attack(
         }
         bursts += 1;
     }
-    bursts
+    (bursts, overheard)
 }
 
 /// One `uavca-agent` per id for run `run` at `ep`, with `--tls certs` if given.
@@ -190,13 +201,13 @@ impl Drop for StopOnDrop<'_> {
 
 /// Serves circle-8 in lockstep; the attacker is connected and listening
 /// before the agents start. Returns the trajectory (`None` if the world
-/// failed) and the bursts sent.
+/// failed) and what the attacker did: bursts sent, states overheard.
 fn attacked_run(
     dir: &Path,
     certs: Option<&Path>,
     attacker_tls: Option<TlsFiles>,
     tick_timeout: &str,
-) -> (Option<String>, u64) {
+) -> (Option<String>, (u64, u64)) {
     let scheme = if certs.is_some() { "tls/" } else { "tcp/" };
     let ep = free_endpoint().replace("tcp/", scheme);
     let run_name = format!("attacked{}", std::process::id());
@@ -235,16 +246,21 @@ fn forged_messages_from_agent_1_change_nothing_when_secured() {
     let set = certs(&dir.join("certs"));
     let reference = sim("scenarios/circle-8.toml", &["sim.duration=1.0"], &dir.join("sim"));
     let started = Instant::now();
-    let (secured, bursts) =
+    let (secured, (bursts, overheard)) =
         attacked_run(&dir.join("secured"), Some(&set), Some(TlsFiles::in_dir(&set, Who::Agent(1))), "2");
     eprintln!("secured: {bursts} bursts of 8 forged messages in {:.1} s", started.elapsed().as_secs_f64());
     assert!(bursts > 50, "the attack ran throughout: {bursts} bursts");
     assert!(secured.as_ref() == Some(&reference), "a forged message changed the secured flight");
+    assert_eq!(overheard, 0, "agent 1's certificate overheard other agents' raw states");
     // The same attack on a plain run is real: it changes the flight, or stops it.
     // (Its claim of vehicle 2 comes first and is admitted; that "agent" never
     // answers, so each phase waits out its timeout: keep that short here.)
-    let (plain, bursts) = attacked_run(&dir.join("plain"), None, None, "0.05");
-    eprintln!("plain: {bursts} bursts, run {}", if plain.is_some() { "completed" } else { "failed" });
+    let (plain, (bursts, overheard)) = attacked_run(&dir.join("plain"), None, None, "0.05");
+    eprintln!(
+        "plain: {bursts} bursts, {overheard} states overheard, run {}",
+        if plain.is_some() { "completed" } else { "failed" }
+    );
+    assert!(overheard > 0, "without TLS anyone hears the raw states");
     assert!(plain.as_ref() != Some(&reference), "the attack did nothing even without TLS: the test proves nothing");
 }
 
@@ -302,13 +318,33 @@ fn plain_tcp_beyond_loopback_is_refused_with_the_way_to_secure_it() {
 #[test]
 fn the_direct_link_flows_agent_to_agent_under_access_control() {
     let dir = tmp("secured-direct");
+    let set = certs(&dir.join("certs"));
+    let ep = free_endpoint().replace("tcp/", "tls/");
+    let run_name = format!("direct{}", std::process::id());
     let sets = ["sim.clock=\"realtime\"", "link.mode=\"direct\"", "sim.duration=3.0"];
-    run("scenarios/circle-8.toml", &sets, &["--secure"], &dir);
-    let s = summary(&dir);
-    assert_eq!(s["link"]["delivered"], 0, "the world relayed nothing: {s}");
-    // The eight meet in the middle: they entered danger only if they heard each other.
-    let switches: u64 = s["vehicles"].as_array().unwrap().iter().map(|v| v["mode_switches"].as_u64().unwrap()).sum();
-    assert!(switches > 8, "the agents heard each other directly: {switches} mode switches");
+    let mut cmd = world();
+    cmd.arg("run").arg(repo("scenarios/circle-8.toml")).args(["--tls", set.to_str().unwrap(), "--listen", &ep]);
+    cmd.args(["--run", &run_name, "--out"]).arg(dir.join("run"));
+    for s in sets {
+        cmd.args(["--set", s]);
+    }
+    let mut w = Proc::start(&mut cmd);
+    // A listener holding agent 7's certificate: what the router lets an agent hear of the others.
+    let session = client(&ep, Some(TlsFiles::in_dir(&set, Who::Agent(7))), T).expect("agent 7's certificate connects");
+    let (tx, rx) = flume::unbounded();
+    let _states = net::forward(&session, &Keys::new(&run_name).unwrap().state_all(), tx).unwrap();
+    let mut heard = std::collections::BTreeMap::<u32, u64>::new();
+    while let Ok(net::Inbound::Data { payload, .. }) = rx.recv_timeout(Duration::from_secs(3)) {
+        if let Ok(Message::State(s)) = decode(&payload) {
+            *heard.entry(s.id).or_default() += 1;
+        }
+    }
+    let (status, out) = w.wait_exit(T);
+    assert!(status.success(), "{out}");
+    assert_eq!(summary(&dir.join("run"))["link"]["delivered"], 0, "the world relayed nothing");
+    eprintln!("states heard agent to agent, by sender: {heard:?}");
+    let senders = heard.iter().filter(|(id, n)| **id != 7 && **n > 20).count();
+    assert!(senders >= 6, "the agents' states flowed to another agent under access control: {heard:?}");
 }
 
 /// A router the world joins as a client, enforcing the run's rules with the

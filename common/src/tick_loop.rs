@@ -285,7 +285,8 @@ fn realtime_tick(core: &mut WorldCore, transport: &mut dyn Transport, truths: &[
         let wake = core.next_due().map_or(end, |due| due.min(end));
         let Some(m) = transport.next(wake, core.drops_mut())? else { continue };
         match m {
-            FromAgent::State(s) if s.tick != tick => core.dropped(DropReason::StaleTick),
+            FromAgent::State(s) if s.tick < tick => core.dropped(DropReason::StaleTick),
+            FromAgent::State(s) if s.tick > tick => core.dropped(DropReason::FutureTick),
             FromAgent::State(s) if sent.contains(&s.id) && states.insert(s.id) => {
                 let checked = core.check_state(s.id, Answer::Got(s)).expect("flying");
                 pass_on(core, transport, checked, false)?;
@@ -293,7 +294,7 @@ fn realtime_tick(core: &mut WorldCore, transport: &mut dyn Transport, truths: &[
             FromAgent::State(_) => core.dropped(DropReason::DuplicateOrUnasked),
             FromAgent::Command(c) => match c.tick.cmp(&tick) {
                 Ordering::Less => core.command_late(&c),
-                Ordering::Greater => core.dropped(DropReason::StaleTick),
+                Ordering::Greater => core.dropped(DropReason::FutureTick),
                 Ordering::Equal if sent.contains(&c.id) && !commands.contains_key(&c.id) => {
                     commands.insert(c.id, c);
                 }
