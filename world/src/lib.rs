@@ -95,7 +95,7 @@ fn run_with_agents(scenario: &ScenarioArgs, net: &NetArgs, bin: &Path, join_time
 }
 
 /// `router`: a plain router, or with `--tls` and a scenario, one that enforces its run's access control.
-fn router(
+fn run_router(
     listen: &str,
     seconds: Option<f64>,
     sec: &cli::SecurityArgs,
@@ -172,7 +172,7 @@ pub fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
         Command::Router { listen, seconds, security, scenario, run } => {
-            router(&listen, seconds, &security, scenario.as_deref(), run.as_deref())
+            run_router(&listen, seconds, &security, scenario.as_deref(), run.as_deref())
         }
     }
 }
