@@ -5,9 +5,10 @@
 use crate::error::AgentError;
 use std::time::{Duration, Instant};
 use uavca_common::agent_core::{AgentAction, AgentCore};
+use uavca_common::events::DropReason;
 use uavca_common::keys::Keys;
 use uavca_common::scenario::{Clock, LinkMode};
-use uavca_common::wire::{decode, encode, Message};
+use uavca_common::wire::{decode, encode, fits, Message};
 use uavca_common::Scenario;
 use uavca_net::{self as net, Inbound};
 use zenoh::pubsub::{Publisher, Subscriber};
@@ -136,8 +137,10 @@ fn claim(
         })?;
         match inbound {
             Inbound::Interrupted => return Err(AgentError::Interrupted),
-            Inbound::Data { payload, .. } => match decode(&payload) {
-                Ok(Message::Admission(a)) if a.id == cfg.id && a.session == zid => {
+            Inbound::Data { key, payload } => match decode(&payload) {
+                Ok(Message::Admission(a))
+                    if a.session == zid && fits(keys.topic(&key), &Message::Admission(a.clone())) =>
+                {
                     return match a.refused {
                         None => Ok(token),
                         Some(reason) => Err(AgentError::Refused { run, id: cfg.id, reason }),
@@ -169,13 +172,19 @@ fn answer_ticks(
             Err(_) if world_alive(session, keys, cfg.idle) => continue,
             Err(_) => return Err(AgentError::WorldSilent { run, seconds: cfg.idle.as_secs_f64() }),
         };
-        let payload = match inbound {
+        let (key, payload) = match inbound {
             Inbound::Interrupted => return Err(AgentError::Interrupted),
             Inbound::Left { .. } => return Err(AgentError::WorldLeft { run }),
             Inbound::Joined { .. } | Inbound::Query(_) => continue,
-            Inbound::Data { payload, .. } => payload,
+            Inbound::Data { key, payload } => (key, payload),
         };
         let message = match decode(&payload) {
+            // A valid message on a key it does not belong on is a forgery (a neighbour's
+            // `state/j` carrying a truth or an End): dropped, whoever may publish there.
+            Ok(m) if !fits(keys.topic(&key), &m) => {
+                agent.dropped(DropReason::UnexpectedMessage);
+                continue;
+            }
             Ok(m) => m,
             Err(e) => {
                 tracing::warn!("dropping a payload: {e}");

@@ -5,6 +5,19 @@
 #[error("run name {0:?}: expected 1 to 64 characters of [A-Za-z0-9_.-]")]
 pub struct BadRunName(pub String);
 
+/// What a data key of a run carries (see [`Keys::topic`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Topic {
+    Truth(u32),
+    State(u32),
+    Picture(u32),
+    Cmd(u32),
+    Admission(u32),
+    Control,
+    /// Not a data key of this run.
+    Other,
+}
+
 /// The keys of one run.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Keys {
@@ -98,6 +111,22 @@ impl Keys {
         format!("{}/control", self.prefix)
     }
 
+    /// What a key of this run carries, by its kind and vehicle id.
+    pub fn topic(&self, key: &str) -> Topic {
+        let Some(rest) = key.strip_prefix(&self.prefix).and_then(|r| r.strip_prefix('/')) else { return Topic::Other };
+        let mut parts = rest.split('/');
+        let (kind, id, more) = (parts.next(), parts.next().and_then(|i| i.parse::<u32>().ok()), parts.next());
+        match (kind, id, more) {
+            (Some("control"), None, None) if !rest.contains('/') => Topic::Control,
+            (Some("truth"), Some(id), None) => Topic::Truth(id),
+            (Some("state"), Some(id), None) => Topic::State(id),
+            (Some("picture"), Some(id), None) => Topic::Picture(id),
+            (Some("cmd"), Some(id), None) => Topic::Cmd(id),
+            (Some("admission"), Some(id), None) => Topic::Admission(id),
+            _ => Topic::Other,
+        }
+    }
+
     /// The vehicle id in a `state/<id>`, `cmd/<id>` or `alive/<id>/<session>` key.
     pub fn id_of(&self, key: &str) -> Option<(u32, Option<String>)> {
         let rest = key.strip_prefix(&self.prefix)?.strip_prefix('/')?;
@@ -123,5 +152,10 @@ mod tests {
         assert_eq!(k.id_of(&format!("{}/x", k.cmd_all().trim_end_matches("/*"))), None);
         assert!(Keys::new("a/b").is_err() && Keys::new("").is_err() && Keys::new("a*").is_err());
         assert_eq!(Keys::sanitize("circle 8/x"), "circle_8_x");
+        assert_eq!(k.topic(&k.truth(2)), Topic::Truth(2));
+        assert_eq!(k.topic(&k.control()), Topic::Control);
+        assert_eq!(k.topic(&k.cmd(4)), Topic::Cmd(4));
+        assert_eq!(k.topic(&format!("{}/extra", k.state(1))), Topic::Other);
+        assert_eq!(k.topic("uavca/other/truth/2"), Topic::Other);
     }
 }

@@ -293,7 +293,11 @@ fn realtime_tick(core: &mut WorldCore, transport: &mut dyn Transport, truths: &[
             }
             FromAgent::State(_) => core.dropped(DropReason::DuplicateOrUnasked),
             FromAgent::Command(c) => match c.tick.cmp(&tick) {
-                Ordering::Less => core.command_late(&c),
+                Ordering::Less => {
+                    if !core.command_late(&c) {
+                        core.dropped(DropReason::StaleTick);
+                    }
+                }
                 Ordering::Greater => core.dropped(DropReason::FutureTick),
                 Ordering::Equal if sent.contains(&c.id) && !commands.contains_key(&c.id) => {
                     commands.insert(c.id, c);

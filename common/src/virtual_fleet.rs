@@ -13,7 +13,7 @@ use crate::messages::{FromAgent, StateReport};
 use crate::pilot::PilotError;
 use crate::scenario::{LinkMode, Scenario};
 use crate::tick_loop::{run_ticks, FleetAbort, Pace, Transport};
-use crate::wire::Message;
+use crate::wire::{from_agent, Message};
 use crate::world_core::WorldCore;
 use std::collections::BTreeMap;
 
@@ -38,16 +38,6 @@ impl VirtualFleet {
     /// The agents, e.g. to read what they dropped.
     pub fn agents(&self) -> impl Iterator<Item = &AgentCore> {
         self.agents.values()
-    }
-}
-
-/// An agent's reply as the world's loop takes it.
-fn from_agent(m: Message) -> Option<FromAgent> {
-    match m {
-        Message::State(s) => Some(FromAgent::State(s)),
-        Message::Command(c) => Some(FromAgent::Command(c)),
-        Message::StepReply { state, command } => Some(FromAgent::StepReply(state, command)),
-        _ => None,
     }
 }
 

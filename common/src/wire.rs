@@ -3,7 +3,8 @@
 //! Nothing else in the project calls postcard.
 
 use crate::events::DropReason;
-use crate::messages::{CommandReply, StateReport, Truth};
+use crate::keys::Topic;
+use crate::messages::{CommandReply, FromAgent, StateReport, Truth};
 use serde::{Deserialize, Serialize};
 
 /// Bumped on any change to [`Message`]; a payload of another version is dropped.
@@ -84,6 +85,39 @@ impl WireError {
             WireError::Version { .. } => DropReason::WrongVersion,
             WireError::NonFinite(_) => DropReason::NonFinite,
         }
+    }
+}
+
+/// May `m` travel on a key of kind `topic`? The one place that says which
+/// message belongs on which key: a truth or merged step only on its own
+/// vehicle's `truth/<id>`, a state only on `state/<its id>`, a command or
+/// merged reply only on `cmd/<its id>`, a picture on `picture/<id>`, an
+/// admission on `admission/<its id>`, control only on `control`. A valid
+/// message on another key (a neighbour's `state/j` carrying an `End`, say) is
+/// a forgery, whoever is allowed to publish there.
+pub fn fits(topic: Topic, m: &Message) -> bool {
+    match (topic, m) {
+        (Topic::Truth(id), Message::Truth(t)) => t.id == id,
+        (Topic::Truth(id), Message::Step { truth, .. }) => truth.id == id,
+        (Topic::State(id), Message::State(s)) => s.id == id,
+        (Topic::Picture(_), Message::Picture { .. }) => true,
+        (Topic::Cmd(id), Message::Command(c)) => c.id == id,
+        (Topic::Cmd(id), Message::StepReply { state, command }) => {
+            state.id == id && command.id == id && state.tick == command.tick
+        }
+        (Topic::Admission(id), Message::Admission(a)) => a.id == id,
+        (Topic::Control, Message::Control(_)) => true,
+        _ => false,
+    }
+}
+
+/// An agent's answer as the world's loop takes it (`None` for what agents do not send).
+pub fn from_agent(m: Message) -> Option<FromAgent> {
+    match m {
+        Message::State(s) => Some(FromAgent::State(s)),
+        Message::Command(c) => Some(FromAgent::Command(c)),
+        Message::StepReply { state, command } => Some(FromAgent::StepReply(state, command)),
+        _ => None,
     }
 }
 

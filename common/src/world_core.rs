@@ -14,7 +14,7 @@ use crate::pilot::advance_waypoint;
 use crate::record::{EventRow, TrajectoryRow};
 use crate::scenario::Scenario;
 use serde::Serialize;
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 
 /// One agent's answer to one request.
 #[derive(Debug, Clone, PartialEq)]
@@ -83,6 +83,8 @@ pub struct WorldCore {
     samples: Vec<Sample>,
     commands: CommandStats,
     drops: DropCounts,
+    /// Vehicles whose command of the last tick was missing: only theirs can arrive late.
+    missed_last_tick: BTreeSet<u32>,
     tick: u64,
     last_tick: u64,
 }
@@ -124,6 +126,7 @@ impl WorldCore {
             samples: Vec::new(),
             commands: CommandStats::default(),
             drops: DropCounts::default(),
+            missed_last_tick: BTreeSet::new(),
             tick: 0,
             last_tick: scenario.ticks(),
             bodies,
@@ -286,11 +289,18 @@ impl WorldCore {
         self.relay.next_due()
     }
 
-    /// Realtime: a command for an earlier tick arrived after that tick had closed.
-    pub fn command_late(&mut self, c: &CommandReply) {
+    /// Realtime: a command for an earlier tick arrived after that tick had
+    /// closed. Counted late (once) when it is the missing command of the last
+    /// tick; anything older, or a replay, is not: returns false, for the caller
+    /// to drop it as stale.
+    pub fn command_late(&mut self, c: &CommandReply) -> bool {
+        if c.tick + 1 != self.tick || !self.missed_last_tick.remove(&c.id) {
+            return false;
+        }
         self.commands.late += 1;
         let detail = format!("command for tick {} arrived during tick {}", c.tick, self.tick);
         self.event(c.id, EventKind::CommandLate, String::new(), detail);
+        true
     }
 
     /// Takes the commands (aligned with the truths of this tick), records the
@@ -298,8 +308,12 @@ impl WorldCore {
     pub fn apply_commands(&mut self, truths: &[Truth], replies: Vec<Answer<CommandReply>>) {
         let mut by_id: BTreeMap<u32, Answer<CommandReply>> = truths.iter().map(|tr| tr.id).zip(replies).collect();
         let ids: Vec<u32> = self.bodies.iter().filter(|b| b.present && b.cooperative).map(|b| b.id).collect();
+        self.missed_last_tick.clear();
         for id in ids {
             let answer = by_id.remove(&id).unwrap_or(Answer::Absent);
+            if matches!(answer, Answer::Missing) {
+                self.missed_last_tick.insert(id);
+            }
             self.take_command(id, answer);
         }
         self.record_and_score();

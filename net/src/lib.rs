@@ -4,7 +4,7 @@
 
 use std::time::Duration;
 use zenoh::qos::{CongestionControl, Priority};
-use zenoh::sample::SampleKind;
+use zenoh::sample::{Locality, SampleKind};
 use zenoh::{Config, Session, Wait};
 
 /// Something that arrived from Zenoh, handed to a loop through a channel.
@@ -101,6 +101,8 @@ pub fn put(session: &Session, key: &str, payload: Vec<u8>) -> Result<()> {
 pub fn forward(session: &Session, key: &str, tx: flume::Sender<Inbound>) -> Result<zenoh::pubsub::Subscriber<()>> {
     session
         .declare_subscriber(key.to_string())
+        // Only what others publish: a process's own broadcasts are not news to it.
+        .allowed_origin(Locality::Remote)
         .callback(move |s| {
             let _ = tx.send(Inbound::Data {
                 key: s.key_expr().as_str().to_string(),

@@ -6,7 +6,7 @@
 use anyhow::{Context, Result};
 use rcgen::{BasicConstraints, Certificate, CertificateParams, DnType, IsCa, KeyPair, KeyUsagePurpose};
 use std::io::Write;
-use std::os::unix::fs::OpenOptionsExt;
+use std::os::unix::fs::{OpenOptionsExt, PermissionsExt};
 use std::path::Path;
 use uavca_common::acl::{agent_cn, WORLD_CN};
 use uavca_net::{TlsFiles, Who};
@@ -15,6 +15,10 @@ fn write_file(path: &Path, text: &str, private: bool) -> Result<()> {
     let mut options = std::fs::OpenOptions::new();
     options.write(true).create(true).truncate(true).mode(if private { 0o600 } else { 0o644 });
     let mut f = options.open(path).with_context(|| format!("writing {}", path.display()))?;
+    // `mode` applies only to a new file: an existing key keeps no looser permissions.
+    let mode = if private { 0o600 } else { 0o644 };
+    f.set_permissions(std::fs::Permissions::from_mode(mode))
+        .with_context(|| format!("restricting {}", path.display()))?;
     f.write_all(text.as_bytes()).with_context(|| format!("writing {}", path.display()))
 }
 

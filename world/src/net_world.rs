@@ -8,9 +8,10 @@ use std::collections::BTreeMap;
 use std::time::Instant;
 use uavca_common::events::{DropCounts, DropReason, EventKind};
 use uavca_common::keys::Keys;
+use uavca_common::keys::Topic;
 use uavca_common::messages::{FromAgent, StateReport};
 use uavca_common::tick_loop::FleetAbort;
-use uavca_common::wire::{decode, encode, Admission, Control, Manifest, Message};
+use uavca_common::wire::{decode, encode, fits, from_agent, Admission, Control, Manifest, Message};
 use uavca_common::Scenario;
 use uavca_net::{self as net, Inbound};
 use zenoh::pubsub::{Publisher, Subscriber};
@@ -146,6 +147,10 @@ impl WorldNet {
     /// Presence changes are handled on the way; malformed payloads are counted in `drops`.
     pub fn next(&mut self, deadline: Instant, drops: &mut DropCounts) -> Result<Option<FromAgent>, FleetAbort> {
         loop {
+            // A steady stream of payloads must not hold a phase open: the deadline wins.
+            if Instant::now() >= deadline {
+                return Ok(None);
+            }
             let inbound = match self.rx.recv_deadline(deadline) {
                 Ok(i) => i,
                 Err(_) => return Ok(None),
@@ -168,33 +173,26 @@ impl WorldNet {
         }
     }
 
-    /// An agent's message, checked against the key it came on; `Ok(None)`
-    /// for the world's own broadcasts coming back to it.
+    /// An agent's message, checked against the key it came on and the roster.
     fn check(&self, key: &str, payload: &[u8]) -> Result<Option<FromAgent>, DropReason> {
         let (key_id, _) = self.keys.id_of(key).ok_or(DropReason::BadKey)?;
         let message = decode(payload).map_err(|e| {
             tracing::debug!("dropping a payload on {key}: {e}");
             e.counter()
         })?;
-        let m = match message {
-            Message::State(s) => FromAgent::State(s),
-            Message::Command(c) => FromAgent::Command(c),
-            Message::StepReply { state, command } if state.id == command.id && state.tick == command.tick => {
-                FromAgent::StepReply(state, command)
-            }
-            _ => return Err(DropReason::UnexpectedMessage),
-        };
-        if !self.truth.contains_key(&key_id) && !self.state.contains_key(&key_id) {
+        let topic = self.keys.topic(key);
+        let answer_key = matches!(topic, Topic::State(_) | Topic::Cmd(_));
+        if !answer_key || !fits(topic, &message) {
+            let answer = matches!(message, Message::State(_) | Message::Command(_) | Message::StepReply { .. });
+            return Err(if answer_key && answer { DropReason::IdMismatch } else { DropReason::UnexpectedMessage });
+        }
+        if !self.truth.contains_key(&key_id) {
             return Err(DropReason::UnknownId);
         }
-        if m.id() != key_id {
-            return Err(DropReason::IdMismatch);
-        }
-        if self.truth.contains_key(&key_id) && !self.presence.is_live(key_id) {
+        if !self.presence.is_live(key_id) {
             return Err(DropReason::NotAdmitted);
         }
-        // The world's own intruder broadcasts (direct link) come back to it: not an agent's.
-        Ok((!self.state.contains_key(&key_id)).then_some(m))
+        Ok(from_agent(message))
     }
 
     fn on_presence(&mut self, key: &str, joined: bool, drops: &mut DropCounts) {
