@@ -223,6 +223,21 @@ mod tests {
         assert_eq!(decode(&trailing), Err(WireError::Malformed("1 trailing bytes".into())));
     }
 
+    #[test]
+    fn a_message_fits_only_the_key_it_belongs_on() {
+        let end = Message::Control(Control::End);
+        assert!(fits(Topic::Control, &end));
+        assert!(!fits(Topic::State(3), &end), "an End on a neighbour's state key is a forgery");
+        let s = state(1.0);
+        assert!(fits(Topic::State(s.id), &Message::State(s)));
+        assert!(!fits(Topic::State(s.id + 1), &Message::State(s)), "a state under another vehicle's key");
+        let truth = Truth { tick: 1, t: 0.01, id: 4, kin: s.kin, waypoint: 0, omega: 0.0 };
+        assert!(fits(Topic::Truth(4), &Message::Truth(truth)));
+        assert!(!fits(Topic::State(4), &Message::Truth(truth)), "a truth on a state key");
+        assert!(!fits(Topic::Truth(5), &Message::Step { truth, picture: vec![] }));
+        assert!(!fits(Topic::Other, &Message::State(s)));
+    }
+
     proptest! {
         #[test]
         fn arbitrary_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..200)) {
