@@ -89,14 +89,13 @@ fn without_a_certificate_of_the_run_there_is_no_session() {
     let set = certs(&dir.join("certs"));
     let other = certs(&dir.join("other-ca"));
     let ep = free_endpoint().replace("tcp/", "tls/");
-    let mut w = Proc::start(world().arg("serve").arg(repo("scenarios/paper-5.2.toml")).args([
-        "--tls",
-        set.to_str().unwrap(),
-        "--listen",
-        &ep,
-        "--join-timeout",
-        "30",
-    ]));
+    let mut w = Proc::start(
+        world()
+            .arg("serve")
+            .arg(repo("scenarios/paper-5.2.toml"))
+            .args(["--tls", set.to_str().unwrap(), "--listen", &ep, "--join-timeout", "30", "--out"])
+            .arg(dir.join("run")),
+    );
     w.wait_line("serving run", T);
     // The positive control: agent 0's own certificate opens a session.
     assert!(client(&ep, Some(TlsFiles::in_dir(&set, Who::Agent(0))), T).is_ok());
