@@ -310,3 +310,20 @@ fn ctrl_c_stops_the_run_and_leaves_no_agent_behind() {
     assert!(out.contains("interrupted"), "{out}");
     assert!(eventually(Duration::from_secs(10), || count_processes(&needles) == 0), "agents left behind after Ctrl-C");
 }
+
+#[test]
+fn a_killed_world_leaves_no_agent_behind() {
+    let dir = tmp("sigkill");
+    let run = format!("sigkill{}", std::process::id());
+    let mut w = realtime_circle8(&run, 30.0, &dir);
+    w.wait_line("tick 50", T);
+    let needles = ["uavca-agent", "--run", run.as_str()];
+    assert_eq!(count_processes(&needles), 8);
+    // SIGKILL: no handler runs, no goodbye is sent; only the parent-death signal is left.
+    let killed = std::time::Instant::now();
+    w.kill();
+    assert!(eventually(Duration::from_secs(10), || count_processes(&needles) == 0), "agents outlived their world");
+    let gone = killed.elapsed();
+    eprintln!("RESULT agents gone {:.0} ms after SIGKILL of their world", gone.as_secs_f64() * 1e3);
+    assert!(gone < Duration::from_secs(3), "agents took {gone:?} to leave");
+}

@@ -6,6 +6,33 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
+/// Linux: the child gets SIGTERM when this process dies, however it dies
+/// (SIGKILL included), so a spawned agent never outlives its world; its
+/// Ctrl-C handler then ends it with a non-zero exit.
+fn die_with_parent(cmd: &mut Command) {
+    #[cfg(target_os = "linux")]
+    {
+        use std::os::unix::process::CommandExt;
+        let parent = std::process::id();
+        // SAFETY: the closure runs in the child between fork and exec and calls
+        // only async-signal-safe functions (prctl, getppid), allocating nothing.
+        unsafe {
+            cmd.pre_exec(move || {
+                if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM) != 0 {
+                    return Err(std::io::Error::last_os_error());
+                }
+                // The parent died before the prctl: nobody will signal us.
+                if libc::getppid() as u32 != parent {
+                    return Err(std::io::Error::from_raw_os_error(libc::ESRCH));
+                }
+                Ok(())
+            });
+        }
+    }
+    #[cfg(not(target_os = "linux"))]
+    let _ = cmd;
+}
+
 /// The `uavca-agent` binary: `--agent-bin`, or next to this executable.
 pub fn agent_binary(explicit: Option<&Path>) -> Result<PathBuf> {
     if let Some(p) = explicit {
@@ -32,9 +59,10 @@ impl Agents {
     pub fn spawn(bin: &Path, ids: &[u32], endpoint: &str, run: &str, extra: &[std::ffi::OsString]) -> Result<Self> {
         let mut agents = Agents { children: Vec::new() };
         for &id in ids {
-            let child = Command::new(bin)
-                .args(["--id", &id.to_string(), "--connect", endpoint, "--run", run])
-                .args(extra)
+            let mut cmd = Command::new(bin);
+            cmd.args(["--id", &id.to_string(), "--connect", endpoint, "--run", run]).args(extra);
+            die_with_parent(&mut cmd);
+            let child = cmd
                 .stdin(Stdio::null())
                 .spawn()
                 .with_context(|| format!("starting {} for vehicle {id}", bin.display()))?;

@@ -150,3 +150,37 @@ fn generators_are_valid_and_seeded() {
     let c2 = random_crossings(&RandomSpec { seed: 4, ..spec }).unwrap();
     assert_ne!(a.vehicles, c2.vehicles);
 }
+
+mod fuzz {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(512))]
+
+        /// Any text is a scenario or a refusal, never a panic.
+        #[test]
+        fn any_text_parses_or_is_refused(text in "\\PC{0,400}") {
+            let _ = Scenario::load(&text, &[]);
+        }
+
+        /// Any override of the valid base is applied or refused, never a panic;
+        /// what is accepted writes out and reads back to the same scenario.
+        #[test]
+        fn any_override_is_applied_or_refused(key in "[a-z_.0-9]{0,24}", value in "\\PC{0,24}") {
+            if let Ok(loaded) = Scenario::load(BASE, &[format!("{key}={value}")]) {
+                let again = Scenario::load(&loaded.scenario.to_toml(), &[]).unwrap();
+                prop_assert_eq!(again.scenario, loaded.scenario);
+            }
+        }
+
+        /// Numbers anywhere in the schema: huge, tiny, negative, NaN, inf.
+        #[test]
+        fn any_number_in_any_numeric_key_is_safe(
+            key in prop::sample::select(vec!["sim.dt", "sim.duration", "sim.turnaround", "params.speed", "params.omega_max", "params.r_safe", "params.r_detect", "link.delay", "link.jitter", "link.loss", "params.stale_after"]),
+            value in prop::sample::select(vec!["1e308", "-1e308", "1e-308", "0", "-0.0", "nan", "inf", "-inf", "1e20", "3"]),
+        ) {
+            let _ = Scenario::load(BASE, &[format!("{key}={value}")]);
+        }
+    }
+}
