@@ -327,3 +327,58 @@ fn a_killed_world_leaves_no_agent_behind() {
     eprintln!("RESULT agents gone {:.0} ms after SIGKILL of their world", gone.as_secs_f64() * 1e3);
     assert!(gone < Duration::from_secs(3), "agents took {gone:?} to leave");
 }
+
+#[test]
+fn a_killed_agent_in_lockstep_is_noticed_at_once_and_the_run_completes() {
+    let dir = tmp("killed-agent");
+    let file = dir.join("circle.toml");
+    let o = output_within(world().args(["gen", "circle", "-n", "8", "--radius", "40", "--out"]).arg(&file), T);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let ep = free_endpoint();
+    let run = "killed";
+    let mut w = serve(&file, &ep, run, &[], &dir.join("run"));
+    w.wait_line("serving run", T);
+    let mut agents: Vec<Proc> = (0..8).map(|id| agent(id, &ep, run)).collect();
+    w.wait_line("tick 300", T);
+    let killed = std::time::Instant::now();
+    agents[3].kill();
+    w.wait_line("agent of vehicle 3 left", T);
+    let noticed = killed.elapsed();
+    let (status, out) = w.wait_exit(T);
+    assert!(status.success(), "{out}");
+    let s = summary(&dir.join("run"));
+    eprintln!(
+        "RESULT killed agent noticed after {:.0} ms; commands missing {}; run of {} ticks completed",
+        noticed.as_secs_f64() * 1e3,
+        s["commands"]["missing"],
+        s["ticks"]
+    );
+    assert!(noticed < Duration::from_secs(2), "the world took {noticed:?} to notice");
+    // The world stopped waiting for it at once: at most the phase in flight went without its answer.
+    assert!(s["commands"]["missing"].as_u64().unwrap() <= 2, "{}", s["commands"]);
+    // Up to the first fault the flight is the clean reference's, row for row.
+    let events = read(&dir.join("run"), "events.csv");
+    let first_fault: u64 = events
+        .lines()
+        .filter(|l| l.contains(",agent_left,") || l.contains(",command_missing,"))
+        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .min()
+        .expect("the kill is recorded");
+    let sim_dir = dir.join("sim");
+    let o = output_within(world().arg("sim").arg(&file).arg("--out").arg(&sim_dir), T);
+    assert!(o.status.success());
+    let prefix = |text: String| -> Vec<String> {
+        text.lines()
+            .skip(1)
+            .filter(|l| l.split(',').next().unwrap().parse::<u64>().unwrap() < first_fault)
+            .map(String::from)
+            .collect()
+    };
+    let (flown, reference) =
+        (prefix(read(&dir.join("run"), "trajectory.csv")), prefix(read(&sim_dir, "trajectory.csv")));
+    assert!(flown.len() > 8 * 200, "the kill came after tick 300: {} rows before it", flown.len());
+    assert!(flown == reference, "the flight before the kill differs from the reference");
+    for a in &mut agents {
+        a.kill();
+    }
+}

@@ -64,7 +64,8 @@ pub trait Transport {
     /// Direct link: announces a state where the agents hear each other.
     fn announce(&mut self, state: &StateReport) -> Result<(), FleetAbort>;
     /// The next message from an agent, or `None` once the clock reaches
-    /// `deadline`. Payloads that are not messages are counted in `drops`.
+    /// `deadline` (or earlier, when presence changed: the loop looks again).
+    /// Payloads that are not messages are counted in `drops`.
     fn next(&mut self, deadline: u64, drops: &mut DropCounts) -> Result<Option<FromAgent>, FleetAbort>;
     /// Does a live agent fly vehicle `id` now?
     fn is_live(&self, id: u32) -> bool;
@@ -124,11 +125,12 @@ fn gather(
     let tick = core.tick();
     let mut got = BTreeMap::new();
     loop {
+        // An agent that died is not waited for: its vehicle flies on its last command.
         waiting.retain(|id| transport.is_live(*id));
-        if waiting.is_empty() {
+        if waiting.is_empty() || transport.now() >= deadline {
             return Ok(got);
         }
-        let Some(m) = transport.next(deadline, core.drops_mut())? else { return Ok(got) };
+        let Some(m) = transport.next(deadline, core.drops_mut())? else { continue };
         if m.tick() != tick {
             core.dropped(DropReason::StaleTick);
         } else if !wanted(&m) {

@@ -143,8 +143,9 @@ impl WorldNet {
         Ok(net::put(&self.session, &self.keys.control(), encode(&Message::Control(Control::End)))?)
     }
 
-    /// The next message from an agent before `deadline` (`None` when it passes).
-    /// Presence changes are handled on the way; malformed payloads are counted in `drops`.
+    /// The next message from an agent before `deadline`; `None` when it passes,
+    /// or early after a presence change (handled here) so the caller can look
+    /// again at whom it waits for. Malformed payloads are counted in `drops`.
     pub fn next(&mut self, deadline: Instant, drops: &mut DropCounts) -> Result<Option<FromAgent>, FleetAbort> {
         loop {
             // A steady stream of payloads must not hold a phase open: the deadline wins.
@@ -162,8 +163,15 @@ impl WorldNet {
                         tracing::warn!("answering a manifest query: {e}");
                     }
                 }
-                Inbound::Joined { key } => self.on_presence(&key, true, drops),
-                Inbound::Left { key } => self.on_presence(&key, false, drops),
+                // A presence change wakes the caller: whoever it waits for may have gone.
+                Inbound::Joined { key } => {
+                    self.on_presence(&key, true, drops);
+                    return Ok(None);
+                }
+                Inbound::Left { key } => {
+                    self.on_presence(&key, false, drops);
+                    return Ok(None);
+                }
                 Inbound::Data { key, payload } => match self.check(&key, &payload) {
                     Ok(Some(m)) => return Ok(Some(m)),
                     Ok(None) => {}
