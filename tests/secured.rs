@@ -325,9 +325,8 @@ fn the_direct_link_flows_agent_to_agent_under_access_control() {
     let set = certs(&dir.join("certs"));
     let ep = free_endpoint().replace("tcp/", "tls/");
     let run_name = format!("direct{}", std::process::id());
-    // Three agents, not eight: zenoh 1.10's TLS link reads and writes one rustls
-    // stream from two tasks at once (upstream issue #2557), which under heavy
-    // two-way load on a busy machine can crash a process; keep the load modest.
+    // Three agents keep this test light on a shared machine (eight crashed a
+    // process before vendor/zenoh-link-tls fixed zenoh #2557).
     let sets = ["sim.clock=\"realtime\"", "link.mode=\"direct\"", "sim.duration=2.0"];
     let mut cmd = world();
     cmd.arg("run").arg(repo("scenarios/paper-5.2.toml")).args(["--tls", set.to_str().unwrap(), "--listen", &ep]);
