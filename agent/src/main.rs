@@ -2,7 +2,7 @@
 
 use clap::Parser;
 use std::process::ExitCode;
-use std::time::Duration;
+use uavca_common::flags;
 
 #[derive(Debug, Parser)]
 #[command(name = "uavca-agent", version, about = "One UAV of a uavca run, as its own process.")]
@@ -31,25 +31,13 @@ struct Args {
     zenoh_config: Option<std::path::PathBuf>,
 }
 
-/// Longest wait a flag may ask for: about 11.6 days.
-const MAX_SECONDS: f64 = 1e6;
-
-/// A `--NAME` flag in seconds, refused unless positive, finite and at most [`MAX_SECONDS`].
-fn seconds(name: &str, s: f64) -> Result<Duration, String> {
-    if s.is_finite() && s > 0.0 && s <= MAX_SECONDS {
-        Ok(Duration::from_secs_f64(s))
-    } else {
-        Err(format!("--{name} = {s}: expected a number of seconds greater than 0 and at most {MAX_SECONDS:e}"))
-    }
-}
-
 fn main() -> ExitCode {
     tracing_subscriber::fmt()
         .with_env_filter(tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "warn".into()))
         .with_writer(std::io::stderr)
         .init();
     let a = Args::parse();
-    let (wait, idle) = match (seconds("wait", a.wait), seconds("idle", a.idle)) {
+    let (wait, idle) = match (flags::seconds("wait", a.wait), flags::seconds("idle", a.idle)) {
         (Ok(w), Ok(i)) => (w, i),
         (Err(e), _) | (_, Err(e)) => {
             eprintln!("error: uavca-agent {}: {e}", a.id);

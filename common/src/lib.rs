@@ -7,6 +7,7 @@ pub mod agent_core;
 pub mod dynamics;
 pub mod events;
 pub mod feasibility;
+pub mod flags;
 pub mod geometry;
 pub mod link;
 pub mod messages;

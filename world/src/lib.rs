@@ -29,15 +29,9 @@ use std::path::Path;
 use std::time::Duration;
 use uavca_common::keys::Keys;
 
-/// Longest wait a flag may ask for [s]: about 11.6 days.
-const MAX_SECONDS: f64 = 1e6;
-
-/// A `--NAME` flag in seconds: positive, finite, at most [`MAX_SECONDS`].
+/// A `--NAME` flag in seconds, bounded (see `uavca_common::flags`).
 pub fn seconds(name: &str, s: f64) -> Result<Duration> {
-    if !(s.is_finite() && s > 0.0 && s <= MAX_SECONDS) {
-        bail!("--{name} = {s}: expected a number of seconds greater than 0 and at most {MAX_SECONDS:e}");
-    }
-    Ok(Duration::from_secs_f64(s))
+    Ok(uavca_common::flags::seconds(name, s)?)
 }
 
 fn fly_distributed(

@@ -1,0 +1,37 @@
+//! Limits on the numbers given on a command line, shared by both binaries.
+
+use std::time::Duration;
+
+/// Longest wait a flag may ask for [s]: about 11.6 days.
+pub const MAX_SECONDS: f64 = 1e6;
+
+/// A duration flag out of range: names the flag, the value and what was expected.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("--{flag} = {value}: expected a number of seconds greater than 0 and at most {MAX_SECONDS:e}")]
+pub struct BadSeconds {
+    pub flag: String,
+    pub value: f64,
+}
+
+/// A `--FLAG` in seconds: positive, finite, at most [`MAX_SECONDS`] (so never a panic in `Duration`).
+pub fn seconds(flag: &str, value: f64) -> Result<Duration, BadSeconds> {
+    if value.is_finite() && value > 0.0 && value <= MAX_SECONDS {
+        Ok(Duration::from_secs_f64(value))
+    } else {
+        Err(BadSeconds { flag: flag.to_string(), value })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_sane_durations_pass() {
+        assert_eq!(seconds("wait", 2.5), Ok(Duration::from_millis(2500)));
+        for bad in [0.0, -1.0, f64::NAN, f64::INFINITY, 1e20] {
+            let e = seconds("wait", bad).unwrap_err();
+            assert!(e.to_string().starts_with("--wait = "), "{e}");
+        }
+    }
+}
