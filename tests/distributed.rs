@@ -60,7 +60,7 @@ fn agent(id: u32, endpoint: &str, run: &str) -> Proc {
 /// Flies `scenario` with `engine` (`sim` or `run`) and returns the run folder.
 fn fly(engine: &str, scenario: &str, sets: &[&str], out: &std::path::Path) -> String {
     let mut cmd = world();
-    cmd.arg(engine).arg(repo(scenario)).arg("--out").arg(out);
+    cmd.arg(engine).arg(repo(scenario)).arg("--out").arg(out).arg("--force");
     for s in sets {
         cmd.args(["--set", s]);
     }

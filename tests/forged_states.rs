@@ -32,9 +32,9 @@ fn forged_states_never_reach_a_neighbour_in_a_realtime_relay_run() {
     let keys = Keys::new(&run).unwrap();
     let session = net::open_within(net::client_config(&ep, &Default::default()).unwrap(), T, &ep)
         .expect("the hostile client connects");
-    let (tx, rx) = flume::unbounded();
-    let _pictures = net::forward(&session, &keys.picture_all(), tx.clone()).unwrap();
-    let _truths = net::forward(&session, &keys.truth(1), tx).unwrap();
+    let (tx, rx) = net::inflow();
+    let _pictures = net::forward(&session, &keys.picture_all(), &tx).unwrap();
+    let _truths = net::forward(&session, &keys.truth(1), &tx).unwrap();
     let forger = net::tick_publisher(&session, keys.state(1), true).unwrap();
     world.wait_line("roster complete", T);
 
@@ -42,7 +42,7 @@ fn forged_states_never_reach_a_neighbour_in_a_realtime_relay_run() {
     let (mut forged, mut heard, mut lies_heard) = (0u64, 0u64, 0u64);
     let deadline = Instant::now() + T;
     while Instant::now() < deadline {
-        let Ok(net::Inbound::Data { key, payload }) = rx.recv_timeout(Duration::from_secs(2)) else { break };
+        let Some(net::Inbound::Data { key, payload }) = rx.recv_timeout(Duration::from_secs(2)) else { break };
         match decode(&payload) {
             Ok(Message::Truth(t)) => {
                 let mut lie: StateReport = t.report(uavca_common::modes::Mode::Safe);

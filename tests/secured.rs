@@ -30,7 +30,7 @@ fn certs(dir: &Path) -> PathBuf {
 
 fn sim(scenario: &str, sets: &[&str], out: &Path) -> String {
     let mut cmd = world();
-    cmd.arg("sim").arg(repo(scenario)).arg("--out").arg(out);
+    cmd.arg("sim").arg(repo(scenario)).arg("--out").arg(out).arg("--force");
     for s in sets {
         cmd.args(["--set", s]);
     }
@@ -42,7 +42,7 @@ fn sim(scenario: &str, sets: &[&str], out: &Path) -> String {
 /// `uavca-world run` with `extra` flags; returns its folder's trajectory.
 fn run(scenario: &str, sets: &[&str], extra: &[&str], out: &Path) -> String {
     let mut cmd = world();
-    cmd.arg("run").arg(repo(scenario)).arg("--out").arg(out).args(extra);
+    cmd.arg("run").arg(repo(scenario)).arg("--out").arg(out).arg("--force").args(extra);
     for s in sets {
         cmd.args(["--set", s]);
     }
@@ -122,10 +122,10 @@ fn attack(
 ) -> (u64, u64) {
     let session = client(ep, tls, T).expect("the attacker connects");
     let keys = Keys::new(run).unwrap();
-    let (tx, rx) = flume::unbounded();
-    let _heard = net::forward(&session, &keys.truth(1), tx.clone()).unwrap();
+    let (tx, rx) = net::inflow();
+    let _heard = net::forward(&session, &keys.truth(1), &tx).unwrap();
     // Eavesdropping too: in a relay run no agent may hear the others' raw states.
-    let _eaves = net::forward(&session, &keys.state_all(), tx).unwrap();
+    let _eaves = net::forward(&session, &keys.state_all(), &tx).unwrap();
     let _claim = session.liveliness().declare_token(keys.alive(2, "x")).wait().unwrap();
     // The world's token answers once the declarations above have reached the router (one link, in order).
     let replies = session.liveliness().get(keys.world()).timeout(T).wait().unwrap();
@@ -136,7 +136,7 @@ fn attack(
     };
     let (mut bursts, mut overheard) = (0, 0);
     while !stop.load(std::sync::atomic::Ordering::Relaxed) {
-        let Ok(net::Inbound::Data { payload, .. }) = rx.recv_timeout(Duration::from_millis(200)) else { continue };
+        let Some(net::Inbound::Data { payload, .. }) = rx.recv_timeout(Duration::from_millis(200)) else { continue };
         let t = match decode(&payload) {
             Ok(Message::Truth(t)) => t,
             // Another agent's state (not our own forgeries of vehicle 2, which come back to us locally).
@@ -337,10 +337,10 @@ fn the_direct_link_flows_agent_to_agent_under_access_control() {
     let mut w = Proc::start(&mut cmd);
     // A listener holding agent 2's certificate: what the router lets an agent hear of the others.
     let session = client(&ep, Some(TlsFiles::in_dir(&set, Who::Agent(2))), T).expect("agent 2's certificate connects");
-    let (tx, rx) = flume::unbounded();
-    let _states = net::forward(&session, &Keys::new(&run_name).unwrap().state_all(), tx).unwrap();
+    let (tx, rx) = net::inflow();
+    let _states = net::forward(&session, &Keys::new(&run_name).unwrap().state_all(), &tx).unwrap();
     let mut heard = std::collections::BTreeMap::<u32, u64>::new();
-    while let Ok(net::Inbound::Data { payload, .. }) = rx.recv_timeout(Duration::from_secs(3)) {
+    while let Some(net::Inbound::Data { payload, .. }) = rx.recv_timeout(Duration::from_secs(3)) {
         if let Ok(Message::State(s)) = decode(&payload) {
             *heard.entry(s.id).or_default() += 1;
         }

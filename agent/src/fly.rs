@@ -81,7 +81,7 @@ fn fetch_manifest(session: &Session, cfg: &AgentConfig, deadline: Instant) -> Re
 
 /// Everything the agent declared on its session; dropped together at the end.
 struct Wiring {
-    rx: flume::Receiver<Inbound>,
+    rx: net::Outflow,
     _subs: Vec<Subscriber<()>>,
     state: Publisher<'static>,
     cmd: Publisher<'static>,
@@ -90,17 +90,17 @@ struct Wiring {
 fn wire_up(session: &Session, keys: &Keys, id: u32, scenario: &Scenario) -> Result<Wiring> {
     let realtime = scenario.sim.clock == Clock::Realtime;
     let direct = scenario.link.mode == LinkMode::Direct;
-    let (tx, rx) = flume::unbounded();
-    net::interrupt_into(tx.clone())?;
+    let (tx, rx) = net::inflow();
+    net::interrupt_into(&tx)?;
     let mut subs = vec![
-        net::forward(session, &keys.truth(id), tx.clone())?,
-        net::forward(session, &keys.picture(id), tx.clone())?,
-        net::forward(session, &keys.admission(id), tx.clone())?,
-        net::forward(session, &keys.control(), tx.clone())?,
-        net::forward_liveliness(session, &keys.world(), tx.clone())?,
+        net::forward(session, &keys.truth(id), &tx)?,
+        net::forward(session, &keys.picture(id), &tx)?,
+        net::forward(session, &keys.admission(id), &tx)?,
+        net::forward(session, &keys.control(), &tx)?,
+        net::forward_liveliness(session, &keys.world(), &tx)?,
     ];
     if direct {
-        subs.push(net::forward(session, &keys.state_all(), tx)?);
+        subs.push(net::forward(session, &keys.state_all(), &tx)?);
     }
     Ok(Wiring {
         rx,
@@ -130,7 +130,9 @@ fn claim(
     let deadline = Instant::now() + cfg.wait.max(Duration::from_secs(5));
     let run = keys.run().to_string();
     loop {
-        let inbound = wiring.rx.recv_deadline(deadline).map_err(|_| AgentError::NotAdmitted {
+        let inbound = wiring.rx.recv_deadline(deadline);
+        count_refused(&wiring.rx, agent);
+        let inbound = inbound.ok_or_else(|| AgentError::NotAdmitted {
             run: run.clone(),
             id: cfg.id,
             seconds: cfg.wait.as_secs_f64(),
@@ -165,12 +167,14 @@ fn answer_ticks(
 ) -> Result<()> {
     let run = keys.run().to_string();
     loop {
-        let inbound = match wiring.rx.recv_timeout(cfg.idle) {
-            Ok(i) => i,
+        let inbound = wiring.rx.recv_timeout(cfg.idle);
+        count_refused(&wiring.rx, agent);
+        let inbound = match inbound {
+            Some(i) => i,
             // Silence is normal once our vehicle has arrived (the world sends it
             // nothing until the end): keep waiting while the world is alive.
-            Err(_) if world_alive(session, keys, cfg.idle) => continue,
-            Err(_) => return Err(AgentError::WorldSilent { run, seconds: cfg.idle.as_secs_f64() }),
+            None if world_alive(session, keys, cfg.idle) => continue,
+            None => return Err(AgentError::WorldSilent { run, seconds: cfg.idle.as_secs_f64() }),
         };
         let (key, payload) = match inbound {
             Inbound::Interrupted => return Err(AgentError::Interrupted),
@@ -187,7 +191,8 @@ fn answer_ticks(
             }
             Ok(m) => m,
             Err(e) => {
-                tracing::warn!("dropping a payload: {e}");
+                // Debug, not warn: a flood of junk must not become a flood of log lines.
+                tracing::debug!("dropping a payload: {e}");
                 agent.dropped(e.counter());
                 continue;
             }
@@ -237,4 +242,9 @@ fn world_alive(session: &Session, keys: &Keys, timeout: Duration) -> bool {
         }
         Err(_) => false,
     }
+}
+
+/// Counts what the bounded channel refused as the agent's drops.
+fn count_refused(rx: &net::Outflow, agent: &mut AgentCore) {
+    rx.take_refused().count_into(agent.drops_mut());
 }

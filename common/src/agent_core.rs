@@ -54,6 +54,11 @@ impl AgentCore {
         self.drops.count(reason);
     }
 
+    /// The transport's own drops, before any payload was read: counted with the agent's.
+    pub fn drops_mut(&mut self) -> &mut DropCounts {
+        &mut self.drops
+    }
+
     /// Reacts to one message from the world (or, direct link, from a neighbour).
     pub fn handle(&mut self, message: Message) -> AgentAction {
         let id = self.id();

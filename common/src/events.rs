@@ -24,6 +24,11 @@ macro_rules! named_enum {
                     $($name::$variant => $text,)+
                 }
             }
+
+            /// The variant spelled `text`, if any.
+            pub fn parse(text: &str) -> Option<$name> {
+                $name::ALL.iter().copied().find(|v| v.as_str() == text)
+            }
         }
 
         impl fmt::Display for $name {
@@ -105,6 +110,10 @@ named_enum! {
         DuplicateOrUnasked => "duplicate_or_unasked",
         /// An agent's message before the run started.
         BeforeStart => "before_start",
+        /// A payload larger than any message of a run: dropped unread.
+        Oversize => "oversize",
+        /// The process's inbound queue held its byte budget already (a flood).
+        QueueFull => "queue_full",
     }
 }
 
@@ -114,7 +123,14 @@ pub struct DropCounts(pub BTreeMap<DropReason, u64>);
 
 impl DropCounts {
     pub fn count(&mut self, reason: DropReason) {
-        *self.0.entry(reason).or_default() += 1;
+        self.add(reason, 1);
+    }
+
+    /// Counts `n` drops for `reason` (nothing is recorded for zero).
+    pub fn add(&mut self, reason: DropReason, n: u64) {
+        if n > 0 {
+            *self.0.entry(reason).or_default() += n;
+        }
     }
 
     pub fn get(&self, reason: DropReason) -> u64 {

@@ -19,6 +19,11 @@ impl Mode {
             Mode::Danger => "danger",
         }
     }
+
+    /// The mode spelled `text` (`safe` or `danger`), if any.
+    pub fn parse(text: &str) -> Option<Mode> {
+        [Mode::Safe, Mode::Danger].into_iter().find(|m| m.as_str() == text)
+    }
 }
 
 /// The other party of a pair: a vehicle (by id) or a static obstacle (by index).

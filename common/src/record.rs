@@ -1,8 +1,10 @@
 //! What a run records, and its text forms: `trajectory.csv`, `events.csv`, `metrics.csv` (docs/MODEL.md §10).
 //! Numbers print in Rust's shortest round-trip form, so they read back to the same f64.
 
+use crate::dynamics::Kinematics;
 use crate::events::EventKind;
 use crate::metrics::Sample;
+use crate::modes::Mode;
 use std::fmt::Write;
 
 /// One `trajectory.csv` row: the state at `tick` and the saturated command
@@ -26,27 +28,36 @@ pub const TRAJECTORY_HEADER: &str = "tick,t,id,x,y,psi,v,omega,mode";
 pub const EVENTS_HEADER: &str = "tick,t,id,kind,other,detail";
 pub const METRICS_HEADER: &str = "tick,t,id,d_tsd,eta_sf,nearest";
 
-pub fn trajectory_csv(rows: &[TrajectoryRow]) -> String {
-    let mut out = String::with_capacity(rows.len() * 96 + 64);
-    out.push_str(TRAJECTORY_HEADER);
+/// Appends one `trajectory.csv` line.
+pub fn push_trajectory_row(out: &mut String, r: &TrajectoryRow) {
+    let k = &r.kin;
+    let _ =
+        writeln!(out, "{},{},{},{},{},{},{},{},{}", r.tick, r.t, r.id, k.x, k.y, k.psi, k.v, r.omega, r.mode.as_str());
+}
+
+/// Appends one `events.csv` line.
+pub fn push_event_row(out: &mut String, e: &EventRow) {
+    let _ = writeln!(out, "{},{},{},{},{},{}", e.tick, e.t, e.id, e.kind, csv_field(&e.other), csv_field(&e.detail));
+}
+
+/// Appends one `metrics.csv` line.
+pub fn push_metric_row(out: &mut String, s: &Sample) {
+    let nearest = s.nearest.map(|o| o.to_string()).unwrap_or_default();
+    let _ = writeln!(out, "{},{},{},{},{},{}", s.tick, s.t, s.id, s.d_tsd, s.eta_sf, nearest);
+}
+
+fn csv_text<T>(header: &str, rows: &[T], per_row: usize, push: fn(&mut String, &T)) -> String {
+    let mut out = String::with_capacity(rows.len() * per_row + 64);
+    out.push_str(header);
     out.push('\n');
     for r in rows {
-        let k = &r.kin;
-        let _ = writeln!(
-            out,
-            "{},{},{},{},{},{},{},{},{}",
-            r.tick,
-            r.t,
-            r.id,
-            k.x,
-            k.y,
-            k.psi,
-            k.v,
-            r.omega,
-            r.mode.as_str()
-        );
+        push(&mut out, r);
     }
     out
+}
+
+pub fn trajectory_csv(rows: &[TrajectoryRow]) -> String {
+    csv_text(TRAJECTORY_HEADER, rows, 96, push_trajectory_row)
 }
 
 /// Quotes a CSV field when it needs it.
@@ -59,31 +70,104 @@ pub fn csv_field(s: &str) -> String {
 }
 
 pub fn events_csv(rows: &[EventRow]) -> String {
-    let mut out = String::from(EVENTS_HEADER);
-    out.push('\n');
-    for e in rows {
-        let _ =
-            writeln!(out, "{},{},{},{},{},{}", e.tick, e.t, e.id, e.kind, csv_field(&e.other), csv_field(&e.detail));
-    }
-    out
+    csv_text(EVENTS_HEADER, rows, 48, push_event_row)
 }
 
 pub fn metrics_csv(samples: &[Sample]) -> String {
-    let mut out = String::with_capacity(samples.len() * 48 + 64);
-    out.push_str(METRICS_HEADER);
-    out.push('\n');
-    for s in samples {
-        let nearest = s.nearest.map(|o| o.to_string()).unwrap_or_default();
-        let _ = writeln!(out, "{},{},{},{},{},{}", s.tick, s.t, s.id, s.d_tsd, s.eta_sf, nearest);
+    csv_text(METRICS_HEADER, samples, 48, push_metric_row)
+}
+
+/// A record file that does not read back.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RecordError {
+    #[error("line 1: expected the header `{expected}`, found `{found}`")]
+    Header { expected: &'static str, found: String },
+    #[error("line {line}: field `{field}` = `{value}`: expected {expected}")]
+    Field { line: usize, field: &'static str, value: String, expected: &'static str },
+}
+
+/// The fields of one line, for the columns that never hold a comma.
+struct Line<'a> {
+    number: usize,
+    fields: Vec<&'a str>,
+}
+
+impl Line<'_> {
+    fn get<T: std::str::FromStr>(
+        &self,
+        k: usize,
+        field: &'static str,
+        expected: &'static str,
+    ) -> Result<T, RecordError> {
+        let value = self.fields.get(k).copied().unwrap_or("");
+        value.parse().map_err(|_| RecordError::Field { line: self.number, field, value: value.to_string(), expected })
     }
-    out
+}
+
+/// The lines after `header`; a last line cut short by a crash (no newline) is left out.
+fn lines<'a>(text: &'a str, header: &'static str, columns: usize) -> Result<Vec<Line<'a>>, RecordError> {
+    let complete = match text.rfind('\n') {
+        Some(end) => &text[..=end],
+        None => "",
+    };
+    let mut it = complete.lines();
+    let found = it.next().unwrap_or("");
+    if found != header {
+        return Err(RecordError::Header { expected: header, found: found.to_string() });
+    }
+    Ok(it.enumerate().map(|(k, l)| Line { number: k + 2, fields: l.splitn(columns, ',').collect() }).collect())
+}
+
+/// Reads `trajectory.csv` back (the complete lines only).
+pub fn read_trajectory_csv(text: &str) -> Result<Vec<TrajectoryRow>, RecordError> {
+    lines(text, TRAJECTORY_HEADER, 9)?
+        .iter()
+        .map(|l| {
+            let number = "a number";
+            let mode: String = l.get(8, "mode", "safe or danger")?;
+            let mode = Mode::parse(&mode).ok_or(RecordError::Field {
+                line: l.number,
+                field: "mode",
+                value: mode,
+                expected: "safe or danger",
+            })?;
+            Ok(TrajectoryRow {
+                tick: l.get(0, "tick", "a tick number")?,
+                t: l.get(1, "t", number)?,
+                id: l.get(2, "id", "a vehicle id")?,
+                kin: Kinematics {
+                    x: l.get(3, "x", number)?,
+                    y: l.get(4, "y", number)?,
+                    psi: l.get(5, "psi", number)?,
+                    v: l.get(6, "v", number)?,
+                },
+                omega: l.get(7, "omega", number)?,
+                mode,
+            })
+        })
+        .collect()
+}
+
+/// Reads the `tick,t,id,kind` columns of `events.csv` back (the complete lines only).
+pub fn read_event_kinds(text: &str) -> Result<Vec<(u64, f64, u32, EventKind)>, RecordError> {
+    lines(text, EVENTS_HEADER, 5)?
+        .iter()
+        .map(|l| {
+            let kind: String = l.get(3, "kind", "an event kind")?;
+            let kind = EventKind::parse(&kind).ok_or(RecordError::Field {
+                line: l.number,
+                field: "kind",
+                value: kind,
+                expected: "an event kind",
+            })?;
+            Ok((l.get(0, "tick", "a tick number")?, l.get(1, "t", "a number")?, l.get(2, "id", "a vehicle id")?, kind))
+        })
+        .collect()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::dynamics::Kinematics;
-    use crate::modes::Mode;
 
     #[test]
     fn numbers_round_trip_and_inf_prints() {
@@ -106,6 +190,27 @@ mod tests {
         assert!(metrics_csv(&[s]).contains(",2,inf,"));
         let e =
             EventRow { tick: 0, t: 0.0, id: 0, kind: EventKind::Arrived, other: String::new(), detail: "a, b".into() };
-        assert!(events_csv(&[e]).contains("\"a, b\""));
+        assert!(events_csv(std::slice::from_ref(&e)).contains("\"a, b\""));
+        assert_eq!(read_trajectory_csv(&text).unwrap(), vec![row]);
+        assert_eq!(read_event_kinds(&events_csv(&[e])).unwrap(), vec![(0, 0.0, 0, EventKind::Arrived)]);
+    }
+
+    #[test]
+    fn a_line_cut_short_is_left_out_and_a_bad_field_is_named() {
+        let row = |tick| TrajectoryRow {
+            tick,
+            t: tick as f64 * 0.1,
+            id: 2,
+            kin: Kinematics { x: 1.0, y: 2.0, psi: 0.5, v: 1.0 },
+            omega: 0.0,
+            mode: Mode::Safe,
+        };
+        let text = trajectory_csv(&[row(0), row(1)]);
+        let cut = &text[..text.len() - 5];
+        assert_eq!(read_trajectory_csv(cut).unwrap(), vec![row(0)]);
+        let bad = text.replacen("0.5", "north", 1);
+        let e = read_trajectory_csv(&bad).unwrap_err();
+        assert_eq!(e, RecordError::Field { line: 2, field: "psi", value: "north".into(), expected: "a number" });
+        assert!(matches!(read_trajectory_csv("tick,x\n"), Err(RecordError::Header { .. })));
     }
 }

@@ -2,13 +2,13 @@
 
 use crate::events::DropCounts;
 use crate::link::{AgePercentiles, LinkStats};
-use crate::metrics::VehicleStats;
-use crate::scenario::Clock;
+use crate::metrics::{Metrics, VehicleStats};
+use crate::scenario::{Clock, Scenario};
 use crate::world_core::{CommandStats, WorldCore};
 use serde::Serialize;
 
 /// Link statistics with delivered-age percentiles [s].
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Default, Serialize)]
 pub struct LinkSummary {
     #[serde(flatten)]
     pub counts: LinkStats,
@@ -25,6 +25,12 @@ pub struct Summary {
     /// The clock that paced the run: `lockstep`, or `realtime` (on a virtual
     /// clock with engine `sim`, on the wall clock with `run`).
     pub clock: Clock,
+    /// Did the run fly to its end? `false` for an interrupted, failed or killed run.
+    pub completed: bool,
+    /// Why the run stopped early (absent when it completed).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stopped: Option<String>,
+    /// Ticks flown (recorded) [-].
     pub ticks: u64,
     pub sim_time: f64,
     /// Minimum over the run of every vehicle's shortest distance (32): vehicle
@@ -46,20 +52,45 @@ pub struct Summary {
     pub wall_seconds: f64,
 }
 
+/// The books a summary is made from: a live world's, or ones rebuilt from a run folder.
+pub struct Books<'a> {
+    pub scenario: &'a Scenario,
+    pub metrics: &'a Metrics,
+    pub ticks: u64,
+    pub link: LinkSummary,
+    pub commands: CommandStats,
+    pub drops: DropCounts,
+}
+
 impl Summary {
+    /// The summary of a world that flew to its end.
     pub fn new(core: &WorldCore, engine: &str, wall_seconds: f64) -> Self {
-        let m = core.metrics();
+        let link = core.link();
+        let books = Books {
+            scenario: core.scenario(),
+            metrics: core.metrics(),
+            ticks: core.tick(),
+            link: LinkSummary { counts: link.stats.clone(), age: link.stats.age_percentiles() },
+            commands: core.commands().clone(),
+            drops: core.drops().clone(),
+        };
+        Summary::from_books(books, engine, wall_seconds)
+    }
+
+    pub fn from_books(books: Books<'_>, engine: &str, wall_seconds: f64) -> Self {
+        let (scenario, m) = (books.scenario, books.metrics);
         let vehicles: Vec<VehicleStats> = m.vehicles.values().cloned().collect();
         let coop: Vec<&VehicleStats> = vehicles.iter().filter(|v| v.cooperative).collect();
         let arrived = coop.iter().filter(|v| v.arrived).count();
-        let link = core.link();
         Summary {
-            scenario: core.scenario().name.clone(),
-            policy: core.scenario().params.policy.as_str().to_string(),
+            scenario: scenario.name.clone(),
+            policy: scenario.params.policy.as_str().to_string(),
             engine: engine.to_string(),
-            clock: core.scenario().sim.clock,
-            ticks: core.tick(),
-            sim_time: core.time(),
+            clock: scenario.sim.clock,
+            completed: true,
+            stopped: None,
+            ticks: books.ticks,
+            sim_time: books.ticks as f64 * scenario.sim.dt,
             min_separation: m.min_separation,
             min_vehicle_separation: m.min_vehicle_separation,
             los_events: m.los_events,
@@ -67,10 +98,15 @@ impl Summary {
             arrived,
             all_arrived: arrived == coop.len(),
             vehicles,
-            link: LinkSummary { counts: link.stats.clone(), age: link.stats.age_percentiles() },
-            commands: core.commands().clone(),
-            wire_dropped: core.drops().clone(),
+            link: books.link,
+            commands: books.commands,
+            wire_dropped: books.drops,
             wall_seconds,
         }
+    }
+
+    /// The same summary, marked as a run that stopped early, and why.
+    pub fn stopped(self, why: impl Into<String>) -> Self {
+        Summary { completed: false, stopped: Some(why.into()), ..self }
     }
 }

@@ -24,6 +24,24 @@ pub enum FleetAbort {
     Publish { what: String, reason: String },
     #[error("{0}")]
     Unsupported(&'static str),
+    /// The records of a tick could not be kept (e.g. the disk is full).
+    #[error("{0}")]
+    Record(String),
+}
+
+/// Sees the world after each tick closes: the run folder takes the tick's
+/// records there and writes them as the run flies.
+pub trait TickSink {
+    fn tick_closed(&mut self, core: &mut WorldCore) -> Result<(), FleetAbort>;
+}
+
+/// Keeps every record in the world (tests and in-memory callers read `rows()`).
+pub struct KeepInWorld;
+
+impl TickSink for KeepInWorld {
+    fn tick_closed(&mut self, _: &mut WorldCore) -> Result<(), FleetAbort> {
+        Ok(())
+    }
 }
 
 /// When a tick's gathering ends.
@@ -77,6 +95,16 @@ pub trait Transport {
 
 /// Runs the whole flight: ticks until the duration is flown or every vehicle arrived.
 pub fn run_ticks(core: &mut WorldCore, transport: &mut dyn Transport, pace: Pace) -> Result<(), FleetAbort> {
+    run_ticks_into(core, transport, pace, &mut KeepInWorld)
+}
+
+/// [`run_ticks`], handing the world to `sink` after every tick.
+pub fn run_ticks_into(
+    core: &mut WorldCore,
+    transport: &mut dyn Transport,
+    pace: Pace,
+    sink: &mut dyn TickSink,
+) -> Result<(), FleetAbort> {
     debug_assert_eq!(core.link().clock(), pace.link_clock(), "the world's link must be keyed for its pace");
     record_presence(core, transport);
     while let Some(truths) = core.begin_tick() {
@@ -86,6 +114,7 @@ pub fn run_ticks(core: &mut WorldCore, transport: &mut dyn Transport, pace: Pace
             Pace::Realtime => realtime_tick(core, transport, &truths)?,
         }
         record_presence(core, transport);
+        sink.tick_closed(core)?;
     }
     core.finish();
     Ok(())

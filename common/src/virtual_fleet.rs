@@ -12,7 +12,7 @@ use crate::link::nanos;
 use crate::messages::{FromAgent, StateReport};
 use crate::pilot::PilotError;
 use crate::scenario::{LinkMode, Scenario};
-use crate::tick_loop::{run_ticks, FleetAbort, Pace, Transport};
+use crate::tick_loop::{run_ticks, run_ticks_into, FleetAbort, Pace, TickSink, Transport};
 use crate::wire::{from_agent, Message};
 use crate::world_core::WorldCore;
 use std::collections::BTreeMap;
@@ -94,7 +94,7 @@ pub enum InProcessError {
         "link.mode = \"direct\": the in-process simulator has no direct link (there the real network is the delay); fly it with `uavca-world run`, or use link.mode = \"relay\""
     )]
     DirectLink,
-    #[error("the in-process fleet gave up: {0}")]
+    #[error("the in-process fleet gave up")]
     Abort(#[from] FleetAbort),
 }
 
@@ -111,6 +111,21 @@ pub fn fly_in_process(scenario: &Scenario) -> Result<WorldCore, InProcessError> 
     check_flyable(scenario)?;
     let mut fleet = VirtualFleet::new(scenario)?;
     fly_with(scenario, &mut fleet)
+}
+
+/// Flies a scenario in process, handing the world to `sink` after every tick
+/// (the run folder streams the records). The world comes back beside the
+/// flight's outcome: on an abort it holds what was flown until then.
+pub fn fly_in_process_into(
+    scenario: &Scenario,
+    sink: &mut dyn TickSink,
+) -> Result<(WorldCore, Result<(), FleetAbort>), InProcessError> {
+    check_flyable(scenario)?;
+    let mut fleet = VirtualFleet::new(scenario)?;
+    let pace = Pace::of(scenario, IN_PROCESS_TIMEOUT_NS);
+    let mut core = WorldCore::new(scenario, pace.link_clock());
+    let flown = run_ticks_into(&mut core, &mut fleet, pace, sink);
+    Ok((core, flown))
 }
 
 /// Flies a scenario against any in-process transport (tests wrap the fleet to watch it).

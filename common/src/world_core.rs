@@ -71,6 +71,25 @@ impl Body {
     }
 }
 
+/// What the world recorded since the records were last taken.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Records {
+    pub rows: Vec<TrajectoryRow>,
+    pub samples: Vec<Sample>,
+    pub events: Vec<EventRow>,
+}
+
+impl Records {
+    pub fn is_empty(&self) -> bool {
+        self.rows.is_empty() && self.samples.is_empty() && self.events.is_empty()
+    }
+}
+
+/// `(id, cooperative, route length)` of every vehicle and intruder, by id: what the metrics score.
+pub fn registry(scenario: &Scenario) -> Vec<(u32, bool, f64)> {
+    bodies(scenario).iter().map(|b| (b.id, b.cooperative, b.route_length())).collect()
+}
+
 /// The world's state and records.
 pub struct WorldCore {
     scenario: Scenario,
@@ -116,7 +135,7 @@ impl WorldCore {
     pub fn new(scenario: &Scenario, clock: LinkClock) -> Self {
         let p = &scenario.params;
         let bodies = bodies(scenario);
-        let registry: Vec<(u32, bool, f64)> = bodies.iter().map(|b| (b.id, b.cooperative, b.route_length())).collect();
+        let registry = registry(scenario);
         WorldCore {
             limits: Limits { omega_max: p.omega_max, v_min: p.v_min, v_max: p.v_max },
             relay: RelayBuffer::new(LinkModel::from_scenario(scenario), clock),
@@ -170,6 +189,16 @@ impl WorldCore {
 
     pub fn samples(&self) -> &[Sample] {
         &self.samples
+    }
+
+    /// Takes the rows, samples and events recorded since the last take
+    /// (the run folder streams them to disk; `rows()` and friends then hold only what came after).
+    pub fn take_records(&mut self) -> Records {
+        Records {
+            rows: std::mem::take(&mut self.rows),
+            samples: std::mem::take(&mut self.samples),
+            events: std::mem::take(&mut self.events),
+        }
     }
 
     pub fn commands(&self) -> &CommandStats {

@@ -49,7 +49,9 @@ pub enum NetError {
 pub type Result<T> = std::result::Result<T, NetError>;
 
 mod config;
+mod inflow;
 pub use config::{client_config, is_loopback, router_config, SessionOptions, TlsFiles, Who};
+pub use inflow::{inflow, Inflow, Outflow, Refused, MAX_PAYLOAD, QUEUE_BYTES};
 
 /// Opens a session, giving up after `wait` with a message naming `what`.
 /// (`open` blocks while a client retries its router, so it runs on its own thread.)
@@ -96,15 +98,16 @@ pub fn put(session: &Session, key: &str, payload: Vec<u8>) -> Result<()> {
         .map_err(|e| NetError::Publish { key: key.into(), reason: e.to_string() })
 }
 
-/// Subscribes `key` and forwards every sample into `tx`. The callback only
-/// copies and sends on an unbounded channel: it never blocks.
-pub fn forward(session: &Session, key: &str, tx: flume::Sender<Inbound>) -> Result<zenoh::pubsub::Subscriber<()>> {
+/// Subscribes `key` and forwards every sample into `tx`, within its byte
+/// budget (an oversize payload is not even copied). It never blocks.
+pub fn forward(session: &Session, key: &str, tx: &Inflow) -> Result<zenoh::pubsub::Subscriber<()>> {
+    let tx = tx.clone();
     session
         .declare_subscriber(key.to_string())
         // Only what others publish: a process's own broadcasts are not news to it.
         .allowed_origin(Locality::Remote)
         .callback(move |s| {
-            let _ = tx.send(Inbound::Data {
+            tx.data(s.payload().len(), || Inbound::Data {
                 key: s.key_expr().as_str().to_string(),
                 payload: s.payload().to_bytes().into_owned(),
             });
@@ -114,18 +117,15 @@ pub fn forward(session: &Session, key: &str, tx: flume::Sender<Inbound>) -> Resu
 }
 
 /// Watches liveliness tokens under `key` (those already alive included) and forwards joins and leaves.
-pub fn forward_liveliness(
-    session: &Session,
-    key: &str,
-    tx: flume::Sender<Inbound>,
-) -> Result<zenoh::pubsub::Subscriber<()>> {
+pub fn forward_liveliness(session: &Session, key: &str, tx: &Inflow) -> Result<zenoh::pubsub::Subscriber<()>> {
+    let tx = tx.clone();
     session
         .liveliness()
         .declare_subscriber(key.to_string())
         .history(true)
         .callback(move |s| {
             let key = s.key_expr().as_str().to_string();
-            let _ = tx.send(match s.kind() {
+            tx.control(match s.kind() {
                 SampleKind::Put => Inbound::Joined { key },
                 SampleKind::Delete => Inbound::Left { key },
             });
@@ -134,19 +134,19 @@ pub fn forward_liveliness(
         .map_err(|e| NetError::Declare { what: "liveliness subscriber", key: key.into(), reason: e.to_string() })
 }
 
-static INTERRUPT_TARGETS: std::sync::Mutex<Vec<flume::Sender<Inbound>>> = std::sync::Mutex::new(Vec::new());
+static INTERRUPT_TARGETS: std::sync::Mutex<Vec<Inflow>> = std::sync::Mutex::new(Vec::new());
 static INTERRUPT_HANDLER: std::sync::OnceLock<std::result::Result<(), String>> = std::sync::OnceLock::new();
 
 /// Routes SIGINT/SIGTERM into a loop's channel, so every wait ends on it.
 /// The process-wide handler is installed once; each call adds a channel.
-pub fn interrupt_into(tx: flume::Sender<Inbound>) -> Result<()> {
-    INTERRUPT_TARGETS.lock().map_err(|_| NetError::Interrupt("interrupt targets poisoned".into()))?.push(tx);
+pub fn interrupt_into(tx: &Inflow) -> Result<()> {
+    INTERRUPT_TARGETS.lock().map_err(|_| NetError::Interrupt("interrupt targets poisoned".into()))?.push(tx.clone());
     INTERRUPT_HANDLER
         .get_or_init(|| {
             ctrlc::set_handler(|| {
                 if let Ok(targets) = INTERRUPT_TARGETS.lock() {
                     for t in targets.iter() {
-                        let _ = t.send(Inbound::Interrupted);
+                        t.control(Inbound::Interrupted);
                     }
                 }
             })

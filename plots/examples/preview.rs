@@ -20,7 +20,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let (s, _) = Scenario::parse(&std::fs::read_to_string(f)?, &[])?;
         let core = fly_in_process(&s)?;
         let policy = s.params.policy.as_str();
-        for p in plot_run(&out.join(&s.name), &s, core.rows(), core.samples(), policy)? {
+        for p in plot_run(&out.join(&s.name), &s, core.rows(), core.samples(), 1, policy)? {
             println!("{}", p.display());
         }
     }

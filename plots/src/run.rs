@@ -14,20 +14,23 @@ use uavca_common::record::TrajectoryRow;
 use uavca_common::Scenario;
 
 /// Writes `trajectories.{png,svg}`, `distance.{png,svg}` and `safety.{png,svg}`
-/// into `dir` (created if missing); returns the paths written.
+/// into `dir` (created if missing); returns the paths written. `stride`: the
+/// ticks between kept samples of a thinned run (1 for every tick); a longer
+/// gap breaks a curve.
 pub fn plot_run(
     dir: &Path,
     scenario: &Scenario,
     rows: &[TrajectoryRow],
     samples: &[Sample],
+    stride: u64,
     policy_label: &str,
 ) -> Result<Vec<PathBuf>, PlotError> {
     create_dir(dir, dir)?;
     let vehicles = Vehicles::new(scenario, rows, samples);
     let head = format!("{} · policy {}", scenario.name, policy_label);
     let mut written = write_both(&dir.join("trajectories"), &trajectories(&head, scenario, &vehicles, rows, samples))?;
-    written.extend(write_both(&dir.join("distance"), &distance(&head, scenario, &vehicles, samples))?);
-    written.extend(write_both(&dir.join("safety"), &safety(&head, &vehicles, samples))?);
+    written.extend(write_both(&dir.join("distance"), &distance(&head, scenario, &vehicles, samples, stride))?);
+    written.extend(write_both(&dir.join("safety"), &safety(&head, &vehicles, samples, stride))?);
     Ok(written)
 }
 
@@ -105,7 +108,7 @@ fn closest_approach(id: u32, rows: &[TrajectoryRow], samples: &[Sample]) -> Opti
 
 /// `(t, value)` polylines of one vehicle, broken where the value is not
 /// finite or the vehicle was absent.
-fn time_segments(samples: &[&Sample], value: impl Fn(&Sample) -> f64) -> Vec<Vec<(f64, f64)>> {
+fn time_segments(samples: &[&Sample], stride: u64, value: impl Fn(&Sample) -> f64) -> Vec<Vec<(f64, f64)>> {
     // A lone finite sample becomes a zero-length segment, so it still shows where it is.
     fn flush(out: &mut Vec<Vec<(f64, f64)>>, current: &mut Vec<(f64, f64)>) {
         match current.len() {
@@ -120,7 +123,7 @@ fn time_segments(samples: &[&Sample], value: impl Fn(&Sample) -> f64) -> Vec<Vec
     let mut last_tick = None;
     for s in samples {
         let v = value(s);
-        let contiguous = last_tick.is_some_and(|t: u64| s.tick == t + 1);
+        let contiguous = last_tick.is_some_and(|t: u64| s.tick > t && s.tick <= t + stride);
         if !v.is_finite() || !contiguous {
             flush(&mut out, &mut current);
         }
@@ -143,7 +146,12 @@ fn time_range(samples: &[Sample], scenario_duration: f64) -> (f64, f64) {
     }
 }
 
-fn time_curves(vehicles: &Vehicles, samples: &[Sample], value: impl Fn(&Sample) -> f64 + Copy) -> Vec<Curve> {
+fn time_curves(
+    vehicles: &Vehicles,
+    samples: &[Sample],
+    stride: u64,
+    value: impl Fn(&Sample) -> f64 + Copy,
+) -> Vec<Curve> {
     let by = samples_by_id(samples);
     vehicles
         .list
@@ -155,7 +163,7 @@ fn time_curves(vehicles: &Vehicles, samples: &[Sample], value: impl Fn(&Sample) 
                 color: v.color,
                 stroke: v.stroke(),
                 width: 2,
-                segments: time_segments(s, value),
+                segments: time_segments(s, stride, value),
                 markers: false,
                 errors: Vec::new(),
             })
@@ -164,7 +172,7 @@ fn time_curves(vehicles: &Vehicles, samples: &[Sample], value: impl Fn(&Sample) 
 }
 
 /// Fig. 6/8: `d_tsd` over time, with `R_s` and the wingspan.
-fn distance(head: &str, scenario: &Scenario, vehicles: &Vehicles, samples: &[Sample]) -> LineFigure {
+fn distance(head: &str, scenario: &Scenario, vehicles: &Vehicles, samples: &[Sample], stride: u64) -> LineFigure {
     let p = &scenario.params;
     let finite = samples.iter().map(|s| s.d_tsd).filter(|d| d.is_finite());
     let (lo, hi) = finite.fold((0.0f64, p.r_safe.max(p.wingspan)), |(lo, hi), d| (lo.min(d), hi.max(d)));
@@ -175,7 +183,7 @@ fn distance(head: &str, scenario: &Scenario, vehicles: &Vehicles, samples: &[Sam
         y_label: "shortest distance d_tsd [m]".into(),
         x_range: time_range(samples, scenario.sim.duration),
         y_range,
-        curves: time_curves(vehicles, samples, |s| s.d_tsd),
+        curves: time_curves(vehicles, samples, stride, |s| s.d_tsd),
         hlines: vec![
             HLine { label: format!("R_s = {} m", p.r_safe), y: p.r_safe, color: BLACK, stroke: Stroke::Dashed },
             HLine {
@@ -204,7 +212,7 @@ fn safety_cap(values: &mut [f64]) -> Option<f64> {
 }
 
 /// `eta_sf` over time.
-fn safety(head: &str, vehicles: &Vehicles, samples: &[Sample]) -> LineFigure {
+fn safety(head: &str, vehicles: &Vehicles, samples: &[Sample], stride: u64) -> LineFigure {
     let mut values: Vec<f64> = samples.iter().map(|s| s.eta_sf).filter(|v| v.is_finite()).collect();
     let lo = values.iter().copied().fold(0.0f64, f64::min);
     let max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -221,7 +229,7 @@ fn safety(head: &str, vehicles: &Vehicles, samples: &[Sample]) -> LineFigure {
         y_label: "safety value η_sf [s]".into(),
         x_range: time_range(samples, 0.0),
         y_range,
-        curves: time_curves(vehicles, samples, |s| s.eta_sf),
+        curves: time_curves(vehicles, samples, stride, |s| s.eta_sf),
         hlines: Vec::new(),
         notes,
     }
@@ -429,7 +437,7 @@ mod tests {
         let s = |tick: u64, v: f64| Sample { tick, t: tick as f64, id: 0, d_tsd: v, eta_sf: v, nearest: None };
         let all = [s(0, 1.0), s(1, 2.0), s(2, f64::INFINITY), s(3, 3.0), s(4, 4.0), s(7, 5.0), s(8, 6.0)];
         let refs: Vec<&Sample> = all.iter().collect();
-        let segs = time_segments(&refs, |s| s.d_tsd);
+        let segs = time_segments(&refs, 1, |s| s.d_tsd);
         assert_eq!(
             segs,
             vec![vec![(0.0, 1.0), (1.0, 2.0)], vec![(3.0, 3.0), (4.0, 4.0)], vec![(7.0, 5.0), (8.0, 6.0)]]

@@ -76,7 +76,7 @@ fn paper_5_1_writes_three_plots_with_intruders_and_obstacles() {
     let (s, rows, samples) = run("paper-5.1");
     assert!(!s.intruders.is_empty() && !s.obstacles.is_empty());
     let dir = TempDir::new("5.1");
-    let written = plot_run(&dir.0, &s, &rows, &samples, "paper").unwrap();
+    let written = plot_run(&dir.0, &s, &rows, &samples, 1, "paper").unwrap();
     let names: Vec<String> = written.iter().map(|p| p.file_name().unwrap().to_string_lossy().into_owned()).collect();
     assert_eq!(
         names,
@@ -117,8 +117,8 @@ fn paper_5_2_writes_three_plots_and_overwrites() {
     let (s, rows, samples) = run("paper-5.2");
     let dir = TempDir::new("5.2");
     let nested = dir.0.join("run").join("plots");
-    let first = plot_run(&nested, &s, &rows, &samples, "paper").unwrap();
-    let second = plot_run(&nested, &s, &rows, &samples, "paper").unwrap();
+    let first = plot_run(&nested, &s, &rows, &samples, 1, "paper").unwrap();
+    let second = plot_run(&nested, &s, &rows, &samples, 1, "paper").unwrap();
     assert_eq!(first, second);
     for p in &second {
         if p.extension().unwrap() == "png" {
@@ -133,7 +133,7 @@ fn paper_5_2_writes_three_plots_and_overwrites() {
 fn empty_records_still_plot() {
     let (s, _, _) = run("paper-5.2");
     let dir = TempDir::new("empty");
-    let written = plot_run(&dir.0, &s, &[], &[], "none").unwrap();
+    let written = plot_run(&dir.0, &s, &[], &[], 1, "none").unwrap();
     assert_eq!(written.len(), 6);
     for p in written.iter().filter(|p| p.extension().unwrap() == "svg") {
         check_svg(p, &["paper-5.2 · policy none"]);
@@ -180,6 +180,6 @@ fn errors_name_the_file() {
     assert!(matches!(e, PlotError::CreateDir { .. }));
     assert!(e.to_string().contains("not-a-dir"), "{e}");
     let (s, rows, samples) = run("paper-5.2");
-    let e = plot_run(&file, &s, &rows, &samples, "paper").unwrap_err();
+    let e = plot_run(&file, &s, &rows, &samples, 1, "paper").unwrap_err();
     assert!(e.to_string().contains("not-a-dir"), "{e}");
 }

@@ -113,6 +113,11 @@ impl Proc {
         }
     }
 
+    /// Is the process still running? (An exit is kept for [`Proc::wait_exit`].)
+    pub fn running(&mut self) -> bool {
+        self.child.as_mut().is_some_and(|c| matches!(c.try_wait(), Ok(None)))
+    }
+
     pub fn kill(&mut self) {
         if let Some(mut c) = self.child.take() {
             let _ = c.kill();
@@ -129,20 +134,31 @@ impl Drop for Proc {
 
 /// Live processes whose command line contains every one of `needles`.
 pub fn count_processes(needles: &[&str]) -> usize {
-    let mut n = 0;
+    pids_of(needles).len()
+}
+
+/// The pids of live (not zombie) processes whose command line contains every one of `needles`.
+pub fn pids_of(needles: &[&str]) -> Vec<u32> {
+    let mut pids = Vec::new();
     for entry in std::fs::read_dir("/proc").unwrap().flatten() {
-        if !entry.file_name().to_string_lossy().chars().all(|c| c.is_ascii_digit()) {
-            continue;
-        }
+        let Ok(pid) = entry.file_name().to_string_lossy().parse::<u32>() else { continue };
         let Ok(raw) = std::fs::read(entry.path().join("cmdline")) else { continue };
         let cmdline = String::from_utf8_lossy(&raw).replace('\0', " ");
         let stat = std::fs::read_to_string(entry.path().join("stat")).unwrap_or_default();
         let zombie = stat.rsplit(')').next().is_some_and(|rest| rest.trim_start().starts_with('Z'));
         if !zombie && needles.iter().all(|n| cmdline.contains(n)) {
-            n += 1;
+            pids.push(pid);
         }
     }
-    n
+    pids
+}
+
+/// A process's resident set size [bytes], if it is still there.
+pub fn rss_bytes(pid: u32) -> Option<u64> {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmRSS:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
 }
 
 /// Polls `check` until it holds or `timeout` passes.

@@ -22,9 +22,12 @@ pub struct ScenarioArgs {
     /// Override a scenario key, e.g. `--set params.policy=none --set link.delay=0.05`.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub overrides: Vec<String>,
-    /// Run folder to write (default: a new folder under runs/).
+    /// Run folder to write (default: a new folder under runs/). An existing non-empty folder is refused.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Replace the run folder already at --out (only a folder holding a scenario.toml).
+    #[arg(long, requires = "out")]
+    pub force: bool,
     /// Write the MCAP log (Foxglove) here instead of run.mcap in the run folder.
     #[arg(long)]
     pub mcap: Option<PathBuf>,
@@ -156,6 +159,11 @@ pub enum Command {
         /// Runs in parallel (default: the number of cores).
         #[arg(long)]
         jobs: Option<usize>,
+    },
+    /// Rebuild summary.json of a run folder from its rows on disk (e.g. after the world was killed).
+    Summarize {
+        /// The run folder (scenario.toml, trajectory.csv, events.csv).
+        dir: PathBuf,
     },
     /// Regenerate RESULTS.md and its figures (results/) from the shipped scenarios.
     Report {

@@ -1,7 +1,7 @@
 //! `uavca-world run` and `serve`: the world with agent processes over Zenoh.
 
 use crate::net_world::{Attach, WorldNet};
-use crate::output::{write_run, RunOutput};
+use crate::output::{RunFolder, RunOutput};
 use crate::procs::Agents;
 use crate::security::Security;
 use crate::zenoh_transport::ZenohTransport;
@@ -12,7 +12,7 @@ use uavca_common::acl::{access_control, WorldSeat};
 use uavca_common::keys::Keys;
 use uavca_common::link::nanos;
 use uavca_common::scenario::LinkMode;
-use uavca_common::tick_loop::{run_ticks, Pace};
+use uavca_common::tick_loop::{run_ticks_into, FleetAbort, Pace};
 use uavca_common::world_core::WorldCore;
 use uavca_common::Scenario;
 use uavca_net::Who;
@@ -61,12 +61,23 @@ pub fn fly_distributed(scenario: &Scenario, dir: &Path, setup: RunSetup<'_>) -> 
     let deadline = Instant::now() + setup.join_timeout;
     net.wait_roster(deadline, core.drops_mut(), || agents.as_mut().map_or(Ok(()), |a| a.check()))?;
     tracing::info!(run = setup.run, "roster complete; starting");
+    let mut folder = RunFolder::create(dir, scenario, setup.mcap.as_deref())?;
     let started = Instant::now();
-    let flown = run_ticks(&mut core, &mut ZenohTransport::new(&mut net), pace);
+    let flown = run_ticks_into(&mut core, &mut ZenohTransport::new(&mut net), pace, &mut folder);
     let wall = started.elapsed().as_secs_f64();
     // Tell the agents, whatever happened; an aborted run still says goodbye.
     let ended = net.end_run();
-    flown.map_err(|e| anyhow!("{e}"))?;
+    if let Err(e) = flown {
+        // Keep what was flown: the summary says the run stopped, and why
+        // (unless the records themselves could not be written).
+        if matches!(e, FleetAbort::Record(_)) {
+            return Err(anyhow!("{e}"));
+        }
+        if let Err(also) = folder.stop(&mut core, "run", wall, &e.to_string()) {
+            tracing::warn!("the stopped run's folder is incomplete: {also:#}");
+        }
+        return Err(anyhow!("{e}"));
+    }
     ended?;
     if let Some(a) = agents.take() {
         let failed = a.finish(Duration::from_secs(10));
@@ -74,5 +85,5 @@ pub fn fly_distributed(scenario: &Scenario, dir: &Path, setup: RunSetup<'_>) -> 
             tracing::warn!("agents of vehicles {failed:?} did not exit cleanly");
         }
     }
-    write_run(dir, &core, "run", wall, setup.mcap.as_deref())
+    folder.finish(&mut core, "run", wall)
 }

@@ -19,6 +19,7 @@ pub mod router;
 pub mod scenario_file;
 pub mod security;
 pub mod sim;
+pub mod summarize;
 pub mod sweep;
 pub mod table;
 pub mod zenoh_transport;
@@ -67,7 +68,7 @@ fn fly_distributed(
         mcap: args.mcap.clone(),
         security,
     };
-    let dir = output::run_dir(args.out.as_deref(), &scenario.name, "run")?;
+    let dir = output::run_dir(args.out.as_deref(), &scenario.name, "run", args.force)?;
     let out = distributed::fly_distributed(&scenario, &dir, setup)?;
     print!("{}", table::render(&out.summary));
     println!("run folder: {}", out.dir.display());
@@ -114,7 +115,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Sim(args) => {
             let scenario = scenario_file::load(&args.scenario, &args.overrides)?;
             uavca_common::virtual_fleet::check_flyable(&scenario)?;
-            let dir = output::run_dir(args.out.as_deref(), &scenario.name, "sim")?;
+            let dir = output::run_dir(args.out.as_deref(), &scenario.name, "sim", args.force)?;
             let out = sim::simulate(&scenario, &dir, args.mcap.as_deref())?;
             print!("{}", table::render(&out.summary));
             println!("run folder: {}", out.dir.display());
@@ -158,6 +159,12 @@ pub fn run(cli: Cli) -> Result<()> {
             let b = bench::bench(&repo, &out, quick, jobs)?;
             println!("{}", b.table);
             println!("runs: {}", b.csv.display());
+            Ok(())
+        }
+        Command::Summarize { dir } => {
+            let summary = summarize::summarize(&dir)?;
+            print!("{}", table::render(&summary));
+            println!("rebuilt {}", dir.join("summary.json").display());
             Ok(())
         }
         Command::Report { repo, quick } => {

@@ -5,10 +5,12 @@
 use anyhow::{Context, Result};
 use serde::Serialize;
 use std::collections::BTreeMap;
+use std::fs::File;
 use std::io::BufWriter;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use uavca_common::modes::Mode;
 use uavca_common::record::{EventRow, TrajectoryRow};
+use uavca_common::Scenario;
 
 const STATE_SCHEMA: &str = r#"{"type":"object","title":"uavca.VehicleState","properties":{"tick":{"type":"integer"},"t":{"type":"number","description":"sim time [s]"},"id":{"type":"integer"},"x":{"type":"number","description":"[m]"},"y":{"type":"number","description":"[m]"},"psi":{"type":"number","description":"heading [rad]"},"v":{"type":"number","description":"speed [m/s]"}}}"#;
 const COMMAND_SCHEMA: &str = r#"{"type":"object","title":"uavca.Command","properties":{"tick":{"type":"integer"},"t":{"type":"number"},"id":{"type":"integer"},"omega":{"type":"number","description":"turn rate after saturation [rad/s]"},"v":{"type":"number","description":"[m/s]"}}}"#;
@@ -67,12 +69,52 @@ pub fn mode_topic(id: u32) -> String {
 }
 pub const EVENTS_TOPIC: &str = "/events";
 
-struct Log<W: std::io::Write + std::io::Seek> {
-    w: mcap::Writer<W>,
+/// The MCAP log of one run, written as the run flies: messages go into chunks
+/// that [`McapLog::flush`] closes and writes out, so a killed run leaves every
+/// flushed chunk readable (`mcap recover` restores the index a clean end writes).
+pub struct McapLog {
+    path: PathBuf,
+    w: mcap::Writer<BufWriter<File>>,
     seq: u32,
+    channels: BTreeMap<u32, (u16, u16, u16)>,
+    events: u16,
+    last_mode: BTreeMap<u32, Mode>,
 }
 
-impl<W: std::io::Write + std::io::Seek> Log<W> {
+impl McapLog {
+    /// Starts the log at `path` with a channel set for every vehicle and intruder of `scenario`.
+    pub fn create(path: &Path, scenario: &Scenario) -> Result<Self> {
+        let file = File::create(path).with_context(|| format!("creating {}", path.display()))?;
+        let options = mcap::WriteOptions::new()
+            .compression(None)
+            .profile("")
+            .library(concat!("uavca ", env!("CARGO_PKG_VERSION")));
+        let mut w =
+            options.create(BufWriter::new(file)).with_context(|| format!("starting MCAP file {}", path.display()))?;
+        let mut schema = |name: &str, text: &str| w.add_schema(name, "jsonschema", text.as_bytes());
+        let (s_state, s_cmd, s_mode, s_event) = (
+            schema("uavca.VehicleState", STATE_SCHEMA)?,
+            schema("uavca.Command", COMMAND_SCHEMA)?,
+            schema("uavca.Mode", MODE_SCHEMA)?,
+            schema("uavca.Event", EVENT_SCHEMA)?,
+        );
+        let meta = BTreeMap::from([("scenario".to_string(), scenario.name.clone())]);
+        let mut ids = scenario.vehicle_ids();
+        ids.extend(scenario.intruders.iter().map(|t| t.id));
+        ids.sort_unstable();
+        let mut channels = BTreeMap::new();
+        for id in ids {
+            let c = (
+                w.add_channel(s_state, &state_topic(id), "json", &meta)?,
+                w.add_channel(s_cmd, &command_topic(id), "json", &meta)?,
+                w.add_channel(s_mode, &mode_topic(id), "json", &meta)?,
+            );
+            channels.insert(id, c);
+        }
+        let events = w.add_channel(s_event, EVENTS_TOPIC, "json", &meta)?;
+        Ok(McapLog { path: path.to_path_buf(), w, seq: 0, channels, events, last_mode: BTreeMap::new() })
+    }
+
     fn put(&mut self, channel: u16, t: f64, msg: &impl Serialize) -> Result<()> {
         let data = serde_json::to_vec(msg).context("encoding an MCAP message")?;
         self.seq += 1;
@@ -82,65 +124,45 @@ impl<W: std::io::Write + std::io::Seek> Log<W> {
             log_time: nanos(t),
             publish_time: nanos(t),
         };
-        self.w.write_to_known_channel(&header, &data).context("writing an MCAP message")
+        self.w.write_to_known_channel(&header, &data).with_context(|| format!("writing {}", self.path.display()))
     }
-}
 
-/// Writes the log of a run to `path`.
-pub fn write_mcap(path: &Path, scenario_name: &str, rows: &[TrajectoryRow], events: &[EventRow]) -> Result<()> {
-    let file = std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
-    let options =
-        mcap::WriteOptions::new().compression(None).profile("").library(concat!("uavca ", env!("CARGO_PKG_VERSION")));
-    let w = options.create(BufWriter::new(file)).with_context(|| format!("starting MCAP file {}", path.display()))?;
-    let mut log = Log { w, seq: 0 };
-    let schema = |log: &mut Log<_>, name: &str, text: &str| log.w.add_schema(name, "jsonschema", text.as_bytes());
-    let s_state = schema(&mut log, "uavca.VehicleState", STATE_SCHEMA)?;
-    let s_cmd = schema(&mut log, "uavca.Command", COMMAND_SCHEMA)?;
-    let s_mode = schema(&mut log, "uavca.Mode", MODE_SCHEMA)?;
-    let s_event = schema(&mut log, "uavca.Event", EVENT_SCHEMA)?;
-    let meta = BTreeMap::from([("scenario".to_string(), scenario_name.to_string())]);
-    let mut channels: BTreeMap<u32, (u16, u16, u16)> = BTreeMap::new();
-    for r in rows {
-        if let std::collections::btree_map::Entry::Vacant(slot) = channels.entry(r.id) {
-            let c = (
-                log.w.add_channel(s_state, &state_topic(r.id), "json", &meta)?,
-                log.w.add_channel(s_cmd, &command_topic(r.id), "json", &meta)?,
-                log.w.add_channel(s_mode, &mode_topic(r.id), "json", &meta)?,
-            );
-            slot.insert(c);
+    /// Logs whole ticks: each tick's rows, then its events.
+    pub fn put_records(&mut self, rows: &[TrajectoryRow], events: &[EventRow]) -> Result<()> {
+        let mut ev = events.iter().peekable();
+        for r in rows {
+            while let Some(e) = ev.next_if(|e| e.tick < r.tick) {
+                self.put_event(e)?;
+            }
+            let Some(&(cs, cc, cm)) = self.channels.get(&r.id) else { continue };
+            let k = &r.kin;
+            self.put(cs, r.t, &StateMsg { tick: r.tick, t: r.t, id: r.id, x: k.x, y: k.y, psi: k.psi, v: k.v })?;
+            self.put(cc, r.t, &CommandMsg { tick: r.tick, t: r.t, id: r.id, omega: r.omega, v: k.v })?;
+            if self.last_mode.insert(r.id, r.mode) != Some(r.mode) {
+                let danger = r.mode == Mode::Danger;
+                self.put(cm, r.t, &ModeMsg { tick: r.tick, t: r.t, id: r.id, mode: r.mode.as_str(), danger })?;
+            }
         }
-    }
-    let c_events = log.w.add_channel(s_event, EVENTS_TOPIC, "json", &meta)?;
-    // Messages in time order: the rows (sorted by tick), with the events of each tick after its rows.
-    let mut last_mode: BTreeMap<u32, Mode> = BTreeMap::new();
-    let mut ev = events.iter().peekable();
-    for r in rows {
-        while let Some(e) = ev.next_if(|e| e.tick < r.tick) {
-            log.put(
-                c_events,
-                e.t,
-                &EventMsg { tick: e.tick, t: e.t, id: e.id, kind: e.kind.as_str(), other: &e.other, detail: &e.detail },
-            )?;
+        for e in ev {
+            self.put_event(e)?;
         }
-        let (cs, cc, cm) = channels[&r.id];
-        let k = &r.kin;
-        log.put(cs, r.t, &StateMsg { tick: r.tick, t: r.t, id: r.id, x: k.x, y: k.y, psi: k.psi, v: k.v })?;
-        log.put(cc, r.t, &CommandMsg { tick: r.tick, t: r.t, id: r.id, omega: r.omega, v: k.v })?;
-        if last_mode.insert(r.id, r.mode) != Some(r.mode) {
-            log.put(
-                cm,
-                r.t,
-                &ModeMsg { tick: r.tick, t: r.t, id: r.id, mode: r.mode.as_str(), danger: r.mode == Mode::Danger },
-            )?;
-        }
+        Ok(())
     }
-    for e in ev {
-        log.put(
-            c_events,
-            e.t,
-            &EventMsg { tick: e.tick, t: e.t, id: e.id, kind: e.kind.as_str(), other: &e.other, detail: &e.detail },
-        )?;
+
+    fn put_event(&mut self, e: &EventRow) -> Result<()> {
+        let msg =
+            EventMsg { tick: e.tick, t: e.t, id: e.id, kind: e.kind.as_str(), other: &e.other, detail: &e.detail };
+        self.put(self.events, e.t, &msg)
     }
-    log.w.finish().with_context(|| format!("finishing MCAP file {}", path.display()))?;
-    Ok(())
+
+    /// Closes the current chunk and writes it to disk.
+    pub fn flush(&mut self) -> Result<()> {
+        self.w.flush().with_context(|| format!("writing {}", self.path.display()))
+    }
+
+    /// Writes the summary and index sections: the file is complete.
+    pub fn finish(mut self) -> Result<()> {
+        self.w.finish().with_context(|| format!("finishing MCAP file {}", self.path.display()))?;
+        Ok(())
+    }
 }

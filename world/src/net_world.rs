@@ -47,7 +47,7 @@ pub struct WorldNet {
     pub session: Session,
     pub keys: Keys,
     pub attach: Attach,
-    rx: flume::Receiver<Inbound>,
+    rx: net::Outflow,
     _subs: Vec<Subscriber<()>>,
     _queryable: zenoh::query::Queryable<()>,
     _token: zenoh::liveliness::LivelinessToken,
@@ -71,22 +71,20 @@ impl WorldNet {
             Attach::Connect(ep) => (net::client_config(ep, options)?, ep.clone()),
         };
         let session = net::open_within(config, std::time::Duration::from_secs(30), &what)?;
-        let (tx, rx) = flume::unbounded();
-        net::interrupt_into(tx.clone())?;
+        let (tx, rx) = net::inflow();
+        net::interrupt_into(&tx)?;
         let manifest = encode(&Message::Manifest(Manifest { run: run.to_string(), scenario_toml: scenario.to_toml() }));
         // The callback only hands the query over; `next` replies (callbacks never block).
         let query_tx = tx.clone();
         let queryable = session
             .declare_queryable(keys.manifest())
-            .callback(move |query| {
-                let _ = query_tx.send(Inbound::Query(query));
-            })
+            .callback(move |query| query_tx.query(query))
             .wait()
             .map_err(|e| anyhow!("declaring the manifest queryable {}: {e}", keys.manifest()))?;
         let subs = vec![
-            net::forward(&session, &keys.state_all(), tx.clone())?,
-            net::forward(&session, &keys.cmd_all(), tx.clone())?,
-            net::forward_liveliness(&session, &keys.alive_all(), tx)?,
+            net::forward(&session, &keys.state_all(), &tx)?,
+            net::forward(&session, &keys.cmd_all(), &tx)?,
+            net::forward_liveliness(&session, &keys.alive_all(), &tx)?,
         ];
         let token = session
             .liveliness()
@@ -152,10 +150,9 @@ impl WorldNet {
             if Instant::now() >= deadline {
                 return Ok(None);
             }
-            let inbound = match self.rx.recv_deadline(deadline) {
-                Ok(i) => i,
-                Err(_) => return Ok(None),
-            };
+            let inbound = self.rx.recv_deadline(deadline);
+            count_refused(&self.rx, drops);
+            let Some(inbound) = inbound else { return Ok(None) };
             match inbound {
                 Inbound::Interrupted => return Err(FleetAbort::Interrupted),
                 Inbound::Query(query) => {
@@ -286,4 +283,9 @@ fn abort(e: net::NetError) -> FleetAbort {
         net::NetError::Publish { key, reason } => FleetAbort::Publish { what: key, reason },
         other => FleetAbort::Publish { what: "a tick message".into(), reason: other.to_string() },
     }
+}
+
+/// Counts what the bounded channel refused as the world's drops.
+fn count_refused(rx: &net::Outflow, drops: &mut DropCounts) {
+    rx.take_refused().count_into(drops);
 }

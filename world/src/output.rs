@@ -1,15 +1,40 @@
-//! The run folder (docs/MODEL.md §10): scenario, trajectory, events, metrics, summary and plots.
+//! The run folder (docs/MODEL.md §10), written as the run flies: the records
+//! of every tick are appended to `trajectory.csv`, `events.csv`,
+//! `metrics.csv` and `run.mcap` and reach the disk at least every
+//! [`FLUSH_EVERY`]; `summary.json` is written last, through a temporary file
+//! and a rename. An interrupted or failed run still gets its summary
+//! (`"completed": false`); a killed one keeps every flushed tick, and
+//! `uavca-world summarize DIR` rebuilds its summary from them.
 
-use anyhow::{Context, Result};
+use crate::mcap_log::McapLog;
+use anyhow::{bail, Context, Result};
+use std::fs::File;
+use std::io::Write;
 use std::path::{Path, PathBuf};
-use uavca_common::record::{events_csv, metrics_csv, trajectory_csv};
+use std::time::{Duration, Instant};
+use uavca_common::plot_trace::PlotTrace;
+use uavca_common::record::{
+    push_event_row, push_metric_row, push_trajectory_row, EVENTS_HEADER, METRICS_HEADER, TRAJECTORY_HEADER,
+};
 use uavca_common::summary::Summary;
-use uavca_common::world_core::WorldCore;
+use uavca_common::tick_loop::{FleetAbort, TickSink};
+use uavca_common::world_core::{Records, WorldCore};
+use uavca_common::Scenario;
+
+/// The longest wall time a flown tick waits in memory before it is on disk.
+pub const FLUSH_EVERY: Duration = Duration::from_millis(500);
+/// Buffered text beyond which the files are written out early [bytes].
+const FLUSH_BYTES: usize = 4 << 20;
 
 /// A new folder under `runs/` named after the scenario, or `out` as given.
-pub fn run_dir(out: Option<&Path>, scenario: &str, engine: &str) -> Result<PathBuf> {
+/// An existing `out` that is not empty is refused, unless `force` is set and
+/// it is a run folder (it holds a `scenario.toml`): then it is replaced.
+pub fn run_dir(out: Option<&Path>, scenario: &str, engine: &str, force: bool) -> Result<PathBuf> {
     let dir = match out {
-        Some(d) => d.to_path_buf(),
+        Some(d) => {
+            check_out(d, force)?;
+            d.to_path_buf()
+        }
         None => {
             let secs =
                 std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs()).unwrap_or(0);
@@ -27,42 +52,153 @@ pub fn run_dir(out: Option<&Path>, scenario: &str, engine: &str) -> Result<PathB
     Ok(dir)
 }
 
-fn write(dir: &Path, name: &str, text: &str) -> Result<()> {
-    let path = dir.join(name);
-    std::fs::write(&path, text).with_context(|| format!("writing {}", path.display()))
+/// Refuses to mix a new run into a folder that holds something else.
+fn check_out(dir: &Path, force: bool) -> Result<()> {
+    let Ok(mut entries) = std::fs::read_dir(dir) else { return Ok(()) };
+    if entries.next().is_none() {
+        return Ok(());
+    }
+    if !force {
+        bail!(
+            "--out {}: the folder exists and is not empty; give a new folder, or --force to replace the run folder there",
+            dir.display()
+        );
+    }
+    if !dir.join("scenario.toml").is_file() {
+        bail!(
+            "--out {} --force: the folder holds no scenario.toml, so it is not a run folder; it is left alone",
+            dir.display()
+        );
+    }
+    std::fs::remove_dir_all(dir).with_context(|| format!("removing the old run folder {}", dir.display()))
 }
 
-/// Everything a finished run leaves behind.
+/// Writes `text` to `dir/name` through a temporary file and a rename, so the
+/// file is either the old one or the whole new one.
+pub fn write_atomic(dir: &Path, name: &str, text: &str) -> Result<()> {
+    let path = dir.join(name);
+    let tmp = dir.join(format!(".{name}.tmp"));
+    std::fs::write(&tmp, text).with_context(|| format!("writing {}", tmp.display()))?;
+    std::fs::rename(&tmp, &path).with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
+}
+
+/// Writes `summary.json` atomically.
+pub fn write_summary(dir: &Path, summary: &Summary) -> Result<()> {
+    let json = serde_json::to_string_pretty(summary).context("encoding summary.json")?;
+    write_atomic(dir, "summary.json", &(json + "\n"))
+}
+
+/// One record file, appended to in whole ticks.
+struct Stream {
+    path: PathBuf,
+    file: File,
+    buf: String,
+}
+
+impl Stream {
+    fn create(path: PathBuf, header: &str) -> Result<Self> {
+        let file = File::create(&path).with_context(|| format!("creating {}", path.display()))?;
+        Ok(Stream { path, file, buf: format!("{header}\n") })
+    }
+
+    /// One `write` per flush, of whole lines: a crash leaves whole ticks behind.
+    fn flush(&mut self) -> Result<()> {
+        self.file.write_all(self.buf.as_bytes()).with_context(|| format!("writing {}", self.path.display()))?;
+        self.buf.clear();
+        Ok(())
+    }
+}
+
+/// Everything a finished (or stopped) run leaves behind.
 pub struct RunOutput {
     pub dir: PathBuf,
     pub summary: Summary,
 }
 
-/// Writes `scenario.toml` and `summary.json`.
-pub fn write_summary(dir: &Path, core: &WorldCore, summary: &Summary) -> Result<()> {
-    write(dir, "scenario.toml", &core.scenario().to_toml())?;
-    let json = serde_json::to_string_pretty(summary).context("encoding summary.json")?;
-    write(dir, "summary.json", &(json + "\n"))
+/// The run folder of one run, open while it flies.
+pub struct RunFolder {
+    dir: PathBuf,
+    scenario: Scenario,
+    trajectory: Stream,
+    events: Stream,
+    metrics: Stream,
+    mcap: McapLog,
+    trace: PlotTrace,
+    flushed: Instant,
 }
 
-/// Writes the run folder from a finished world; the MCAP log goes to `mcap`
-/// if given, else to `run.mcap` in the folder.
-pub fn write_run(
-    dir: &Path,
-    core: &WorldCore,
-    engine: &str,
-    wall_seconds: f64,
-    mcap: Option<&Path>,
-) -> Result<RunOutput> {
-    let summary = Summary::new(core, engine, wall_seconds);
-    write_summary(dir, core, &summary)?;
-    write(dir, "trajectory.csv", &trajectory_csv(core.rows()))?;
-    write(dir, "events.csv", &events_csv(core.events()))?;
-    write(dir, "metrics.csv", &metrics_csv(core.samples()))?;
-    let mcap_path = mcap.map(Path::to_path_buf).unwrap_or_else(|| dir.join("run.mcap"));
-    let scenario = core.scenario();
-    crate::mcap_log::write_mcap(&mcap_path, &scenario.name, core.rows(), core.events())?;
-    uavca_plots::plot_run(dir, scenario, core.rows(), core.samples(), scenario.params.policy.as_str())
-        .context("plotting the run")?;
-    Ok(RunOutput { dir: dir.to_path_buf(), summary })
+impl RunFolder {
+    /// Opens the folder's files and writes `scenario.toml`, the run as it will fly;
+    /// the MCAP log goes to `mcap` if given, else to `run.mcap` in the folder.
+    pub fn create(dir: &Path, scenario: &Scenario, mcap: Option<&Path>) -> Result<Self> {
+        write_atomic(dir, "scenario.toml", &scenario.to_toml())?;
+        let mcap_path = mcap.map(Path::to_path_buf).unwrap_or_else(|| dir.join("run.mcap"));
+        Ok(RunFolder {
+            dir: dir.to_path_buf(),
+            scenario: scenario.clone(),
+            trajectory: Stream::create(dir.join("trajectory.csv"), TRAJECTORY_HEADER)?,
+            events: Stream::create(dir.join("events.csv"), EVENTS_HEADER)?,
+            metrics: Stream::create(dir.join("metrics.csv"), METRICS_HEADER)?,
+            mcap: McapLog::create(&mcap_path, scenario)?,
+            trace: PlotTrace::for_scenario(scenario),
+            flushed: Instant::now(),
+        })
+    }
+
+    /// Appends a batch of records; writes everything out when it is due.
+    fn append(&mut self, records: Records) -> Result<()> {
+        if records.is_empty() {
+            return Ok(());
+        }
+        records.rows.iter().for_each(|r| push_trajectory_row(&mut self.trajectory.buf, r));
+        records.events.iter().for_each(|e| push_event_row(&mut self.events.buf, e));
+        records.samples.iter().for_each(|s| push_metric_row(&mut self.metrics.buf, s));
+        self.mcap.put_records(&records.rows, &records.events)?;
+        self.trace.keep(&records);
+        let buffered = self.trajectory.buf.len() + self.events.buf.len() + self.metrics.buf.len();
+        if self.flushed.elapsed() >= FLUSH_EVERY || buffered >= FLUSH_BYTES {
+            self.flush()?;
+        }
+        Ok(())
+    }
+
+    fn flush(&mut self) -> Result<()> {
+        self.trajectory.flush()?;
+        self.events.flush()?;
+        self.metrics.flush()?;
+        self.mcap.flush()?;
+        self.flushed = Instant::now();
+        Ok(())
+    }
+
+    /// Writes the rest, the plots and `summary.json` for a run that flew to its end.
+    pub fn finish(self, core: &mut WorldCore, engine: &str, wall_seconds: f64) -> Result<RunOutput> {
+        self.close(core, Summary::new(core, engine, wall_seconds))
+    }
+
+    /// Like [`RunFolder::finish`] for a run that stopped early: the summary
+    /// says `"completed": false` and why.
+    pub fn stop(self, core: &mut WorldCore, engine: &str, wall_seconds: f64, why: &str) -> Result<RunOutput> {
+        core.finish();
+        self.close(core, Summary::new(core, engine, wall_seconds).stopped(why))
+    }
+
+    fn close(mut self, core: &mut WorldCore, summary: Summary) -> Result<RunOutput> {
+        self.append(core.take_records())?;
+        self.flush()?;
+        self.mcap.finish()?;
+        let stride = self.trace.stride();
+        let (rows, samples) = self.trace.finish();
+        let policy = self.scenario.params.policy.as_str();
+        uavca_plots::plot_run(&self.dir, &self.scenario, &rows, &samples, stride, policy)
+            .context("plotting the run")?;
+        write_summary(&self.dir, &summary)?;
+        Ok(RunOutput { dir: self.dir, summary })
+    }
+}
+
+impl TickSink for RunFolder {
+    fn tick_closed(&mut self, core: &mut WorldCore) -> Result<(), FleetAbort> {
+        self.append(core.take_records()).map_err(|e| FleetAbort::Record(format!("{e:#}")))
+    }
 }

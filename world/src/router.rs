@@ -3,7 +3,7 @@
 
 use anyhow::Result;
 use std::time::Duration;
-use uavca_net::{self as net, Inbound};
+use uavca_net as net;
 
 /// Routes until interrupted, or for `seconds` if given, with `options`
 /// (TLS, access control, a base config).
@@ -18,8 +18,8 @@ pub fn serve_router(listen: &str, seconds: Option<f64>, options: &net::SessionOp
         &format!("listen on {listen}"),
     )?;
     eprintln!("zenoh router listening on {listen} (Ctrl-C to stop)");
-    let (tx, rx) = flume::bounded::<Inbound>(1);
-    net::interrupt_into(tx)?;
+    let (tx, rx) = net::inflow();
+    net::interrupt_into(&tx)?;
     let _ = rx.recv_timeout(limit);
     drop(session);
     Ok(())

@@ -1,25 +1,40 @@
 //! `uavca-world sim`: the in-process reference simulator — the same tick loop
 //! as `run`, with in-process agents on a virtual clock (lockstep or realtime).
 
-use crate::output::{write_run, RunOutput};
+use crate::output::{write_summary, RunFolder, RunOutput};
 use anyhow::{Context, Result};
 use std::path::Path;
-use uavca_common::virtual_fleet::fly_in_process;
+use uavca_common::tick_loop::{FleetAbort, KeepInWorld};
+use uavca_common::virtual_fleet::fly_in_process_into;
 use uavca_common::Scenario;
 
-/// Flies a scenario in process and writes its run folder into `dir`.
+/// Flies a scenario in process and writes its run folder into `dir` as it flies.
 pub fn simulate(scenario: &Scenario, dir: &Path, mcap: Option<&Path>) -> Result<RunOutput> {
     let started = std::time::Instant::now();
-    let core = fly_in_process(scenario).context("flying in process")?;
-    write_run(dir, &core, "sim", started.elapsed().as_secs_f64(), mcap)
+    let mut folder = RunFolder::create(dir, scenario, mcap)?;
+    let (mut core, flown) = fly_in_process_into(scenario, &mut folder).context("flying in process")?;
+    let wall = started.elapsed().as_secs_f64();
+    match flown {
+        Ok(()) => folder.finish(&mut core, "sim", wall),
+        // When the records could not be written, writing the rest cannot work either.
+        Err(e @ FleetAbort::Record(_)) => Err(e).context("flying in process"),
+        Err(e) => {
+            if let Err(also) = folder.stop(&mut core, "sim", wall, &e.to_string()) {
+                tracing::warn!("the stopped run's folder is incomplete: {also:#}");
+            }
+            Err(e).context("flying in process")
+        }
+    }
 }
 
 /// Flies a scenario in process and writes only `scenario.toml` and
 /// `summary.json` (for sweeps: no trajectory, plots or log). Returns the summary.
 pub fn simulate_quiet(scenario: &Scenario, dir: &Path) -> Result<uavca_common::summary::Summary> {
     let started = std::time::Instant::now();
-    let core = fly_in_process(scenario).context("flying in process")?;
+    let (core, flown) = fly_in_process_into(scenario, &mut KeepInWorld).context("flying in process")?;
+    flown.context("flying in process")?;
     let summary = uavca_common::summary::Summary::new(&core, "sim", started.elapsed().as_secs_f64());
-    crate::output::write_summary(dir, &core, &summary)?;
+    crate::output::write_atomic(dir, "scenario.toml", &scenario.to_toml())?;
+    write_summary(dir, &summary)?;
     Ok(summary)
 }

@@ -13,10 +13,15 @@ fn num(x: f64, decimals: usize) -> String {
 /// A fixed-width table: one row per vehicle, then the run's headline.
 pub fn render(s: &Summary) -> String {
     let mut out = String::new();
+    let wall =
+        if s.wall_seconds.is_finite() { format!("{:.3} s wall", s.wall_seconds) } else { "wall time unknown".into() };
     out.push_str(&format!(
-        "{} · policy {} · {} · {} ticks ({:.2} s sim, {:.3} s wall)\n",
-        s.scenario, s.policy, s.engine, s.ticks, s.sim_time, s.wall_seconds
+        "{} · policy {} · {} · {} ticks ({:.2} s sim, {wall})\n",
+        s.scenario, s.policy, s.engine, s.ticks, s.sim_time
     ));
+    if let Some(why) = &s.stopped {
+        out.push_str(&format!("did not complete: {why}\n"));
+    }
     let header = format!(
         "{:>6} {:>5} {:>10} {:>10} {:>4} {:>8} {:>8} {:>8} {:>7}",
         "id", "kind", "min d [m]", "min η [s]", "LoS", "switches", "arrived", "t goal", "path×"
