@@ -329,7 +329,7 @@ fn a_killed_world_leaves_no_agent_behind() {
 }
 
 #[test]
-fn a_killed_agent_in_lockstep_is_noticed_at_once_and_the_run_completes() {
+fn a_killed_agent_in_lockstep_is_noticed_at_once_a_restart_takes_over_and_the_run_completes() {
     let dir = tmp("killed-agent");
     let file = dir.join("circle.toml");
     let o = output_within(world().args(["gen", "circle", "-n", "8", "--radius", "40", "--out"]).arg(&file), T);
@@ -344,6 +344,8 @@ fn a_killed_agent_in_lockstep_is_noticed_at_once_and_the_run_completes() {
     agents[3].kill();
     w.wait_line("agent of vehicle 3 left", T);
     let noticed = killed.elapsed();
+    // A new agent for the same id takes the vehicle over, mid-run.
+    agents.push(agent(3, &ep, run));
     let (status, out) = w.wait_exit(T);
     assert!(status.success(), "{out}");
     let s = summary(&dir.join("run"));
@@ -378,6 +380,22 @@ fn a_killed_agent_in_lockstep_is_noticed_at_once_and_the_run_completes() {
         (prefix(read(&dir.join("run"), "trajectory.csv")), prefix(read(&sim_dir, "trajectory.csv")));
     assert!(flown.len() > 8 * 200, "the kill came after tick 300: {} rows before it", flown.len());
     assert!(flown == reference, "the flight before the kill differs from the reference");
+    // The restart was admitted, and from then on vehicle 3 was flown by it: it answered its ticks.
+    let joined: Vec<u64> = events
+        .lines()
+        .filter(|l| l.contains(",3,agent_joined,"))
+        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(joined.len(), 2, "the restarted agent was admitted: {joined:?}");
+    let missing_after: usize = events
+        .lines()
+        .filter(|l| l.contains(",3,command_missing,"))
+        .filter(|l| l.split(',').next().unwrap().parse::<u64>().unwrap() > joined[1])
+        .count();
+    assert_eq!(missing_after, 0, "the restarted agent answers every tick");
+    let restarted = agents.last_mut().unwrap();
+    let (status, out) = restarted.wait_exit(T);
+    assert!(status.success(), "the restarted agent flew to the end of the run:\n{out}");
     for a in &mut agents {
         a.kill();
     }

@@ -13,6 +13,8 @@ struct Hosts {
     world: String,
     agents: String,
     world_ip: String,
+    /// The world's end of the veth pair: setting it down cuts the link.
+    world_if: String,
 }
 
 impl Hosts {
@@ -22,7 +24,12 @@ impl Hosts {
         let (world, agents) = (format!("uavca-w{pid}-{tag}"), format!("uavca-a{pid}-{tag}"));
         let (vw, va) = (format!("uvw{}{tag}", pid % 100_000), format!("uva{}{tag}", pid % 100_000));
         let (a, b) = (200 + pid % 50, ((pid / 50) % 25) * 10 + tag);
-        let hosts = Hosts { world: world.clone(), agents: agents.clone(), world_ip: format!("10.{a}.{b}.1") };
+        let hosts = Hosts {
+            world: world.clone(),
+            agents: agents.clone(),
+            world_ip: format!("10.{a}.{b}.1"),
+            world_if: vw.clone(),
+        };
         let steps: Vec<Vec<String>> = vec![
             vec!["netns".into(), "add".into(), world.clone()],
             vec!["netns".into(), "add".into(), agents.clone()],
@@ -212,4 +219,56 @@ fn direct_link_across_hosts_flies_in_realtime() {
     assert!(s["commands"]["missing"].as_u64().unwrap() * 10 < ticks, "{s}");
     // Avoidance worked over the real link (near-zero delay on a veth pair).
     assert!(s["min_vehicle_separation"].as_f64().unwrap() > 0.9, "{s}");
+}
+
+#[test]
+fn agents_leave_within_3_s_when_their_world_dies_behind_a_cut_link() {
+    let Some(h) = hosts_or_skip("agents_leave_within_3_s_when_their_world_dies_behind_a_cut_link", 5) else { return };
+    let dir = tmp("netns-dead-world");
+    let ep = format!("tcp/{}:7447", h.world_ip);
+    let run = "deadworld";
+    let mut serve = h.exec(&h.world, "uavca-world");
+    serve.arg("serve").arg(repo("scenarios/circle-8.toml")).args([
+        "--set",
+        "sim.clock=\"realtime\"",
+        "--set",
+        "sim.duration=60.0",
+        "--listen",
+        &ep,
+        "--insecure",
+        "--run",
+        run,
+        "--join-timeout",
+        "60",
+        "--out",
+    ]);
+    let mut w = Proc::start(serve.arg(dir.join("run")));
+    w.wait_line("serving run", T);
+    let _agents: Vec<Proc> = (0..8)
+        .map(|id| {
+            Proc::start(h.exec(&h.agents, "uavca-agent").args([
+                "--id",
+                &id.to_string(),
+                "--connect",
+                &ep,
+                "--run",
+                run,
+            ]))
+        })
+        .collect();
+    w.wait_line("tick 50", T);
+    let needles = ["uavca-agent", "--run", run];
+    assert_eq!(count_processes(&needles), 8);
+    // The link goes first, so no FIN or RST reaches the agents: only the lease can tell them.
+    let cut = Command::new("ip").args(["-n", &h.world, "link", "set", &h.world_if, "down"]).output().unwrap();
+    assert!(cut.status.success(), "{}", String::from_utf8_lossy(&cut.stderr));
+    let killed = std::time::Instant::now();
+    w.kill();
+    assert!(eventually(Duration::from_secs(15), || count_processes(&needles) == 0), "agents outlived their world");
+    let gone = killed.elapsed();
+    eprintln!(
+        "RESULT agents on another host gone {:.2} s after their world died behind a cut link (lease 2 s)",
+        gone.as_secs_f64()
+    );
+    assert!(gone < Duration::from_secs(3), "agents took {gone:?} to leave");
 }

@@ -29,6 +29,9 @@ struct Args {
     /// A zenoh config file (json5) as the base; uavca's settings go on top (see the README).
     #[arg(long, value_name = "FILE")]
     zenoh_config: Option<std::path::PathBuf>,
+    /// Seconds a silent link lives before the world counts as gone (zenoh's lease; default 2, at least 0.2).
+    #[arg(long, value_name = "SECONDS")]
+    lease: Option<f64>,
 }
 
 fn main() -> ExitCode {
@@ -44,12 +47,19 @@ fn main() -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
+    let lease = match a.lease.map(flags::lease).transpose() {
+        Ok(l) => l,
+        Err(e) => {
+            eprintln!("error: uavca-agent {}: {e}", a.id);
+            return ExitCode::FAILURE;
+        }
+    };
     let tls = a.tls.as_deref().map(|dir| uavca_net::TlsFiles::in_dir(dir, uavca_net::Who::Agent(a.id)));
     if let Some(Err(e)) = tls.as_ref().map(uavca_net::TlsFiles::check) {
         eprintln!("error: uavca-agent {}: --tls: {e}", a.id);
         return ExitCode::FAILURE;
     }
-    let session = uavca_net::SessionOptions { base: a.zenoh_config, tls, access_control: None };
+    let session = uavca_net::SessionOptions { base: a.zenoh_config, tls, access_control: None, lease };
     let cfg = uavca_agent::AgentConfig { id: a.id, connect: a.connect, run: a.run, wait, idle, session };
     let id = cfg.id;
     match uavca_agent::fly(cfg) {

@@ -13,6 +13,23 @@ pub struct BadSeconds {
     pub value: f64,
 }
 
+/// Shortest zenoh lease a flag may ask for [s]: below it, scheduling hiccups
+/// on a loaded machine end healthy links.
+pub const MIN_LEASE_SECONDS: f64 = 0.2;
+
+/// `--lease` out of range.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("--lease = {0}: expected seconds from {MIN_LEASE_SECONDS} to {MAX_SECONDS:e}")]
+pub struct BadLease(pub f64);
+
+/// `--lease SECONDS`: at least [`MIN_LEASE_SECONDS`].
+pub fn lease(value: f64) -> Result<Duration, BadLease> {
+    match seconds("lease", value) {
+        Ok(d) if value >= MIN_LEASE_SECONDS => Ok(d),
+        _ => Err(BadLease(value)),
+    }
+}
+
 /// A `--FLAG` in seconds: positive, finite, at most [`MAX_SECONDS`] (so never a panic in `Duration`).
 pub fn seconds(flag: &str, value: f64) -> Result<Duration, BadSeconds> {
     if value.is_finite() && value > 0.0 && value <= MAX_SECONDS {
@@ -25,6 +42,15 @@ pub fn seconds(flag: &str, value: f64) -> Result<Duration, BadSeconds> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_lease_below_the_floor_or_not_a_number_is_refused() {
+        assert_eq!(lease(2.0), Ok(Duration::from_secs(2)));
+        for bad in [0.1, 0.0, -1.0, f64::NAN, 1e20] {
+            let e = lease(bad).unwrap_err();
+            assert!(e.to_string().starts_with("--lease = "), "{e}");
+        }
+    }
 
     #[test]
     fn only_sane_durations_pass() {

@@ -4,6 +4,7 @@
 
 use crate::{NetError, Result};
 use std::path::{Path, PathBuf};
+use std::time::Duration;
 use zenoh::Config;
 
 /// One identity's files for mutual TLS: the CA that signed every certificate,
@@ -58,7 +59,15 @@ pub struct SessionOptions {
     pub tls: Option<TlsFiles>,
     /// A router's `access_control` block (json5), default deny.
     pub access_control: Option<String>,
+    /// How long a silent link is kept before zenoh declares its peer gone
+    /// (`transport/link/tx/lease`); `None` is [`DEFAULT_LEASE`].
+    pub lease: Option<Duration>,
 }
+
+/// The default lease: a link cut for 1 s survives it (keep-alives every
+/// lease / 4 = 0.5 s), a dead peer across hosts is noticed within 2 s
+/// (zenoh's own default is 10 s).
+pub const DEFAULT_LEASE: Duration = Duration::from_secs(2);
 
 fn insert(c: &mut Config, key: &str, value: &str) -> Result<()> {
     c.insert_json5(key, value).map_err(|e| NetError::Config {
@@ -85,10 +94,14 @@ fn base(options: &SessionOptions) -> Result<Config> {
     }
 }
 
-/// uavca's settings for every session: peers are found only through the endpoints given.
-fn common(c: &mut Config) -> Result<()> {
+/// uavca's settings for every session: peers are found only through the
+/// endpoints given; the lease decides how soon a silent peer is gone.
+fn common(c: &mut Config, options: &SessionOptions) -> Result<()> {
     insert(c, "scouting/multicast/enabled", "false")?;
-    insert(c, "scouting/gossip/enabled", "false")
+    insert(c, "scouting/gossip/enabled", "false")?;
+    let lease = options.lease.unwrap_or(DEFAULT_LEASE);
+    insert(c, "transport/link/tx/lease", &lease.as_millis().to_string())?;
+    insert(c, "transport/link/tx/keep_alive", "4")
 }
 
 /// Mutual TLS: TLS 1.3 (zenoh's only version), both sides prove who they are
@@ -112,7 +125,7 @@ pub fn client_config(endpoint: &str, options: &SessionOptions) -> Result<Config>
     insert(&mut c, "connect/endpoints", &format!("[{}]", quoted(endpoint)))?;
     insert(&mut c, "connect/timeout_ms", "-1")?;
     insert(&mut c, "connect/retry", "{ period_init_ms: 50, period_max_ms: 500, period_increase_factor: 2 }")?;
-    common(&mut c)?;
+    common(&mut c, options)?;
     if let Some(files) = &options.tls {
         tls(&mut c, files, false)?;
     }
@@ -128,7 +141,7 @@ pub fn router_config(endpoint: &str, options: &SessionOptions) -> Result<Config>
     insert(&mut c, "scouting/delay", "0")?;
     insert(&mut c, "transport/unicast/accept_pending", "1024")?;
     insert(&mut c, "transport/unicast/max_sessions", "4096")?;
-    common(&mut c)?;
+    common(&mut c, options)?;
     if let Some(files) = &options.tls {
         tls(&mut c, files, true)?;
     }

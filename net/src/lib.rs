@@ -50,7 +50,7 @@ pub type Result<T> = std::result::Result<T, NetError>;
 
 mod config;
 mod inflow;
-pub use config::{client_config, is_loopback, router_config, SessionOptions, TlsFiles, Who};
+pub use config::{client_config, is_loopback, router_config, SessionOptions, TlsFiles, Who, DEFAULT_LEASE};
 pub use inflow::{inflow, Inflow, Outflow, Refused, MAX_PAYLOAD, QUEUE_BYTES};
 
 /// Opens a session, giving up after `wait` with a message naming `what`.

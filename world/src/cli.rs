@@ -65,15 +65,20 @@ pub struct SecurityArgs {
     /// A zenoh config file (json5) as the base of this process's session; uavca's settings go on top.
     #[arg(long, value_name = "FILE")]
     pub zenoh_config: Option<PathBuf>,
+    /// Seconds a silent link lives before its peer counts as gone (zenoh's lease;
+    /// default 2, at least 0.2); spawned agents get the same.
+    #[arg(long, value_name = "SECONDS")]
+    pub lease: Option<f64>,
 }
 
 impl SecurityArgs {
-    pub fn security(&self) -> crate::security::Security {
-        crate::security::Security {
+    pub fn security(&self) -> anyhow::Result<crate::security::Security> {
+        Ok(crate::security::Security {
             tls: self.tls.clone(),
             zenoh_config: self.zenoh_config.clone(),
             insecure: self.insecure,
-        }
+            lease: self.lease.map(uavca_common::flags::lease).transpose()?,
+        })
     }
 }
 

@@ -77,7 +77,7 @@ fn fly_distributed(
 
 /// `run`: spawns the agents; `--secure` makes a fresh certificate set for this run only.
 fn run_with_agents(scenario: &ScenarioArgs, net: &NetArgs, bin: &Path, join_timeout: f64, secure: bool) -> Result<()> {
-    let mut security = net.security.security();
+    let mut security = net.security.security()?;
     let _certs = if secure {
         let ids = scenario_file::load(&scenario.scenario, &scenario.overrides)?.vehicle_ids();
         let certs = security::EphemeralCerts::new(&ids)?;
@@ -97,7 +97,7 @@ fn run_router(
     scenario: Option<&Path>,
     run: Option<&str>,
 ) -> Result<()> {
-    let security = sec.security();
+    let security = sec.security()?;
     security.check_listen(listen)?;
     let acl = match scenario {
         Some(path) => Some(acl::rules_for(&scenario_file::load(path, &[])?, run)?),
@@ -132,7 +132,7 @@ pub fn run(cli: Cli) -> Result<()> {
             run_with_agents(&scenario, &net, &bin, join_timeout, secure)
         }
         Command::Serve { scenario, net, join_timeout } => {
-            fly_distributed(&scenario, &net, None, join_timeout, net.security.security())
+            fly_distributed(&scenario, &net, None, join_timeout, net.security.security()?)
         }
         Command::Acl { scenario, overrides, tls, run, listen } => {
             let s = scenario_file::load(&scenario, &overrides)?;

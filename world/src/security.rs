@@ -16,6 +16,8 @@ pub struct Security {
     pub zenoh_config: Option<PathBuf>,
     /// Listen beyond loopback without TLS anyway.
     pub insecure: bool,
+    /// The zenoh lease of this process's links (and of the agents it spawns).
+    pub lease: Option<std::time::Duration>,
 }
 
 impl Security {
@@ -46,15 +48,19 @@ impl Security {
             None => None,
         };
         let access_control = if tls.is_some() { access_control } else { None };
-        Ok(SessionOptions { base: self.zenoh_config.clone(), tls, access_control })
+        Ok(SessionOptions { base: self.zenoh_config.clone(), tls, access_control, lease: self.lease })
     }
 
     /// The flags a spawned agent needs to join this world.
     pub fn agent_args(&self) -> Vec<OsString> {
-        match &self.tls {
-            Some(dir) => vec!["--tls".into(), dir.clone().into_os_string()],
-            None => Vec::new(),
+        let mut args = Vec::new();
+        if let Some(dir) = &self.tls {
+            args.extend(["--tls".into(), dir.clone().into_os_string()]);
         }
+        if let Some(lease) = self.lease {
+            args.extend(["--lease".into(), lease.as_secs_f64().to_string().into()]);
+        }
+        args
     }
 }
 
