@@ -84,6 +84,53 @@ impl Hosts {
     }
 }
 
+/// One more host, joined to the world's namespace by a veth pair of its own
+/// (so its link can be cut without touching the other agents').
+struct Spoke {
+    ns: String,
+    /// The world's address on this spoke's link.
+    world_ip: String,
+    /// The world's end of this spoke's veth pair.
+    world_if: String,
+}
+
+fn ip(args: &[&str]) -> Result<(), String> {
+    let out = Command::new("ip").args(args).output().map_err(|e| format!("running ip: {e}"))?;
+    if out.status.success() {
+        Ok(())
+    } else {
+        Err(format!("ip {}: {}", args.join(" "), String::from_utf8_lossy(&out.stderr).trim()))
+    }
+}
+
+impl Hosts {
+    /// A third namespace on its own link to the world (subnet `10.{a-50}.{b}.0/24`).
+    fn add_spoke(&self, tag: u32) -> Result<Spoke, String> {
+        let pid = std::process::id();
+        let ns = format!("uavca-s{pid}-{tag}");
+        let (vw, vs) = (format!("usw{}{tag}", pid % 100_000), format!("uss{}{tag}", pid % 100_000));
+        let (a, b) = (150 + pid % 50, ((pid / 50) % 25) * 10 + tag);
+        let (world_ip, spoke_ip) = (format!("10.{a}.{b}.1"), format!("10.{a}.{b}.2"));
+        let spoke = Spoke { ns: ns.clone(), world_ip: world_ip.clone(), world_if: vw.clone() };
+        ip(&["netns", "add", &ns])?;
+        ip(&["link", "add", &vw, "type", "veth", "peer", "name", &vs])?;
+        ip(&["link", "set", &vw, "netns", &self.world])?;
+        ip(&["link", "set", &vs, "netns", &ns])?;
+        ip(&["-n", &self.world, "addr", "add", &format!("{world_ip}/24"), "dev", &vw])?;
+        ip(&["-n", &ns, "addr", "add", &format!("{spoke_ip}/24"), "dev", &vs])?;
+        ip(&["-n", &self.world, "link", "set", &vw, "up"])?;
+        ip(&["-n", &ns, "link", "set", &vs, "up"])?;
+        ip(&["-n", &ns, "link", "set", "lo", "up"])?;
+        Ok(spoke)
+    }
+}
+
+impl Drop for Spoke {
+    fn drop(&mut self) {
+        let _ = Command::new("ip").args(["netns", "del", &self.ns]).output();
+    }
+}
+
 impl Drop for Hosts {
     fn drop(&mut self) {
         for ns in [&self.world, &self.agents] {
@@ -271,4 +318,103 @@ fn agents_leave_within_3_s_when_their_world_dies_behind_a_cut_link() {
         gone.as_secs_f64()
     );
     assert!(gone < Duration::from_secs(3), "agents took {gone:?} to leave");
+}
+
+/// The tick numbers of `kind` events of vehicle `id` in a run folder.
+fn event_ticks(dir: &std::path::Path, id: u32, kind: &str) -> Vec<u64> {
+    read(dir, "events.csv")
+        .lines()
+        .skip(1)
+        .filter(|l| l.split(',').nth(2) == Some(&id.to_string()) && l.split(',').nth(3) == Some(kind))
+        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .collect()
+}
+
+/// Cuts vehicle 3's agent off for 1 s in the middle of a realtime run on `link`:
+/// the link outlives the cut (lease 2 s), the gap is recorded as held
+/// commands, and the same agent process flies on when the link is back.
+fn partition(tag: u32, link: &str) {
+    let test = format!("a_1_s_partition_of_one_agent_is_survived_{link}");
+    let Some(h) = hosts_or_skip(&test, tag) else { return };
+    let lone = h.add_spoke(tag).unwrap_or_else(|e| panic!("creating the third namespace: {e}"));
+    let dir = tmp(&format!("netns-partition-{link}"));
+    let run = format!("cut{link}");
+    let mut serve = h.exec(&h.world, "uavca-world");
+    serve.arg("serve").arg(repo("scenarios/circle-8.toml")).args([
+        "--set",
+        "sim.clock=\"realtime\"",
+        "--set",
+        "sim.duration=6.0",
+        "--set",
+        &format!("link.mode=\"{link}\""),
+        "--listen",
+        "tcp/0.0.0.0:7447",
+        "--insecure",
+        "--run",
+        &run,
+        "--join-timeout",
+        "60",
+        "--out",
+    ]);
+    let mut w = Proc::start(serve.arg(dir.join("run")));
+    w.wait_line("serving run", T);
+    let agent = |ns: &str, world_ip: &str, id: u32| {
+        Proc::start(h.exec(ns, "uavca-agent").args([
+            "--id",
+            &id.to_string(),
+            "--connect",
+            &format!("tcp/{world_ip}:7447"),
+            "--run",
+            &run,
+        ]))
+    };
+    let mut agents: Vec<Proc> = (0..8)
+        .map(|id| if id == 3 { agent(&lone.ns, &lone.world_ip, id) } else { agent(&h.agents, &h.world_ip, id) })
+        .collect();
+    w.wait_line("tick 100", T);
+    ip(&["-n", &h.world, "link", "set", &lone.world_if, "down"]).unwrap();
+    let cut = std::time::Instant::now();
+    std::thread::sleep(Duration::from_secs(1));
+    ip(&["-n", &h.world, "link", "set", &lone.world_if, "up"]).unwrap();
+    let cut_for = cut.elapsed();
+    let (status, out) = w.wait_exit(T);
+    assert!(status.success(), "{out}");
+    for (id, a) in agents.iter_mut().enumerate() {
+        let (s, o) = a.wait_exit(T);
+        assert!(s.success(), "agent {id} did not fly to the end:\n{o}");
+    }
+    let run_dir = dir.join("run");
+    let held = event_ticks(&run_dir, 3, "command_missing");
+    let left = event_ticks(&run_dir, 3, "agent_left");
+    let s = summary(&run_dir);
+    let ticks = s["ticks"].as_u64().unwrap();
+    let dt = 0.01;
+    // The cut is the longest run of consecutive held ticks (a loaded machine misses a few others).
+    let (first, last) = held
+        .chunk_by(|a, b| b == &(a + 1))
+        .map(|run| (run[0], run[run.len() - 1]))
+        .max_by_key(|(a, b)| b - a)
+        .expect("the cut is recorded as held commands");
+    let gap = (last - first + 1) as f64 * dt;
+    let after = held.iter().filter(|&&k| k > last).count() as u64;
+    eprintln!(
+        "RESULT {link}: link of agent 3 cut for {:.2} s; held commands over ticks {first}..={last} ({gap:.2} s), {after} more held in the {} ticks after; agent_left {}; the same process flew on",
+        cut_for.as_secs_f64(),
+        ticks - last - 1,
+        left.len()
+    );
+    assert!(left.is_empty(), "a 1 s cut must not end the agent's session (lease 2 s): left at {left:?}");
+    assert!((0.5..3.5).contains(&gap), "the held gap ({gap:.2} s) should match the 1 s cut");
+    assert!(last + 100 < ticks, "agent 3 answered again well before the end ({last} of {ticks})");
+    assert!(after * 10 < ticks - last, "agent 3 answers again after the cut: {after} held of {}", ticks - last);
+}
+
+#[test]
+fn a_1_s_partition_of_one_agent_is_survived_relay() {
+    partition(6, "relay");
+}
+
+#[test]
+fn a_1_s_partition_of_one_agent_is_survived_direct() {
+    partition(7, "direct");
 }
