@@ -139,6 +139,11 @@ pub fn decode(bytes: &[u8]) -> Result<Message, WireError> {
         return Err(WireError::Malformed(format!("{} trailing bytes", rest.len())));
     }
     check_finite(&m)?;
+    // One encoding per message: an overlong varint (a valid value written
+    // with extra bytes) is refused, so no message has two spellings on the wire.
+    if encode(&m) != bytes {
+        return Err(WireError::Malformed("not the canonical encoding of its message".into()));
+    }
     Ok(m)
 }
 
@@ -246,5 +251,15 @@ mod tests {
             v.extend(bytes);
             let _ = decode(&v);
         }
+    }
+
+    #[test]
+    fn an_overlong_varint_is_refused() {
+        // Found by the wire_decode fuzz target: 0xff 0x00 is 127 written in two bytes.
+        let canonical = [PROTOCOL_VERSION, 5, 241, 225, 225, 224, 241, 127, 0];
+        let overlong = [PROTOCOL_VERSION, 5, 241, 225, 225, 224, 241, 255, 0, 0];
+        let m = decode(&canonical).expect("the canonical spelling decodes");
+        assert_eq!(encode(&m), canonical);
+        assert_eq!(decode(&overlong).unwrap_err().counter(), DropReason::Malformed);
     }
 }
