@@ -1,0 +1,62 @@
+//! Every class of bad input is refused before anything starts, with one line
+//! naming the flag or key: numbers out of range (1e20, NaN, negative, zero
+//! where it means nothing), a delay longer than the run, an unsafe scenario
+//! name, a lease below its floor, the agent's own flags. `run` refuses before
+//! it spawns a single agent: no process is left behind.
+
+use std::process::Command;
+use std::time::Duration;
+use uavca_tests::*;
+
+const T: Duration = Duration::from_secs(60);
+
+/// Runs a binary that must refuse: non-zero, one line on stderr naming `what`.
+fn refused(cmd: &mut Command, what: &str) {
+    let o = output_within(cmd, T);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{cmd:?} was accepted");
+    assert!(err.contains(what), "{cmd:?}: the refusal does not name {what}: {err}");
+    assert_eq!(err.trim().lines().count(), 1, "{cmd:?}: one line, not more: {err}");
+}
+
+#[test]
+fn bad_scenario_values_are_refused_by_run_before_any_agent_starts() {
+    let dir = tmp("bad-values");
+    let scenario = repo("scenarios/paper-5.2.toml");
+    let run = format!("bad{}", std::process::id());
+    for (set, key) in [
+        ("link.delay=1e20", "link.delay"),
+        ("link.delay=-0.1", "link.delay"),
+        ("link.jitter=1e9", "link.jitter"),
+        ("sim.duration=nan", "sim.duration"),
+        ("sim.duration=0", "sim.duration"),
+        ("sim.dt=-0.01", "sim.dt"),
+        ("params.speed=inf", "params.speed"),
+        ("name=\"../..\"", "name"),
+        ("name=\"a/b\"", "name"),
+    ] {
+        let out = dir.join("run");
+        refused(
+            Command::new(bin("uavca-world")).arg("run").arg(&scenario).args(["--set", set, "--run", &run, "--out"]).arg(&out),
+            key,
+        );
+        assert!(!out.join("trajectory.csv").exists(), "{set}: nothing starts on a bad scenario");
+        assert_eq!(count_processes(&["uavca-agent", "--run", &run]), 0, "{set}: an agent was started");
+    }
+}
+
+#[test]
+fn bad_flags_are_refused_naming_the_flag() {
+    let ep = free_endpoint();
+    let scenario = repo("scenarios/paper-5.2.toml");
+    let world = || Command::new(bin("uavca-world"));
+    let agent = || Command::new(bin("uavca-agent"));
+    refused(world().arg("run").arg(&scenario).args(["--lease", "0.05"]), "--lease");
+    refused(world().arg("run").arg(&scenario).args(["--lease", "NaN"]), "--lease");
+    refused(world().arg("run").arg(&scenario).args(["--tick-timeout", "0"]), "--tick-timeout");
+    refused(world().arg("run").arg(&scenario).args(["--join-timeout", "1e300"]), "--join-timeout");
+    refused(world().args(["router", "--listen", &ep, "--for=-3"]), "--for");
+    for (flag, value) in [("--wait", "NaN"), ("--wait", "-1"), ("--idle", "1e20"), ("--lease", "0")] {
+        refused(agent().args(["--id", "0", "--connect", &ep, &format!("{flag}={value}")]), flag);
+    }
+}
