@@ -37,7 +37,11 @@ fn bad_scenario_values_are_refused_by_run_before_any_agent_starts() {
     ] {
         let out = dir.join("run");
         refused(
-            Command::new(bin("uavca-world")).arg("run").arg(&scenario).args(["--set", set, "--run", &run, "--out"]).arg(&out),
+            Command::new(bin("uavca-world"))
+                .arg("run")
+                .arg(&scenario)
+                .args(["--set", set, "--run", &run, "--out"])
+                .arg(&out),
             key,
         );
         assert!(!out.join("trajectory.csv").exists(), "{set}: nothing starts on a bad scenario");

@@ -83,9 +83,68 @@ pub struct LinkStats {
     pub dropped: u64,
     /// Not sent: the receiver was beyond `R_d`.
     pub out_of_range: u64,
-    /// Ages of delivered states at delivery [s], for the percentiles.
+    /// Ages of delivered states at delivery, for the percentiles.
     #[serde(skip)]
-    pub ages: Vec<f64>,
+    pub ages: AgeHistogram,
+}
+
+/// Distinct ages an [`AgeHistogram`] keeps before it coarsens its bins.
+const MAX_AGE_BINS: usize = 1 << 16;
+
+/// Delivered ages in nanoseconds, counted per value: exact while there are at
+/// most [`MAX_AGE_BINS`] distinct ages (every virtual-clock run), then binned
+/// by powers of two nanoseconds, so its memory never grows with the run.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct AgeHistogram {
+    /// Bins are `1 << shift` ns wide.
+    shift: u32,
+    counts: BTreeMap<u64, u64>,
+    total: u64,
+    max: u64,
+}
+
+impl AgeHistogram {
+    pub fn add(&mut self, age_ns: u64) {
+        *self.counts.entry(age_ns >> self.shift << self.shift).or_default() += 1;
+        self.total += 1;
+        self.max = self.max.max(age_ns);
+        while self.counts.len() > MAX_AGE_BINS {
+            self.shift += 1;
+            let shift = self.shift;
+            let mut coarser = BTreeMap::new();
+            for (age, n) in std::mem::take(&mut self.counts) {
+                *coarser.entry(age >> shift << shift).or_default() += n;
+            }
+            self.counts = coarser;
+        }
+    }
+
+    /// Ages counted.
+    pub fn len(&self) -> u64 {
+        self.total
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.total == 0
+    }
+
+    /// `(age [s], count)` per bin, youngest first.
+    pub fn bins(&self) -> impl Iterator<Item = (f64, u64)> + '_ {
+        self.counts.iter().map(|(&age, &n)| (age as f64 / 1e9, n))
+    }
+
+    /// The age at rank `round((len - 1) q)` in sorted order [s].
+    fn quantile(&self, q: f64) -> Option<f64> {
+        let rank = ((self.total.checked_sub(1)?) as f64 * q).round() as u64;
+        let mut seen = 0;
+        for (&age, &n) in &self.counts {
+            seen += n;
+            if seen > rank {
+                return Some(age as f64 / 1e9);
+            }
+        }
+        None
+    }
 }
 
 /// Percentiles of delivered age [s].
@@ -124,14 +183,13 @@ impl LinkStats {
     /// Counts a delivery `age_ns` after the tick its state was stamped with.
     pub fn delivered(&mut self, age_ns: u64) {
         self.delivered += 1;
-        self.ages.push(age_ns as f64 / 1e9);
+        self.ages.add(age_ns);
     }
 
     pub fn age_percentiles(&self) -> AgePercentiles {
-        let mut a = self.ages.clone();
-        a.sort_by(f64::total_cmp);
-        let pick = |q: f64| (!a.is_empty()).then(|| a[((a.len() - 1) as f64 * q).round() as usize]);
-        AgePercentiles { p50: pick(0.5), p90: pick(0.9), p99: pick(0.99), max: a.last().copied() }
+        let a = &self.ages;
+        let max = (!a.is_empty()).then(|| a.max as f64 / 1e9);
+        AgePercentiles { p50: a.quantile(0.5), p90: a.quantile(0.9), p99: a.quantile(0.99), max }
     }
 }
 
@@ -265,7 +323,7 @@ mod tests {
         let got = r.deliver(at + nanos(0.0237));
         assert_eq!(got[&2].len(), 1);
         // Age from the stamp: 1 ms of turnaround plus the injected delay, exactly.
-        assert_eq!(r.stats.ages, vec![0.0247]);
+        assert_eq!(r.stats.ages.bins().collect::<Vec<_>>(), vec![(0.0247, 1)]);
     }
 
     #[test]
@@ -285,5 +343,23 @@ mod tests {
         }
         assert_ne!(m.fate(1, 2, 3, 1.0), Fate::OutOfRange);
         assert_eq!(m.fate(1, 2, 3, 3.0), Fate::OutOfRange);
+    }
+
+    #[test]
+    fn age_percentiles_are_exact_while_few_and_bounded_when_many() {
+        let mut few = LinkStats::default();
+        for age in [30, 10, 20, 40, 50] {
+            few.delivered(age * 1_000_000);
+        }
+        let p = few.age_percentiles();
+        assert_eq!((p.p50, p.p90, p.max), (Some(0.03), Some(0.05), Some(0.05)));
+        let mut many = AgeHistogram::default();
+        for k in 0..(4 * MAX_AGE_BINS as u64) {
+            many.add(1_000_000 + k * 7);
+        }
+        assert!(many.counts.len() <= MAX_AGE_BINS && many.len() == 4 * MAX_AGE_BINS as u64);
+        let median = many.quantile(0.5).unwrap();
+        let exact = (1_000_000 + 2 * MAX_AGE_BINS as u64 * 7) as f64 / 1e9;
+        assert!((median - exact).abs() < 1e-6, "{median} vs {exact}");
     }
 }

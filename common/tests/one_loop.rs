@@ -180,7 +180,8 @@ fn virtual_realtime_delivers_after_exactly_the_injected_delay_plus_turnaround() 
         let ages = &core.link().stats.ages;
         let expected = (nanos(delay) + nanos(turnaround)) as f64 / 1e9;
         assert!(ages.len() > 1000, "{delay} {turnaround}: {} deliveries", ages.len());
-        assert!(ages.iter().all(|a| *a == expected), "{delay} {turnaround}: ages other than {expected}");
+        let bins: Vec<(f64, u64)> = ages.bins().collect();
+        assert_eq!(bins, vec![(expected, ages.len())], "{delay} {turnaround}: ages other than {expected}");
     }
 }
 
