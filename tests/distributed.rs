@@ -325,7 +325,7 @@ fn a_killed_world_leaves_no_agent_behind() {
     assert!(eventually(Duration::from_secs(10), || count_processes(&needles) == 0), "agents outlived their world");
     let gone = killed.elapsed();
     eprintln!("RESULT agents gone {:.0} ms after SIGKILL of their world", gone.as_secs_f64() * 1e3);
-    assert!(gone < Duration::from_secs(3), "agents took {gone:?} to leave");
+    assert!(gone < Duration::from_secs(1), "agents took {gone:?} to leave");
 }
 
 #[test]

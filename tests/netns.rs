@@ -418,3 +418,62 @@ fn a_1_s_partition_of_one_agent_is_survived_relay() {
 fn a_1_s_partition_of_one_agent_is_survived_direct() {
     partition(7, "direct");
 }
+
+#[test]
+fn a_cut_longer_than_the_lease_ends_the_agent_with_one_line_and_its_vehicle_flies_on() {
+    let test = "a_cut_longer_than_the_lease_ends_the_agent_with_one_line_and_its_vehicle_flies_on";
+    let Some(h) = hosts_or_skip(test, 8) else { return };
+    let lone = h.add_spoke(8).unwrap_or_else(|e| panic!("creating the third namespace: {e}"));
+    let dir = tmp("netns-long-cut");
+    let run = "longcut";
+    let mut serve = h.exec(&h.world, "uavca-world");
+    serve.arg("serve").arg(repo("scenarios/circle-8.toml")).args([
+        "--set",
+        "sim.clock=\"realtime\"",
+        "--set",
+        "sim.duration=8.0",
+        "--listen",
+        "tcp/0.0.0.0:7447",
+        "--insecure",
+        "--run",
+        run,
+        "--join-timeout",
+        "60",
+        "--out",
+    ]);
+    let mut w = Proc::start(serve.arg(dir.join("run")));
+    w.wait_line("serving run", T);
+    let agent = |ns: &str, world_ip: &str, id: u32| {
+        Proc::start(h.exec(ns, "uavca-agent").args([
+            "--id",
+            &id.to_string(),
+            "--connect",
+            &format!("tcp/{world_ip}:7447"),
+            "--run",
+            run,
+        ]))
+    };
+    let mut agents: Vec<Proc> = (0..8)
+        .map(|id| if id == 3 { agent(&lone.ns, &lone.world_ip, id) } else { agent(&h.agents, &h.world_ip, id) })
+        .collect();
+    w.wait_line("tick 100", T);
+    ip(&["-n", &h.world, "link", "set", &lone.world_if, "down"]).unwrap();
+    let cut = std::time::Instant::now();
+    let (status, out) = agents[3].wait_exit(Duration::from_secs(10));
+    let ended = cut.elapsed();
+    ip(&["-n", &h.world, "link", "set", &lone.world_if, "up"]).unwrap();
+    eprintln!(
+        "RESULT a cut beyond the 2 s lease: agent 3 ended {:.2} s after the cut: {}",
+        ended.as_secs_f64(),
+        out.trim().lines().last().unwrap_or("")
+    );
+    assert!(!status.success(), "the cut-off agent exits non-zero:\n{out}");
+    assert!(out.contains("left before the end of the run"), "{out}");
+    assert!(ended < Duration::from_secs(4), "the cut-off agent took {ended:?} to give up (lease 2 s)");
+    let (status, out) = w.wait_exit(T);
+    assert!(status.success(), "the world flies on without it:\n{out}");
+    let run_dir = dir.join("run");
+    assert_eq!(event_ticks(&run_dir, 3, "agent_left").len(), 1, "the world records the loss");
+    let s = summary(&run_dir);
+    assert_eq!(s["completed"], true, "{s}");
+}
