@@ -320,6 +320,40 @@ fn agents_leave_within_3_s_when_their_world_dies_behind_a_cut_link() {
     assert!(gone < Duration::from_secs(3), "agents took {gone:?} to leave");
 }
 
+/// A realtime circle-8 run served from the world's namespace on every
+/// address of it, with vehicle 3's agent on `lone`'s host and the others on
+/// the agents' host. Returns the world and the eight agents.
+fn serve_with_a_lone_agent(
+    h: &Hosts,
+    lone: &Spoke,
+    out: &std::path::Path,
+    run: &str,
+    sets: &[String],
+) -> (Proc, Vec<Proc>) {
+    let mut serve = h.exec(&h.world, "uavca-world");
+    serve.arg("serve").arg(repo("scenarios/circle-8.toml")).args(["--set", "sim.clock=\"realtime\""]);
+    for s in sets {
+        serve.args(["--set", s]);
+    }
+    serve.args(["--listen", "tcp/0.0.0.0:7447", "--insecure", "--run", run, "--join-timeout", "60", "--out"]);
+    let mut w = Proc::start(serve.arg(out));
+    w.wait_line("serving run", T);
+    let agent = |ns: &str, world_ip: &str, id: u32| {
+        Proc::start(h.exec(ns, "uavca-agent").args([
+            "--id",
+            &id.to_string(),
+            "--connect",
+            &format!("tcp/{world_ip}:7447"),
+            "--run",
+            run,
+        ]))
+    };
+    let agents = (0..8)
+        .map(|id| if id == 3 { agent(&lone.ns, &lone.world_ip, id) } else { agent(&h.agents, &h.world_ip, id) })
+        .collect();
+    (w, agents)
+}
+
 /// The tick numbers of `kind` events of vehicle `id` in a run folder.
 fn event_ticks(dir: &std::path::Path, id: u32, kind: &str) -> Vec<u64> {
     read(dir, "events.csv")
@@ -339,38 +373,8 @@ fn partition(tag: u32, link: &str) {
     let lone = h.add_spoke(tag).unwrap_or_else(|e| panic!("creating the third namespace: {e}"));
     let dir = tmp(&format!("netns-partition-{link}"));
     let run = format!("cut{link}");
-    let mut serve = h.exec(&h.world, "uavca-world");
-    serve.arg("serve").arg(repo("scenarios/circle-8.toml")).args([
-        "--set",
-        "sim.clock=\"realtime\"",
-        "--set",
-        "sim.duration=6.0",
-        "--set",
-        &format!("link.mode=\"{link}\""),
-        "--listen",
-        "tcp/0.0.0.0:7447",
-        "--insecure",
-        "--run",
-        &run,
-        "--join-timeout",
-        "60",
-        "--out",
-    ]);
-    let mut w = Proc::start(serve.arg(dir.join("run")));
-    w.wait_line("serving run", T);
-    let agent = |ns: &str, world_ip: &str, id: u32| {
-        Proc::start(h.exec(ns, "uavca-agent").args([
-            "--id",
-            &id.to_string(),
-            "--connect",
-            &format!("tcp/{world_ip}:7447"),
-            "--run",
-            &run,
-        ]))
-    };
-    let mut agents: Vec<Proc> = (0..8)
-        .map(|id| if id == 3 { agent(&lone.ns, &lone.world_ip, id) } else { agent(&h.agents, &h.world_ip, id) })
-        .collect();
+    let sets = ["sim.duration=6.0".to_string(), format!("link.mode=\"{link}\"")];
+    let (mut w, mut agents) = serve_with_a_lone_agent(&h, &lone, &dir.join("run"), &run, &sets);
     w.wait_line("tick 100", T);
     ip(&["-n", &h.world, "link", "set", &lone.world_if, "down"]).unwrap();
     let cut = std::time::Instant::now();
@@ -425,37 +429,8 @@ fn a_cut_longer_than_the_lease_ends_the_agent_with_one_line_and_its_vehicle_flie
     let Some(h) = hosts_or_skip(test, 8) else { return };
     let lone = h.add_spoke(8).unwrap_or_else(|e| panic!("creating the third namespace: {e}"));
     let dir = tmp("netns-long-cut");
-    let run = "longcut";
-    let mut serve = h.exec(&h.world, "uavca-world");
-    serve.arg("serve").arg(repo("scenarios/circle-8.toml")).args([
-        "--set",
-        "sim.clock=\"realtime\"",
-        "--set",
-        "sim.duration=8.0",
-        "--listen",
-        "tcp/0.0.0.0:7447",
-        "--insecure",
-        "--run",
-        run,
-        "--join-timeout",
-        "60",
-        "--out",
-    ]);
-    let mut w = Proc::start(serve.arg(dir.join("run")));
-    w.wait_line("serving run", T);
-    let agent = |ns: &str, world_ip: &str, id: u32| {
-        Proc::start(h.exec(ns, "uavca-agent").args([
-            "--id",
-            &id.to_string(),
-            "--connect",
-            &format!("tcp/{world_ip}:7447"),
-            "--run",
-            run,
-        ]))
-    };
-    let mut agents: Vec<Proc> = (0..8)
-        .map(|id| if id == 3 { agent(&lone.ns, &lone.world_ip, id) } else { agent(&h.agents, &h.world_ip, id) })
-        .collect();
+    let (mut w, mut agents) =
+        serve_with_a_lone_agent(&h, &lone, &dir.join("run"), "longcut", &["sim.duration=8.0".into()]);
     w.wait_line("tick 100", T);
     ip(&["-n", &h.world, "link", "set", &lone.world_if, "down"]).unwrap();
     let cut = std::time::Instant::now();

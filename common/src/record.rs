@@ -99,8 +99,19 @@ impl Line<'_> {
         field: &'static str,
         expected: &'static str,
     ) -> Result<T, RecordError> {
+        self.get_with(k, field, expected, |v| v.parse().ok())
+    }
+
+    /// Field `k` read by `parse`; `None` is refused naming the field, its value and `expected`.
+    fn get_with<T>(
+        &self,
+        k: usize,
+        field: &'static str,
+        expected: &'static str,
+        parse: impl Fn(&str) -> Option<T>,
+    ) -> Result<T, RecordError> {
         let value = self.fields.get(k).copied().unwrap_or("");
-        value.parse().map_err(|_| RecordError::Field { line: self.number, field, value: value.to_string(), expected })
+        parse(value).ok_or_else(|| RecordError::Field { line: self.number, field, value: value.to_string(), expected })
     }
 }
 
@@ -124,13 +135,7 @@ pub fn read_trajectory_csv(text: &str) -> Result<Vec<TrajectoryRow>, RecordError
         .iter()
         .map(|l| {
             let number = "a number";
-            let mode: String = l.get(8, "mode", "safe or danger")?;
-            let mode = Mode::parse(&mode).ok_or(RecordError::Field {
-                line: l.number,
-                field: "mode",
-                value: mode,
-                expected: "safe or danger",
-            })?;
+            let mode = l.get_with(8, "mode", "safe or danger", Mode::parse)?;
             Ok(TrajectoryRow {
                 tick: l.get(0, "tick", "a tick number")?,
                 t: l.get(1, "t", number)?,
@@ -153,13 +158,7 @@ pub fn read_event_kinds(text: &str) -> Result<Vec<(u64, f64, u32, EventKind)>, R
     lines(text, EVENTS_HEADER, 5)?
         .iter()
         .map(|l| {
-            let kind: String = l.get(3, "kind", "an event kind")?;
-            let kind = EventKind::parse(&kind).ok_or(RecordError::Field {
-                line: l.number,
-                field: "kind",
-                value: kind,
-                expected: "an event kind",
-            })?;
+            let kind = l.get_with(3, "kind", "an event kind", EventKind::parse)?;
             Ok((l.get(0, "tick", "a tick number")?, l.get(1, "t", "a number")?, l.get(2, "id", "a vehicle id")?, kind))
         })
         .collect()
