@@ -4,6 +4,7 @@
 
 pub mod acl;
 pub mod agent_core;
+pub mod classify;
 pub mod dynamics;
 pub mod events;
 pub mod feasibility;

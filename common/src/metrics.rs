@@ -113,6 +113,10 @@ pub struct Metrics {
     in_collision: BTreeSet<Pair>,
     /// Entries into `d < R_s`, each pair counted once.
     pub los_events: u32,
+    /// The entries of pairs with a cooperative vehicle in them: the only ones
+    /// an avoidance law can answer for (an intruder meeting an obstacle or
+    /// another intruder flies no law of ours).
+    pub cooperative_los_events: u32,
     pub collisions: u32,
     /// Minimum over the run of every vehicle's `d_tsd`: vehicle pairs and obstacle surfaces [m].
     pub min_separation: f64,
@@ -156,6 +160,7 @@ impl Metrics {
             in_los: BTreeSet::new(),
             in_collision: BTreeSet::new(),
             los_events: 0,
+            cooperative_los_events: 0,
             collisions: 0,
             min_separation: f64::INFINITY,
             min_vehicle_separation: f64::INFINITY,
@@ -204,6 +209,7 @@ impl Metrics {
                 now_los.insert(pair);
                 if !self.in_los.contains(&pair) {
                     self.los_events += 1;
+                    self.cooperative_los_events += self.has_cooperative(pair) as u32;
                     self.each_vehicle(pair, |v| v.los_events += 1);
                     crossings.push(Crossing::LosStart { pair, distance: d });
                 }
@@ -224,6 +230,12 @@ impl Metrics {
         self.in_los = now_los;
         self.in_collision = now_collision;
         (samples, crossings)
+    }
+
+    /// Does the pair include a cooperative vehicle (one flying an avoidance law)?
+    fn has_cooperative(&self, pair: Pair) -> bool {
+        let coop = |id: u32| self.vehicles.get(&id).is_some_and(|v| v.cooperative);
+        coop(pair.0) || matches!(pair.1, Other::Vehicle(b) if coop(b))
     }
 
     fn each_vehicle(&mut self, pair: Pair, mut f: impl FnMut(&mut VehicleStats)) {
@@ -319,5 +331,23 @@ mod tests {
         assert!((m.vehicles[&1].los_time - 0.4).abs() < 1e-12);
         assert_eq!(m.min_vehicle_separation, 0.3);
         assert_eq!(all.iter().filter(|c| matches!(c, Crossing::LosEnd { .. })).count(), 2);
+        assert_eq!(m.cooperative_los_events, 2);
+    }
+
+    #[test]
+    fn an_intruder_meeting_an_obstacle_or_an_intruder_is_not_a_cooperative_loss() {
+        // 0 is cooperative, 1 and 2 are intruders; the obstacle sits on 1's track.
+        let obs = [Obstacle { center: [10.0, 0.0], radius: 0.5 }];
+        let mut m = Metrics::new(1.0, 0.4, 0.1, &[(0, true, 10.0), (1, false, 10.0), (2, false, 10.0)]);
+        let modes = [Mode::Safe; 3];
+        // Intruder 1 flies through the obstacle, intruder 2 through intruder 1; 0 is far away.
+        for x in [8.0, 9.5, 10.0, 12.0] {
+            m.observe(0, 0.0, &[present(0, -50.0, 0.0, 1.0, 0.0), present(1, x, 0.0, 1.0, 0.0), present(2, x, 0.5, 1.0, 0.0)], &modes, &obs);
+        }
+        assert!(m.los_events >= 2, "{}", m.los_events);
+        assert_eq!(m.cooperative_los_events, 0);
+        // The cooperative vehicle meeting the obstacle counts.
+        m.observe(1, 0.1, &[present(0, 10.0, 0.8, 1.0, 0.0), present(1, 30.0, 0.0, 1.0, 0.0), present(2, 60.0, 0.0, 1.0, 0.0)], &modes, &obs);
+        assert_eq!(m.cooperative_los_events, 1);
     }
 }

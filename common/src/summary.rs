@@ -34,6 +34,9 @@ pub struct Summary {
     pub min_vehicle_separation: f64,
     /// Entries into `d < R_s`, each pair (vehicle-vehicle or vehicle-obstacle) once per entry.
     pub los_events: u32,
+    /// Of those, the entries of pairs with a cooperative vehicle (intruder–obstacle
+    /// and intruder–intruder pairs left out: no law of ours flies them).
+    pub cooperative_los_events: u32,
     pub collisions: u32,
     /// Cooperative vehicles that reached their goal.
     pub arrived: usize,
@@ -63,6 +66,7 @@ impl Summary {
             min_separation: m.min_separation,
             min_vehicle_separation: m.min_vehicle_separation,
             los_events: m.los_events,
+            cooperative_los_events: m.cooperative_los_events,
             collisions: m.collisions,
             arrived,
             all_arrived: arrived == coop.len(),
