@@ -119,6 +119,10 @@ pub struct Params {
     /// vehicles' frames round differently), so the right-hand rule needs a
     /// width to act on both; default 0.2.
     pub cone_right_bias: f64,
+    /// `cone`: a bound on the link's delay [s] the law assumes on top of what
+    /// it measures: it widens every neighbour's separation for the larger of
+    /// the state's stamped age and this; default 0 (the stamped age alone).
+    pub cone_delay_bound: f64,
     /// `orca`: ORCA's time horizon `tau` [s] for vehicles and obstacles: only
     /// collisions sooner than this constrain the velocity; default 2.0
     /// (longer than any closure inside `R_d` at the paper's speeds).
@@ -151,6 +155,7 @@ impl Default for Params {
             cone_resolution: 0.01,
             cone_switch_margin: 0.2,
             cone_right_bias: 0.2,
+            cone_delay_bound: 0.0,
             orca_time_horizon: 2.0,
         }
     }

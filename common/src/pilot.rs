@@ -183,6 +183,9 @@ impl Pilot {
                 id: s.id,
                 kin: if p.compensate { extrapolate(s, own.t) } else { s.kin },
                 cooperative: !self.scenario.is_intruder(s.id),
+                stamped: s.kin,
+                omega: s.omega,
+                age: (own.t - s.t).max(0.0),
             })
             .filter(|n| (n.kin.position() - own.kin.position()).norm() < p.r_detect)
             .collect();

@@ -53,8 +53,8 @@
 //! without cooperative conflicts) the law is exactly mirror-symmetric.
 
 use super::mission::steer_to;
-use super::{contacts, forget_unseen, mission_omega, Contact, Memory, Policy, Situation};
-use crate::dynamics::{Command, Kinematics};
+use super::{contacts, forget_unseen, mission_omega, Contact, Memory, Neighbour, Policy, Situation};
+use crate::dynamics::{integrate, Command, Kinematics};
 use crate::geometry::{is_clear, velocity, wrap_angle, Vec2};
 use crate::messages::{Decision, PairEvent, PairEventKind};
 use crate::modes::{Mode, Other};
@@ -96,9 +96,53 @@ pub struct ConeMemory {
     pub conflicts: BTreeMap<Other, Pass>,
 }
 
-/// The separation the law keeps from a contact: `R_s + cone_margin` (+ an obstacle's radius).
+/// The separation the law keeps from a contact: `R_s + cone_margin` (+ an
+/// obstacle's radius, + how far a stale state may be off, [`drift_bound`]).
 fn separation(c: &Contact, p: &Params) -> f64 {
-    p.r_safe + p.cone_margin + c.radius
+    p.r_safe + p.cone_margin + c.radius + c.uncertainty
+}
+
+/// The worst-case closing a state `age` seconds old hides [m]: the neighbour
+/// was extrapolated along its reported arc (rate `omega`), but may have flown
+/// any rate in `[-omega_max, omega_max]` since the stamp. Two unicycle arcs
+/// from one state whose rates differ by at most `omega_max + |omega|` differ
+/// in heading by at most that times `t`, so their ends are at most
+/// `v (omega_max + |omega|) age^2 / 2` apart; and never more than `2 v age`.
+pub fn drift_bound(v: f64, omega: f64, omega_max: f64, age: f64) -> f64 {
+    let age = age.max(0.0);
+    (0.5 * v * (omega_max + omega.abs()) * age * age).min(2.0 * v * age)
+}
+
+/// The neighbours as `cone` sees them: each stamped state extrapolated to now
+/// along its reported arc (the unicycle with its reported turn rate, as
+/// `params.compensate` does, whatever that flag says), and how far off it may be.
+fn predicted(s: &Situation<'_>) -> Vec<(Neighbour, f64)> {
+    let p = s.params;
+    s.neighbours
+        .iter()
+        .map(|n| {
+            let kin = if n.age > 0.0 {
+                integrate(&n.stamped, &Command { omega: n.omega, v: n.stamped.v }, n.age)
+            } else {
+                n.stamped
+            };
+            let age = n.age.max(p.cone_delay_bound);
+            (Neighbour { kin, ..*n }, drift_bound(n.stamped.v, n.omega, p.omega_max, age))
+        })
+        .collect()
+}
+
+/// Step 1 on the predicted neighbours, each widened by its drift bound.
+fn cone_contacts(s: &Situation<'_>) -> Vec<Contact> {
+    let predicted = predicted(s);
+    let neighbours: Vec<Neighbour> = predicted.iter().map(|(n, _)| *n).collect();
+    let mut out = contacts(&Situation { neighbours: &neighbours, ..*s });
+    for c in &mut out {
+        if let Some((_, u)) = predicted.iter().find(|(n, _)| c.other == Other::Vehicle(n.id)) {
+            c.uncertainty = *u;
+        }
+    }
+    out
 }
 
 /// Does contact `c` leave heading `heading` clear (step 3)?
@@ -310,7 +354,7 @@ impl Policy for ConePolicy {
         let p = s.params;
         let to_goal = s.target - s.own.position();
         let bearing = to_goal.y.atan2(to_goal.x);
-        let contacts = contacts(s);
+        let contacts = cone_contacts(s);
         let cands = candidates(s.own.psi, bearing, p);
         let unconstrained = nearest(cands.iter().copied(), bearing).expect("the fan is never empty");
         let events = update_conflicts(&mut memory.cone.conflicts, &contacts, unconstrained, &s.own, p);
@@ -346,7 +390,7 @@ mod tests {
     fn decide(me: Kinematics, target: Vec2, others: &[(u32, Kinematics)], memory: &mut Memory) -> Decision {
         let params = Params { policy: PolicyName::Cone, ..Params::default() };
         let neighbours: Vec<Neighbour> =
-            others.iter().map(|&(id, kin)| Neighbour { id, kin, cooperative: true }).collect();
+            others.iter().map(|&(id, kin)| Neighbour::current(id, kin, true)).collect();
         let s = Situation { id: 0, own: me, target, neighbours: &neighbours, obstacles: &[], params: &params };
         policy_for(PolicyName::Cone).decide(&s, memory)
     }
@@ -419,6 +463,7 @@ mod tests {
             d: 0.0,
             radius: 0.0,
             cooperative: true,
+            uncertainty: 0.0,
         };
         let pass = m.cone.conflicts[&Other::Vehicle(1)];
         let admissible = |h: f64| clear_for(&c, h, 5.0, &p) && passes_as(&c, pass, h, 5.0, &p);

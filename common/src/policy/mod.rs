@@ -24,9 +24,23 @@ use std::collections::BTreeMap;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Neighbour {
     pub id: u32,
+    /// Its state now: the stamped state, extrapolated when `params.compensate` is set.
     pub kin: Kinematics,
     /// False for scripted intruders: they will not do their half of a maneuver.
     pub cooperative: bool,
+    /// The state as stamped by the neighbour, `age` seconds ago.
+    pub stamped: Kinematics,
+    /// The turn rate the neighbour reported with it [rad/s].
+    pub omega: f64,
+    /// How old the stamped state is at the decision [s]: the link's delay.
+    pub age: f64,
+}
+
+impl Neighbour {
+    /// A neighbour whose state is fresh (age zero, reported flying straight).
+    pub fn current(id: u32, kin: Kinematics, cooperative: bool) -> Self {
+        Neighbour { id, kin, cooperative, stamped: kin, omega: 0.0, age: 0.0 }
+    }
 }
 
 /// Everything a policy may look at for one decision.
@@ -58,6 +72,9 @@ pub(crate) struct Contact {
     pub radius: f64,
     /// A cooperative vehicle, which follows the same pass convention.
     pub cooperative: bool,
+    /// How far the contact may be from where it is believed to be [m] (0
+    /// unless a law widens for the age of the state, as `cone` does).
+    pub uncertainty: f64,
 }
 
 /// Every neighbour and obstacle within `R_d`: vehicles by id, then obstacles by index.
@@ -76,6 +93,7 @@ pub(crate) fn contacts(s: &Situation<'_>) -> Vec<Contact> {
                 d,
                 radius: 0.0,
                 cooperative: n.cooperative,
+                uncertainty: 0.0,
             });
         }
     }
@@ -90,6 +108,7 @@ pub(crate) fn contacts(s: &Situation<'_>) -> Vec<Contact> {
                 d,
                 radius: o.radius,
                 cooperative: false,
+                uncertainty: 0.0,
             });
         }
     }

@@ -157,7 +157,7 @@ mod tests {
     fn decide(me: Kinematics, others: &[(u32, Kinematics, bool)]) -> Decision {
         let params = Params { policy: PolicyName::Orca, ..Params::default() };
         let neighbours: Vec<Neighbour> =
-            others.iter().map(|&(id, kin, cooperative)| Neighbour { id, kin, cooperative }).collect();
+            others.iter().map(|&(id, kin, cooperative)| Neighbour::current(id, kin, cooperative)).collect();
         let s = Situation {
             id: 0,
             own: me,

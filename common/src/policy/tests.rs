@@ -14,7 +14,7 @@ fn kin(x: f64, y: f64, psi: f64) -> Kinematics {
 
 /// Decides for `me` against the single neighbour `other` from an empty memory.
 fn first_decision(id: u32, me: Kinematics, other_id: u32, other: Kinematics, params: &Params) -> (Decision, Memory) {
-    let neighbours = [Neighbour { id: other_id, kin: other, cooperative: true }];
+    let neighbours = [Neighbour::current(other_id, other, true)];
     let s = Situation { id, own: me, target: Vec2::new(100.0, 100.0), neighbours: &neighbours, obstacles: &[], params };
     let mut m = Memory::default();
     let d = policy_for(PolicyName::Paper).decide(&s, &mut m);

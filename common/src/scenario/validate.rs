@@ -159,6 +159,7 @@ fn check_cone_and_orca(p: &Params) -> Result<(), ScenarioError> {
     }
     non_negative("params.cone_switch_margin", p.cone_switch_margin)?;
     non_negative("params.cone_right_bias", p.cone_right_bias)?;
+    non_negative("params.cone_delay_bound", p.cone_delay_bound)?;
     positive("params.orca_time_horizon", p.orca_time_horizon)
 }
 
