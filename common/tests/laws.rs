@@ -420,3 +420,43 @@ fn new_policies_and_params_parse_and_validate() {
     // Margins may be 0: Theorem 1's bare test, no hysteresis.
     assert!(Scenario::parse(base, &["params.cone_margin=0".into(), "params.cone_switch_margin=0".into()]).is_ok());
 }
+
+/// The delays of the lockstep suite up to the feasibility budget for a
+/// head-on pair first heard at `R_d`: a delay of `n` ticks costs `n + 1` ticks
+/// of straight flight, so `tau + dt` must stay within the budget.
+fn delays_within_budget(s: &Scenario) -> Vec<f64> {
+    let p = &s.params;
+    let budget = max_recoverable_delay(p.speed, p.omega_max, p.r_safe, p.r_detect);
+    let dt = s.sim.dt;
+    (0..).map(|n| n as f64 * dt).take_while(|tau| tau + dt <= budget + 1e-12).collect()
+}
+
+#[test]
+fn cone_has_no_attributable_loss_through_the_delay_budget() {
+    use uavca_common::classify::{attributable_los, classify, Recoverable};
+    // Head-on, the crossing family and the circle of 8, every delay of
+    // whole ticks up to the budget, with and without compensation.
+    let mut subset: Vec<(String, Scenario)> =
+        [180.0, 30.0, 60.0, 90.0, 120.0, 150.0].iter().map(|&a| (format!("crossing-{a}"), scenario(&format!("crossing-{a}"), "cone", 6.0, &crossing(a), &[]))).collect();
+    subset.push(("circle-8".into(), circle8(PolicyName::Cone)));
+    let delays = delays_within_budget(&subset[0].1);
+    assert!(delays.len() >= 6, "the budget covers {delays:?}");
+    let mut worst = f64::INFINITY;
+    for (name, s) in &subset {
+        let label = classify(s).unwrap();
+        // Each starts beyond R_d on a collision course: recoverable from detection.
+        assert_eq!(label, Recoverable::FromDetection, "{name}");
+        for &delay in &delays {
+            for compensate in [false, true] {
+                let o = [format!("link.delay={delay}"), format!("params.compensate={compensate}")];
+                let f = fly(&s.with(&o).unwrap());
+                report("cone", &format!("{name} delay={delay} compensate={compensate}"), &f);
+                let m = f.core.metrics();
+                worst = worst.min(m.min_vehicle_separation);
+                assert_eq!(attributable_los(label, m.cooperative_los_events), 0, "{name} delay {delay} compensate {compensate}");
+                assert!(m.vehicles.values().all(|v| v.arrived), "{name} delay {delay}: not every vehicle arrived");
+            }
+        }
+    }
+    eprintln!("RESULT cone through the budget {delays:?}: worst min separation {worst:.4}");
+}
