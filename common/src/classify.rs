@@ -104,8 +104,10 @@ fn tracks(rows: &[StateReport]) -> BTreeMap<u32, Vec<(u64, Kinematics)>> {
 }
 
 /// Labels every pair with a cooperative vehicle from the tracks `rows` of a
-/// run without avoidance, keyed by the pair's name (`"0-1"`, `"0-obstacle2"`).
-pub fn label_pairs(scenario: &Scenario, rows: &[StateReport]) -> BTreeMap<String, Recoverable> {
+/// run without avoidance, keyed by the pair's name (`"0-1"`, `"0-obstacle2"`),
+/// for a law that first acts at distance `r_act` (`R_d` for a law acting on
+/// detection; the paper's acts at `R_c^i`).
+pub fn label_pairs(scenario: &Scenario, rows: &[StateReport], r_act: f64) -> BTreeMap<String, Recoverable> {
     let p = &scenario.params;
     let tracks = tracks(rows);
     let at = |id: u32, tick: u64| -> Option<Kinematics> {
@@ -136,7 +138,7 @@ pub fn label_pairs(scenario: &Scenario, rows: &[StateReport]) -> BTreeMap<String
                 Party::Vehicle(b) => at(b, tick).map(|k| (k, 0.0, !scenario.is_intruder(b))),
                 Party::Obstacle { at, radius } => Some((at, radius, false)),
             };
-            out.insert(name, label_pair(&tracks[&first], &lookup, p.omega_max, p.r_safe, p.r_detect));
+            out.insert(name, label_pair(&tracks[&first], &lookup, p.omega_max, p.r_safe, r_act));
         }
     }
     out
@@ -153,9 +155,14 @@ pub enum ClassifyError {
 
 /// The label of a case: its worst pair, from a run without avoidance over a perfect link.
 pub fn classify(scenario: &Scenario) -> Result<Recoverable, ClassifyError> {
+    classify_from(scenario, scenario.params.r_detect)
+}
+
+/// The label of a case for a law that first acts at distance `r_act`.
+pub fn classify_from(scenario: &Scenario, r_act: f64) -> Result<Recoverable, ClassifyError> {
     let nominal = scenario.with(&["params.policy=none".into(), "link.delay=0".into()])?;
     let core = fly_in_process(&nominal)?;
-    Ok(label_pairs(&nominal, core.rows()).into_values().max().unwrap_or(Recoverable::FromDetection))
+    Ok(label_pairs(&nominal, core.rows(), r_act).into_values().max().unwrap_or(Recoverable::FromDetection))
 }
 
 /// The losses of a run that count against the law: its cooperative pairs'
@@ -204,6 +211,8 @@ mod tests {
         // With R_d below the limit it is recoverable only from farther out.
         let s = head_on(10.0).with(&["params.r_detect=2.1".into(), "params.r_conflict_out=2.0".into()]).unwrap();
         assert_eq!(classify(&s).unwrap(), Recoverable::OnlyFromFarther);
+        // Acting only at the paper's R_c^i = 1.5 m, below the limit, it is not recoverable from there.
+        assert_eq!(classify_from(&head_on(10.0), 1.5).unwrap(), Recoverable::OnlyFromFarther);
     }
 
     #[test]
@@ -220,7 +229,7 @@ mod tests {
         assert_eq!(attributable_los(label, m.cooperative_los_events), 0);
         // The labelled pairs are those of the cooperative vehicle only.
         let nominal = s.with(&["params.policy=none".into()]).unwrap();
-        let pairs = label_pairs(&nominal, fly_in_process(&nominal).unwrap().rows());
+        let pairs = label_pairs(&nominal, fly_in_process(&nominal).unwrap().rows(), 3.0);
         assert!(pairs.keys().all(|k| k.starts_with("0-")), "{pairs:?}");
     }
 }

@@ -19,6 +19,7 @@ pub mod pilot;
 pub mod policy;
 pub mod record;
 pub mod rng;
+pub mod rotation;
 pub mod scenario;
 pub mod summary;
 pub mod tick_loop;

@@ -11,7 +11,7 @@ fn totals(policy: &str, compensate: bool) -> (u32, u32) {
     let mut los = 0;
     let mut collisions = 0;
     for c in cases.iter().filter(|c| c.group == "head-on" || c.group == "crossing") {
-        let s = fly(c, policy, 0.05, compensate).unwrap();
+        let s = fly(c, policy, 0.05, compensate).unwrap().summary;
         los += s.los_events;
         collisions += s.collisions;
     }
@@ -20,15 +20,15 @@ fn totals(policy: &str, compensate: bool) -> (u32, u32) {
 
 #[test]
 fn compensation_reduces_loss_of_separation_at_50_ms() {
-    // Measured (RESULTS.md): cone 2 -> 0 LoS, orca 7 -> 4 LoS; the paper's law
-    // loses separation in these cases even without delay (it acts inside
-    // R_c_in, below the feasibility limit), so its LoS count cannot fall, but
-    // compensation removes its collisions (3 -> 0).
-    for policy in ["cone", "orca"] {
-        let (off, _) = totals(policy, false);
-        let (on, _) = totals(policy, true);
-        assert!(on < off, "{policy}: LoS {off} without compensation, {on} with");
-    }
+    // Measured (RESULTS.md): orca 7 -> 4 LoS; the paper's law loses
+    // separation in these cases even without delay (it acts inside R_c_in,
+    // below the feasibility limit), so its LoS count cannot fall, but
+    // compensation removes its collisions (3 -> 0). `cone` extrapolates the
+    // stamped states itself, so it keeps R_s at 50 ms either way.
+    let (off, _) = totals("orca", false);
+    let (on, _) = totals("orca", true);
+    assert!(on < off, "orca: LoS {off} without compensation, {on} with");
+    assert_eq!((totals("cone", false).0, totals("cone", true).0), (0, 0));
     let (los_off, coll_off) = totals("paper", false);
     let (los_on, coll_on) = totals("paper", true);
     assert!(los_on <= los_off, "paper LoS {los_off} -> {los_on}");

@@ -44,7 +44,7 @@ fn validation_errors_name_the_key() {
     refused_naming(&["params.r_safe=0"], "params.r_safe");
     refused_naming(&["params.r_safe=-1"], "params.r_safe");
     refused_naming(&["params.r_detect=0"], "params.r_detect");
-    refused_naming(&["params.r_conflict_out=1.5"], "params.r_conflict_out");
+    refused_naming(&["params.r_conflict_out=1.49"], "params.r_conflict_out");
     refused_naming(&["params.r_conflict_out=1.0"], "params.r_conflict_out");
     refused_naming(&["params.r_safe=1.6"], "params.r_safe");
     refused_naming(&["sim.dt=0"], "sim.dt");
@@ -67,7 +67,9 @@ fn validation_errors_name_the_key() {
 #[test]
 fn messages_say_value_and_expectation() {
     let m = err(BASE, &["params.r_conflict_out=1.0"]);
-    assert!(m.contains("1") && m.contains("greater than params.r_conflict_in (1.5)"), "{m}");
+    assert!(m.contains("1") && m.contains("at least params.r_conflict_in (1.5)"), "{m}");
+    // Equal radii are the degenerate buffer of width zero, allowed.
+    assert!(Scenario::parse(BASE, &["params.r_conflict_out=1.5".into()]).is_ok());
     let m = err(BASE, &["params.policy=warp"]);
     assert!(m.contains("warp") && m.contains("paper"), "{m}");
 }

@@ -163,14 +163,16 @@ fn check_cone_and_orca(p: &Params) -> Result<(), ScenarioError> {
     positive("params.orca_time_horizon", p.orca_time_horizon)
 }
 
-/// The radii nest `R_s < R_c^i < R_c^o <= R_d`, with `R_c^a > R_s`.
+/// The radii nest `R_s < R_c^i <= R_c^o <= R_d`, with `R_c^a > R_s`; `R_c^o =
+/// R_c^i` is the degenerate buffer of width zero (no hysteresis), which the
+/// Fig. 6 rerun flies as "no buffer".
 fn check_radii_order(p: &Params) -> Result<(), ScenarioError> {
-    if p.r_conflict_out <= p.r_conflict_in {
+    if p.r_conflict_out < p.r_conflict_in {
         return Err(invalid(
             "params.r_conflict_out",
             p.r_conflict_out,
             format!(
-                "must be greater than params.r_conflict_in ({}): the band between them is the conflict buffer (4.2)",
+                "must be at least params.r_conflict_in ({}): the band between them is the conflict buffer (4.2), of width zero at equality",
                 p.r_conflict_in
             ),
         ));
