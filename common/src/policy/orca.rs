@@ -155,13 +155,17 @@ mod tests {
     }
 
     fn decide(me: Kinematics, others: &[(u32, Kinematics, bool)]) -> Decision {
+        decide_to(me, Vec2::new(10.0, 0.0), others)
+    }
+
+    fn decide_to(me: Kinematics, target: Vec2, others: &[(u32, Kinematics, bool)]) -> Decision {
         let params = Params { policy: PolicyName::Orca, ..Params::default() };
         let neighbours: Vec<Neighbour> =
             others.iter().map(|&(id, kin, cooperative)| Neighbour::current(id, kin, cooperative)).collect();
         let s = Situation {
             id: 0,
             own: me,
-            target: Vec2::new(10.0, 0.0),
+            target,
             neighbours: &neighbours,
             obstacles: &[],
             params: &params,
@@ -202,5 +206,27 @@ mod tests {
         assert!(degenerate(&me, std::slice::from_ref(&other), 0.1));
         let moved = Agent { position: V32::new(0.2, 0.0), ..other };
         assert!(!degenerate(&me, &[moved], 0.1));
+    }
+
+    #[test]
+    fn on_a_converging_circle_orca_asks_for_speed_alone() {
+        // The suite's circle of 32 (radius 16): vehicle 0 at 6 m from the centre,
+        // heading in, its four nearest on the circle converging with it. ORCA's
+        // answer is a change of speed along the track, which a fixed-wing at
+        // v_min = v_max cannot fly, so the heading it steers is unchanged (the
+        // mapping's defect); with the neighbours' states two ticks (0.1 m) old,
+        // as a 0.02 s link delivers them uncompensated, each appears to pass
+        // behind, and ORCA asks for nothing at all. Either way no turn: the 32
+        // meet at the centre (bench: 496 collisions at 0.02 s).
+        let a = 2.0 * PI / 32.0;
+        let on = |r: f64, k: f64| kin(r * (k * a).cos(), r * (k * a).sin(), k * a + PI);
+        let centre = Vec2::new(0.0, 0.0);
+        let ring = |r: f64| -> Vec<(u32, Kinematics, bool)> {
+            [1.0, -1.0, 2.0, -2.0].iter().enumerate().map(|(i, &k)| (i as u32 + 1, on(r, k), true)).collect()
+        };
+        let fresh = decide_to(on(6.0, 0.0), centre, &ring(6.0));
+        assert!(fresh.command.omega.abs() < 1e-9, "{fresh:?}");
+        let stale = decide_to(on(6.0, 0.0), centre, &ring(6.1));
+        assert_eq!(stale.mode, Mode::Safe, "{stale:?}");
     }
 }
