@@ -62,6 +62,11 @@ pub fn render(s: &Scenario, rows: &[Row]) -> String {
 
 /// Prints the table and writes `feasibility.{png,svg}` into `out`.
 pub fn feasibility(s: &Scenario, out: &Path) -> Result<String> {
+    Ok(feasibility_rows(s, out)?.0)
+}
+
+/// [`feasibility`], with the rows of the table.
+pub fn feasibility_rows(s: &Scenario, out: &Path) -> Result<(String, Vec<Row>)> {
     let p = &s.params;
     let rows = table(p.speed, p.omega_max, p.r_safe);
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
@@ -82,5 +87,5 @@ pub fn feasibility(s: &Scenario, out: &Path) -> Result<String> {
         "start distance [m]",
         &series,
     )?;
-    Ok(render(s, &rows))
+    Ok((render(s, &rows), rows))
 }

@@ -4,6 +4,7 @@
 pub mod acl;
 pub mod bench;
 pub mod certs;
+pub mod claims;
 pub mod cli;
 pub mod distributed;
 pub mod feasibility_cmd;
@@ -15,6 +16,9 @@ pub mod pool;
 pub mod presence;
 pub mod procs;
 pub mod report;
+pub mod report_delay;
+pub mod report_rotation;
+pub mod report_suite;
 pub mod router;
 pub mod scenario_file;
 pub mod security;
