@@ -10,7 +10,6 @@ use std::collections::BTreeMap;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 use uavca_common::classify::{attributable_los, classify, ClassifyError, Recoverable};
-use uavca_common::events::EventKind;
 use uavca_common::params::Params;
 use uavca_common::scenario::{circle, random_crossings, CircleSpec, RandomSpec, ScenarioError};
 use uavca_common::summary::Summary;
@@ -122,14 +121,15 @@ impl BenchRun {
 #[derive(Debug, Clone)]
 pub struct Flown {
     pub summary: Summary,
-    /// Encounters: distinct (cooperative vehicle, other party) pairs that entered danger.
+    /// Encounters: each cooperative vehicle and every party that came within `R_d` of it.
     pub encounters: u32,
     /// Mode switches of the cooperative vehicles.
     pub switches: u32,
 }
 
 impl Flown {
-    /// Mode switches per encounter (0 without encounters); 2 is one clean avoidance.
+    /// Mode switches per encounter (0 without encounters); 2 is one clean
+    /// avoidance, and an encounter that needs none costs none.
     pub fn switches_per_encounter(&self) -> f64 {
         if self.encounters == 0 {
             0.0
@@ -167,16 +167,36 @@ pub fn fly(case: &Case, policy: &str, delay: f64, compensate: bool) -> Result<Fl
     let started = std::time::Instant::now();
     let core = fly_in_process(&s)?;
     let summary = Summary::new(&core, "sim", started.elapsed().as_secs_f64());
-    let cooperative: Vec<u32> = summary.vehicles.iter().filter(|v| v.cooperative).map(|v| v.id).collect();
-    let encounters: std::collections::BTreeSet<(u32, &str)> = core
-        .events()
-        .iter()
-        .filter(|e| matches!(e.kind, EventKind::DangerEnter | EventKind::DangerEnterClose))
-        .filter(|e| cooperative.contains(&e.id))
-        .map(|e| (e.id, e.other.as_str()))
-        .collect();
     let switches = summary.vehicles.iter().filter(|v| v.cooperative).map(|v| v.mode_switches).sum();
-    Ok(Flown { encounters: encounters.len() as u32, switches, summary })
+    Ok(Flown { encounters: encounters(&s, core.rows()), switches, summary })
+}
+
+/// The encounters of a run, the same for every law: each cooperative vehicle
+/// and every vehicle or obstacle that came within `R_d` of it (centre
+/// distance; an obstacle's surface), counted once per ordered pair.
+fn encounters(s: &Scenario, rows: &[uavca_common::messages::StateReport]) -> u32 {
+    let r_d = s.params.r_detect;
+    let mut by_tick: BTreeMap<u64, Vec<&uavca_common::messages::StateReport>> = BTreeMap::new();
+    for r in rows {
+        by_tick.entry(r.tick).or_default().push(r);
+    }
+    let mut met = std::collections::BTreeSet::new();
+    for present in by_tick.values() {
+        for a in present.iter().filter(|a| !s.is_intruder(a.id)) {
+            for b in present.iter().filter(|b| b.id != a.id) {
+                if (a.kin.position() - b.kin.position()).norm() < r_d {
+                    met.insert((a.id, Some(b.id), 0));
+                }
+            }
+            for (k, o) in s.obstacles.iter().enumerate() {
+                let c = uavca_common::geometry::Vec2::new(o.center[0], o.center[1]);
+                if (a.kin.position() - c).norm() - o.radius < r_d {
+                    met.insert((a.id, None, k));
+                }
+            }
+        }
+    }
+    met.len() as u32
 }
 
 /// Aggregates of one (policy, group) or (policy, delay, compensate) cell.

@@ -45,7 +45,7 @@ pub fn rotation(repo: &Path, md: &mut String, claims: &mut Claims) -> Result<()>
     let mut worst_half_sum_gap: f64 = 0.0;
     for (name, m) in &all {
         let half = 0.5 * (m.turn_own + m.turn_other);
-        worst_half_sum_gap = worst_half_sum_gap.max((m.rotation - half).abs());
+        worst_half_sum_gap = worst_half_sum_gap.max(gap_mod_pi(m.rotation, half));
         let _ = writeln!(
             md,
             "| {name} | {} | {} | {:.2} → {:.2} | {:.1} | {:.1} | {:.1} | {:.1} |",
@@ -70,7 +70,7 @@ pub fn rotation(repo: &Path, md: &mut String, claims: &mut Claims) -> Result<()>
     claims.say(
         md,
         format!(
-            "\nOver these {} maneuvers `W` turned by {} degrees on average (from {} to {}); {} of them within 5 degrees of (28)'s 90. The half-sum of the two heading turns matches the measured turn of `W` within {} degrees in every one.\n\n",
+            "\nOver these {} maneuvers `W` turned by {} degrees on average (from {} to {}); {} of them within 5 degrees of (28)'s 90. The half-sum of the two heading turns matches the measured turn of `W` (modulo a half turn, the sign of `W` the half-sum cannot see) within {} degrees in every one.\n\n",
             all.len(),
             f3(deg(mean_abs)),
             f3(deg(lo)),
@@ -78,7 +78,13 @@ pub fn rotation(repo: &Path, md: &mut String, claims: &mut Claims) -> Result<()>
             near_90,
             f3(deg(worst_half_sum_gap))
         ),
-        all.iter().all(|(_, m)| (m.rotation - 0.5 * (m.turn_own + m.turn_other)).abs() <= worst_half_sum_gap + 1e-12),
+        all.iter().all(|(_, m)| gap_mod_pi(m.rotation, 0.5 * (m.turn_own + m.turn_other)) <= worst_half_sum_gap + 1e-12),
     );
     Ok(())
+}
+
+/// `|a - b|` modulo a half turn: the half-sum fixes the direction of `W` only
+/// up to its sign (the mean of two headings is defined modulo pi).
+fn gap_mod_pi(a: f64, b: f64) -> f64 {
+    (0.5 * uavca_common::geometry::wrap_angle(2.0 * (a - b))).abs()
 }

@@ -53,7 +53,7 @@ pub fn beyond_the_paper(repo: &Path, out: &Path, quick: bool, md: &mut String, c
     if quick {
         let _ = writeln!(md, "*(This file was generated with the quick suite: the numbers below are a subset.)*\n");
     }
-    let _ = writeln!(md, "Raw figures count every entry into `d < R_s`. Attributable figures count only what a law answers for (docs/MODEL.md §11): the entries of pairs with a cooperative vehicle, in cases labelled recoverable from detection by the physical limit. \"Switches per encounter\" divides the cooperative vehicles' mode switches by the pairs they entered danger with (2 is one clean avoidance).\n");
+    let _ = writeln!(md, "Raw figures count every entry into `d < R_s`. Attributable figures count only what a law answers for (docs/MODEL.md §11): the entries of pairs with a cooperative vehicle, in cases labelled recoverable from detection by the physical limit. \"Switches per encounter\" divides the cooperative vehicles' mode switches by their encounters, each vehicle and every party that came within R_d of it (2 is one clean avoidance; an encounter that needs none costs none).\n");
     let _ = writeln!(md, "{}\n", b.table);
     for m in ["critical-delay", "attributable-share", "los-share", "collisions", "min-separation", "arrivals", "path-ratio", "switches", "time-to-goal", "control-effort"] {
         let _ = writeln!(md, "![{m}](results/bench/bench-{m}.png)");
