@@ -55,7 +55,7 @@
 use super::mission::steer_to;
 use super::{contacts, forget_unseen, mission_omega, Contact, Memory, Neighbour, Policy, Situation};
 use crate::dynamics::{integrate, Command, Kinematics};
-use crate::geometry::{is_clear, velocity, wrap_angle, Vec2};
+use crate::geometry::{closest_approach, is_clear, velocity, wrap_angle, Vec2};
 use crate::messages::{Decision, PairEvent, PairEventKind};
 use crate::modes::{Mode, Other};
 use crate::params::Params;
@@ -336,13 +336,62 @@ fn choose_side(cr: f64, cl: f64, remembered: Option<Side>, p: &Params) -> Side {
     }
 }
 
-/// Deadlock: nothing reachable is clear. Keep turning hard to the side
-/// already taken, so the vehicle does not dither; with none, turn right.
-fn deadlock_omega(side: &mut Option<Side>, p: &Params) -> f64 {
-    if *side.get_or_insert(Side::Right) == Side::Right {
-        -p.omega_max
-    } else {
-        p.omega_max
+/// How much a deadlocked heading must beat the other side's by to switch
+/// sides [m] (the vehicles of a symmetric pair round differently; without a
+/// width they could choose opposite world senses and turn into each other).
+const DEADLOCK_SIDE_MARGIN: f64 = 0.1;
+
+/// The worst shortfall of heading `h` [m]: over every contact, its
+/// straight-line miss distance (the current distance when diverging; none
+/// beyond the horizon) less the separation kept from it. Larger is better.
+fn worst_miss(h: f64, contacts: &[Contact], speed: f64, p: &Params) -> f64 {
+    contacts
+        .iter()
+        .map(|c| {
+            let a = closest_approach(c.p, velocity(speed, h) - c.v);
+            match a.t_star {
+                Some(t) if t > p.horizon => f64::INFINITY,
+                _ => a.miss - separation(c, p),
+            }
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Deadlock: nothing reachable is clear. Fly the least bad heading, the one
+/// whose worst miss distance is largest, on the side already taken (right if
+/// none) unless the other side's best is better by [`DEADLOCK_SIDE_MARGIN`];
+/// on a head-on pair that is the full-rate turn to the right both vehicles
+/// make, the maneuver of the feasibility limit.
+fn deadlock_heading(cands: &[f64], contacts: &[Contact], side: &mut Option<Side>, own: &Kinematics, p: &Params) -> f64 {
+    let best = |want: Side| -> Option<(f64, f64)> {
+        let mut best: Option<(f64, f64)> = None;
+        for &h in cands {
+            let s = if wrap_angle(h - own.psi) > 0.0 { Side::Left } else { Side::Right };
+            if s != want {
+                continue;
+            }
+            let m = worst_miss(h, contacts, own.v, p);
+            // Strictly greater: the outermost heading of the side (first in fan order on the right) wins a tie.
+            let outer_first = if want == Side::Right { best.is_none_or(|b| m > b.1) } else { best.is_none_or(|b| m >= b.1) };
+            if outer_first {
+                best = Some((h, m));
+            }
+        }
+        best
+    };
+    let kept = *side.get_or_insert(Side::Right);
+    let other = if kept == Side::Right { Side::Left } else { Side::Right };
+    match (best(kept), best(other)) {
+        (Some(k), Some(o)) if o.1 > k.1 + DEADLOCK_SIDE_MARGIN => {
+            *side = Some(other);
+            o.0
+        }
+        (Some(k), _) => k.0,
+        (None, Some(o)) => {
+            *side = Some(other);
+            o.0
+        }
+        (None, None) => own.psi,
     }
 }
 
@@ -369,7 +418,10 @@ impl Policy for ConePolicy {
                 memory.cone.side = Some(side);
                 steer_to(heading, s.own.psi, p)
             }
-            None => deadlock_omega(&mut memory.cone.side, p),
+            None => {
+                let h = deadlock_heading(&cands, &contacts, &mut memory.cone.side, &s.own, p);
+                steer_to(h, s.own.psi, p)
+            }
         };
         Decision { command: Command { omega, v: p.speed }, mode: Mode::Danger, events }
     }
