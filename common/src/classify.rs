@@ -1,4 +1,4 @@
-//! Which losses of separation a law answers for (docs/MODEL.md §11): every
+//! Which losses of separation a law answers for (docs/MODEL.md §14): every
 //! case is labelled from the physical limit (crate::feasibility) at the moment
 //! a law could first act, and only the losses of pairs with a cooperative
 //! vehicle in cases recoverable from detection count against the law.

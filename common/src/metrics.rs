@@ -342,12 +342,24 @@ mod tests {
         let modes = [Mode::Safe; 3];
         // Intruder 1 flies through the obstacle, intruder 2 through intruder 1; 0 is far away.
         for x in [8.0, 9.5, 10.0, 12.0] {
-            m.observe(0, 0.0, &[present(0, -50.0, 0.0, 1.0, 0.0), present(1, x, 0.0, 1.0, 0.0), present(2, x, 0.5, 1.0, 0.0)], &modes, &obs);
+            m.observe(
+                0,
+                0.0,
+                &[present(0, -50.0, 0.0, 1.0, 0.0), present(1, x, 0.0, 1.0, 0.0), present(2, x, 0.5, 1.0, 0.0)],
+                &modes,
+                &obs,
+            );
         }
         assert!(m.los_events >= 2, "{}", m.los_events);
         assert_eq!(m.cooperative_los_events, 0);
         // The cooperative vehicle meeting the obstacle counts.
-        m.observe(1, 0.1, &[present(0, 10.0, 0.8, 1.0, 0.0), present(1, 30.0, 0.0, 1.0, 0.0), present(2, 60.0, 0.0, 1.0, 0.0)], &modes, &obs);
+        m.observe(
+            1,
+            0.1,
+            &[present(0, 10.0, 0.8, 1.0, 0.0), present(1, 30.0, 0.0, 1.0, 0.0), present(2, 60.0, 0.0, 1.0, 0.0)],
+            &modes,
+            &obs,
+        );
         assert_eq!(m.cooperative_los_events, 1);
     }
 }

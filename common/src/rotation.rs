@@ -84,7 +84,14 @@ mod tests {
     use std::f64::consts::PI;
 
     fn row(tick: u64, id: u32, psi: f64) -> StateReport {
-        StateReport { tick, t: tick as f64 * 0.01, id, kin: Kinematics { x: 0.0, y: 0.0, psi, v: 5.0 }, omega: 0.0, mode: Mode::Danger }
+        StateReport {
+            tick,
+            t: tick as f64 * 0.01,
+            id,
+            kin: Kinematics { x: 0.0, y: 0.0, psi, v: 5.0 },
+            omega: 0.0,
+            mode: Mode::Danger,
+        }
     }
 
     fn event(tick: u64, id: u32, kind: EventKind, other: &str) -> EventRow {

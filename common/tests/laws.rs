@@ -436,8 +436,10 @@ fn cone_has_no_attributable_loss_through_the_delay_budget() {
     use uavca_common::classify::{attributable_los, classify, Recoverable};
     // Head-on, the crossing family and the circle of 8, every delay of
     // whole ticks up to the budget, with and without compensation.
-    let mut subset: Vec<(String, Scenario)> =
-        [180.0, 30.0, 60.0, 90.0, 120.0, 150.0].iter().map(|&a| (format!("crossing-{a}"), scenario(&format!("crossing-{a}"), "cone", 6.0, &crossing(a), &[]))).collect();
+    let mut subset: Vec<(String, Scenario)> = [180.0, 30.0, 60.0, 90.0, 120.0, 150.0]
+        .iter()
+        .map(|&a| (format!("crossing-{a}"), scenario(&format!("crossing-{a}"), "cone", 6.0, &crossing(a), &[])))
+        .collect();
     subset.push(("circle-8".into(), circle8(PolicyName::Cone)));
     let delays = delays_within_budget(&subset[0].1);
     assert!(delays.len() >= 6, "the budget covers {delays:?}");
@@ -453,7 +455,11 @@ fn cone_has_no_attributable_loss_through_the_delay_budget() {
                 report("cone", &format!("{name} delay={delay} compensate={compensate}"), &f);
                 let m = f.core.metrics();
                 worst = worst.min(m.min_vehicle_separation);
-                assert_eq!(attributable_los(label, m.cooperative_los_events), 0, "{name} delay {delay} compensate {compensate}");
+                assert_eq!(
+                    attributable_los(label, m.cooperative_los_events),
+                    0,
+                    "{name} delay {delay} compensate {compensate}"
+                );
                 assert!(m.vehicles.values().all(|v| v.arrived), "{name} delay {delay}: not every vehicle arrived");
             }
         }

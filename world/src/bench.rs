@@ -1,6 +1,6 @@
 //! `uavca-world bench-policies`: one fixed, seeded suite, the same for every
 //! policy, at several link delays with and without compensation. Every case
-//! is labelled from the physical limit (docs/MODEL.md §11); every table gives
+//! is labelled from the physical limit (docs/MODEL.md §14); every table gives
 //! the raw losses of separation and those the law answers for. Writes a CSV
 //! of every run, a markdown table per policy and case group, and a plot per metric.
 
@@ -422,9 +422,10 @@ fn label_table(labels: &[(String, &'static str, Recoverable)]) -> String {
     for (name, group, label) in labels {
         families.entry(group).or_default()[*label as usize].push(name);
     }
-    let mut table = String::from("Cases by label from the physical limit at first detection (docs/MODEL.md §11):\n\n| family | from detection | only from farther out | not recoverable |\n| --- | --- | --- | --- |\n");
+    let mut table = String::from("Cases by label from the physical limit at first detection (docs/MODEL.md §14):\n\n| family | from detection | only from farther out | not recoverable |\n| --- | --- | --- | --- |\n");
     for (group, [from, farther, not]) in &families {
-        let named = |v: &Vec<&str>| if v.is_empty() { "0".to_string() } else { format!("{} ({})", v.len(), v.join(", ")) };
+        let named =
+            |v: &Vec<&str>| if v.is_empty() { "0".to_string() } else { format!("{} ({})", v.len(), v.join(", ")) };
         let _ = writeln!(table, "| {group} | {} | {} | {} |", from.len(), named(farther), named(not));
     }
     table
@@ -498,9 +499,10 @@ pub fn critical_delays(runs: &[BenchRun], delays: &[f64]) -> Critical {
                 if cell.is_empty() {
                     continue;
                 }
-                let first = delays.iter().copied().find(|&d| {
-                    cell.iter().any(|r| r.delay == d && r.attributable().is_some_and(|n| n > 0))
-                });
+                let first = delays
+                    .iter()
+                    .copied()
+                    .find(|&d| cell.iter().any(|r| r.delay == d && r.attributable().is_some_and(|n| n > 0)));
                 out.insert((pi, comp, family), first);
             }
         }

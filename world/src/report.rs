@@ -161,9 +161,8 @@ fn fig6_sweep(repo: &Path, out: &Path, scratch: &Path, md: &mut String, claims: 
 /// radius of the sweep on `name`: fewest LoS events, then the largest minimum
 /// separation. The sentence and its check, against the rows `(r, min sep, _, LoS)`.
 fn best_radius(name: &str, rows: &[(f64, f64, Option<f64>, u32)]) -> (String, bool) {
-    let better = |a: &(f64, f64, Option<f64>, u32), b: &(f64, f64, Option<f64>, u32)| {
-        a.3 < b.3 || (a.3 == b.3 && a.1 > b.1)
-    };
+    let better =
+        |a: &(f64, f64, Option<f64>, u32), b: &(f64, f64, Option<f64>, u32)| a.3 < b.3 || (a.3 == b.3 && a.1 > b.1);
     let mut best = rows[0];
     for r in rows {
         if better(r, &best) {

@@ -63,7 +63,10 @@ pub fn delay_study(repo: &Path, out: &Path, scratch: &Path, md: &mut String, cla
     }
     let sep_series: Vec<uavca_plots::Series> = cases
         .iter()
-        .map(|c| uavca_plots::Series { label: c.name.clone(), points: c.rows.iter().map(|r| (r.0, r.1, None)).collect() })
+        .map(|c| uavca_plots::Series {
+            label: c.name.clone(),
+            points: c.rows.iter().map(|r| (r.0, r.1, None)).collect(),
+        })
         .collect();
     uavca_plots::line_chart(
         &out.join("delay-min-separation"),
@@ -123,7 +126,12 @@ fn case_line(c: &DelayCase) -> String {
         }
     }
     for (d0, s0, d1, s1) in improvements(&c.rows.iter().map(|r| (r.0, r.1)).collect::<Vec<_>>(), 1e-3) {
-        let _ = write!(line, "; non-monotone: the minimum separation grows from {} m at {d0} s to {} m at {d1} s", f3(s0), f3(s1));
+        let _ = write!(
+            line,
+            "; non-monotone: the minimum separation grows from {} m at {d0} s to {} m at {d1} s",
+            f3(s0),
+            f3(s1)
+        );
     }
     line.push_str(".\n");
     line

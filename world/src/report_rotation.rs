@@ -65,7 +65,9 @@ pub fn rotation(repo: &Path, md: &mut String, claims: &mut Claims) -> Result<()>
     }
     let n = all.len() as f64;
     let mean_abs = all.iter().map(|(_, m)| m.rotation.abs()).sum::<f64>() / n;
-    let (lo, hi) = all.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), (_, m)| (lo.min(m.rotation.abs()), hi.max(m.rotation.abs())));
+    let (lo, hi) = all
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(lo, hi), (_, m)| (lo.min(m.rotation.abs()), hi.max(m.rotation.abs())));
     let near_90 = all.iter().filter(|(_, m)| (deg(m.rotation.abs()) - 90.0).abs() <= 5.0).count();
     claims.say(
         md,

@@ -53,9 +53,20 @@ pub fn beyond_the_paper(repo: &Path, out: &Path, quick: bool, md: &mut String, c
     if quick {
         let _ = writeln!(md, "*(This file was generated with the quick suite: the numbers below are a subset.)*\n");
     }
-    let _ = writeln!(md, "Raw figures count every entry into `d < R_s`. Attributable figures count only what a law answers for (docs/MODEL.md §11): the entries of pairs with a cooperative vehicle, in cases labelled recoverable from detection by the physical limit. \"Switches per encounter\" divides the cooperative vehicles' mode switches by their encounters, each vehicle and every party that came within R_d of it (2 is one clean avoidance; an encounter that needs none costs none).\n");
+    let _ = writeln!(md, "Raw figures count every entry into `d < R_s`. Attributable figures count only what a law answers for (docs/MODEL.md §14): the entries of pairs with a cooperative vehicle, in cases labelled recoverable from detection by the physical limit. \"Switches per encounter\" divides the cooperative vehicles' mode switches by their encounters, each vehicle and every party that came within R_d of it (2 is one clean avoidance; an encounter that needs none costs none).\n");
     let _ = writeln!(md, "{}\n", b.table);
-    for m in ["critical-delay", "attributable-share", "los-share", "collisions", "min-separation", "arrivals", "path-ratio", "switches", "time-to-goal", "control-effort"] {
+    for m in [
+        "critical-delay",
+        "attributable-share",
+        "los-share",
+        "collisions",
+        "min-separation",
+        "arrivals",
+        "path-ratio",
+        "switches",
+        "time-to-goal",
+        "control-effort",
+    ] {
         let _ = writeln!(md, "![{m}](results/bench/bench-{m}.png)");
     }
     md.push('\n');
@@ -68,9 +79,11 @@ pub fn beyond_the_paper(repo: &Path, out: &Path, quick: bool, md: &mut String, c
 /// The aggregate of one policy's runs, optionally at one delay and compensation setting.
 fn agg(b: &BenchOutput, policy: &str, delay: Option<f64>, comp: Option<bool>) -> Aggregate {
     let mut a = Aggregate::default();
-    for r in b.runs.iter().filter(|r| {
-        r.policy == policy && delay.is_none_or(|d| r.delay == d) && comp.is_none_or(|c| r.compensate == c)
-    }) {
+    for r in b
+        .runs
+        .iter()
+        .filter(|r| r.policy == policy && delay.is_none_or(|d| r.delay == d) && comp.is_none_or(|c| r.compensate == c))
+    {
         a.add(r);
     }
     a
@@ -88,8 +101,7 @@ fn headline(b: &BenchOutput, md: &mut String, claims: &mut Claims) {
     let within_text: Vec<String> = within.iter().map(|d| d.to_string()).collect();
     for policy in POLICIES {
         let all = agg(b, policy, None, None);
-        let budget_losses: u64 =
-            within.iter().map(|&d| agg(b, policy, Some(d), None).attributable_los_events).sum();
+        let budget_losses: u64 = within.iter().map(|&d| agg(b, policy, Some(d), None).attributable_los_events).sum();
         let line = format!(
             "- **{policy}**: {} LoS events raw, {} attributable over the suite; {} attributable at the delays within the budget ({} s, both compensation settings); mean path ratio {}; {} mode switches per encounter (at most {} in one run).\n",
             all.los_events,
@@ -113,9 +125,21 @@ fn headline(b: &BenchOutput, md: &mut String, claims: &mut Claims) {
         })
         .collect();
     let goals = [
-        (losses.is_empty(), "zero attributable losses at every delay within the budget, with and without compensation".to_string(), format!("attributable losses within the budget: {}", losses.join(", "))),
-        (cone.mean_path_ratio() <= 1.15, format!("mean path ratio {} <= 1.15", f3(cone.mean_path_ratio())), format!("mean path ratio {} > 1.15", f3(cone.mean_path_ratio()))),
-        (cone.max_switches_per_encounter <= 4.0, format!("at most {:.1} mode switches per encounter in any run (goal 4)", cone.max_switches_per_encounter), format!("up to {:.1} mode switches per encounter in one run (goal 4)", cone.max_switches_per_encounter)),
+        (
+            losses.is_empty(),
+            "zero attributable losses at every delay within the budget, with and without compensation".to_string(),
+            format!("attributable losses within the budget: {}", losses.join(", ")),
+        ),
+        (
+            cone.mean_path_ratio() <= 1.15,
+            format!("mean path ratio {} <= 1.15", f3(cone.mean_path_ratio())),
+            format!("mean path ratio {} > 1.15", f3(cone.mean_path_ratio())),
+        ),
+        (
+            cone.max_switches_per_encounter <= 4.0,
+            format!("at most {:.1} mode switches per encounter in any run (goal 4)", cone.max_switches_per_encounter),
+            format!("up to {:.1} mode switches per encounter in one run (goal 4)", cone.max_switches_per_encounter),
+        ),
     ];
     let met: Vec<&str> = goals.iter().filter(|g| g.0).map(|g| g.1.as_str()).collect();
     let missed: Vec<&str> = goals.iter().filter(|g| !g.0).map(|g| g.2.as_str()).collect();

@@ -372,7 +372,8 @@ fn deadlock_heading(cands: &[f64], contacts: &[Contact], side: &mut Option<Side>
             }
             let m = worst_miss(h, contacts, own.v, p);
             // Strictly greater: the outermost heading of the side (first in fan order on the right) wins a tie.
-            let outer_first = if want == Side::Right { best.is_none_or(|b| m > b.1) } else { best.is_none_or(|b| m >= b.1) };
+            let outer_first =
+                if want == Side::Right { best.is_none_or(|b| m > b.1) } else { best.is_none_or(|b| m >= b.1) };
             if outer_first {
                 best = Some((h, m));
             }
@@ -441,8 +442,7 @@ mod tests {
 
     fn decide(me: Kinematics, target: Vec2, others: &[(u32, Kinematics)], memory: &mut Memory) -> Decision {
         let params = Params { policy: PolicyName::Cone, ..Params::default() };
-        let neighbours: Vec<Neighbour> =
-            others.iter().map(|&(id, kin)| Neighbour::current(id, kin, true)).collect();
+        let neighbours: Vec<Neighbour> = others.iter().map(|&(id, kin)| Neighbour::current(id, kin, true)).collect();
         let s = Situation { id: 0, own: me, target, neighbours: &neighbours, obstacles: &[], params: &params };
         policy_for(PolicyName::Cone).decide(&s, memory)
     }
