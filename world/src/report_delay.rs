@@ -112,8 +112,8 @@ fn case_line(c: &DelayCase) -> String {
     let first = c.rows.iter().find(|r| r.2 > 0).map(|r| r.0);
     let mut line = match first {
         None => format!("- {name}: keeps R_s at every delay up to {} s", DELAYS[DELAYS.len() - 1]),
-        Some(d) if d == 0.0 && c.obstacle_bound => format!("- {name}: loses separation already without delay, its closest approach to a static obstacle (map data, which the link does not delay)"),
-        Some(d) if d == 0.0 => match c.at_conflict_radius {
+        Some(0.0) if c.obstacle_bound => format!("- {name}: loses separation already without delay, its closest approach to a static obstacle (map data, which the link does not delay)"),
+        Some(0.0) => match c.at_conflict_radius {
             Recoverable::FromDetection => format!("- {name}: loses separation already without delay although every pair is recoverable from R_c^i, where the paper's law first acts: not predicted by the limit, the law's own choice fails"),
             other => format!("- {name}: loses separation already without delay, as the limit predicts: from R_c^i, where the paper's law first acts, it is {}", other.as_str()),
         },

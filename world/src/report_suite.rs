@@ -103,14 +103,14 @@ fn headline(b: &BenchOutput, md: &mut String, claims: &mut Claims) {
         let all = agg(b, policy, None, None);
         let budget_losses: u64 = within.iter().map(|&d| agg(b, policy, Some(d), None).attributable_los_events).sum();
         let line = format!(
-            "- **{policy}**: {} LoS events raw, {} attributable over the suite; {} attributable at the delays within the budget ({} s, both compensation settings); mean path ratio {}; {} mode switches per encounter (at most {} in one run).\n",
+            "- **{policy}**: {} LoS events raw, {} attributable over the suite; {} attributable at the delays within the budget ({} s, both compensation settings); mean path ratio {}; {:.2} mode switches per encounter (at most {:.1} in one run).\n",
             all.los_events,
             all.attributable_los_events,
             budget_losses,
             within_text.join(", "),
             f3(all.mean_path_ratio()),
-            format!("{:.2}", all.switches_per_encounter()),
-            format!("{:.1}", all.max_switches_per_encounter)
+            all.switches_per_encounter(),
+            all.max_switches_per_encounter
         );
         claims.say(md, line, all.attributable_los_events <= all.los_events);
     }

@@ -227,9 +227,14 @@ fn bench_policies_quick_ranks_every_policy_on_the_same_runs() {
     for p in ["none", "paper", "cone", "orca"] {
         assert_eq!(rows.iter().filter(|r| r[0] == p).count(), 36);
     }
-    assert!(rows.iter().all(|r| r[5] == "ok"), "{csv}");
+    assert!(rows.iter().all(|r| r[6] == "ok"), "{csv}");
+    // Every case labelled; attributable <= cooperative <= raw LoS events.
+    let labels = ["from detection", "only from farther out", "not recoverable"];
+    assert!(rows.iter().all(|r| labels.contains(&r[3])), "{csv}");
+    let n = |r: &Vec<&str>, i: usize| r[i].parse::<u32>().unwrap();
+    assert!(rows.iter().all(|r| n(r, 10) <= n(r, 9) && n(r, 9) <= n(r, 8)), "{csv}");
     // The same cases for every policy.
-    let cases = |p: &str| rows.iter().filter(|r| r[0] == p).map(|r| (r[2], r[3], r[4])).collect::<Vec<_>>();
+    let cases = |p: &str| rows.iter().filter(|r| r[0] == p).map(|r| (r[2], r[4], r[5])).collect::<Vec<_>>();
     assert_eq!(cases("none"), cases("cone"));
     let md = std::fs::read_to_string(dir.join("bench.md")).unwrap();
     assert!(md.contains("| cone | all |") && md.contains("| orca | all |"), "{md}");
