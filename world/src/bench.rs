@@ -56,6 +56,14 @@ pub fn suite(repo: &Path, quick: bool) -> Result<Vec<Case>> {
         add("paper", "paper-5.1".into(), file("paper-5.1")?);
     }
     add("head-on", "head-on".into(), file("head-on")?);
+    if !quick {
+        // Started 2 m apart, inside the head-on limit (sqrt(5) m): no law can keep R_s.
+        add(
+            "head-on",
+            "head-on-inside-limit".into(),
+            inline("name = \"head-on-inside-limit\"\n[sim]\ndt = 0.01\nduration = 3.0\n[[vehicles]]\nid = 0\nstart = [-1.0, 0.0]\ngoal = [6.0, 0.0]\n[[vehicles]]\nid = 1\nstart = [1.0, 0.0]\ngoal = [-6.0, 0.0]\n")?,
+        );
+    }
     let angles: &[f64] = if quick { &[90.0] } else { &[30.0, 60.0, 90.0, 120.0, 150.0] };
     for &a in angles {
         add("crossing", format!("crossing-{a}"), crossing(a)?);
@@ -92,6 +100,13 @@ pub fn suite(repo: &Path, quick: bool) -> Result<Vec<Case>> {
             "obstacles+intruders",
             "intruder-crossing".into(),
             inline("name = \"intruder-crossing\"\n[sim]\ndt = 0.01\nduration = 4.0\n[[vehicles]]\nid = 0\nstart = [0.0, 0.0]\ngoal = [10.0, 0.0]\n[[intruders]]\nstart = [5.0, -5.0]\ngoal = [5.0, 5.0]\n")?,
+        );
+        // An intruder that flies through an obstacle and across the vehicle's track:
+        // its meeting with the obstacle is no law's loss.
+        add(
+            "obstacles+intruders",
+            "intruder-through-obstacle".into(),
+            inline("name = \"intruder-through-obstacle\"\n[sim]\ndt = 0.01\nduration = 4.0\n[[vehicles]]\nid = 0\nstart = [0.0, 0.0]\ngoal = [10.0, 0.0]\n[[obstacles]]\ncenter = [5.0, 4.0]\nradius = 0.5\n[[intruders]]\nstart = [5.0, 9.0]\ngoal = [5.0, -5.0]\n")?,
         );
     }
     Ok(cases)

@@ -45,7 +45,7 @@ pub fn beyond_the_paper(repo: &Path, out: &Path, quick: bool, md: &mut String, c
     let delays: Vec<String> = b.delays.iter().map(|d| d.to_string()).collect();
     let _ = writeln!(
         md,
-        "`uavca-world bench-policies{}`: {} runs per policy — the paper's scenarios, head-on, crossings, circles, seeded random crossings, an obstacle and two intruder cases — each at link delays {} s, with and without compensation. Every run is in `results/bench/bench.csv`.\n",
+        "`uavca-world bench-policies{}`: {} runs per policy — the paper's scenarios, head-on (one started inside the limit), crossings, circles, seeded random crossings, an obstacle and three intruder cases (one through an obstacle) — each at link delays {} s, with and without compensation. Every run is in `results/bench/bench.csv`.\n",
         if quick { " --quick" } else { "" },
         b.runs.len() / POLICIES.len(),
         delays.join(", ")
