@@ -3,6 +3,7 @@
 //! turn rate reduces loss of separation.
 
 use std::path::PathBuf;
+use uavca_common::classify::{classify, Recoverable};
 use uavca_world::bench::{fly, suite};
 
 fn totals(policy: &str, compensate: bool) -> (u32, u32) {
@@ -10,7 +11,9 @@ fn totals(policy: &str, compensate: bool) -> (u32, u32) {
     let cases = suite(&repo, false).unwrap();
     let mut los = 0;
     let mut collisions = 0;
-    for c in cases.iter().filter(|c| c.group == "head-on" || c.group == "crossing") {
+    // The cases a law can answer for: recoverable from detection (not the head-on started inside the limit).
+    let recoverable = |c: &&uavca_world::bench::Case| classify(&c.scenario).unwrap() == Recoverable::FromDetection;
+    for c in cases.iter().filter(|c| c.group == "head-on" || c.group == "crossing").filter(recoverable) {
         let s = fly(c, policy, 0.05, compensate).unwrap().summary;
         los += s.los_events;
         collisions += s.collisions;
