@@ -83,15 +83,10 @@ mod tests {
     use crate::modes::Mode;
     use std::f64::consts::PI;
 
+    /// A state of vehicle `id` at `tick` with heading `psi` (position and time do not matter here).
     fn row(tick: u64, id: u32, psi: f64) -> StateReport {
-        StateReport {
-            tick,
-            t: tick as f64 * 0.01,
-            id,
-            kin: Kinematics { x: 0.0, y: 0.0, psi, v: 5.0 },
-            omega: 0.0,
-            mode: Mode::Danger,
-        }
+        let kin = Kinematics { x: 0.0, y: 0.0, psi, v: 5.0 };
+        StateReport { tick, t: 0.0, id, kin, omega: 0.0, mode: Mode::Danger }
     }
 
     fn event(tick: u64, id: u32, kind: EventKind, other: &str) -> EventRow {
