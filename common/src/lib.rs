@@ -4,6 +4,7 @@
 
 pub mod acl;
 pub mod agent_core;
+pub mod classify;
 pub mod dynamics;
 pub mod events;
 pub mod feasibility;
@@ -20,6 +21,7 @@ pub mod policy;
 pub mod record;
 pub mod rescore;
 pub mod rng;
+pub mod rotation;
 pub mod scenario;
 pub mod summary;
 pub mod tick_loop;

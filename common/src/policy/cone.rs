@@ -53,9 +53,9 @@
 //! without cooperative conflicts) the law is exactly mirror-symmetric.
 
 use super::mission::steer_to;
-use super::{contacts, forget_unseen, mission_omega, Contact, Memory, Policy, Situation};
-use crate::dynamics::{Command, Kinematics};
-use crate::geometry::{is_clear, velocity, wrap_angle, Vec2};
+use super::{contacts, forget_unseen, mission_omega, Contact, Memory, Neighbour, Policy, Situation};
+use crate::dynamics::{integrate, Command, Kinematics};
+use crate::geometry::{closest_approach, is_clear, velocity, wrap_angle, Vec2};
 use crate::messages::{Decision, PairEvent, PairEventKind};
 use crate::modes::{Mode, Other};
 use crate::params::Params;
@@ -96,9 +96,53 @@ pub struct ConeMemory {
     pub conflicts: BTreeMap<Other, Pass>,
 }
 
-/// The separation the law keeps from a contact: `R_s + cone_margin` (+ an obstacle's radius).
+/// The separation the law keeps from a contact: `R_s + cone_margin` (+ an
+/// obstacle's radius, + how far a stale state may be off, [`drift_bound`]).
 fn separation(c: &Contact, p: &Params) -> f64 {
-    p.r_safe + p.cone_margin + c.radius
+    p.r_safe + p.cone_margin + c.radius + c.uncertainty
+}
+
+/// The worst-case closing a state `age` seconds old hides [m]: the neighbour
+/// was extrapolated along its reported arc (rate `omega`), but may have flown
+/// any rate in `[-omega_max, omega_max]` since the stamp. Two unicycle arcs
+/// from one state whose rates differ by at most `omega_max + |omega|` differ
+/// in heading by at most that times `t`, so their ends are at most
+/// `v (omega_max + |omega|) age^2 / 2` apart; and never more than `2 v age`.
+pub fn drift_bound(v: f64, omega: f64, omega_max: f64, age: f64) -> f64 {
+    let age = age.max(0.0);
+    (0.5 * v * (omega_max + omega.abs()) * age * age).min(2.0 * v * age)
+}
+
+/// The neighbours as `cone` sees them: each stamped state extrapolated to now
+/// along its reported arc (the unicycle with its reported turn rate, as
+/// `params.compensate` does, whatever that flag says), and how far off it may be.
+fn predicted(s: &Situation<'_>) -> Vec<(Neighbour, f64)> {
+    let p = s.params;
+    s.neighbours
+        .iter()
+        .map(|n| {
+            let kin = if n.age > 0.0 {
+                integrate(&n.stamped, &Command { omega: n.omega, v: n.stamped.v }, n.age)
+            } else {
+                n.stamped
+            };
+            let age = n.age.max(p.cone_delay_bound);
+            (Neighbour { kin, ..*n }, drift_bound(n.stamped.v, n.omega, p.omega_max, age))
+        })
+        .collect()
+}
+
+/// Step 1 on the predicted neighbours, each widened by its drift bound.
+fn cone_contacts(s: &Situation<'_>) -> Vec<Contact> {
+    let predicted = predicted(s);
+    let neighbours: Vec<Neighbour> = predicted.iter().map(|(n, _)| *n).collect();
+    let mut out = contacts(&Situation { neighbours: &neighbours, ..*s });
+    for c in &mut out {
+        if let Some((_, u)) = predicted.iter().find(|(n, _)| c.other == Other::Vehicle(n.id)) {
+            c.uncertainty = *u;
+        }
+    }
+    out
 }
 
 /// Does contact `c` leave heading `heading` clear (step 3)?
@@ -292,13 +336,63 @@ fn choose_side(cr: f64, cl: f64, remembered: Option<Side>, p: &Params) -> Side {
     }
 }
 
-/// Deadlock: nothing reachable is clear. Keep turning hard to the side
-/// already taken, so the vehicle does not dither; with none, turn right.
-fn deadlock_omega(side: &mut Option<Side>, p: &Params) -> f64 {
-    if *side.get_or_insert(Side::Right) == Side::Right {
-        -p.omega_max
-    } else {
-        p.omega_max
+/// How much a deadlocked heading must beat the other side's by to switch
+/// sides [m] (the vehicles of a symmetric pair round differently; without a
+/// width they could choose opposite world senses and turn into each other).
+const DEADLOCK_SIDE_MARGIN: f64 = 0.1;
+
+/// The worst shortfall of heading `h` [m]: over every contact, its
+/// straight-line miss distance (the current distance when diverging; none
+/// beyond the horizon) less the separation kept from it. Larger is better.
+fn worst_miss(h: f64, contacts: &[Contact], speed: f64, p: &Params) -> f64 {
+    contacts
+        .iter()
+        .map(|c| {
+            let a = closest_approach(c.p, velocity(speed, h) - c.v);
+            match a.t_star {
+                Some(t) if t > p.horizon => f64::INFINITY,
+                _ => a.miss - separation(c, p),
+            }
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Deadlock: nothing reachable is clear. Fly the least bad heading, the one
+/// whose worst miss distance is largest, on the side already taken (right if
+/// none) unless the other side's best is better by [`DEADLOCK_SIDE_MARGIN`];
+/// on a head-on pair that is the full-rate turn to the right both vehicles
+/// make, the maneuver of the feasibility limit.
+fn deadlock_heading(cands: &[f64], contacts: &[Contact], side: &mut Option<Side>, own: &Kinematics, p: &Params) -> f64 {
+    let best = |want: Side| -> Option<(f64, f64)> {
+        let mut best: Option<(f64, f64)> = None;
+        for &h in cands {
+            let s = if wrap_angle(h - own.psi) > 0.0 { Side::Left } else { Side::Right };
+            if s != want {
+                continue;
+            }
+            let m = worst_miss(h, contacts, own.v, p);
+            // Strictly greater: the outermost heading of the side (first in fan order on the right) wins a tie.
+            let outer_first =
+                if want == Side::Right { best.is_none_or(|b| m > b.1) } else { best.is_none_or(|b| m >= b.1) };
+            if outer_first {
+                best = Some((h, m));
+            }
+        }
+        best
+    };
+    let kept = *side.get_or_insert(Side::Right);
+    let other = if kept == Side::Right { Side::Left } else { Side::Right };
+    match (best(kept), best(other)) {
+        (Some(k), Some(o)) if o.1 > k.1 + DEADLOCK_SIDE_MARGIN => {
+            *side = Some(other);
+            o.0
+        }
+        (Some(k), _) => k.0,
+        (None, Some(o)) => {
+            *side = Some(other);
+            o.0
+        }
+        (None, None) => own.psi,
     }
 }
 
@@ -310,7 +404,7 @@ impl Policy for ConePolicy {
         let p = s.params;
         let to_goal = s.target - s.own.position();
         let bearing = to_goal.y.atan2(to_goal.x);
-        let contacts = contacts(s);
+        let contacts = cone_contacts(s);
         let cands = candidates(s.own.psi, bearing, p);
         let unconstrained = nearest(cands.iter().copied(), bearing).expect("the fan is never empty");
         let events = update_conflicts(&mut memory.cone.conflicts, &contacts, unconstrained, &s.own, p);
@@ -325,7 +419,10 @@ impl Policy for ConePolicy {
                 memory.cone.side = Some(side);
                 steer_to(heading, s.own.psi, p)
             }
-            None => deadlock_omega(&mut memory.cone.side, p),
+            None => {
+                let h = deadlock_heading(&cands, &contacts, &mut memory.cone.side, &s.own, p);
+                steer_to(h, s.own.psi, p)
+            }
         };
         Decision { command: Command { omega, v: p.speed }, mode: Mode::Danger, events }
     }
@@ -345,8 +442,7 @@ mod tests {
 
     fn decide(me: Kinematics, target: Vec2, others: &[(u32, Kinematics)], memory: &mut Memory) -> Decision {
         let params = Params { policy: PolicyName::Cone, ..Params::default() };
-        let neighbours: Vec<Neighbour> =
-            others.iter().map(|&(id, kin)| Neighbour { id, kin, cooperative: true }).collect();
+        let neighbours: Vec<Neighbour> = others.iter().map(|&(id, kin)| Neighbour::current(id, kin, true)).collect();
         let s = Situation { id: 0, own: me, target, neighbours: &neighbours, obstacles: &[], params: &params };
         policy_for(PolicyName::Cone).decide(&s, memory)
     }
@@ -419,6 +515,7 @@ mod tests {
             d: 0.0,
             radius: 0.0,
             cooperative: true,
+            uncertainty: 0.0,
         };
         let pass = m.cone.conflicts[&Other::Vehicle(1)];
         let admissible = |h: f64| clear_for(&c, h, 5.0, &p) && passes_as(&c, pass, h, 5.0, &p);
