@@ -26,4 +26,5 @@ pub mod world_core;
 
 pub use scenario::Scenario;
 pub mod keys;
+pub mod spatial;
 pub mod wire;

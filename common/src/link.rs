@@ -4,9 +4,11 @@
 //! generator, so the fate of a message is the same whichever process asks,
 //! in whatever order.
 
+use crate::geometry::Vec2;
 use crate::messages::StateReport;
 use crate::rng::{draw_unit, Stream};
 use crate::scenario::Scenario;
+use crate::spatial::{Grid, PairSearch};
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -97,24 +99,70 @@ pub struct AgePercentiles {
     pub max: Option<f64>,
 }
 
+/// The vehicles the link delivers to this tick, `(id, x, y)` by id, and how
+/// to find those near a sender.
+#[derive(Debug, Clone)]
+pub struct Receivers {
+    list: Vec<(u32, f64, f64)>,
+    /// `None`: every receiver is a candidate (the all-pairs oracle).
+    grid: Option<Grid>,
+}
+
+impl Receivers {
+    /// `list` sorted by id; the grid's cells are `r_detect` wide.
+    pub fn new(list: Vec<(u32, f64, f64)>, r_detect: f64, search: PairSearch) -> Self {
+        debug_assert!(list.windows(2).all(|w| w[0].0 < w[1].0), "receivers by id");
+        let grid = match search {
+            PairSearch::Grid => Some(Grid::new(list.iter().map(|&(_, x, y)| Vec2::new(x, y)).collect(), r_detect)),
+            PairSearch::AllPairs => None,
+        };
+        Receivers { list, grid }
+    }
+
+    /// Every receiver, each a candidate (the all-pairs oracle).
+    pub fn all(list: Vec<(u32, f64, f64)>) -> Self {
+        Receivers::new(list, 0.0, PairSearch::AllPairs)
+    }
+}
+
 impl LinkModel {
-    /// Sends `s` (stamped `tick`) to each receiver (`(id, x, y)`) other than
-    /// its source: counts every send and returns the deliveries as
-    /// `(receiver, delay [s], delay [ticks])`. The one place a send is decided,
-    /// for the lockstep buffer and the realtime relay alike.
-    pub fn route(&self, stats: &mut LinkStats, s: &StateReport, receivers: &[(u32, f64, f64)]) -> Vec<(u32, f64, u64)> {
+    /// Sends `s` (stamped `tick`) to each receiver other than its source:
+    /// counts every send and returns the deliveries as `(receiver, delay [s],
+    /// delay [ticks])`, by receiver id. The one place a send is decided, for
+    /// the lockstep buffer and the realtime relay alike. Only receivers the
+    /// grid puts near the sender are looked at; the others are beyond `R_d`
+    /// (3) and counted out of range without a draw, as [`LinkModel::fate`] would.
+    pub fn route(
+        &self,
+        stats: &mut LinkStats,
+        s: &StateReport,
+        receivers: &Receivers,
+        near: &mut Vec<u32>,
+    ) -> Vec<(u32, f64, u64)> {
+        let list = &receivers.list;
+        match &receivers.grid {
+            Some(g) => g.near(Vec2::new(s.kin.x, s.kin.y), self.r_detect, near),
+            None => {
+                near.clear();
+                near.extend(0..list.len() as u32);
+            }
+        }
+        let others = list.len() as u64 - list.binary_search_by_key(&s.id, |r| r.0).is_ok() as u64;
+        stats.sent += others;
+        stats.out_of_range += others;
         let mut out = Vec::new();
-        for &(dst, x, y) in receivers {
+        for &k in near.iter() {
+            let (dst, x, y) = list[k as usize];
             if dst == s.id {
                 continue;
             }
             let distance = ((s.kin.x - x).powi(2) + (s.kin.y - y).powi(2)).sqrt();
-            stats.sent += 1;
             match self.fate(s.id, dst, s.tick, distance) {
-                Fate::OutOfRange => stats.out_of_range += 1,
+                Fate::OutOfRange => continue,
                 Fate::Lost => stats.dropped += 1,
                 Fate::Delivered { delay, ticks } => out.push((dst, delay, ticks)),
             }
+            stats.out_of_range -= 1;
         }
         out
     }
@@ -164,12 +212,13 @@ impl RelayBuffer {
         self.clock
     }
 
-    /// Sends each state to each receiver in `receivers` (`(id, x, y)` of the
-    /// vehicles that fly an agent), applying the link model. `at` is the send
+    /// Sends each state to each receiver in `receivers` (the vehicles that
+    /// fly an agent), applying the link model. `at` is the send
     /// time in this buffer's keys: the tick (lockstep) or nanoseconds (realtime).
-    pub fn send(&mut self, states: &[StateReport], receivers: &[(u32, f64, f64)], at: u64) {
+    pub fn send(&mut self, states: &[StateReport], receivers: &Receivers, at: u64) {
+        let mut near = Vec::new();
         for s in states {
-            for (dst, delay, ticks) in self.model.route(&mut self.stats, s, receivers) {
+            for (dst, delay, ticks) in self.model.route(&mut self.stats, s, receivers, &mut near) {
                 let after = match self.clock {
                     LinkClock::Ticks => ticks,
                     LinkClock::Nanos => nanos(delay),
@@ -240,7 +289,7 @@ mod tests {
         let mut r = RelayBuffer::new(model(0.03, 0.0, 0.0), LinkClock::Ticks);
         r.send(
             &[report(1, 5, 0.0), report(2, 5, 2.0), report(3, 5, 10.0)],
-            &[(1, 0.0, 0.0), (2, 2.0, 0.0), (3, 10.0, 0.0)],
+            &Receivers::new(vec![(1, 0.0, 0.0), (2, 2.0, 0.0), (3, 10.0, 0.0)], 3.0, PairSearch::Grid),
             5,
         );
         assert!(r.deliver(7).is_empty());
@@ -259,7 +308,7 @@ mod tests {
         let mut r = RelayBuffer::new(model(0.0237, 0.0, 0.0), LinkClock::Nanos);
         // Stamped at tick 5 (50 ms), received by the world 1 ms later.
         let at = nanos(0.051);
-        r.send(&[report(1, 5, 0.0)], &[(2, 1.0, 0.0)], at);
+        r.send(&[report(1, 5, 0.0)], &Receivers::all(vec![(2, 1.0, 0.0)]), at);
         assert_eq!(r.next_due(), Some(at + nanos(0.0237)));
         assert!(r.deliver(at + nanos(0.0237) - 1).is_empty());
         let got = r.deliver(at + nanos(0.0237));

@@ -4,6 +4,7 @@
 use crate::geometry::Vec2;
 use crate::modes::{Mode, Other};
 use crate::scenario::Obstacle;
+use crate::spatial::{Grid, PairSearch};
 use serde::Serialize;
 use std::collections::{BTreeMap, BTreeSet};
 
@@ -37,11 +38,27 @@ pub fn safety_value(d_tsd: f64, relative_speed: f64) -> f64 {
     }
 }
 
-/// (32)–(33) for every vehicle present at one tick.
+/// (32)–(33) for every vehicle present at one tick, every pair compared.
 pub fn samples(tick: u64, t: f64, present: &[Present], obstacles: &[Obstacle]) -> Vec<Sample> {
+    let mut closest = f64::INFINITY;
+    samples_with(tick, t, present, obstacles, None, &mut closest)
+}
+
+/// (32)–(33); with a grid over `present`, the nearest vehicle is found by an
+/// expanding search instead of by all pairs (the same one, ties included),
+/// and `closest` lowered to each vehicle's distance to its nearest vehicle.
+fn samples_with(
+    tick: u64,
+    t: f64,
+    present: &[Present],
+    obstacles: &[Obstacle],
+    grid: Option<&Grid>,
+    closest: &mut f64,
+) -> Vec<Sample> {
     present
         .iter()
-        .map(|a| {
+        .enumerate()
+        .map(|(i, a)| {
             let mut best = (f64::INFINITY, None, Vec2::zeros());
             for (k, o) in obstacles.iter().enumerate() {
                 let d = (a.p - o.center()).norm() - o.radius;
@@ -49,11 +66,23 @@ pub fn samples(tick: u64, t: f64, present: &[Present], obstacles: &[Obstacle]) -
                     best = (d, Some(Other::Obstacle(k as u32)), Vec2::zeros());
                 }
             }
-            for b in present {
-                if b.id != a.id {
-                    let d = (a.p - b.p).norm();
-                    if d < best.0 {
-                        best = (d, Some(Other::Vehicle(b.id)), b.v);
+            match grid {
+                Some(g) => {
+                    if let Some((j, d)) = g.nearest(a.p, i, |j| (a.p - present[j].p).norm()) {
+                        *closest = closest.min(d);
+                        if d < best.0 {
+                            best = (d, Some(Other::Vehicle(present[j].id)), present[j].v);
+                        }
+                    }
+                }
+                None => {
+                    for b in present {
+                        if b.id != a.id {
+                            let d = (a.p - b.p).norm();
+                            if d < best.0 {
+                                best = (d, Some(Other::Vehicle(b.id)), b.v);
+                            }
+                        }
                     }
                 }
             }
@@ -118,6 +147,7 @@ pub struct Metrics {
     pub min_separation: f64,
     /// Minimum centre distance between two vehicles [m].
     pub min_vehicle_separation: f64,
+    search: PairSearch,
 }
 
 impl Metrics {
@@ -159,7 +189,14 @@ impl Metrics {
             collisions: 0,
             min_separation: f64::INFINITY,
             min_vehicle_separation: f64::INFINITY,
+            search: PairSearch::default(),
         }
+    }
+
+    /// These metrics, finding pairs with `search` (the grid by default).
+    pub fn searching(mut self, search: PairSearch) -> Self {
+        self.search = search;
+        self
     }
 
     /// Observes one tick: the present vehicles and their modes. Returns the
@@ -172,7 +209,13 @@ impl Metrics {
         modes: &[Mode],
         obstacles: &[Obstacle],
     ) -> (Vec<Sample>, Vec<Crossing>) {
-        let samples = samples(tick, t, present, obstacles);
+        // The grid needs the vehicles by id, as the world lists them; any other order is scored by all pairs.
+        let by_id = present.windows(2).all(|w| w[0].id < w[1].id);
+        let grid = (self.search == PairSearch::Grid && by_id).then(|| {
+            let reach = self.r_safe.max(self.wingspan);
+            Grid::new(present.iter().map(|a| a.p).collect(), reach)
+        });
+        let samples = samples_with(tick, t, present, obstacles, grid.as_ref(), &mut self.min_vehicle_separation);
         for (s, mode) in samples.iter().zip(modes) {
             let v = self.vehicles.get_mut(&s.id).expect("every present vehicle is registered");
             v.min_d_tsd = v.min_d_tsd.min(s.d_tsd);
@@ -183,19 +226,10 @@ impl Metrics {
             v.last_mode = Some(*mode);
             self.min_separation = self.min_separation.min(s.d_tsd);
         }
-        // Pair distances, each pair once.
-        let mut distances = Vec::new();
-        for (i, a) in present.iter().enumerate() {
-            for b in &present[i + 1..] {
-                let (lo, hi) = if a.id < b.id { (a.id, b.id) } else { (b.id, a.id) };
-                let d = (a.p - b.p).norm();
-                self.min_vehicle_separation = self.min_vehicle_separation.min(d);
-                distances.push((Pair(lo, Other::Vehicle(hi)), d));
-            }
-            for (k, o) in obstacles.iter().enumerate() {
-                distances.push((Pair(a.id, Other::Obstacle(k as u32)), (a.p - o.center()).norm() - o.radius));
-            }
-        }
+        let distances = match &grid {
+            Some(g) => self.near_distances(present, obstacles, g),
+            None => self.all_distances(present, obstacles),
+        };
         let mut crossings = Vec::new();
         let mut now_los = BTreeSet::new();
         let mut now_collision = BTreeSet::new();
@@ -224,6 +258,48 @@ impl Metrics {
         self.in_los = now_los;
         self.in_collision = now_collision;
         (samples, crossings)
+    }
+
+    /// Pair distances, each pair once, in the order (by first vehicle, then
+    /// second vehicle, then obstacles) that orders the crossings.
+    fn all_distances(&mut self, present: &[Present], obstacles: &[Obstacle]) -> Vec<(Pair, f64)> {
+        let mut distances = Vec::new();
+        for (i, a) in present.iter().enumerate() {
+            for b in &present[i + 1..] {
+                let (lo, hi) = if a.id < b.id { (a.id, b.id) } else { (b.id, a.id) };
+                let d = (a.p - b.p).norm();
+                self.min_vehicle_separation = self.min_vehicle_separation.min(d);
+                distances.push((Pair(lo, Other::Vehicle(hi)), d));
+            }
+            push_obstacles(&mut distances, a, obstacles);
+        }
+        distances
+    }
+
+    /// The pair distances that can cross a threshold, in the order of
+    /// [`Metrics::all_distances`]: pairs the grid puts within `R_s` or the
+    /// wingspan, and pairs in LoS last tick (which may end it now). Every
+    /// other pair is beyond both thresholds and out of LoS: nothing to count.
+    /// (The closest pair is a vehicle's nearest, taken from the samples.)
+    fn near_distances(&mut self, present: &[Present], obstacles: &[Obstacle], grid: &Grid) -> Vec<(Pair, f64)> {
+        let reach = self.r_safe.max(self.wingspan);
+        let (mut near, mut distances) = (Vec::new(), Vec::new());
+        for (i, a) in present.iter().enumerate() {
+            grid.near(a.p, reach, &mut near);
+            let partners = self.in_los.range(Pair(a.id, Other::Vehicle(0))..=Pair(a.id, Other::Vehicle(u32::MAX)));
+            near.extend(partners.filter_map(|p| match p.1 {
+                Other::Vehicle(b) => present.binary_search_by_key(&b, |x| x.id).ok().map(|j| j as u32),
+                Other::Obstacle(_) => None,
+            }));
+            near.sort_unstable();
+            near.dedup();
+            for &j in near.iter().filter(|&&j| j as usize > i) {
+                let b = &present[j as usize];
+                distances.push((Pair(a.id, Other::Vehicle(b.id)), (a.p - b.p).norm()));
+            }
+            push_obstacles(&mut distances, a, obstacles);
+        }
+        distances
     }
 
     fn each_vehicle(&mut self, pair: Pair, mut f: impl FnMut(&mut VehicleStats)) {
@@ -260,6 +336,12 @@ impl Metrics {
             let reference = if v.arrived { v.route_length - goal_radius } else { v.route_length };
             v.path_ratio = if reference > 0.0 { v.path_length / reference } else { 0.0 };
         }
+    }
+}
+
+fn push_obstacles(distances: &mut Vec<(Pair, f64)>, a: &Present, obstacles: &[Obstacle]) {
+    for (k, o) in obstacles.iter().enumerate() {
+        distances.push((Pair(a.id, Other::Obstacle(k as u32)), (a.p - o.center()).norm() - o.radius));
     }
 }
 

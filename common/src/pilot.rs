@@ -8,9 +8,10 @@ use crate::events::{DropCounts, DropReason};
 use crate::geometry::Vec2;
 use crate::messages::{CommandReply, StateReport, Truth};
 use crate::modes::Mode;
+use crate::params::Params;
 use crate::policy::{policy_for, Memory, Neighbour, Policy, Situation};
 use crate::scenario::{Obstacle, Scenario};
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 
 /// Why a pilot could not be made.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -39,10 +40,20 @@ pub fn extrapolate(report: &StateReport, now: f64) -> Kinematics {
     }
 }
 
+/// What a pilot needs of its scenario. Not the other vehicles: a fleet of
+/// N pilots holding a copy each would hold N² of them.
+struct Airspace {
+    params: Params,
+    dt: f64,
+    ticks: u64,
+    obstacles: Vec<Obstacle>,
+    intruders: BTreeSet<u32>,
+}
+
 /// One vehicle's avoidance brain.
 pub struct Pilot {
     id: u32,
-    scenario: Scenario,
+    airspace: Airspace,
     route: Vec<Vec2>,
     policy: Box<dyn Policy>,
     memory: Memory,
@@ -75,7 +86,13 @@ impl Pilot {
             own: None,
             drops: DropCounts::default(),
             mode: Mode::Safe,
-            scenario: scenario.clone(),
+            airspace: Airspace {
+                params: scenario.params.clone(),
+                dt: scenario.sim.dt,
+                ticks: scenario.ticks(),
+                obstacles: scenario.obstacles.clone(),
+                intruders: scenario.intruders.iter().map(|t| t.id).collect(),
+            },
         })
     }
 
@@ -90,7 +107,7 @@ impl Pilot {
 
     /// Sim time of `tick`, as the world stamps it.
     fn time_of(&self, tick: u64) -> f64 {
-        tick as f64 * self.scenario.sim.dt
+        tick as f64 * self.airspace.dt
     }
 
     /// Is `truth` one this vehicle can expect next? Newer than the last one,
@@ -103,12 +120,12 @@ impl Pilot {
         if truth.t != self.time_of(truth.tick) {
             return Err(DropReason::InconsistentTime);
         }
-        if truth.tick >= self.scenario.ticks() {
+        if truth.tick >= self.airspace.ticks {
             return Err(DropReason::FutureTick);
         }
         match self.own {
             Some(o) if truth.tick <= o.tick => Err(DropReason::StaleTick),
-            Some(o) if truth.tick - o.tick > (MAX_TRUTH_JUMP_SECONDS / self.scenario.sim.dt).ceil() as u64 => {
+            Some(o) if truth.tick - o.tick > (MAX_TRUTH_JUMP_SECONDS / self.airspace.dt).ceil() as u64 => {
                 Err(DropReason::FutureTick)
             }
             _ => Ok(()),
@@ -172,7 +189,7 @@ impl Pilot {
                 }
             }
         }
-        let p = &self.scenario.params;
+        let p = &self.airspace.params;
         // Forget neighbours not heard from for `stale_after` (docs/MODEL.md §5).
         let stale_after = p.stale_after;
         self.heard.retain(|_, s| own.t - s.t <= stale_after + 1e-9);
@@ -182,11 +199,11 @@ impl Pilot {
             .map(|s| Neighbour {
                 id: s.id,
                 kin: if p.compensate { extrapolate(s, own.t) } else { s.kin },
-                cooperative: !self.scenario.is_intruder(s.id),
+                cooperative: !self.airspace.intruders.contains(&s.id),
             })
             .filter(|n| (n.kin.position() - own.kin.position()).norm() < p.r_detect)
             .collect();
-        let obstacles: &[Obstacle] = &self.scenario.obstacles;
+        let obstacles: &[Obstacle] = &self.airspace.obstacles;
         let situation = Situation {
             id: self.id,
             own: own.kin,

@@ -69,6 +69,11 @@ pub trait Transport {
     fn next(&mut self, deadline: u64, drops: &mut DropCounts) -> Result<Option<FromAgent>, FleetAbort>;
     /// Does a live agent fly vehicle `id` now?
     fn is_live(&self, id: u32) -> bool;
+    /// Can an agent stop being live during a run? If not, the loop need not
+    /// look again at who is live after every answer (a cost of N per answer).
+    fn agents_can_leave(&self) -> bool {
+        true
+    }
     /// Presence changes since the last call: `(id, kind, detail)`.
     fn presence_events(&mut self) -> Vec<(u32, EventKind, String)> {
         Vec::new()
@@ -124,9 +129,13 @@ fn gather(
 ) -> Result<BTreeMap<u32, FromAgent>, FleetAbort> {
     let tick = core.tick();
     let mut got = BTreeMap::new();
+    let mut look = true;
     loop {
         // An agent that died is not waited for: its vehicle flies on its last command.
-        waiting.retain(|id| transport.is_live(*id));
+        if look {
+            waiting.retain(|id| transport.is_live(*id));
+            look = transport.agents_can_leave();
+        }
         if waiting.is_empty() || transport.now() >= deadline {
             return Ok(got);
         }

@@ -12,32 +12,40 @@ use crate::link::nanos;
 use crate::messages::{FromAgent, StateReport};
 use crate::pilot::PilotError;
 use crate::scenario::{LinkMode, Scenario};
+use crate::spatial::PairSearch;
 use crate::tick_loop::{run_ticks, FleetAbort, Pace, Transport};
 use crate::wire::{from_agent, Message};
 use crate::world_core::WorldCore;
-use std::collections::BTreeMap;
+use std::collections::VecDeque;
 
 pub struct VirtualFleet {
-    agents: BTreeMap<u32, AgentCore>,
+    /// By id.
+    agents: Vec<AgentCore>,
+    /// `agents`' ids, searched apart from the agents (which are large) to stay in cache.
+    ids: Vec<u32>,
     now: u64,
     turnaround: u64,
-    /// Answers in flight to the world: `(arrival, send order) -> answer`.
-    inbox: BTreeMap<(u64, u64), FromAgent>,
-    sent: u64,
+    /// Answers in flight to the world, by arrival then send order. The clock
+    /// never goes back and every answer takes the same turnaround, so the
+    /// arrivals come in send order: a queue.
+    inbox: VecDeque<(u64, FromAgent)>,
 }
 
 impl VirtualFleet {
     pub fn new(scenario: &Scenario) -> Result<Self, PilotError> {
-        let mut agents = BTreeMap::new();
-        for id in scenario.vehicle_ids() {
-            agents.insert(id, AgentCore::new(scenario, id)?);
-        }
-        Ok(VirtualFleet { agents, now: 0, turnaround: nanos(scenario.sim.turnaround), inbox: BTreeMap::new(), sent: 0 })
+        let mut ids = scenario.vehicle_ids();
+        ids.sort_unstable();
+        let agents = ids.iter().map(|&id| AgentCore::new(scenario, id)).collect::<Result<_, _>>()?;
+        Ok(VirtualFleet { agents, ids, now: 0, turnaround: nanos(scenario.sim.turnaround), inbox: VecDeque::new() })
     }
 
-    /// The agents, e.g. to read what they dropped.
+    /// The agents by id, e.g. to read what they dropped.
     pub fn agents(&self) -> impl Iterator<Item = &AgentCore> {
-        self.agents.values()
+        self.agents.iter()
+    }
+
+    fn agent(&self, id: u32) -> Option<usize> {
+        self.ids.binary_search(&id).ok()
     }
 }
 
@@ -47,13 +55,10 @@ impl Transport for VirtualFleet {
     }
 
     fn send(&mut self, id: u32, message: &Message) -> Result<(), FleetAbort> {
-        let Some(agent) = self.agents.get_mut(&id) else { return Ok(()) };
-        if let AgentAction::Send(replies) = agent.handle(message.clone()) {
+        let Some(i) = self.agent(id) else { return Ok(()) };
+        if let AgentAction::Send(replies) = self.agents[i].handle(message.clone()) {
             let arrival = self.now.saturating_add(self.turnaround);
-            for r in replies.into_iter().filter_map(from_agent) {
-                self.sent += 1;
-                self.inbox.insert((arrival, self.sent), r);
-            }
+            self.inbox.extend(replies.into_iter().filter_map(from_agent).map(|r| (arrival, r)));
         }
         Ok(())
     }
@@ -64,10 +69,10 @@ impl Transport for VirtualFleet {
     }
 
     fn next(&mut self, deadline: u64, _drops: &mut DropCounts) -> Result<Option<FromAgent>, FleetAbort> {
-        match self.inbox.first_key_value() {
-            Some((&(arrival, _), _)) if arrival <= deadline => {
+        match self.inbox.front() {
+            Some(&(arrival, _)) if arrival <= deadline => {
                 self.now = self.now.max(arrival);
-                Ok(self.inbox.pop_first().map(|(_, m)| m))
+                Ok(self.inbox.pop_front().map(|(_, m)| m))
             }
             _ => {
                 self.now = self.now.max(deadline);
@@ -77,7 +82,12 @@ impl Transport for VirtualFleet {
     }
 
     fn is_live(&self, id: u32) -> bool {
-        self.agents.contains_key(&id)
+        self.agent(id).is_some()
+    }
+
+    fn agents_can_leave(&self) -> bool {
+        // Every agent lives for the whole run.
+        false
     }
 }
 
@@ -108,15 +118,29 @@ pub fn check_flyable(scenario: &Scenario) -> Result<(), InProcessError> {
 
 /// Flies a scenario in process under its own clock: the reference simulator, start to end.
 pub fn fly_in_process(scenario: &Scenario) -> Result<WorldCore, InProcessError> {
+    fly_in_process_searching(scenario, PairSearch::default())
+}
+
+/// Flies a scenario in process, its pairs found with `search` (the grid, or
+/// every pair: the oracle the grid is tested and measured against).
+pub fn fly_in_process_searching(scenario: &Scenario, search: PairSearch) -> Result<WorldCore, InProcessError> {
     check_flyable(scenario)?;
     let mut fleet = VirtualFleet::new(scenario)?;
-    fly_with(scenario, &mut fleet)
+    fly_searching(scenario, &mut fleet, search)
 }
 
 /// Flies a scenario against any in-process transport (tests wrap the fleet to watch it).
 pub fn fly_with(scenario: &Scenario, transport: &mut dyn Transport) -> Result<WorldCore, InProcessError> {
+    fly_searching(scenario, transport, PairSearch::default())
+}
+
+fn fly_searching(
+    scenario: &Scenario,
+    transport: &mut dyn Transport,
+    search: PairSearch,
+) -> Result<WorldCore, InProcessError> {
     let pace = Pace::of(scenario, IN_PROCESS_TIMEOUT_NS);
-    let mut core = WorldCore::new(scenario, pace.link_clock());
+    let mut core = WorldCore::searching(scenario, pace.link_clock(), search);
     run_ticks(&mut core, transport, pace)?;
     Ok(core)
 }

@@ -6,13 +6,14 @@
 use crate::dynamics::{integrate, saturate, Command, Kinematics, Limits};
 use crate::events::{DropCounts, DropReason, EventKind};
 use crate::geometry::Vec2;
-use crate::link::{nanos, LinkClock, LinkModel, RelayBuffer};
+use crate::link::{nanos, LinkClock, LinkModel, Receivers, RelayBuffer};
 use crate::messages::{CommandReply, PairEvent, PairEventKind, StateReport, Truth};
 use crate::metrics::{Crossing, Metrics, Present, Sample};
 use crate::modes::Mode;
 use crate::pilot::advance_waypoint;
 use crate::record::{EventRow, TrajectoryRow};
 use crate::scenario::Scenario;
+use crate::spatial::PairSearch;
 use serde::Serialize;
 use std::collections::{BTreeMap, BTreeSet};
 
@@ -87,6 +88,10 @@ pub struct WorldCore {
     missed_last_tick: BTreeSet<u32>,
     tick: u64,
     last_tick: u64,
+    search: PairSearch,
+    /// This tick's receivers and their grid, built at the first send: the
+    /// bodies do not move within a tick, and realtime sends state by state.
+    receivers: Option<Receivers>,
 }
 
 fn bodies(scenario: &Scenario) -> Vec<Body> {
@@ -114,13 +119,18 @@ fn bodies(scenario: &Scenario) -> Vec<Body> {
 impl WorldCore {
     /// A world at tick 0 whose link keys its deliveries by `clock`.
     pub fn new(scenario: &Scenario, clock: LinkClock) -> Self {
+        WorldCore::searching(scenario, clock, PairSearch::default())
+    }
+
+    /// A world that finds its pairs with `search`: the grid, or every pair (the test oracle).
+    pub fn searching(scenario: &Scenario, clock: LinkClock, search: PairSearch) -> Self {
         let p = &scenario.params;
         let bodies = bodies(scenario);
         let registry: Vec<(u32, bool, f64)> = bodies.iter().map(|b| (b.id, b.cooperative, b.route_length())).collect();
         WorldCore {
             limits: Limits { omega_max: p.omega_max, v_min: p.v_min, v_max: p.v_max },
             relay: RelayBuffer::new(LinkModel::from_scenario(scenario), clock),
-            metrics: Metrics::new(p.r_safe, p.wingspan, scenario.sim.dt, &registry),
+            metrics: Metrics::new(p.r_safe, p.wingspan, scenario.sim.dt, &registry).searching(search),
             rows: Vec::new(),
             events: Vec::new(),
             samples: Vec::new(),
@@ -129,6 +139,8 @@ impl WorldCore {
             missed_last_tick: BTreeSet::new(),
             tick: 0,
             last_tick: scenario.ticks(),
+            search,
+            receivers: None,
             bodies,
             scenario: scenario.clone(),
         }
@@ -208,6 +220,7 @@ impl WorldCore {
             return None;
         }
         let goal_radius = self.scenario.params.goal_radius;
+        self.receivers = None;
         let mut arrived = Vec::new();
         for b in self.bodies.iter_mut().filter(|b| b.present) {
             b.waypoint = advance_waypoint(&b.route, b.waypoint, b.kin.position(), goal_radius);
@@ -231,9 +244,15 @@ impl WorldCore {
         (!truths.is_empty()).then_some(truths)
     }
 
-    /// `(id, x, y)` of every flying cooperative vehicle: who the link delivers to.
-    fn receivers(&self) -> Vec<(u32, f64, f64)> {
-        self.bodies.iter().filter(|b| b.present && b.cooperative).map(|b| (b.id, b.kin.x, b.kin.y)).collect()
+    /// Every flying cooperative vehicle: who the link delivers to.
+    fn receivers(&self) -> Receivers {
+        let list = self.bodies.iter().filter(|b| b.present && b.cooperative).map(|b| (b.id, b.kin.x, b.kin.y));
+        Receivers::new(list.collect(), self.scenario.params.r_detect, self.search)
+    }
+
+    /// The body flying as `id` (bodies are kept by id).
+    fn body(&self, id: u32) -> Option<usize> {
+        self.bodies.binary_search_by_key(&id, |b| b.id).ok()
     }
 
     /// `(id, cooperative)` of every vehicle flying this tick, by id.
@@ -247,7 +266,8 @@ impl WorldCore {
     /// `None` for an id that is not flying. The one place a state is accepted.
     pub fn check_state(&mut self, id: u32, answer: Answer<StateReport>) -> Option<StateReport> {
         let (tick, t) = (self.tick, self.time());
-        let truth = self.bodies.iter().find(|b| b.present && b.id == id)?.report(tick, t);
+        let b = &self.bodies[self.body(id)?];
+        let truth = b.present.then(|| b.report(tick, t))?;
         match answer {
             // Everything a neighbour uses must be the truth: position, heading,
             // speed, the time stamp (staleness, compensation) and the turn rate
@@ -275,8 +295,12 @@ impl WorldCore {
     /// Sends checked states into the link towards every flying cooperative
     /// vehicle; `at` is the send time in the link's keys (tick or nanoseconds).
     pub fn relay(&mut self, states: &[StateReport], at: u64) {
-        let receivers = self.receivers();
+        let receivers = match self.receivers.take() {
+            Some(r) => r,
+            None => self.receivers(),
+        };
         self.relay.send(states, &receivers, at);
+        self.receivers = Some(receivers);
     }
 
     /// The states the link delivers by `now` (in its keys), per receiver.
@@ -323,6 +347,7 @@ impl WorldCore {
             self.metrics.flown(b.id, (next.position() - b.kin.position()).norm(), b.cmd.omega);
             b.kin = next;
         }
+        self.receivers = None;
         self.tick += 1;
     }
 
@@ -330,7 +355,7 @@ impl WorldCore {
     /// saturated and adopted, anything else holds the last one.
     fn take_command(&mut self, id: u32, answer: Answer<CommandReply>) {
         let tick = self.tick;
-        let Some(i) = self.bodies.iter().position(|b| b.id == id) else { return };
+        let Some(i) = self.body(id) else { return };
         match answer {
             Answer::Absent => {}
             Answer::Got(r) if r.tick == tick && r.id == id => {
