@@ -151,7 +151,7 @@ fn virtual_realtime_holds_and_counts_a_command_that_misses_its_deadline() {
     let s = scenario("paper-5.2.toml", &["sim.clock=\"realtime\"", "sim.turnaround=0.015", "sim.duration=1.0"]);
     let core = fly_in_process(&s).unwrap();
     let c = core.commands();
-    let vehicle_ticks = core.rows().iter().filter(|r| r.id < 1000).count() as u64;
+    let vehicle_ticks = core.rows().iter().filter(|r| !s.is_intruder(r.id)).count() as u64;
     assert_eq!(c.missing, vehicle_ticks, "no command was in time");
     // Every command but those of the last tick arrives late, and is counted so.
     assert_eq!(c.late, vehicle_ticks - 3);

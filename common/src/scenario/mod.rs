@@ -14,8 +14,23 @@ use crate::geometry::Vec2;
 use crate::params::Params;
 use serde::{Deserialize, Serialize};
 
-/// Intruders without an explicit `id` get `INTRUDER_ID_BASE + index`.
+/// Intruders without an explicit `id` number on from here, or from just
+/// after the largest vehicle id when that is larger ([`intruder_id_base`]).
+/// An intruder is an intruder by its kind (`[[intruders]]`), never by its id.
 pub const INTRUDER_ID_BASE: u32 = 1000;
+
+/// Where the default intruder ids start: 1000, as in every file written
+/// before vehicle ids could reach it, or just after the largest vehicle id
+/// (`None` when that is the largest id there is).
+pub fn intruder_id_base(vehicle_ids: impl IntoIterator<Item = u32>) -> Option<u32> {
+    let largest = vehicle_ids.into_iter().max().unwrap_or(0);
+    largest.checked_add(1).map(|after| after.max(INTRUDER_ID_BASE))
+}
+
+/// The default id of intruder `index`, if there is one.
+pub(crate) fn default_intruder_id(base: Option<u32>, index: usize) -> Option<u32> {
+    base?.checked_add(u32::try_from(index).ok()?)
+}
 
 /// Why a scenario was refused. Every variant names the key.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -134,7 +149,7 @@ impl Obstacle {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct IntruderSpec {
-    /// Default `1000 + index`.
+    /// Default `1000 + index`, or (largest vehicle id + 1) + index when that is larger.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub id: Option<u32>,
     pub start: [f64; 2],
@@ -257,6 +272,7 @@ impl Scenario {
     /// The scenario as a file with every default written out: what `scenario.toml` holds.
     pub fn to_file(&self) -> ScenarioFile {
         let pair = |p: Vec2| [p.x, p.y];
+        let base = intruder_id_base(self.vehicles.iter().map(|v| v.id));
         ScenarioFile {
             name: self.name.clone(),
             sim: self.sim.clone(),
@@ -280,7 +296,7 @@ impl Scenario {
                 .iter()
                 .enumerate()
                 .map(|(i, t)| IntruderSpec {
-                    id: (t.id != INTRUDER_ID_BASE + i as u32).then_some(t.id),
+                    id: (Some(t.id) != default_intruder_id(base, i)).then_some(t.id),
                     start: pair(t.start),
                     goal: pair(t.goal),
                     speed: (t.speed != self.params.speed).then_some(t.speed),

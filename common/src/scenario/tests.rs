@@ -184,3 +184,37 @@ mod fuzz {
         }
     }
 }
+
+/// `BASE` with its second vehicle renumbered `id`, and two intruders (the second's id given as `second`).
+fn with_vehicle_id(id: u32, second: Option<u32>) -> String {
+    let text = BASE.replace("id = 1\n", &format!("id = {id}\n"));
+    let second = second.map(|i| format!("id = {i}\n")).unwrap_or_default();
+    format!("{text}\n[[intruders]]\nstart = [12.0, 0.1]\ngoal = [0.0, 12.0]\n[[intruders]]\n{second}start = [0.0, 12.0]\ngoal = [12.0, 0.0]\n")
+}
+
+#[test]
+fn vehicle_ids_from_1000_fly_and_intruders_number_on_after_them() {
+    // Vehicles below 1000: the intruders keep 1000 + index, as every earlier file did.
+    let (s, _) = Scenario::parse(&with_vehicle_id(7, None), &[]).unwrap();
+    assert_eq!(s.intruders.iter().map(|t| t.id).collect::<Vec<_>>(), vec![1000, 1001]);
+    // A vehicle at 1000 or beyond is a vehicle: the intruders start after the largest vehicle id.
+    let (s, _) = Scenario::parse(&with_vehicle_id(2999, None), &[]).unwrap();
+    assert_eq!(s.vehicle_ids(), vec![0, 2999]);
+    assert_eq!(s.intruders.iter().map(|t| t.id).collect::<Vec<_>>(), vec![3000, 3001]);
+    assert!(!s.is_intruder(2999) && s.is_intruder(3000));
+    let (s, _) = Scenario::parse(&with_vehicle_id(1000, None), &[]).unwrap();
+    assert!(!s.is_intruder(1000) && s.is_intruder(1001) && s.is_intruder(1002));
+    // Written out and read back, the default ids stay default and the same.
+    let toml = s.to_toml();
+    assert!(!toml.contains("id = 1001"), "a default intruder id is not written: {toml}");
+    assert_eq!(Scenario::parse(&toml, &[]).unwrap().0, s);
+    // An explicit id keeps its value and is written, whatever the range.
+    let (s, _) = Scenario::parse(&with_vehicle_id(2999, Some(5)), &[]).unwrap();
+    assert_eq!(s.intruders.iter().map(|t| t.id).collect::<Vec<_>>(), vec![3000, 5]);
+    assert_eq!(Scenario::parse(&s.to_toml(), &[]).unwrap().0, s);
+    // A vehicle id at the top of the range leaves no default intruder id: refused, naming the key.
+    let e = err(&with_vehicle_id(u32::MAX, None), &[]);
+    assert!(e.contains("intruders[0].id") && e.contains("give one"), "{e}");
+    // And an explicit clash with a vehicle is still refused.
+    assert!(err(&with_vehicle_id(2999, Some(2999)), &[]).contains("intruders[1].id"));
+}

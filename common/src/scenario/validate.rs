@@ -1,8 +1,8 @@
 //! Validation of a deserialized scenario: every error names the key, the value and what was expected.
 
 use super::{
-    heading_towards, Clock, Intruder, IntruderSpec, Link, LinkMode, Obstacle, Scenario, ScenarioError, ScenarioFile,
-    Sim, Vehicle, VehicleSpec, INTRUDER_ID_BASE,
+    default_intruder_id, heading_towards, intruder_id_base, Clock, Intruder, IntruderSpec, Link, LinkMode, Obstacle,
+    Scenario, ScenarioError, ScenarioFile, Sim, Vehicle, VehicleSpec,
 };
 use crate::geometry::{wrap_angle, Vec2};
 use crate::params::Params;
@@ -58,7 +58,8 @@ pub(super) fn validate(s: &mut ScenarioFile) -> Result<Vec<Warning>, ScenarioErr
     let mut ids = BTreeSet::new();
     check_vehicles(&s.vehicles, s.params.goal_radius, &mut ids)?;
     check_obstacles(&s.obstacles)?;
-    resolve_intruders(&mut s.intruders, &s.params, &mut ids)?;
+    let base = intruder_id_base(s.vehicles.iter().map(|v| v.id));
+    resolve_intruders(&mut s.intruders, &s.params, base, &mut ids)?;
     Ok(premise_warnings(&s.params))
 }
 
@@ -244,14 +245,6 @@ fn check_vehicle(i: usize, v: &VehicleSpec, goal_radius: f64, ids: &mut BTreeSet
     if !ids.insert(v.id) {
         return Err(invalid(key("id"), v.id, "must be unique among vehicles and intruders"));
     }
-    if v.id >= INTRUDER_ID_BASE {
-        // Not fatal for explicit intruder ids, but vehicle ids stay below the intruder range.
-        return Err(invalid(
-            key("id"),
-            v.id,
-            format!("must be below {INTRUDER_ID_BASE} (ids from {INTRUDER_ID_BASE} are intruders')"),
-        ));
-    }
     let start = point(&key("start"), v.start)?;
     let first = vehicle_route(i, v)?[0];
     if (first - start).norm() <= goal_radius {
@@ -301,11 +294,20 @@ fn check_obstacles(obstacles: &[Obstacle]) -> Result<(), ScenarioError> {
     Ok(())
 }
 
-/// Checks the intruders, filling in each default id and speed before checking it.
-fn resolve_intruders(intruders: &mut [IntruderSpec], p: &Params, ids: &mut BTreeSet<u32>) -> Result<(), ScenarioError> {
+/// Checks the intruders, filling in each default id (`base + index`) and
+/// speed before checking it.
+fn resolve_intruders(
+    intruders: &mut [IntruderSpec],
+    p: &Params,
+    base: Option<u32>,
+    ids: &mut BTreeSet<u32>,
+) -> Result<(), ScenarioError> {
     for (i, t) in intruders.iter_mut().enumerate() {
         let key = |k: &str| format!("intruders[{i}].{k}");
-        let id = *t.id.get_or_insert(INTRUDER_ID_BASE + i as u32);
+        let Some(id) = t.id.or(default_intruder_id(base, i)) else {
+            return Err(invalid(key("id"), "(default)", "no default id is left after the vehicles' ids: give one"));
+        };
+        t.id = Some(id);
         if !ids.insert(id) {
             return Err(invalid(key("id"), id, "must be unique among vehicles and intruders"));
         }
@@ -357,9 +359,8 @@ pub(super) fn resolve(file: ScenarioFile) -> Scenario {
     let intruders = file
         .intruders
         .iter()
-        .enumerate()
-        .map(|(i, t)| Intruder {
-            id: t.id.unwrap_or(INTRUDER_ID_BASE + i as u32),
+        .map(|t| Intruder {
+            id: t.id.expect("validation gives every intruder its id"),
             start: vec2(t.start),
             goal: vec2(t.goal),
             speed: t.speed.unwrap_or(file.params.speed),
