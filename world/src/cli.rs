@@ -132,6 +132,18 @@ pub enum Command {
         /// The summary number to plot against the first varied key.
         #[arg(long, default_value = "min_separation")]
         metric: String,
+        /// Fly only the I-th of N interleaved slices of the grid (cells I-1, I-1+N, ...), for `sweep-merge`.
+        #[arg(long, value_name = "I/N")]
+        shard: Option<crate::sweep_manifest::Shard>,
+    },
+    /// Join the folders of `sweep --shard I/N` (all N of them) into one sweep.csv and plot.
+    SweepMerge {
+        /// Output folder for the merged sweep.csv, sweep.json and the plot.
+        #[arg(long)]
+        out: PathBuf,
+        /// The shard folders, in any order.
+        #[arg(required = true, value_name = "SHARD_DIR")]
+        shards: Vec<PathBuf>,
     },
     /// The physical limit: minimum start distance to keep R_s at full turn, against encounter angle.
     Feasibility {
@@ -156,6 +168,20 @@ pub enum Command {
         /// Runs in parallel (default: the number of cores).
         #[arg(long)]
         jobs: Option<usize>,
+    },
+    /// The in-process loop's vehicle-ticks/s at equal density (random crossings, 8·√N m box), grid and all pairs.
+    BenchSim {
+        /// Fleet sizes, comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "100,1000,10000")]
+        n: Vec<u32>,
+        /// Ticks flown per size.
+        #[arg(long, default_value_t = 500)]
+        ticks: u64,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Fly the all-pairs oracle too, for N up to this.
+        #[arg(long, default_value_t = 1000)]
+        all_pairs_up_to: u32,
     },
     /// Regenerate RESULTS.md and its figures (results/) from the shipped scenarios.
     Report {

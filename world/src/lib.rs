@@ -19,7 +19,10 @@ pub mod router;
 pub mod scenario_file;
 pub mod security;
 pub mod sim;
+pub mod sim_speed;
 pub mod sweep;
+pub mod sweep_manifest;
+pub mod sweep_merge;
 pub mod table;
 pub mod zenoh_transport;
 
@@ -138,13 +141,19 @@ pub fn run(cli: Cli) -> Result<()> {
             println!("{}", acl::zenohd_config(&s, run.as_deref(), &tls, &listen)?);
             Ok(())
         }
-        Command::Sweep { scenario, vary, overrides, seeds, start_jitter, engine, jobs, out, metric } => {
+        Command::Sweep { scenario, vary, overrides, seeds, start_jitter, engine, jobs, out, metric, shard } => {
             if !sweep::HEADLINE.contains(&metric.as_str()) {
                 bail!("--metric {metric}: expected one of {}", sweep::HEADLINE.join(", "));
             }
             let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-            let spec = sweep::SweepSpec { scenario, overrides, vary, seeds, start_jitter, engine, jobs, out, metric };
+            let spec =
+                sweep::SweepSpec { scenario, overrides, vary, seeds, start_jitter, engine, jobs, out, metric, shard };
             let csv = sweep::sweep(&spec)?;
+            println!("sweep: {}", csv.display());
+            Ok(())
+        }
+        Command::SweepMerge { out, shards } => {
+            let csv = sweep_merge::merge(&out, &shards)?;
             println!("sweep: {}", csv.display());
             Ok(())
         }
@@ -158,6 +167,13 @@ pub fn run(cli: Cli) -> Result<()> {
             let b = bench::bench(&repo, &out, quick, jobs)?;
             println!("{}", b.table);
             println!("runs: {}", b.csv.display());
+            Ok(())
+        }
+        Command::BenchSim { n, ticks, seed, all_pairs_up_to } => {
+            if ticks == 0 || n.contains(&0) {
+                bail!("bench-sim: --ticks {ticks} and --n {n:?}: expected positive numbers");
+            }
+            print!("{}", sim_speed::sim_speed(&sim_speed::SimSpeedSpec { sizes: n, ticks, seed, all_pairs_up_to })?);
             Ok(())
         }
         Command::Report { repo, quick } => {

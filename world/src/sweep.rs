@@ -2,6 +2,7 @@
 //! with a progress bar; writes `sweep.csv` and a plot of one metric.
 //! A failed run is a row with its error, never an aborted sweep.
 
+use crate::sweep_manifest::{Manifest, Shard};
 use anyhow::{bail, Context, Result};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -66,6 +67,8 @@ pub struct SweepSpec {
     pub jobs: usize,
     pub out: PathBuf,
     pub metric: String,
+    /// Fly only this slice of the grid (`--shard I/N`); `sweep-merge` joins the slices.
+    pub shard: Option<Shard>,
 }
 
 /// The headline numbers of `summary.json` a sweep row keeps.
@@ -105,8 +108,11 @@ pub enum CellError {
     Json(#[from] serde_json::Error),
 }
 
+/// The headline numbers of one run, by name.
+pub type Headline = BTreeMap<String, serde_json::Value>;
+
 /// The result of a cell: the headline numbers, or the error.
-type Outcome = Result<BTreeMap<String, serde_json::Value>, CellError>;
+type Outcome = Result<Headline, CellError>;
 
 fn cells(spec: &SweepSpec) -> Vec<Cell> {
     let mut grid: Vec<Vec<String>> = vec![Vec::new()];
@@ -196,7 +202,8 @@ pub fn sweep(spec: &SweepSpec) -> Result<PathBuf> {
     // The base scenario must be valid on its own; single cells may still fail.
     let base = crate::scenario_file::from_text(&spec.scenario, &text, &spec.overrides)?;
     std::fs::create_dir_all(&spec.out).with_context(|| format!("creating {}", spec.out.display()))?;
-    let cells = cells(spec);
+    let cells: Vec<Cell> = cells(spec).into_iter().filter(|c| spec.shard.is_none_or(|s| s.has(c.index))).collect();
+    manifest(spec, &text).write(&spec.out)?;
     let outcomes = crate::pool::parallel_map(
         &cells,
         spec.jobs,
@@ -207,7 +214,9 @@ pub fn sweep(spec: &SweepSpec) -> Result<PathBuf> {
     let csv_path = spec.out.join("sweep.csv");
     std::fs::write(&csv_path, csv(spec, &cells, &results))
         .with_context(|| format!("writing {}", csv_path.display()))?;
-    plot(spec, &cells, &results)?;
+    let ok: Vec<(Vec<String>, Headline)> =
+        cells.iter().filter_map(|c| results[&c.index].as_ref().ok().map(|h| (c.values.clone(), h.clone()))).collect();
+    plot(&spec.out, &spec.scenario, &spec.vary, &spec.metric, &ok)?;
     let failed = results.values().filter(|r| r.is_err()).count();
     eprintln!("{} runs, {failed} failed; {}", cells.len(), csv_path.display());
     Ok(csv_path)
@@ -246,6 +255,7 @@ fn csv(spec: &SweepSpec, cells: &[Cell], results: &BTreeMap<usize, Outcome>) -> 
     csv
 }
 
+/// How `sweep.csv` writes a headline value; [`value_of`] reads it back.
 fn value_text(v: &serde_json::Value) -> String {
     match v {
         serde_json::Value::Null => "inf".into(),
@@ -254,28 +264,53 @@ fn value_text(v: &serde_json::Value) -> String {
     }
 }
 
-/// The metric against the first varied key, one line per value of the second, mean ± sd over seeds.
-fn plot(spec: &SweepSpec, cells: &[Cell], results: &BTreeMap<usize, Outcome>) -> Result<()> {
-    let Some(first) = spec.vary.first() else { return Ok(()) };
+/// What decides this sweep's rows, for `sweep.json`.
+fn manifest(spec: &SweepSpec, text: &str) -> Manifest {
+    Manifest {
+        scenario: spec.scenario.display().to_string(),
+        scenario_hash: crate::sweep_manifest::text_hash(text),
+        overrides: spec.overrides.clone(),
+        vary: spec.vary.iter().map(|v| (v.key.clone(), v.values.clone())).collect(),
+        seeds: spec.seeds,
+        start_jitter: spec.start_jitter,
+        engine: format!("{:?}", spec.engine).to_lowercase(),
+        metric: spec.metric.clone(),
+        cells: cells(spec).len(),
+        shard: spec.shard,
+    }
+}
+
+/// A headline value as `sweep.csv` wrote it, read back: `inf` (null),
+/// numbers and booleans as JSON, anything else as text.
+pub(crate) fn value_of(text: &str) -> serde_json::Value {
+    match text {
+        "inf" => serde_json::Value::Null,
+        t => serde_json::from_str(t).unwrap_or_else(|_| serde_json::Value::String(t.to_string())),
+    }
+}
+
+/// The metric against the first varied key, one line per value of the
+/// second, mean ± sd over seeds; `ok` holds each good cell's values and headline.
+pub(crate) fn plot(
+    out: &Path,
+    scenario: &Path,
+    vary: &[Vary],
+    metric: &str,
+    ok: &[(Vec<String>, Headline)],
+) -> Result<()> {
+    let Some(first) = vary.first() else { return Ok(()) };
     let mut groups: BTreeMap<String, BTreeMap<usize, Vec<f64>>> = BTreeMap::new();
-    for c in cells {
-        let Ok(h) = &results[&c.index] else { continue };
-        let Some(y) = h.get(&spec.metric).and_then(|v| v.as_f64().or_else(|| v.as_bool().map(|b| b as u8 as f64)))
-        else {
+    for (values, h) in ok {
+        let Some(y) = h.get(metric).and_then(|v| v.as_f64().or_else(|| v.as_bool().map(|b| b as u8 as f64))) else {
             continue;
         };
         // One line per combination of the keys after the first.
-        let label = if spec.vary.len() > 1 {
-            spec.vary[1..]
-                .iter()
-                .zip(&c.values[1..])
-                .map(|(v, x)| format!("{} = {x}", v.key))
-                .collect::<Vec<_>>()
-                .join(", ")
+        let label = if vary.len() > 1 {
+            vary[1..].iter().zip(&values[1..]).map(|(v, x)| format!("{} = {x}", v.key)).collect::<Vec<_>>().join(", ")
         } else {
-            spec.metric.clone()
+            metric.to_string()
         };
-        let xi = first.values.iter().position(|x| *x == c.values[0]).unwrap_or(0);
+        let xi = first.values.iter().position(|x| *x == values[0]).unwrap_or(0);
         groups.entry(label).or_default().entry(xi).or_default().push(y);
     }
     let series: Vec<uavca_plots::Series> = groups
@@ -294,12 +329,12 @@ fn plot(spec: &SweepSpec, cells: &[Cell], results: &BTreeMap<usize, Outcome>) ->
                 .collect(),
         })
         .collect();
-    let name = spec.scenario.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_default();
+    let name = scenario.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or_default();
     uavca_plots::line_chart(
-        &spec.out.join(format!("sweep-{}", spec.metric)),
-        &format!("{name} · {} against {}", spec.metric, first.key),
+        &out.join(format!("sweep-{metric}")),
+        &format!("{name} · {metric} against {}", first.key),
         &first.key,
-        &spec.metric,
+        metric,
         &series,
     )
     .context("plotting the sweep")?;
