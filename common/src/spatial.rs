@@ -100,7 +100,7 @@ impl Grid {
     }
 
     fn cell_of(&self, p: Vec2) -> (i64, i64) {
-        ((p.x / self.cell).floor() as i64, (p.y / self.cell).floor() as i64)
+        (floor(p.x / self.cell), floor(p.y / self.cell))
     }
 
     fn slot(&self, p: Vec2) -> usize {
@@ -123,7 +123,8 @@ impl Grid {
         out.clear();
         out.extend_from_slice(&self.strays);
         if !(p.x.is_finite() && p.y.is_finite() && r.is_finite()) {
-            // Distances from a non-finite point are never below a radius.
+            // Its distances are NaN, which no comparison with a radius cuts:
+            // every point is a candidate, as in the all-pairs code.
             out.clear();
             out.extend(0..self.points.len() as u32);
             return;
@@ -131,9 +132,14 @@ impl Grid {
         let pad = r * (1.0 + SLACK) + SLACK * (1.0 + p.x.abs() + p.y.abs());
         let (x0, y0) = self.cell_of(p - Vec2::new(pad, pad));
         let (x1, y1) = self.cell_of(p + Vec2::new(pad, pad));
-        for cy in y0.max(self.origin.1)..=y1.min(self.origin.1 + self.height as i64 - 1) {
-            for cx in x0.max(self.origin.0)..=x1.min(self.origin.0 + self.width as i64 - 1) {
-                out.extend_from_slice(self.cell_items(cx - self.origin.0, cy - self.origin.1));
+        let (x0, x1) = ((x0 - self.origin.0).max(0), (x1 - self.origin.0).min(self.width as i64 - 1));
+        if x0 <= x1 {
+            for y in (y0 - self.origin.1).max(0)..=(y1 - self.origin.1).min(self.height as i64 - 1) {
+                // A row of cells is one run of `items`.
+                let c = y as usize * self.width;
+                out.extend_from_slice(
+                    &self.items[self.starts[c + x0 as usize] as usize..self.starts[c + x1 as usize + 1] as usize],
+                );
             }
         }
         out.sort_unstable();
@@ -185,23 +191,54 @@ impl Grid {
                 }
                 return best;
             }
-            for (x, y) in ring(cx, cy, k) {
-                visited += 1;
-                for &j in self.cell_items(x, y) {
+            visited += self.ring(cx, cy, k, |items| {
+                for &j in items {
                     offer(j as usize, &mut best);
                 }
-            }
+            });
         }
         best
     }
+
+    /// Hands `f` the points of every cell of the grid at Chebyshev distance
+    /// exactly `k` from cell `(cx, cy)`; returns how many cells it visited.
+    fn ring(&self, cx: i64, cy: i64, k: i64, mut f: impl FnMut(&[u32])) -> usize {
+        let (w, h) = (self.width as i64, self.height as i64);
+        let (x0, x1) = ((cx - k).max(0), (cx + k).min(w - 1));
+        let mut visited = 0;
+        let mut row = |y: i64, f: &mut dyn FnMut(&[u32])| {
+            if (0..h).contains(&y) && x0 <= x1 {
+                let c = y as usize * self.width;
+                f(&self.items[self.starts[c + x0 as usize] as usize..self.starts[c + x1 as usize + 1] as usize]);
+                visited += (x1 - x0 + 1) as usize;
+            }
+        };
+        // The bottom and top rows are contiguous runs of cells: one slice each.
+        row(cy - k, &mut f);
+        if k > 0 {
+            row(cy + k, &mut f);
+        }
+        for y in (cy - k + 1).max(0)..=(cy + k - 1).min(h - 1) {
+            for x in [cx - k, cx + k] {
+                if (0..w).contains(&x) {
+                    f(self.cell_items(x, y));
+                    visited += 1;
+                }
+            }
+        }
+        visited
+    }
 }
 
-/// The cells at Chebyshev distance exactly `k` from `(cx, cy)`.
-fn ring(cx: i64, cy: i64, k: i64) -> impl Iterator<Item = (i64, i64)> {
-    let side = (-k..=k).flat_map(move |d| [(cx + d, cy - k), (cx + d, cy + k)]);
-    let ends = (1 - k..k).flat_map(move |d| [(cx - k, cy + d), (cx + k, cy + d)]);
-    let centre = (k == 0).then_some((cx, cy));
-    centre.into_iter().chain(side.filter(move |_| k > 0)).chain(ends)
+/// `x.floor() as i64`, without the call into libm that `floor` compiles to
+/// on baseline x86-64 (`as` truncates towards zero and saturates).
+fn floor(x: f64) -> i64 {
+    let t = x as i64;
+    if (t as f64) > x {
+        t - 1
+    } else {
+        t
+    }
 }
 
 #[cfg(test)]

@@ -164,12 +164,12 @@ fn answer<T>(transport: &dyn Transport, id: u32, got: Option<T>) -> Answer<T> {
 
 /// Lockstep: checks the answers of every flying vehicle (intruders and
 /// vehicles without an agent stand in with their truth) and relays them.
-fn accept_states(core: &mut WorldCore, transport: &dyn Transport, mut states: BTreeMap<u32, StateReport>) {
+fn accept_states(core: &mut WorldCore, transport: &dyn Transport, states: BTreeMap<u32, StateReport>) {
     let checked: Vec<StateReport> = core
         .flying()
         .into_iter()
         .filter_map(|(id, cooperative)| {
-            let a = if cooperative { answer(transport, id, states.remove(&id)) } else { Answer::Absent };
+            let a = if cooperative { answer(transport, id, states.get(&id).copied()) } else { Answer::Absent };
             core.check_state(id, a)
         })
         .collect();

@@ -330,11 +330,17 @@ impl WorldCore {
     /// Takes the commands (aligned with the truths of this tick), records the
     /// tick, scores it, and integrates every flying vehicle to the next tick.
     pub fn apply_commands(&mut self, truths: &[Truth], replies: Vec<Answer<CommandReply>>) {
-        let mut by_id: BTreeMap<u32, Answer<CommandReply>> = truths.iter().map(|tr| tr.id).zip(replies).collect();
+        // By id (the truths come by id; sorted anyway, the last of a repeated id kept), taken by binary search.
+        let mut by_id: Vec<(u32, Answer<CommandReply>)> = truths.iter().map(|tr| tr.id).zip(replies).collect();
+        by_id.sort_by_key(|(id, _)| *id);
         let ids: Vec<u32> = self.bodies.iter().filter(|b| b.present && b.cooperative).map(|b| b.id).collect();
         self.missed_last_tick.clear();
         for id in ids {
-            let answer = by_id.remove(&id).unwrap_or(Answer::Absent);
+            let at = by_id.partition_point(|(i, _)| *i <= id);
+            let answer = match at.checked_sub(1) {
+                Some(k) if by_id[k].0 == id => std::mem::replace(&mut by_id[k].1, Answer::Absent),
+                _ => Answer::Absent,
+            };
             if matches!(answer, Answer::Missing) {
                 self.missed_last_tick.insert(id);
             }
