@@ -90,6 +90,15 @@ fn generated_scenarios_fly() {
     let o = world().args(["gen", "random", "-n", "4", "--seed", "7"]).run();
     assert!(o.status.success());
     assert!(String::from_utf8_lossy(&o.stdout).contains("random-4-seed7"));
+    // Past 1000 vehicles: ids 0..=1199 are all vehicles, flown by pilots.
+    let big = dir.join("big.toml");
+    let o =
+        world().args(["gen", "random", "-n", "1200", "--size", "280", "--duration", "0.05", "--out"]).arg(&big).run();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = sim(&big, &dir.join("big"), &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(dir.join("big/trajectory.csv")).unwrap();
+    assert!(csv.lines().any(|l| l.starts_with("0,0,1199,")), "vehicle 1199 flies");
 }
 
 #[test]
