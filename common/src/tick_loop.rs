@@ -61,6 +61,11 @@ pub trait Transport {
     fn now(&self) -> u64;
     /// Sends a message to vehicle `id`'s agent.
     fn send(&mut self, id: u32, message: &Message) -> Result<(), FleetAbort>;
+    /// Sends a message the caller has no further use for (a transport in
+    /// process hands it over instead of copying it).
+    fn send_owned(&mut self, id: u32, message: Message) -> Result<(), FleetAbort> {
+        self.send(id, &message)
+    }
     /// Direct link: announces a state where the agents hear each other.
     fn announce(&mut self, state: &StateReport) -> Result<(), FleetAbort>;
     /// The next message from an agent, or `None` once the clock reaches
@@ -111,7 +116,7 @@ fn send_each(
     let mut sent = BTreeSet::new();
     for t in truths {
         if transport.is_live(t.id) {
-            transport.send(t.id, &make(t))?;
+            transport.send_owned(t.id, make(t))?;
             sent.insert(t.id);
         }
     }
@@ -123,30 +128,41 @@ fn send_each(
 fn gather(
     core: &mut WorldCore,
     transport: &mut dyn Transport,
-    mut waiting: BTreeSet<u32>,
+    waiting: &BTreeSet<u32>,
     wanted: fn(&FromAgent) -> bool,
     deadline: u64,
 ) -> Result<BTreeMap<u32, FromAgent>, FleetAbort> {
     let tick = core.tick();
-    let mut got = BTreeMap::new();
+    // By id, with whether each is still awaited: a lookup per answer, no tree to rebalance.
+    let mut awaited: Vec<(u32, bool)> = waiting.iter().map(|&id| (id, true)).collect();
+    let mut left = awaited.len();
+    let mut got = Vec::with_capacity(left);
     let mut look = true;
     loop {
         // An agent that died is not waited for: its vehicle flies on its last command.
         if look {
-            waiting.retain(|id| transport.is_live(*id));
+            for (id, open) in awaited.iter_mut().filter(|(_, open)| *open) {
+                if !transport.is_live(*id) {
+                    *open = false;
+                    left -= 1;
+                }
+            }
             look = transport.agents_can_leave();
         }
-        if waiting.is_empty() || transport.now() >= deadline {
-            return Ok(got);
+        if left == 0 || transport.now() >= deadline {
+            return Ok(got.into_iter().collect());
         }
         let Some(m) = transport.next(deadline, core.drops_mut())? else { continue };
+        let slot = awaited.binary_search_by_key(&m.id(), |(id, _)| *id).ok().filter(|&k| awaited[k].1);
         if m.tick() != tick {
             core.dropped(DropReason::StaleTick);
         } else if !wanted(&m) {
             // E.g. a state that missed phase 1 arriving in phase 2: not this phase's answer.
             core.dropped(DropReason::LateForItsPhase);
-        } else if waiting.remove(&m.id()) {
-            got.insert(m.id(), m);
+        } else if let Some(k) = slot {
+            awaited[k].1 = false;
+            left -= 1;
+            got.push((m.id(), m));
         } else {
             core.dropped(DropReason::DuplicateOrUnasked);
         }
@@ -201,7 +217,7 @@ fn merged_tick(
         picture: pictures.remove(&t.id).unwrap_or_default(),
     })?;
     let deadline = transport.now().saturating_add(timeout);
-    let got = gather(core, transport, sent, |m| matches!(m, FromAgent::StepReply(..)), deadline)?;
+    let got = gather(core, transport, &sent, |m| matches!(m, FromAgent::StepReply(..)), deadline)?;
     let (mut states, mut commands) = (BTreeMap::new(), BTreeMap::new());
     for (id, m) in got {
         if let FromAgent::StepReply(s, c) = m {
@@ -224,7 +240,7 @@ fn two_phase_tick(
     let tick = core.tick();
     let sent = send_each(transport, truths, |t| Message::Truth(*t))?;
     let deadline = transport.now().saturating_add(timeout);
-    let got = gather(core, transport, sent.clone(), |m| matches!(m, FromAgent::State(_)), deadline)?;
+    let got = gather(core, transport, &sent, |m| matches!(m, FromAgent::State(_)), deadline)?;
     let states = got.into_iter().filter_map(|(id, m)| if let FromAgent::State(s) = m { Some((id, s)) } else { None });
     accept_states(core, transport, states.collect());
     let mut pictures = core.deliver(tick);
@@ -235,7 +251,7 @@ fn two_phase_tick(
         states: pictures.remove(&t.id).unwrap_or_default(),
     })?;
     let deadline = transport.now().saturating_add(timeout);
-    let got = gather(core, transport, sent, |m| matches!(m, FromAgent::Command(_)), deadline)?;
+    let got = gather(core, transport, &sent, |m| matches!(m, FromAgent::Command(_)), deadline)?;
     let commands =
         got.into_iter().filter_map(|(id, m)| if let FromAgent::Command(c) = m { Some((id, c)) } else { None });
     core.apply_commands(truths, command_answers(transport, truths, commands.collect()));

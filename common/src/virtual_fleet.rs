@@ -55,8 +55,12 @@ impl Transport for VirtualFleet {
     }
 
     fn send(&mut self, id: u32, message: &Message) -> Result<(), FleetAbort> {
+        self.send_owned(id, message.clone())
+    }
+
+    fn send_owned(&mut self, id: u32, message: Message) -> Result<(), FleetAbort> {
         let Some(i) = self.agent(id) else { return Ok(()) };
-        if let AgentAction::Send(replies) = self.agents[i].handle(message.clone()) {
+        if let AgentAction::Send(replies) = self.agents[i].handle(message) {
             let arrival = self.now.saturating_add(self.turnaround);
             self.inbox.extend(replies.into_iter().filter_map(from_agent).map(|r| (arrival, r)));
         }
