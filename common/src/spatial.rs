@@ -136,10 +136,7 @@ impl Grid {
         if x0 <= x1 {
             for y in (y0 - self.origin.1).max(0)..=(y1 - self.origin.1).min(self.height as i64 - 1) {
                 // A row of cells is one run of `items`.
-                let c = y as usize * self.width;
-                out.extend_from_slice(
-                    &self.items[self.starts[c + x0 as usize] as usize..self.starts[c + x1 as usize + 1] as usize],
-                );
+                out.extend_from_slice(self.row(y, x0, x1));
             }
         }
         out.sort_unstable();
@@ -206,17 +203,12 @@ impl Grid {
         let (w, h) = (self.width as i64, self.height as i64);
         let (x0, x1) = ((cx - k).max(0), (cx + k).min(w - 1));
         let mut visited = 0;
-        let mut row = |y: i64, f: &mut dyn FnMut(&[u32])| {
+        // The bottom and top rows are contiguous runs of cells: one slice each.
+        for y in if k > 0 { [cy - k, cy + k] } else { [cy, h] } {
             if (0..h).contains(&y) && x0 <= x1 {
-                let c = y as usize * self.width;
-                f(&self.items[self.starts[c + x0 as usize] as usize..self.starts[c + x1 as usize + 1] as usize]);
+                f(self.row(y, x0, x1));
                 visited += (x1 - x0 + 1) as usize;
             }
-        };
-        // The bottom and top rows are contiguous runs of cells: one slice each.
-        row(cy - k, &mut f);
-        if k > 0 {
-            row(cy + k, &mut f);
         }
         for y in (cy - k + 1).max(0)..=(cy + k - 1).min(h - 1) {
             for x in [cx - k, cx + k] {
@@ -227,6 +219,12 @@ impl Grid {
             }
         }
         visited
+    }
+
+    /// The points of cells `x0..=x1` of row `y` (all inside the grid), in one slice.
+    fn row(&self, y: i64, x0: i64, x1: i64) -> &[u32] {
+        let c = y as usize * self.width;
+        &self.items[self.starts[c + x0 as usize] as usize..self.starts[c + x1 as usize + 1] as usize]
     }
 }
 

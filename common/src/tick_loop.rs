@@ -113,14 +113,15 @@ fn send_each(
     truths: &[Truth],
     mut make: impl FnMut(&Truth) -> Message,
 ) -> Result<BTreeSet<u32>, FleetAbort> {
-    let mut sent = BTreeSet::new();
+    let mut sent = Vec::with_capacity(truths.len());
     for t in truths {
         if transport.is_live(t.id) {
             transport.send_owned(t.id, make(t))?;
-            sent.insert(t.id);
+            sent.push(t.id);
         }
     }
-    Ok(sent)
+    // Built at once (the truths come by id): far cheaper than an insert per vehicle.
+    Ok(sent.into_iter().collect())
 }
 
 /// Lockstep: gathers one answer of `tick` that `wanted` accepts from each of
