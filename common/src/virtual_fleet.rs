@@ -45,7 +45,11 @@ impl VirtualFleet {
     }
 
     fn agent(&self, id: u32) -> Option<usize> {
-        self.ids.binary_search(&id).ok()
+        // Fleets are mostly numbered 0, 1, 2, ...: look where the id would be first.
+        match self.ids.get(id as usize) {
+            Some(&at) if at == id => Some(id as usize),
+            _ => self.ids.binary_search(&id).ok(),
+        }
     }
 }
 
@@ -62,7 +66,9 @@ impl Transport for VirtualFleet {
         let Some(i) = self.agent(id) else { return Ok(()) };
         if let AgentAction::Send(replies) = self.agents[i].handle(message) {
             let arrival = self.now.saturating_add(self.turnaround);
-            self.inbox.extend(replies.into_iter().filter_map(from_agent).map(|r| (arrival, r)));
+            for r in replies.into_iter().filter_map(from_agent) {
+                self.inbox.push_back((arrival, r));
+            }
         }
         Ok(())
     }

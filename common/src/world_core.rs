@@ -252,7 +252,11 @@ impl WorldCore {
 
     /// The body flying as `id` (bodies are kept by id).
     fn body(&self, id: u32) -> Option<usize> {
-        self.bodies.binary_search_by_key(&id, |b| b.id).ok()
+        // Fleets are mostly numbered 0, 1, 2, ...: look where the id would be first.
+        match self.bodies.get(id as usize) {
+            Some(b) if b.id == id => Some(id as usize),
+            _ => self.bodies.binary_search_by_key(&id, |b| b.id).ok(),
+        }
     }
 
     /// `(id, cooperative)` of every vehicle flying this tick, by id.
