@@ -6,13 +6,14 @@
 use crate::dynamics::{integrate, saturate, Command, Kinematics, Limits};
 use crate::events::{DropCounts, DropReason, EventKind};
 use crate::geometry::Vec2;
-use crate::link::{nanos, LinkClock, LinkModel, RelayBuffer};
+use crate::link::{nanos, LinkClock, LinkModel, Receivers, RelayBuffer};
 use crate::messages::{CommandReply, PairEvent, PairEventKind, StateReport, Truth};
 use crate::metrics::{Crossing, Metrics, Present, Sample};
 use crate::modes::Mode;
 use crate::pilot::advance_waypoint;
 use crate::record::{EventRow, TrajectoryRow};
 use crate::scenario::Scenario;
+use crate::spatial::PairSearch;
 use serde::Serialize;
 use std::collections::{BTreeMap, BTreeSet};
 
@@ -106,6 +107,10 @@ pub struct WorldCore {
     missed_last_tick: BTreeSet<u32>,
     tick: u64,
     last_tick: u64,
+    search: PairSearch,
+    /// This tick's receivers and their grid, built at the first send: the
+    /// bodies do not move within a tick, and realtime sends state by state.
+    receivers: Option<Receivers>,
 }
 
 fn bodies(scenario: &Scenario) -> Vec<Body> {
@@ -133,13 +138,18 @@ fn bodies(scenario: &Scenario) -> Vec<Body> {
 impl WorldCore {
     /// A world at tick 0 whose link keys its deliveries by `clock`.
     pub fn new(scenario: &Scenario, clock: LinkClock) -> Self {
+        WorldCore::searching(scenario, clock, PairSearch::default())
+    }
+
+    /// A world that finds its pairs with `search`: the grid, or every pair (the test oracle).
+    pub fn searching(scenario: &Scenario, clock: LinkClock, search: PairSearch) -> Self {
         let p = &scenario.params;
         let bodies = bodies(scenario);
         let registry = registry(scenario);
         WorldCore {
             limits: Limits { omega_max: p.omega_max, v_min: p.v_min, v_max: p.v_max },
             relay: RelayBuffer::new(LinkModel::from_scenario(scenario), clock),
-            metrics: Metrics::new(p.r_safe, p.wingspan, scenario.sim.dt, &registry),
+            metrics: Metrics::new(p.r_safe, p.wingspan, scenario.sim.dt, &registry).searching(search),
             rows: Vec::new(),
             events: Vec::new(),
             samples: Vec::new(),
@@ -148,6 +158,8 @@ impl WorldCore {
             missed_last_tick: BTreeSet::new(),
             tick: 0,
             last_tick: scenario.ticks(),
+            search,
+            receivers: None,
             bodies,
             scenario: scenario.clone(),
         }
@@ -237,6 +249,7 @@ impl WorldCore {
             return None;
         }
         let goal_radius = self.scenario.params.goal_radius;
+        self.receivers = None;
         let mut arrived = Vec::new();
         for b in self.bodies.iter_mut().filter(|b| b.present) {
             b.waypoint = advance_waypoint(&b.route, b.waypoint, b.kin.position(), goal_radius);
@@ -260,9 +273,19 @@ impl WorldCore {
         (!truths.is_empty()).then_some(truths)
     }
 
-    /// `(id, x, y)` of every flying cooperative vehicle: who the link delivers to.
-    fn receivers(&self) -> Vec<(u32, f64, f64)> {
-        self.bodies.iter().filter(|b| b.present && b.cooperative).map(|b| (b.id, b.kin.x, b.kin.y)).collect()
+    /// Every flying cooperative vehicle: who the link delivers to.
+    fn receivers(&self) -> Receivers {
+        let list = self.bodies.iter().filter(|b| b.present && b.cooperative).map(|b| (b.id, b.kin.x, b.kin.y));
+        Receivers::new(list.collect(), self.scenario.params.r_detect, self.search)
+    }
+
+    /// The body flying as `id` (bodies are kept by id).
+    fn body(&self, id: u32) -> Option<usize> {
+        // Fleets are mostly numbered 0, 1, 2, ...: look where the id would be first.
+        match self.bodies.get(id as usize) {
+            Some(b) if b.id == id => Some(id as usize),
+            _ => self.bodies.binary_search_by_key(&id, |b| b.id).ok(),
+        }
     }
 
     /// `(id, cooperative)` of every vehicle flying this tick, by id.
@@ -276,7 +299,8 @@ impl WorldCore {
     /// `None` for an id that is not flying. The one place a state is accepted.
     pub fn check_state(&mut self, id: u32, answer: Answer<StateReport>) -> Option<StateReport> {
         let (tick, t) = (self.tick, self.time());
-        let truth = self.bodies.iter().find(|b| b.present && b.id == id)?.report(tick, t);
+        let b = &self.bodies[self.body(id)?];
+        let truth = b.present.then(|| b.report(tick, t))?;
         match answer {
             // Everything a neighbour uses must be the truth: position, heading,
             // speed, the time stamp (staleness, compensation) and the turn rate
@@ -304,8 +328,12 @@ impl WorldCore {
     /// Sends checked states into the link towards every flying cooperative
     /// vehicle; `at` is the send time in the link's keys (tick or nanoseconds).
     pub fn relay(&mut self, states: &[StateReport], at: u64) {
-        let receivers = self.receivers();
+        let receivers = match self.receivers.take() {
+            Some(r) => r,
+            None => self.receivers(),
+        };
         self.relay.send(states, &receivers, at);
+        self.receivers = Some(receivers);
     }
 
     /// The states the link delivers by `now` (in its keys), per receiver.
@@ -335,11 +363,17 @@ impl WorldCore {
     /// Takes the commands (aligned with the truths of this tick), records the
     /// tick, scores it, and integrates every flying vehicle to the next tick.
     pub fn apply_commands(&mut self, truths: &[Truth], replies: Vec<Answer<CommandReply>>) {
-        let mut by_id: BTreeMap<u32, Answer<CommandReply>> = truths.iter().map(|tr| tr.id).zip(replies).collect();
+        // By id (the truths come by id; sorted anyway, the last of a repeated id kept), taken by binary search.
+        let mut by_id: Vec<(u32, Answer<CommandReply>)> = truths.iter().map(|tr| tr.id).zip(replies).collect();
+        by_id.sort_by_key(|(id, _)| *id);
         let ids: Vec<u32> = self.bodies.iter().filter(|b| b.present && b.cooperative).map(|b| b.id).collect();
         self.missed_last_tick.clear();
         for id in ids {
-            let answer = by_id.remove(&id).unwrap_or(Answer::Absent);
+            let at = by_id.partition_point(|(i, _)| *i <= id);
+            let answer = match at.checked_sub(1) {
+                Some(k) if by_id[k].0 == id => std::mem::replace(&mut by_id[k].1, Answer::Absent),
+                _ => Answer::Absent,
+            };
             if matches!(answer, Answer::Missing) {
                 self.missed_last_tick.insert(id);
             }
@@ -352,6 +386,7 @@ impl WorldCore {
             self.metrics.flown(b.id, (next.position() - b.kin.position()).norm(), b.cmd.omega);
             b.kin = next;
         }
+        self.receivers = None;
         self.tick += 1;
     }
 
@@ -359,7 +394,7 @@ impl WorldCore {
     /// saturated and adopted, anything else holds the last one.
     fn take_command(&mut self, id: u32, answer: Answer<CommandReply>) {
         let tick = self.tick;
-        let Some(i) = self.bodies.iter().position(|b| b.id == id) else { return };
+        let Some(i) = self.body(id) else { return };
         match answer {
             Answer::Absent => {}
             Answer::Got(r) if r.tick == tick && r.id == id => {
