@@ -316,12 +316,33 @@ impl LegendEntry {
     }
 }
 
-/// Draws the legend entries from the top of `strip`, one under another.
+/// Per-vehicle entries a legend lists before it folds the rest into one line.
+pub(crate) const MAX_LEGEND_VEHICLES: usize = 12;
+
+/// A legend that stays readable for a swarm: the first
+/// [`MAX_LEGEND_VEHICLES`] line entries (one per vehicle), then one note for
+/// the others, then every marker entry (start, goal, obstacle, ...).
+pub(crate) fn fold_legend(entries: &[LegendEntry]) -> Vec<LegendEntry> {
+    let is_line = |e: &&LegendEntry| matches!(e.swatch, Swatch::Line { .. } | Swatch::LineDot { .. });
+    let lines: Vec<&LegendEntry> = entries.iter().filter(is_line).collect();
+    if lines.len() <= MAX_LEGEND_VEHICLES + 1 {
+        return entries.to_vec();
+    }
+    let mut out: Vec<LegendEntry> = lines[..MAX_LEGEND_VEHICLES].iter().map(|e| (*e).clone()).collect();
+    out.push(LegendEntry::new(Swatch::None, format!("… and {} more", lines.len() - MAX_LEGEND_VEHICLES)));
+    out.extend(entries.iter().filter(|e| !is_line(e)).cloned());
+    out
+}
+
+/// Draws the legend entries from the top of `strip`, one under another
+/// (folded by [`fold_legend`] when a swarm would overflow it).
 pub(crate) fn draw_legend<DB: DrawingBackend>(
     strip: &DrawingArea<DB, Shift>,
     entries: &[LegendEntry],
     target: Target,
 ) -> Drawn {
+    let folded = fold_legend(entries);
+    let entries = folded.as_slice();
     if entries.is_empty() {
         return Ok(());
     }
@@ -613,5 +634,20 @@ mod tests {
     #[test]
     fn extensions_are_appended() {
         assert_eq!(with_ext(Path::new("/a/sweep_r0.5"), "png"), PathBuf::from("/a/sweep_r0.5.png"));
+    }
+
+    #[test]
+    fn a_swarm_legend_folds_into_a_dozen_lines_and_keeps_its_markers() {
+        let line = |k: usize| {
+            LegendEntry::new(Swatch::Line { color: BLACK, stroke: Stroke::Solid, width: 3 }, format!("UAV {k}"))
+        };
+        let mut entries: Vec<LegendEntry> = (0..100).map(line).collect();
+        entries.push(LegendEntry::new(Swatch::Cross(BLACK), "goal"));
+        let folded = fold_legend(&entries);
+        assert_eq!(folded.len(), MAX_LEGEND_VEHICLES + 2);
+        assert_eq!(folded[MAX_LEGEND_VEHICLES].label, "… and 88 more");
+        assert_eq!(folded.last().unwrap().label, "goal");
+        let few: Vec<LegendEntry> = (0..5).map(line).collect();
+        assert_eq!(fold_legend(&few).len(), 5, "a small legend is left alone");
     }
 }
