@@ -1,0 +1,61 @@
+//! A standalone router killed and restarted in the middle of a realtime run:
+//! the run never hangs. Its own test binary, so no other process test runs
+//! beside it and loads the machine. Loopback, a free port, multicast off.
+
+use std::process::Command;
+use std::time::Duration;
+use uavca_tests::*;
+
+const T: Duration = Duration::from_secs(60);
+
+fn world() -> Command {
+    Command::new(bin("uavca-world"))
+}
+
+#[test]
+fn a_restarted_router_never_hangs_the_run() {
+    let dir = tmp("router-restart");
+    let ep = free_endpoint();
+    let router = || {
+        let mut r = Proc::start(world().args(["router", "--listen", &ep, "--for", "120"]));
+        r.wait_line("zenoh router listening", T);
+        r
+    };
+    let mut first = router();
+    let run = format!("restart{}", std::process::id());
+    let duration = 6.0;
+    let mut w = Proc::start(
+        world()
+            .arg("run")
+            .arg(repo("scenarios/circle-8.toml"))
+            .args(["--set", "sim.clock=\"realtime\"", "--set", &format!("sim.duration={duration:?}")])
+            .args(["--connect", &ep, "--run", &run, "--out"])
+            .arg(&dir),
+    );
+    w.wait_line("tick 100", T);
+    let needles = ["uavca-agent", "--run", run.as_str()];
+    let killed = std::time::Instant::now();
+    first.kill();
+    // The agents lose their world with the router: each ends with one line, at once.
+    assert!(eventually(Duration::from_secs(10), || count_processes(&needles) == 0), "agents left behind");
+    let agents_done = killed.elapsed();
+    let _second = router();
+    let (status, out) = w.wait_exit(T);
+    let world_done = killed.elapsed();
+    let s = summary(&dir);
+    let left = read(&dir, "events.csv").lines().filter(|l| l.contains(",agent_left,")).count();
+    eprintln!(
+        "RESULT router killed mid-run and restarted: agents gone after {:.2} s; world {} after {:.2} s with {left} agent_left events; completed {}",
+        agents_done.as_secs_f64(),
+        status,
+        world_done.as_secs_f64(),
+        s["completed"]
+    );
+    assert!(agents_done < Duration::from_secs(3), "agents took {agents_done:?} to notice their router was gone");
+    // Never a hang: the world flies its vehicles on their last commands to the end of the run.
+    assert!(status.success(), "{out}");
+    assert!(world_done < Duration::from_secs_f64(duration + 10.0), "{out}");
+    assert_eq!(s["completed"], true);
+    // The gap is on record: every agent's loss of its world shows as agent_left.
+    assert_eq!(left, 8, "{}", read(&dir, "events.csv"));
+}
