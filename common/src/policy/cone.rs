@@ -40,7 +40,20 @@
 //!    (hysteresis); on a fresh deviation the right side unless the left is
 //!    nearer by `cone_right_bias`. If the pass sides leave no candidate,
 //!    safety comes before convention: any candidate clear of every contact.
-//!    With none at all (deadlock), a full-rate turn to the remembered side, right if none;
+//!    With none at all (deadlock), the candidate with the largest flown
+//!    margin ([`flown_margin`]) on the remembered side, right if none;
+//! 5a. the heading chosen in 5 is flown out ([`flown_margin`]: the turn by the
+//!    heading law, then straight, against every contact at once). A fresh
+//!    deviation takes the other side of the bearing when its best heading's
+//!    flown margin is larger by [`FLOWN_SIDE_MARGIN`]; if the chosen heading
+//!    would still come inside the separation as flown, the law flies the
+//!    fan's heading of the largest flown margin instead ([`rescue`]): the
+//!    straight-line test of Theorem 1 judges each pair from the present
+//!    position, and misses both the ground covered while the heading lags
+//!    and the other contacts a turn runs into;
+//! 5b. while deviating, the mission law takes over again only when its
+//!    heading is admissible and its flown margin is at least [`EXIT_MARGIN`]
+//!    (hysteresis on the exit from danger);
 //! 6. `omega = sat(K_psi wrap(chosen - psi), omega_max)` (docs/MODEL.md §5's heading law).
 //!
 //! Mirror symmetry: reflecting a scenario about the x axis reflects every
@@ -299,7 +312,14 @@ fn admissible_candidates(
 /// Step 5: the heading to deviate to, with its side of the bearing: the
 /// nearest-to-bearing heading of the side [`choose_side`] keeps. `None` when
 /// nothing is admissible (deadlock).
-fn pick(allowed: &[f64], bearing: f64, remembered: Option<Side>, p: &Params) -> Option<(Side, f64)> {
+fn pick(
+    allowed: &[f64],
+    bearing: f64,
+    remembered: Option<Side>,
+    contacts: &[Contact],
+    own: &Kinematics,
+    p: &Params,
+) -> Option<(Side, f64)> {
     let (mut right, mut left): (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
     for &c in allowed {
         match side_of(c, bearing) {
@@ -311,7 +331,16 @@ fn pick(allowed: &[f64], bearing: f64, remembered: Option<Side>, p: &Params) -> 
     let best_left = nearest(left.into_iter(), bearing);
     match (best_right, best_left) {
         (Some(r), Some(l)) => {
-            let side = choose_side(cost(r, bearing), cost(l, bearing), remembered, p);
+            let mut side = choose_side(cost(r, bearing), cost(l, bearing), remembered, p);
+            if remembered.is_none() {
+                // A fresh deviation: the side whose best heading is clearly better as flown.
+                let (mr, ml) = (flown_margin(r, contacts, own, p), flown_margin(l, contacts, own, p));
+                if side == Side::Right && ml > mr + FLOWN_SIDE_MARGIN {
+                    side = Side::Left;
+                } else if side == Side::Left && mr > ml + FLOWN_SIDE_MARGIN {
+                    side = Side::Right;
+                }
+            }
             Some((side, if side == Side::Right { r } else { l }))
         }
         (Some(r), None) => Some((Side::Right, r)),
@@ -341,24 +370,86 @@ fn choose_side(cr: f64, cl: f64, remembered: Option<Side>, p: &Params) -> Side {
 /// width they could choose opposite world senses and turn into each other).
 const DEADLOCK_SIDE_MARGIN: f64 = 0.1;
 
-/// The worst shortfall of heading `h` [m]: over every contact, its
-/// straight-line miss distance (the current distance when diverging; none
-/// beyond the horizon) less the separation kept from it. Larger is better.
-fn worst_miss(h: f64, contacts: &[Contact], speed: f64, p: &Params) -> f64 {
-    contacts
+/// Time step and number of steps of [`flown_margin`]'s turn phase [s]: 0.6 s,
+/// long enough for the heading law to settle on any heading of the fan (a
+/// full-rate turn of at most `omega_max cone_lookahead` = 0.3 s at the
+/// defaults, then three time constants `1 / K_psi` of its linear tail).
+const FLOWN_DT: f64 = 0.02;
+const FLOWN_STEPS: u32 = 30;
+
+/// The worst margin of heading `h` as it would be flown [m]: the vehicle
+/// turns to `h` with the heading law (docs/MODEL.md §5's `sat(K_psi wrap(h - psi))`),
+/// integrated on the unicycle (2), then flies straight; every contact holds
+/// its velocity, as in Theorem 1's test. Over every contact at once, the least
+/// distance less the separation kept from it, then the straight tail's miss
+/// distance (19) less the separation (none beyond the horizon). Larger is better.
+fn flown_margin(h: f64, contacts: &[Contact], own: &Kinematics, p: &Params) -> f64 {
+    let at = |k: &Kinematics, t: f64| -> f64 {
+        contacts
+            .iter()
+            // `c.p` is own - contact at t = 0; the contact moves with `c.v`.
+            .map(|c| (k.position() - (own.position() - c.p + c.v * t)).norm() - separation(c, p))
+            .fold(f64::INFINITY, f64::min)
+    };
+    let mut k = *own;
+    let mut worst = at(&k, 0.0);
+    for i in 1..=FLOWN_STEPS {
+        k = integrate(&k, &Command { omega: steer_to(h, k.psi, p), v: own.v }, FLOWN_DT);
+        worst = worst.min(at(&k, FLOWN_DT * f64::from(i)));
+    }
+    let t0 = FLOWN_DT * f64::from(FLOWN_STEPS);
+    let tail = contacts
         .iter()
         .map(|c| {
-            let a = closest_approach(c.p, velocity(speed, h) - c.v);
+            let a = closest_approach(k.position() - (own.position() - c.p + c.v * t0), k.velocity() - c.v);
             match a.t_star {
-                Some(t) if t > p.horizon => f64::INFINITY,
+                Some(t) if t + t0 > p.horizon => f64::INFINITY,
                 _ => a.miss - separation(c, p),
             }
         })
-        .fold(f64::INFINITY, f64::min)
+        .fold(f64::INFINITY, f64::min);
+    worst.min(tail)
+}
+
+/// How much larger the other side's flown margin must be for a fresh
+/// deviation to leave the rules of the air's side [m]. Measured on the
+/// suite's intruder crossing: passing behind a straight intruder keeps 1.12 m
+/// at zero delay and loses R_s from 0.04 s on, passing ahead keeps R_s.
+const FLOWN_SIDE_MARGIN: f64 = 0.1;
+
+/// How much a heading must beat the best found so far to replace it in
+/// [`rescue`]'s scan [m]: among near-equal headings the first of the fan
+/// (the rightmost) is kept, so the choice does not jump across the fan from
+/// tick to tick. (Measured: taking the exact maximum instead gave 294
+/// attributable losses over the suite against 40.)
+const RESCUE_STEP: f64 = 0.1;
+
+/// The flown margin the mission's heading must keep for a deviating vehicle
+/// to return to the mission law [m] (hysteresis on the danger exit: a heading
+/// that is just clear in the cone is often not clear as flown).
+const EXIT_MARGIN: f64 = 0.1;
+
+/// Safety before convention, as flown: the chosen heading `chosen` would come
+/// inside the separation as flown, so scan the whole fan for the heading of
+/// the largest flown margin, each contact counted at once (not pair by pair,
+/// not bound to the pass sides, which a vehicle boxed in by two contacts
+/// cannot both keep).
+fn rescue(chosen: f64, cands: &[f64], contacts: &[Contact], own: &Kinematics, p: &Params) -> f64 {
+    let mut best = (chosen, flown_margin(chosen, contacts, own, p));
+    if best.1 >= 0.0 {
+        return chosen;
+    }
+    for &h in cands {
+        let m = flown_margin(h, contacts, own, p);
+        if m > best.1 + RESCUE_STEP {
+            best = (h, m);
+        }
+    }
+    best.0
 }
 
 /// Deadlock: nothing reachable is clear. Fly the least bad heading, the one
-/// whose worst miss distance is largest, on the side already taken (right if
+/// whose flown margin ([`flown_margin`]) is largest, on the side already taken (right if
 /// none) unless the other side's best is better by [`DEADLOCK_SIDE_MARGIN`];
 /// on a head-on pair that is the full-rate turn to the right both vehicles
 /// make, the maneuver of the feasibility limit.
@@ -370,7 +461,7 @@ fn deadlock_heading(cands: &[f64], contacts: &[Contact], side: &mut Option<Side>
             if s != want {
                 continue;
             }
-            let m = worst_miss(h, contacts, own.v, p);
+            let m = flown_margin(h, contacts, own, p);
             // Strictly greater: the outermost heading of the side (first in fan order on the right) wins a tie.
             let outer_first =
                 if want == Side::Right { best.is_none_or(|b| m > b.1) } else { best.is_none_or(|b| m >= b.1) };
@@ -409,14 +500,18 @@ impl Policy for ConePolicy {
         let unconstrained = nearest(cands.iter().copied(), bearing).expect("the fan is never empty");
         let events = update_conflicts(&mut memory.cone.conflicts, &contacts, unconstrained, &s.own, p);
         let conflicts = &memory.cone.conflicts;
-        if admissible(unconstrained, &contacts, conflicts, s.own.v, p) {
+        let deviating = memory.cone.side.is_some();
+        if admissible(unconstrained, &contacts, conflicts, s.own.v, p)
+            && (!deviating || flown_margin(unconstrained, &contacts, &s.own, p) >= EXIT_MARGIN)
+        {
             memory.cone.side = None;
             return Decision { command: Command { omega: mission_omega(s), v: p.speed }, mode: Mode::Safe, events };
         }
         let allowed = admissible_candidates(&cands, &contacts, conflicts, s.own.v, p);
-        let omega = match pick(&allowed, bearing, memory.cone.side, p) {
-            Some((side, heading)) => {
-                memory.cone.side = Some(side);
+        let omega = match pick(&allowed, bearing, memory.cone.side, &contacts, &s.own, p) {
+            Some((_, heading)) => {
+                let heading = rescue(heading, &cands, &contacts, &s.own, p);
+                memory.cone.side = Some(side_of(heading, bearing));
                 steer_to(heading, s.own.psi, p)
             }
             None => {
