@@ -42,18 +42,12 @@
 //!    safety comes before convention: any candidate clear of every contact.
 //!    With none at all (deadlock), the candidate with the largest flown
 //!    margin ([`flown_margin`]) on the remembered side, right if none;
-//! 5a. the heading chosen in 5 is flown out ([`flown_margin`]: the turn by the
-//!    heading law, then straight, against every contact at once). A fresh
-//!    deviation takes the other side of the bearing when its best heading's
-//!    flown margin is larger by [`FLOWN_SIDE_MARGIN`]; if the chosen heading
-//!    would still come inside the separation as flown, the law flies the
-//!    fan's heading of the largest flown margin instead ([`rescue`]): the
-//!    straight-line test of Theorem 1 judges each pair from the present
-//!    position, and misses both the ground covered while the heading lags
-//!    and the other contacts a turn runs into;
-//! 5b. while deviating, the mission law takes over again only when its
-//!    heading is admissible and its flown margin is at least [`EXIT_MARGIN`]
-//!    (hysteresis on the exit from danger);
+//! 5a. a fresh deviation flies out the best heading of each side
+//!    ([`flown_margin`]: the turn by the heading law, then straight, against
+//!    every contact at once) and takes the other side of the bearing when its
+//!    flown margin is larger by [`FLOWN_SIDE_MARGIN`]: the straight-line test
+//!    of Theorem 1 judges each pair from the present position, and misses the
+//!    ground covered while the heading lags;
 //! 6. `omega = sat(K_psi wrap(chosen - psi), omega_max)` (docs/MODEL.md §5's heading law).
 //!
 //! Mirror symmetry: reflecting a scenario about the x axis reflects every
@@ -417,37 +411,6 @@ fn flown_margin(h: f64, contacts: &[Contact], own: &Kinematics, p: &Params) -> f
 /// at zero delay and loses R_s from 0.04 s on, passing ahead keeps R_s.
 const FLOWN_SIDE_MARGIN: f64 = 0.1;
 
-/// How much a heading must beat the best found so far to replace it in
-/// [`rescue`]'s scan [m]: among near-equal headings the first of the fan
-/// (the rightmost) is kept, so the choice does not jump across the fan from
-/// tick to tick. (Measured: taking the exact maximum instead gave 294
-/// attributable losses over the suite against 40.)
-const RESCUE_STEP: f64 = 0.1;
-
-/// The flown margin the mission's heading must keep for a deviating vehicle
-/// to return to the mission law [m] (hysteresis on the danger exit: a heading
-/// that is just clear in the cone is often not clear as flown).
-const EXIT_MARGIN: f64 = 0.1;
-
-/// Safety before convention, as flown: the chosen heading `chosen` would come
-/// inside the separation as flown, so scan the whole fan for the heading of
-/// the largest flown margin, each contact counted at once (not pair by pair,
-/// not bound to the pass sides, which a vehicle boxed in by two contacts
-/// cannot both keep).
-fn rescue(chosen: f64, cands: &[f64], contacts: &[Contact], own: &Kinematics, p: &Params) -> f64 {
-    let mut best = (chosen, flown_margin(chosen, contacts, own, p));
-    if best.1 >= 0.0 {
-        return chosen;
-    }
-    for &h in cands {
-        let m = flown_margin(h, contacts, own, p);
-        if m > best.1 + RESCUE_STEP {
-            best = (h, m);
-        }
-    }
-    best.0
-}
-
 /// Deadlock: nothing reachable is clear. Fly the least bad heading, the one
 /// whose flown margin ([`flown_margin`]) is largest, on the side already taken (right if
 /// none) unless the other side's best is better by [`DEADLOCK_SIDE_MARGIN`];
@@ -500,17 +463,13 @@ impl Policy for ConePolicy {
         let unconstrained = nearest(cands.iter().copied(), bearing).expect("the fan is never empty");
         let events = update_conflicts(&mut memory.cone.conflicts, &contacts, unconstrained, &s.own, p);
         let conflicts = &memory.cone.conflicts;
-        let deviating = memory.cone.side.is_some();
-        if admissible(unconstrained, &contacts, conflicts, s.own.v, p)
-            && (!deviating || flown_margin(unconstrained, &contacts, &s.own, p) >= EXIT_MARGIN)
-        {
+        if admissible(unconstrained, &contacts, conflicts, s.own.v, p) {
             memory.cone.side = None;
             return Decision { command: Command { omega: mission_omega(s), v: p.speed }, mode: Mode::Safe, events };
         }
         let allowed = admissible_candidates(&cands, &contacts, conflicts, s.own.v, p);
         let omega = match pick(&allowed, bearing, memory.cone.side, &contacts, &s.own, p) {
             Some((_, heading)) => {
-                let heading = rescue(heading, &cands, &contacts, &s.own, p);
                 memory.cone.side = Some(side_of(heading, bearing));
                 steer_to(heading, s.own.psi, p)
             }
@@ -630,7 +589,7 @@ mod tests {
     }
 
     #[test]
-    fn deadlock_turns_right_at_full_rate() {
+    fn deadlock_flies_the_largest_flown_margin() {
         // Boxed in by two close neighbours converging from ahead on both sides.
         let others = [
             (1, kin(1.3, 0.3, PI)),
@@ -638,10 +597,66 @@ mod tests {
             (3, kin(0.0, 1.25, -PI / 2.0)),
             (4, kin(0.0, -1.25, PI / 2.0)),
         ];
+        let p = Params { policy: PolicyName::Cone, ..Params::default() };
+        let me = kin(0.0, 0.0, 0.0);
         let mut m = Memory::default();
-        let d = decide(kin(0.0, 0.0, 0.0), Vec2::new(10.0, 0.0), &others, &mut m);
+        let d = decide(me, Vec2::new(10.0, 0.0), &others, &mut m);
         assert_eq!(d.mode, Mode::Danger);
-        assert_eq!(d.command.omega, -5.0);
-        assert_eq!(m.cone.side, Some(Side::Right));
+        let neighbours: Vec<Neighbour> = others.iter().map(|&(id, k)| Neighbour::current(id, k, true)).collect();
+        let s = Situation {
+            id: 0,
+            own: me,
+            target: Vec2::new(10.0, 0.0),
+            neighbours: &neighbours,
+            obstacles: &[],
+            params: &p,
+        };
+        let cs = cone_contacts(&s);
+        let fan = candidates(0.0, 0.0, &p);
+        assert!(fan.iter().all(|&h| !cs.iter().all(|c| clear_for(c, h, 5.0, &p))), "not a deadlock");
+        let best = fan.iter().map(|&h| flown_margin(h, &cs, &me, &p)).fold(f64::NEG_INFINITY, f64::max);
+        let flown = fan.iter().find(|&&h| steer_to(h, 0.0, &p) == d.command.omega).copied().unwrap();
+        assert!(flown_margin(flown, &cs, &me, &p) + DEADLOCK_SIDE_MARGIN >= best, "{flown} {best}");
+        // Better than the blind full-rate right turn of the old rule.
+        assert!(flown_margin(flown, &cs, &me, &p) >= flown_margin(fan[0], &cs, &me, &p));
+    }
+
+    #[test]
+    fn a_straight_intruder_is_passed_ahead_when_behind_is_short_as_flown() {
+        // The suite's intruder crossing at first detection: the intruder, which
+        // will not turn, comes up from the right on a collision course.
+        let p = Params::default();
+        let me = kin(2.95, 0.0, 0.0);
+        let intruder = kin(5.0, -2.05, PI / 2.0);
+        let c = Contact {
+            other: Other::Vehicle(1000),
+            p: me.position() - intruder.position(),
+            v: intruder.velocity(),
+            d: 0.0,
+            radius: 0.0,
+            cooperative: false,
+            uncertainty: 0.0,
+        };
+        // Behind it (a right turn, the first of the fan) is clear in the cone
+        // but not as flown: the heading lag eats the margin.
+        let behind = candidates(0.0, 0.0, &p)[0];
+        assert!(clear_for(&c, behind, 5.0, &p));
+        assert!(flown_margin(behind, &[c], &me, &p) < 0.0, "{}", flown_margin(behind, &[c], &me, &p));
+        // Each side's nearest clear heading, as flown: the fresh deviation takes the better by the margin.
+        let fan = candidates(0.0, 0.0, &p);
+        let side_best = |left: bool| {
+            nearest(fan.iter().copied().filter(|&h| (h > 0.0) == left && clear_for(&c, h, 5.0, &p)), 0.0).unwrap()
+        };
+        let (mr, ml) = (flown_margin(side_best(false), &[c], &me, &p), flown_margin(side_best(true), &[c], &me, &p));
+        let expected = if ml > mr + FLOWN_SIDE_MARGIN { Side::Left } else { Side::Right };
+        // The law, from a fresh memory, deviates to that side.
+        let mut m = Memory::default();
+        let params = Params { policy: PolicyName::Cone, ..Params::default() };
+        let n = [Neighbour::current(1000, intruder, false)];
+        let s =
+            Situation { id: 0, own: me, target: Vec2::new(10.0, 0.0), neighbours: &n, obstacles: &[], params: &params };
+        let d = policy_for(PolicyName::Cone).decide(&s, &mut m);
+        assert_eq!(d.mode, Mode::Danger);
+        assert_eq!(m.cone.side, Some(expected), "{mr} {ml} {d:?}");
     }
 }
