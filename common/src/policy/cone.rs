@@ -41,8 +41,8 @@
 //!    nearer by `cone_right_bias`. If the pass sides leave no candidate,
 //!    safety comes before convention: any candidate clear of every contact.
 //!    With none at all (deadlock), the candidate with the largest flown
-//!    margin ([`flown_margin`]) on the remembered side, right if none;
-//! 5a. a fresh deviation flies out the best heading of each side
+//!    margin ([`flown_margin`]) on the remembered side, right if none.
+//!    A fresh deviation flies out the best heading of each side
 //!    ([`flown_margin`]: the turn by the heading law, then straight, against
 //!    every contact at once) and takes the other side of the bearing when its
 //!    flown margin is larger by [`FLOWN_SIDE_MARGIN`]: the straight-line test
@@ -501,6 +501,19 @@ mod tests {
         policy_for(PolicyName::Cone).decide(&s, memory)
     }
 
+    /// Vehicle `id` at `other` as a fresh contact of `me`.
+    fn contact(id: u32, me: &Kinematics, other: &Kinematics, cooperative: bool) -> Contact {
+        Contact {
+            other: Other::Vehicle(id),
+            p: me.position() - other.position(),
+            v: other.velocity(),
+            d: 0.0,
+            radius: 0.0,
+            cooperative,
+            uncertainty: 0.0,
+        }
+    }
+
     #[test]
     fn fan_mirrors_exactly_and_includes_the_bearing() {
         let p = Params::default();
@@ -562,15 +575,7 @@ mod tests {
         let mut m = Memory::default();
         let d = decide(me, Vec2::new(10.0, 0.0), &[(1, other)], &mut m);
         assert_eq!(d.mode, Mode::Danger);
-        let c = Contact {
-            other: Other::Vehicle(1),
-            p: me.position() - other.position(),
-            v: other.velocity(),
-            d: 0.0,
-            radius: 0.0,
-            cooperative: true,
-            uncertainty: 0.0,
-        };
+        let c = contact(1, &me, &other, true);
         let pass = m.cone.conflicts[&Other::Vehicle(1)];
         let admissible = |h: f64| clear_for(&c, h, 5.0, &p) && passes_as(&c, pass, h, 5.0, &p);
         // Unsaturated: recover the chosen heading from omega; it is admissible,
@@ -628,15 +633,7 @@ mod tests {
         let p = Params::default();
         let me = kin(2.95, 0.0, 0.0);
         let intruder = kin(5.0, -2.05, PI / 2.0);
-        let c = Contact {
-            other: Other::Vehicle(1000),
-            p: me.position() - intruder.position(),
-            v: intruder.velocity(),
-            d: 0.0,
-            radius: 0.0,
-            cooperative: false,
-            uncertainty: 0.0,
-        };
+        let c = contact(1000, &me, &intruder, false);
         // Behind it (a right turn, the first of the fan) is clear in the cone
         // but not as flown: the heading lag eats the margin.
         let behind = candidates(0.0, 0.0, &p)[0];
