@@ -40,7 +40,14 @@
 //!    (hysteresis); on a fresh deviation the right side unless the left is
 //!    nearer by `cone_right_bias`. If the pass sides leave no candidate,
 //!    safety comes before convention: any candidate clear of every contact.
-//!    With none at all (deadlock), a full-rate turn to the remembered side, right if none;
+//!    With none at all (deadlock), the candidate with the largest flown
+//!    margin ([`flown_margin`]) on the remembered side, right if none.
+//!    A fresh deviation flies out the best heading of each side
+//!    ([`flown_margin`]: the turn by the heading law, then straight, against
+//!    every contact at once) and takes the other side of the bearing when its
+//!    flown margin is larger by [`FLOWN_SIDE_MARGIN`]: the straight-line test
+//!    of Theorem 1 judges each pair from the present position, and misses the
+//!    ground covered while the heading lags;
 //! 6. `omega = sat(K_psi wrap(chosen - psi), omega_max)` (docs/MODEL.md §5's heading law).
 //!
 //! Mirror symmetry: reflecting a scenario about the x axis reflects every
@@ -299,7 +306,14 @@ fn admissible_candidates(
 /// Step 5: the heading to deviate to, with its side of the bearing: the
 /// nearest-to-bearing heading of the side [`choose_side`] keeps. `None` when
 /// nothing is admissible (deadlock).
-fn pick(allowed: &[f64], bearing: f64, remembered: Option<Side>, p: &Params) -> Option<(Side, f64)> {
+fn pick(
+    allowed: &[f64],
+    bearing: f64,
+    remembered: Option<Side>,
+    contacts: &[Contact],
+    own: &Kinematics,
+    p: &Params,
+) -> Option<(Side, f64)> {
     let (mut right, mut left): (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
     for &c in allowed {
         match side_of(c, bearing) {
@@ -311,7 +325,16 @@ fn pick(allowed: &[f64], bearing: f64, remembered: Option<Side>, p: &Params) -> 
     let best_left = nearest(left.into_iter(), bearing);
     match (best_right, best_left) {
         (Some(r), Some(l)) => {
-            let side = choose_side(cost(r, bearing), cost(l, bearing), remembered, p);
+            let mut side = choose_side(cost(r, bearing), cost(l, bearing), remembered, p);
+            if remembered.is_none() {
+                // A fresh deviation: the side whose best heading is clearly better as flown.
+                let (mr, ml) = (flown_margin(r, contacts, own, p), flown_margin(l, contacts, own, p));
+                if side == Side::Right && ml > mr + FLOWN_SIDE_MARGIN {
+                    side = Side::Left;
+                } else if side == Side::Left && mr > ml + FLOWN_SIDE_MARGIN {
+                    side = Side::Right;
+                }
+            }
             Some((side, if side == Side::Right { r } else { l }))
         }
         (Some(r), None) => Some((Side::Right, r)),
@@ -341,24 +364,55 @@ fn choose_side(cr: f64, cl: f64, remembered: Option<Side>, p: &Params) -> Side {
 /// width they could choose opposite world senses and turn into each other).
 const DEADLOCK_SIDE_MARGIN: f64 = 0.1;
 
-/// The worst shortfall of heading `h` [m]: over every contact, its
-/// straight-line miss distance (the current distance when diverging; none
-/// beyond the horizon) less the separation kept from it. Larger is better.
-fn worst_miss(h: f64, contacts: &[Contact], speed: f64, p: &Params) -> f64 {
-    contacts
+/// Time step and number of steps of [`flown_margin`]'s turn phase [s]: 0.6 s,
+/// long enough for the heading law to settle on any heading of the fan (a
+/// full-rate turn of at most `omega_max cone_lookahead` = 0.3 s at the
+/// defaults, then three time constants `1 / K_psi` of its linear tail).
+const FLOWN_DT: f64 = 0.02;
+const FLOWN_STEPS: u32 = 30;
+
+/// The worst margin of heading `h` as it would be flown [m]: the vehicle
+/// turns to `h` with the heading law (docs/MODEL.md §5's `sat(K_psi wrap(h - psi))`),
+/// integrated on the unicycle (2), then flies straight; every contact holds
+/// its velocity, as in Theorem 1's test. Over every contact at once, the least
+/// distance less the separation kept from it, then the straight tail's miss
+/// distance (19) less the separation (none beyond the horizon). Larger is better.
+fn flown_margin(h: f64, contacts: &[Contact], own: &Kinematics, p: &Params) -> f64 {
+    let at = |k: &Kinematics, t: f64| -> f64 {
+        contacts
+            .iter()
+            // `c.p` is own - contact at t = 0; the contact moves with `c.v`.
+            .map(|c| (k.position() - (own.position() - c.p + c.v * t)).norm() - separation(c, p))
+            .fold(f64::INFINITY, f64::min)
+    };
+    let mut k = *own;
+    let mut worst = at(&k, 0.0);
+    for i in 1..=FLOWN_STEPS {
+        k = integrate(&k, &Command { omega: steer_to(h, k.psi, p), v: own.v }, FLOWN_DT);
+        worst = worst.min(at(&k, FLOWN_DT * f64::from(i)));
+    }
+    let t0 = FLOWN_DT * f64::from(FLOWN_STEPS);
+    let tail = contacts
         .iter()
         .map(|c| {
-            let a = closest_approach(c.p, velocity(speed, h) - c.v);
+            let a = closest_approach(k.position() - (own.position() - c.p + c.v * t0), k.velocity() - c.v);
             match a.t_star {
-                Some(t) if t > p.horizon => f64::INFINITY,
+                Some(t) if t + t0 > p.horizon => f64::INFINITY,
                 _ => a.miss - separation(c, p),
             }
         })
-        .fold(f64::INFINITY, f64::min)
+        .fold(f64::INFINITY, f64::min);
+    worst.min(tail)
 }
 
+/// How much larger the other side's flown margin must be for a fresh
+/// deviation to leave the rules of the air's side [m]. Measured on the
+/// suite's intruder crossing: passing behind a straight intruder keeps 1.12 m
+/// at zero delay and loses R_s from 0.04 s on, passing ahead keeps R_s.
+const FLOWN_SIDE_MARGIN: f64 = 0.1;
+
 /// Deadlock: nothing reachable is clear. Fly the least bad heading, the one
-/// whose worst miss distance is largest, on the side already taken (right if
+/// whose flown margin ([`flown_margin`]) is largest, on the side already taken (right if
 /// none) unless the other side's best is better by [`DEADLOCK_SIDE_MARGIN`];
 /// on a head-on pair that is the full-rate turn to the right both vehicles
 /// make, the maneuver of the feasibility limit.
@@ -370,7 +424,7 @@ fn deadlock_heading(cands: &[f64], contacts: &[Contact], side: &mut Option<Side>
             if s != want {
                 continue;
             }
-            let m = worst_miss(h, contacts, own.v, p);
+            let m = flown_margin(h, contacts, own, p);
             // Strictly greater: the outermost heading of the side (first in fan order on the right) wins a tie.
             let outer_first =
                 if want == Side::Right { best.is_none_or(|b| m > b.1) } else { best.is_none_or(|b| m >= b.1) };
@@ -414,9 +468,9 @@ impl Policy for ConePolicy {
             return Decision { command: Command { omega: mission_omega(s), v: p.speed }, mode: Mode::Safe, events };
         }
         let allowed = admissible_candidates(&cands, &contacts, conflicts, s.own.v, p);
-        let omega = match pick(&allowed, bearing, memory.cone.side, p) {
-            Some((side, heading)) => {
-                memory.cone.side = Some(side);
+        let omega = match pick(&allowed, bearing, memory.cone.side, &contacts, &s.own, p) {
+            Some((_, heading)) => {
+                memory.cone.side = Some(side_of(heading, bearing));
                 steer_to(heading, s.own.psi, p)
             }
             None => {
@@ -445,6 +499,19 @@ mod tests {
         let neighbours: Vec<Neighbour> = others.iter().map(|&(id, kin)| Neighbour::current(id, kin, true)).collect();
         let s = Situation { id: 0, own: me, target, neighbours: &neighbours, obstacles: &[], params: &params };
         policy_for(PolicyName::Cone).decide(&s, memory)
+    }
+
+    /// Vehicle `id` at `other` as a fresh contact of `me`.
+    fn contact(id: u32, me: &Kinematics, other: &Kinematics, cooperative: bool) -> Contact {
+        Contact {
+            other: Other::Vehicle(id),
+            p: me.position() - other.position(),
+            v: other.velocity(),
+            d: 0.0,
+            radius: 0.0,
+            cooperative,
+            uncertainty: 0.0,
+        }
     }
 
     #[test]
@@ -508,15 +575,7 @@ mod tests {
         let mut m = Memory::default();
         let d = decide(me, Vec2::new(10.0, 0.0), &[(1, other)], &mut m);
         assert_eq!(d.mode, Mode::Danger);
-        let c = Contact {
-            other: Other::Vehicle(1),
-            p: me.position() - other.position(),
-            v: other.velocity(),
-            d: 0.0,
-            radius: 0.0,
-            cooperative: true,
-            uncertainty: 0.0,
-        };
+        let c = contact(1, &me, &other, true);
         let pass = m.cone.conflicts[&Other::Vehicle(1)];
         let admissible = |h: f64| clear_for(&c, h, 5.0, &p) && passes_as(&c, pass, h, 5.0, &p);
         // Unsaturated: recover the chosen heading from omega; it is admissible,
@@ -535,7 +594,7 @@ mod tests {
     }
 
     #[test]
-    fn deadlock_turns_right_at_full_rate() {
+    fn deadlock_flies_the_largest_flown_margin() {
         // Boxed in by two close neighbours converging from ahead on both sides.
         let others = [
             (1, kin(1.3, 0.3, PI)),
@@ -543,10 +602,58 @@ mod tests {
             (3, kin(0.0, 1.25, -PI / 2.0)),
             (4, kin(0.0, -1.25, PI / 2.0)),
         ];
+        let p = Params { policy: PolicyName::Cone, ..Params::default() };
+        let me = kin(0.0, 0.0, 0.0);
         let mut m = Memory::default();
-        let d = decide(kin(0.0, 0.0, 0.0), Vec2::new(10.0, 0.0), &others, &mut m);
+        let d = decide(me, Vec2::new(10.0, 0.0), &others, &mut m);
         assert_eq!(d.mode, Mode::Danger);
-        assert_eq!(d.command.omega, -5.0);
-        assert_eq!(m.cone.side, Some(Side::Right));
+        let neighbours: Vec<Neighbour> = others.iter().map(|&(id, k)| Neighbour::current(id, k, true)).collect();
+        let s = Situation {
+            id: 0,
+            own: me,
+            target: Vec2::new(10.0, 0.0),
+            neighbours: &neighbours,
+            obstacles: &[],
+            params: &p,
+        };
+        let cs = cone_contacts(&s);
+        let fan = candidates(0.0, 0.0, &p);
+        assert!(fan.iter().all(|&h| !cs.iter().all(|c| clear_for(c, h, 5.0, &p))), "not a deadlock");
+        let best = fan.iter().map(|&h| flown_margin(h, &cs, &me, &p)).fold(f64::NEG_INFINITY, f64::max);
+        let flown = fan.iter().find(|&&h| steer_to(h, 0.0, &p) == d.command.omega).copied().unwrap();
+        assert!(flown_margin(flown, &cs, &me, &p) + DEADLOCK_SIDE_MARGIN >= best, "{flown} {best}");
+        // Better than the blind full-rate right turn of the old rule.
+        assert!(flown_margin(flown, &cs, &me, &p) >= flown_margin(fan[0], &cs, &me, &p));
+    }
+
+    #[test]
+    fn a_straight_intruder_is_passed_ahead_when_behind_is_short_as_flown() {
+        // The suite's intruder crossing at first detection: the intruder, which
+        // will not turn, comes up from the right on a collision course.
+        let p = Params::default();
+        let me = kin(2.95, 0.0, 0.0);
+        let intruder = kin(5.0, -2.05, PI / 2.0);
+        let c = contact(1000, &me, &intruder, false);
+        // Behind it (a right turn, the first of the fan) is clear in the cone
+        // but not as flown: the heading lag eats the margin.
+        let behind = candidates(0.0, 0.0, &p)[0];
+        assert!(clear_for(&c, behind, 5.0, &p));
+        assert!(flown_margin(behind, &[c], &me, &p) < 0.0, "{}", flown_margin(behind, &[c], &me, &p));
+        // Each side's nearest clear heading, as flown: the fresh deviation takes the better by the margin.
+        let fan = candidates(0.0, 0.0, &p);
+        let side_best = |left: bool| {
+            nearest(fan.iter().copied().filter(|&h| (h > 0.0) == left && clear_for(&c, h, 5.0, &p)), 0.0).unwrap()
+        };
+        let (mr, ml) = (flown_margin(side_best(false), &[c], &me, &p), flown_margin(side_best(true), &[c], &me, &p));
+        let expected = if ml > mr + FLOWN_SIDE_MARGIN { Side::Left } else { Side::Right };
+        // The law, from a fresh memory, deviates to that side.
+        let mut m = Memory::default();
+        let params = Params { policy: PolicyName::Cone, ..Params::default() };
+        let n = [Neighbour::current(1000, intruder, false)];
+        let s =
+            Situation { id: 0, own: me, target: Vec2::new(10.0, 0.0), neighbours: &n, obstacles: &[], params: &params };
+        let d = policy_for(PolicyName::Cone).decide(&s, &mut m);
+        assert_eq!(d.mode, Mode::Danger);
+        assert_eq!(m.cone.side, Some(expected), "{mr} {ml} {d:?}");
     }
 }
