@@ -12,7 +12,7 @@ use uavca_common::acl::{access_control, WorldSeat};
 use uavca_common::keys::Keys;
 use uavca_common::link::nanos;
 use uavca_common::scenario::LinkMode;
-use uavca_common::tick_loop::{run_ticks_into, FleetAbort, Pace};
+use uavca_common::tick_loop::{run_ticks_into, Pace};
 use uavca_common::world_core::WorldCore;
 use uavca_common::Scenario;
 use uavca_net::Who;
@@ -68,14 +68,7 @@ pub fn fly_distributed(scenario: &Scenario, dir: &Path, setup: RunSetup<'_>) -> 
     // Tell the agents, whatever happened; an aborted run still says goodbye.
     let ended = net.end_run();
     if let Err(e) = flown {
-        // Keep what was flown: the summary says the run stopped, and why
-        // (unless the records themselves could not be written).
-        if matches!(e, FleetAbort::Record(_)) {
-            return Err(anyhow!("{e}"));
-        }
-        if let Err(also) = folder.stop(&mut core, "run", wall, &e.to_string()) {
-            tracing::warn!("the stopped run's folder is incomplete: {also:#}");
-        }
+        folder.abandon(&mut core, "run", wall, &e);
         return Err(anyhow!("{e}"));
     }
     ended?;

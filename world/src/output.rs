@@ -183,6 +183,18 @@ impl RunFolder {
         self.close(core, Summary::new(core, engine, wall_seconds).stopped(why))
     }
 
+    /// After a flight that `abort`ed: keeps what was flown, with a summary
+    /// that says why, unless the records themselves could not be written
+    /// (then nothing more can be; the caller reports the first error).
+    pub fn abandon(self, core: &mut WorldCore, engine: &str, wall_seconds: f64, abort: &FleetAbort) {
+        if matches!(abort, FleetAbort::Record(_)) {
+            return;
+        }
+        if let Err(also) = self.stop(core, engine, wall_seconds, &abort.to_string()) {
+            tracing::warn!("the stopped run's folder is incomplete: {also:#}");
+        }
+    }
+
     fn close(mut self, core: &mut WorldCore, summary: Summary) -> Result<RunOutput> {
         self.append(core.take_records())?;
         self.flush()?;

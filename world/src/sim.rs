@@ -4,7 +4,7 @@
 use crate::output::{write_summary, RunFolder, RunOutput};
 use anyhow::{Context, Result};
 use std::path::Path;
-use uavca_common::tick_loop::{FleetAbort, KeepInWorld};
+use uavca_common::tick_loop::KeepInWorld;
 use uavca_common::virtual_fleet::fly_in_process_into;
 use uavca_common::Scenario;
 
@@ -16,12 +16,8 @@ pub fn simulate(scenario: &Scenario, dir: &Path, mcap: Option<&Path>) -> Result<
     let wall = started.elapsed().as_secs_f64();
     match flown {
         Ok(()) => folder.finish(&mut core, "sim", wall),
-        // When the records could not be written, writing the rest cannot work either.
-        Err(e @ FleetAbort::Record(_)) => Err(e).context("flying in process"),
         Err(e) => {
-            if let Err(also) = folder.stop(&mut core, "sim", wall, &e.to_string()) {
-                tracing::warn!("the stopped run's folder is incomplete: {also:#}");
-            }
+            folder.abandon(&mut core, "sim", wall, &e);
             Err(e).context("flying in process")
         }
     }
