@@ -26,7 +26,7 @@ pub enum AgentError {
     NotAdmitted { run: String, id: u32, seconds: f64 },
     #[error("vehicle {id} refused by run {run}: {reason}")]
     Refused { run: String, id: u32, reason: String },
-    #[error("no word from the world of run {run} for {seconds:.0} s, and it does not answer")]
+    #[error("no word from the world of run {run} for {seconds:.1} s, and it does not answer")]
     WorldSilent { run: String, seconds: f64 },
     #[error("the world of run {run} left before the end of the run")]
     WorldLeft { run: String },

@@ -232,7 +232,10 @@ pub fn fly(cfg: AgentConfig) -> Result<()> {
 
 /// Is the world's liveliness token still there? Asked with a timeout.
 fn world_alive(session: &Session, keys: &Keys, timeout: Duration) -> bool {
-    match session.liveliness().get(keys.world()).timeout(timeout.min(Duration::from_secs(5))).wait() {
+    // The world may be slow to answer on a loaded machine: give the query at
+    // least 2 s whatever `--idle` is, at most 5 s.
+    let timeout = timeout.clamp(Duration::from_secs(2), Duration::from_secs(5));
+    match session.liveliness().get(keys.world()).timeout(timeout).wait() {
         Ok(replies) => {
             let mut alive = false;
             while let Ok(r) = replies.recv() {
