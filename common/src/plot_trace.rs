@@ -44,8 +44,9 @@ impl PlotTrace {
             if self.closest.get(&s.id).is_some_and(|(best, _)| best.d_tsd <= s.d_tsd) {
                 continue;
             }
-            if let Some(row) = records.rows.iter().find(|r| r.tick == s.tick && r.id == s.id) {
-                self.closest.insert(s.id, (*s, *row));
+            // Rows come by tick, then id (the world's body order): a binary search, not a scan per sample.
+            if let Ok(k) = records.rows.binary_search_by_key(&(s.tick, s.id), |r| (r.tick, r.id)) {
+                self.closest.insert(s.id, (*s, records.rows[k]));
             }
         }
     }
