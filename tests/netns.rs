@@ -2,6 +2,7 @@
 //! pair that the test creates (and deletes on drop). Needs root and iproute2;
 //! without them the test says so loudly and skips.
 
+use std::collections::BTreeMap;
 use std::process::Command;
 use std::time::Duration;
 use uavca_tests::*;
@@ -15,7 +16,12 @@ struct Hosts {
     world_ip: String,
     /// The world's end of the veth pair: setting it down cuts the link.
     world_if: String,
+    /// One namespace test at a time: their bounds are timings (a lease, a
+    /// stale time) that two realtime swarms on 2 cores would blur.
+    _serial: std::sync::MutexGuard<'static, ()>,
 }
+
+static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 impl Hosts {
     /// `tag` (0..=9) keeps the namespaces, interfaces and subnets of tests running at once apart.
@@ -29,6 +35,8 @@ impl Hosts {
             agents: agents.clone(),
             world_ip: format!("10.{a}.{b}.1"),
             world_if: vw.clone(),
+            // A test that panicked holding it poisoned it; the next one may still run.
+            _serial: SERIAL.lock().unwrap_or_else(|e| e.into_inner()),
         };
         let steps: Vec<Vec<String>> = vec![
             vec!["netns".into(), "add".into(), world.clone()],
@@ -319,8 +327,8 @@ fn agents_leave_within_the_lease_when_their_world_dies_behind_a_cut_link() {
         "RESULT agents on another host gone {:.2} s after their world died behind a cut link (lease 2 s)",
         gone.as_secs_f64()
     );
-    // 2.0 s on a quiet machine (the lease); a saturated one adds scheduling delay, so the bound is loose.
-    assert!(gone < Duration::from_secs(4), "agents took {gone:?} to leave");
+    // 2.0 s on a quiet machine (the lease); the bound the issue sets is 3 s.
+    assert!(gone < Duration::from_secs(3), "agents took {gone:?} to leave");
 }
 
 /// A realtime circle-8 run served from the world's namespace on every
@@ -342,7 +350,8 @@ fn serve_with_a_lone_agent(
     let mut w = Proc::start(serve.arg(out));
     w.wait_line("serving run", T);
     let agent = |ns: &str, world_ip: &str, id: u32| {
-        Proc::start(h.exec(ns, "uavca-agent").args([
+        // Info from the agent: the neighbours it forgets and hears again.
+        Proc::start(h.exec(ns, "uavca-agent").env("RUST_LOG", "uavca_agent=info").args([
             "--id",
             &id.to_string(),
             "--connect",
@@ -367,9 +376,54 @@ fn event_ticks(dir: &std::path::Path, id: u32, kind: &str) -> Vec<u64> {
         .collect()
 }
 
+/// What an agent's log says of neighbour `id`: the sim times it forgot it
+/// (with how long it had been silent), and the sim times it heard it again.
+fn roster_of(log: &str, id: u32) -> (Vec<(f64, f64)>, Vec<f64>) {
+    let forgotten = format!("neighbour {id} forgotten at t=");
+    let again = format!("neighbour {id} heard again at t=");
+    let number = |s: &str| s.split(' ').next().and_then(|x| x.parse::<f64>().ok()).expect("seconds");
+    let mut forgot = Vec::new();
+    let mut heard_again = Vec::new();
+    for line in log.lines() {
+        if let Some(at) = line.find(&forgotten) {
+            let rest = &line[at + forgotten.len()..];
+            let silent = rest.split("not heard for ").nth(1).map(number).expect("a silence");
+            forgot.push((number(rest), silent));
+        } else if let Some(at) = line.find(&again) {
+            heard_again.push(number(&line[at + again.len()..]));
+        }
+    }
+    (forgot, heard_again)
+}
+
+/// The vehicles within `range` of vehicle `id` at every tick of `from..=to`.
+fn near_all_along(dir: &std::path::Path, id: u32, from: u64, to: u64, range: f64) -> Vec<u32> {
+    let mut at: BTreeMap<u64, BTreeMap<u32, (f64, f64)>> = BTreeMap::new();
+    for line in read(dir, "trajectory.csv").lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let tick: u64 = f[0].parse().unwrap();
+        if (from..=to).contains(&tick) {
+            at.entry(tick).or_default().insert(f[2].parse().unwrap(), (f[3].parse().unwrap(), f[4].parse().unwrap()));
+        }
+    }
+    let others: Vec<u32> = (0..8).filter(|&j| j != id).collect();
+    others
+        .into_iter()
+        .filter(|j| {
+            at.values().all(|p| match (p.get(&id), p.get(j)) {
+                (Some(a), Some(b)) => (a.0 - b.0).hypot(a.1 - b.1) < range,
+                _ => false,
+            })
+        })
+        .collect()
+}
+
 /// Cuts vehicle 3's agent off for 1 s in the middle of a realtime run on `link`:
 /// the link outlives the cut (lease 2 s), the gap is recorded as held
 /// commands, and the same agent process flies on when the link is back.
+/// Direct link: its neighbours forget it after `stale_after` (0.5 s) and hear
+/// it again. Relay: the world stands in for its state with the truth, so no
+/// neighbour loses it.
 fn partition(tag: u32, link: &str) {
     let test = format!("a_1_s_partition_of_one_agent_is_survived_{link}");
     let Some(h) = hosts_or_skip(&test, tag) else { return };
@@ -386,10 +440,15 @@ fn partition(tag: u32, link: &str) {
     let cut_for = cut.elapsed();
     let (status, out) = w.wait_exit(T);
     assert!(status.success(), "{out}");
-    for (id, a) in agents.iter_mut().enumerate() {
-        let (s, o) = a.wait_exit(T);
-        assert!(s.success(), "agent {id} did not fly to the end:\n{o}");
-    }
+    let logs: Vec<String> = agents
+        .iter_mut()
+        .enumerate()
+        .map(|(id, a)| {
+            let (s, o) = a.wait_exit(T);
+            assert!(s.success(), "agent {id} did not fly to the end:\n{o}");
+            o
+        })
+        .collect();
     let run_dir = dir.join("run");
     let held = event_ticks(&run_dir, 3, "command_missing");
     let left = event_ticks(&run_dir, 3, "agent_left");
@@ -410,6 +469,52 @@ fn partition(tag: u32, link: &str) {
         ticks - last - 1,
         left.len()
     );
+    // What the others made of vehicle 3 while it was cut off (sim time of the
+    // held gap, plus the 0.5 s `stale_after` it takes to forget it).
+    let (from, to) = (first as f64 * dt, last as f64 * dt + 0.6);
+    let views: Vec<(Vec<(f64, f64)>, Vec<f64>)> = (0..8)
+        .filter(|&id| id != 3)
+        .map(|id| {
+            let (forgot, again) = roster_of(&logs[id], 3);
+            let inside = |t: &f64| (from..=to).contains(t);
+            (forgot.into_iter().filter(|(t, _)| inside(t)).collect(), again.into_iter().filter(|t| inside(t)).collect())
+        })
+        .collect();
+    let forgot: Vec<(f64, f64)> = views.iter().flat_map(|(f, _)| f.iter().copied()).collect();
+    eprintln!(
+        "RESULT {link}: over sim time {from:.2}..{to:.2} s, {} of 7 neighbours forgot vehicle 3 ((t, silent) = {forgot:?} s) and {} heard it again",
+        views.iter().filter(|(f, _)| !f.is_empty()).count(),
+        views.iter().filter(|(f, a)| !f.is_empty() && a.last() > f.last().map(|x| &x.0)).count(),
+    );
+    if link == "direct" {
+        for (i, (forgot, again)) in views.iter().enumerate() {
+            let log = &logs[i + (i >= 3) as usize];
+            // Forgotten once or more (the agent's backlog of old truths after the
+            // cut may flicker it once more), and in the end heard again.
+            assert!(!forgot.is_empty(), "a neighbour forgets the cut-off vehicle:\n{log}");
+            assert!(again.last() > forgot.last().map(|f| &f.0), "and hears it again when the link is back:\n{log}");
+        }
+        // Forgotten on the first picture after `stale_after`: one comes every tick.
+        assert!(
+            forgot.iter().all(|&(_, s)| (0.5..0.6).contains(&s)),
+            "forgotten after stale_after = 0.5 s: {forgot:?}"
+        );
+    } else {
+        // Relay: the world stands in with the truth, so a neighbour that kept
+        // vehicle 3 within R_d (3 m) all along never loses it; the others may,
+        // by the range cut, as they would without any cut.
+        let near = near_all_along(&run_dir, 3, first, (to / dt) as u64, 3.0);
+        eprintln!("RESULT relay: vehicles within R_d of vehicle 3 all through the cut: {near:?}");
+        assert!(!near.is_empty(), "the test needs a neighbour that stays close");
+        for &j in &near {
+            let i = (j - (j > 3) as u32) as usize;
+            assert!(
+                views[i].0.is_empty(),
+                "relay: vehicle {j} kept vehicle 3 in range, yet forgot it: {:?}",
+                views[i].0
+            );
+        }
+    }
     assert!(left.is_empty(), "a 1 s cut must not end the agent's session (lease 2 s): left at {left:?}");
     assert!((0.5..3.5).contains(&gap), "the held gap ({gap:.2} s) should match the 1 s cut");
     assert!(last + 100 < ticks, "agent 3 answered again well before the end ({last} of {ticks})");

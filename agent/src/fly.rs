@@ -7,6 +7,7 @@ use std::time::{Duration, Instant};
 use uavca_common::agent_core::{AgentAction, AgentCore};
 use uavca_common::events::DropReason;
 use uavca_common::keys::Keys;
+use uavca_common::pilot::RosterChange;
 use uavca_common::scenario::{Clock, LinkMode};
 use uavca_common::wire::{decode, encode, fits, Message};
 use uavca_common::Scenario;
@@ -197,7 +198,9 @@ fn answer_ticks(
                 continue;
             }
         };
-        match agent.handle(message) {
+        let action = agent.handle(message);
+        log_roster(cfg.id, &agent.take_roster_changes());
+        match action {
             AgentAction::End => {
                 let drops: Vec<String> = agent.drops().0.iter().map(|(r, n)| format!("{r}={n}")).collect();
                 tracing::info!(
@@ -212,6 +215,22 @@ fn answer_ticks(
                     let publisher = if matches!(m, Message::State(_)) { &wiring.state } else { &wiring.cmd };
                     net::publish(publisher, encode(m))?;
                 }
+            }
+        }
+    }
+}
+
+/// Logs the neighbours this agent forgot or heard again: where a partition
+/// or a lost neighbour shows (`RUST_LOG=uavca_agent=info`).
+fn log_roster(own: u32, changes: &[RosterChange]) {
+    for change in changes {
+        match *change {
+            RosterChange::Heard { id } => tracing::debug!(id = own, "neighbour {id} heard"),
+            RosterChange::Forgotten { id, silent, at } => {
+                tracing::info!(id = own, "neighbour {id} forgotten at t={at:.2} s: not heard for {silent:.2} s")
+            }
+            RosterChange::HeardAgain { id, at } => {
+                tracing::info!(id = own, "neighbour {id} heard again at t={at:.2} s")
             }
         }
     }

@@ -4,7 +4,7 @@
 
 use crate::events::{DropCounts, DropReason};
 use crate::messages::StateReport;
-use crate::pilot::{Pilot, PilotError};
+use crate::pilot::{Pilot, PilotError, RosterChange};
 use crate::scenario::{Clock, LinkMode, Scenario};
 use crate::wire::{Control, Message};
 
@@ -57,6 +57,12 @@ impl AgentCore {
     /// The transport's own drops, before any payload was read: counted with the agent's.
     pub fn drops_mut(&mut self) -> &mut DropCounts {
         &mut self.drops
+    }
+
+    /// Neighbours heard, forgotten and heard again since the last call (see
+    /// [`Pilot::take_roster_changes`]).
+    pub fn take_roster_changes(&mut self) -> Vec<RosterChange> {
+        self.pilot.take_roster_changes()
     }
 
     /// Reacts to one message from the world (or, direct link, from a neighbour).
@@ -158,5 +164,36 @@ mod tests {
         let d = agent.drops();
         assert_eq!((d.get(DropReason::FutureTick), d.get(DropReason::StaleTick)), (1, 1));
         assert_eq!(d.get(DropReason::InconsistentTime), 1);
+    }
+
+    #[test]
+    fn a_silent_neighbour_is_forgotten_after_stale_after_and_heard_again() {
+        let mut agent = AgentCore::new(&scenario(), 0).unwrap();
+        let neighbour = |tick: u64| {
+            let mut s = truth(tick).report(crate::modes::Mode::Safe);
+            s.id = 1;
+            s
+        };
+        let mut fly = |tick: u64, states: Vec<StateReport>| {
+            answers(agent.handle(Message::Truth(truth(tick))));
+            answers(agent.handle(Message::Picture { tick, states }));
+            agent.take_roster_changes()
+        };
+        assert_eq!(fly(10, vec![neighbour(10)]), [RosterChange::Heard { id: 1 }]);
+        assert!(fly(11, vec![neighbour(11)]).is_empty(), "a known neighbour is no news");
+        // Silent from tick 12: still held while its newest state (tick 11) is at most
+        // `stale_after` (0.5 s = 50 ticks) old, forgotten the tick after.
+        assert!(fly(61, vec![]).is_empty());
+        match fly(62, vec![])[..] {
+            [RosterChange::Forgotten { id: 1, silent, at }] => {
+                assert!((silent - 0.51).abs() < 1e-9 && (at - 0.62).abs() < 1e-9, "{silent} {at}")
+            }
+            ref other => panic!("{other:?}"),
+        }
+        assert!(fly(63, vec![]).is_empty(), "forgotten once");
+        // A backlog state too old to use is not adopted: no heard-again-and-forgotten flapping.
+        assert!(fly(64, vec![neighbour(12)]).is_empty());
+        assert_eq!(fly(65, vec![neighbour(65)]), [RosterChange::HeardAgain { id: 1, at: 0.65 }]);
+        assert!(agent.take_roster_changes().is_empty(), "taken once");
     }
 }

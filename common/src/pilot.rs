@@ -63,6 +63,23 @@ pub struct Pilot {
     /// Truths, pictures and neighbour states dropped for a tick that makes no sense.
     drops: DropCounts,
     mode: Mode,
+    /// Every neighbour ever heard: tells a neighbour heard again from a new one.
+    known: BTreeSet<u32>,
+    /// What the last picture changed in `heard` (cleared by the next one).
+    roster: Vec<RosterChange>,
+}
+
+/// A change in the neighbours a pilot holds, for the agent to log: a
+/// partition shows up as its neighbours forgetting it and hearing it again.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RosterChange {
+    /// First state heard from `id`.
+    Heard { id: u32 },
+    /// `id` was not heard for more than `stale_after`: forgotten at sim time
+    /// `at`. `silent` is the age of its newest state then [s].
+    Forgotten { id: u32, silent: f64, at: f64 },
+    /// `id`, once forgotten, is heard again at sim time `at`.
+    HeardAgain { id: u32, at: f64 },
 }
 
 /// The longest jump forward a truth may make [s]: a vehicle may miss ticks
@@ -86,6 +103,8 @@ impl Pilot {
             own: None,
             drops: DropCounts::default(),
             mode: Mode::Safe,
+            known: BTreeSet::new(),
+            roster: Vec::new(),
             airspace: Airspace {
                 params: scenario.params.clone(),
                 dt: scenario.sim.dt,
@@ -103,6 +122,12 @@ impl Pilot {
     /// Messages dropped for a tick or a time that makes no sense, by reason.
     pub fn drops(&self) -> &DropCounts {
         &self.drops
+    }
+
+    /// Neighbours heard, forgotten and heard again by the last picture, once:
+    /// taken, they are gone (and the next picture replaces what is not taken).
+    pub fn take_roster_changes(&mut self) -> Vec<RosterChange> {
+        std::mem::take(&mut self.roster)
     }
 
     /// Sim time of `tick`, as the world stamps it.
@@ -165,7 +190,11 @@ impl Pilot {
     /// Phase 2: the link's deliveries for this tick arrive; decide the command
     /// for the tick of the last truth. `None` before any truth has come.
     pub fn on_picture(&mut self, states: &[StateReport]) -> Option<CommandReply> {
+        self.roster.clear();
         let own = self.own?;
+        // Forget neighbours not heard from for `stale_after` (docs/MODEL.md §5).
+        let stale_after = self.airspace.params.stale_after;
+        let fresh = |s: &StateReport| own.t - s.t <= stale_after + 1e-9;
         for s in states {
             // Our own echo: nothing to learn. A state from beyond the next tick,
             // or stamped with another time than its tick's (it would never go
@@ -182,17 +211,37 @@ impl Pilot {
                 self.drops.count(DropReason::InconsistentTime);
                 continue;
             }
+            // Too old to use (a backlog after a partition): it would be
+            // forgotten below before anyone used it, so it is never adopted.
+            if !fresh(s) {
+                continue;
+            }
             match self.heard.get(&s.id) {
                 Some(old) if old.tick >= s.tick => {}
-                _ => {
+                Some(_) => {
                     self.heard.insert(s.id, *s);
+                }
+                None => {
+                    self.heard.insert(s.id, *s);
+                    let id = s.id;
+                    self.roster.push(if self.known.insert(id) {
+                        RosterChange::Heard { id }
+                    } else {
+                        RosterChange::HeardAgain { id, at: own.t }
+                    });
                 }
             }
         }
         let p = &self.airspace.params;
-        // Forget neighbours not heard from for `stale_after` (docs/MODEL.md §5).
-        let stale_after = p.stale_after;
-        self.heard.retain(|_, s| own.t - s.t <= stale_after + 1e-9);
+        let roster = &mut self.roster;
+        self.heard.retain(|&id, s| {
+            let keep = fresh(s);
+            if !keep {
+                let silent = own.t - s.t;
+                roster.push(RosterChange::Forgotten { id, silent, at: own.t });
+            }
+            keep
+        });
         let neighbours: Vec<Neighbour> = self
             .heard
             .values()
