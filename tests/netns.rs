@@ -376,9 +376,12 @@ fn event_ticks(dir: &std::path::Path, id: u32, kind: &str) -> Vec<u64> {
         .collect()
 }
 
-/// What an agent's log says of neighbour `id`: the sim times it forgot it
-/// (with how long it had been silent), and the sim times it heard it again.
-fn roster_of(log: &str, id: u32) -> (Vec<(f64, f64)>, Vec<f64>) {
+/// What an agent's log says of a neighbour: the sim times it forgot it (with
+/// how long it had been silent), and the sim times it heard it again.
+type Roster = (Vec<(f64, f64)>, Vec<f64>);
+
+/// [`Roster`] of neighbour `id` in an agent's log.
+fn roster_of(log: &str, id: u32) -> Roster {
     let forgotten = format!("neighbour {id} forgotten at t=");
     let again = format!("neighbour {id} heard again at t=");
     let number = |s: &str| s.split(' ').next().and_then(|x| x.parse::<f64>().ok()).expect("seconds");
@@ -472,7 +475,7 @@ fn partition(tag: u32, link: &str) {
     // What the others made of vehicle 3 while it was cut off (sim time of the
     // held gap, plus the 0.5 s `stale_after` it takes to forget it).
     let (from, to) = (first as f64 * dt, last as f64 * dt + 0.6);
-    let views: Vec<(Vec<(f64, f64)>, Vec<f64>)> = (0..8)
+    let views: Vec<Roster> = (0..8)
         .filter(|&id| id != 3)
         .map(|id| {
             let (forgot, again) = roster_of(&logs[id], 3);

@@ -32,6 +32,9 @@ struct Args {
     /// Seconds a silent link lives before the world counts as gone (zenoh's lease; default 2, at least 0.2).
     #[arg(long, value_name = "SECONDS")]
     lease: Option<f64>,
+    /// Bench only: echo the floor's probes instead of flying (`uavca-world bench`).
+    #[arg(long, hide = true)]
+    floor_echo: bool,
 }
 
 fn main() -> ExitCode {
@@ -62,7 +65,8 @@ fn main() -> ExitCode {
     let session = uavca_net::SessionOptions { base: a.zenoh_config, tls, access_control: None, lease };
     let cfg = uavca_agent::AgentConfig { id: a.id, connect: a.connect, run: a.run, wait, idle, session };
     let id = cfg.id;
-    match uavca_agent::fly(cfg) {
+    let flown = if a.floor_echo { uavca_agent::echo_probes(&cfg) } else { uavca_agent::fly(cfg) };
+    match flown {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: uavca-agent {id}: {e:#}");

@@ -9,6 +9,7 @@ pub mod dynamics;
 pub mod events;
 pub mod feasibility;
 pub mod flags;
+pub mod floor_wire;
 pub mod geometry;
 pub mod link;
 pub mod messages;

@@ -196,6 +196,18 @@ pub enum Command {
         #[arg(long, default_value_t = 1000)]
         all_pairs_up_to: u32,
     },
+    /// Every performance figure beside its anchor: lockstep against a raw-Zenoh floor, realtime, agents, simulator, output.
+    Bench {
+        /// The CI subset (under 2 minutes); fails below the same documented thresholds.
+        #[arg(long)]
+        quick: bool,
+        /// Write the section into this Markdown file (between its markers, e.g. BENCHMARKS.md) instead of printing it.
+        #[arg(long, value_name = "FILE")]
+        out: Option<std::path::PathBuf>,
+        /// The uavca-agent binary (default: next to uavca-world).
+        #[arg(long, value_name = "PATH")]
+        agent_bin: Option<std::path::PathBuf>,
+    },
     /// Regenerate RESULTS.md and its figures (results/) from the shipped scenarios.
     Report {
         /// The repository root (where RESULTS.md and scenarios/ are).

@@ -8,12 +8,16 @@ pub mod claims;
 pub mod cli;
 pub mod distributed;
 pub mod feasibility_cmd;
+pub mod floor;
 pub mod gen;
 pub mod mcap_log;
 pub mod net_world;
 pub mod output;
+pub mod perf;
+pub mod perf_render;
 pub mod pool;
 pub mod presence;
+pub mod proc_sample;
 pub mod procs;
 pub mod report;
 pub mod report_delay;
@@ -186,6 +190,9 @@ pub fn run(cli: Cli) -> Result<()> {
             }
             print!("{}", sim_speed::sim_speed(&sim_speed::SimSpeedSpec { sizes: n, ticks, seed, all_pairs_up_to })?);
             Ok(())
+        }
+        Command::Bench { quick, out, agent_bin } => {
+            perf::bench(quick, &procs::agent_binary(agent_bin.as_deref())?, out.as_ref())
         }
         Command::Report { repo, quick } => {
             let path = report::report(&repo, quick)?;

@@ -8,6 +8,7 @@ use std::time::Instant;
 use uavca_common::scenario::{random_crossings, RandomSpec};
 use uavca_common::spatial::PairSearch;
 use uavca_common::virtual_fleet::fly_in_process_searching;
+use uavca_common::Scenario;
 
 /// What to measure.
 pub struct SimSpeedSpec {
@@ -18,44 +19,89 @@ pub struct SimSpeedSpec {
     pub all_pairs_up_to: u32,
 }
 
-/// Vehicle-ticks per second of one flight, the loop only (no scenario generation, no output).
-fn measure(n: u32, spec: &SimSpeedSpec, search: PairSearch) -> Result<(u64, f64)> {
+/// One fleet size's figures.
+#[derive(Debug, Clone, Copy)]
+pub struct SpeedRow {
+    pub n: u32,
+    pub vehicle_ticks: u64,
+    pub seconds: f64,
+    /// The all-pairs oracle's vehicle-ticks/s on the same flight, where flown.
+    pub all_pairs_rate: Option<f64>,
+}
+
+impl SpeedRow {
+    pub fn rate(&self) -> f64 {
+        self.vehicle_ticks as f64 / self.seconds
+    }
+}
+
+/// The seeded random crossings of `n` vehicles at the bench's density, `ticks` long.
+pub fn crossings(n: u32, ticks: u64, seed: u64) -> Result<Scenario> {
     let dt = 0.01;
     let random = RandomSpec {
         n,
         size: 8.0 * f64::from(n).sqrt(),
         dt,
-        duration: Some(spec.ticks as f64 * dt),
-        seed: spec.seed,
+        duration: Some(ticks as f64 * dt),
+        seed,
         params: Default::default(),
     };
-    let scenario = random_crossings(&random).with_context(|| format!("generating {n} random crossings"))?;
+    random_crossings(&random).with_context(|| format!("generating {n} random crossings"))
+}
+
+/// Vehicle-ticks and seconds of one flight, the loop only (no scenario generation, no output).
+fn measure(scenario: &Scenario, search: PairSearch) -> Result<(u64, f64)> {
     let started = Instant::now();
-    let core = fly_in_process_searching(&scenario, search).context("flying in process")?;
+    let core = fly_in_process_searching(scenario, search).context("flying in process")?;
     let seconds = started.elapsed().as_secs_f64();
     Ok((core.rows().len() as u64, seconds))
 }
 
-/// Runs the measurements; returns a Markdown table.
-pub fn sim_speed(spec: &SimSpeedSpec) -> Result<String> {
+/// Runs the measurements, one row per size.
+pub fn measure_sizes(spec: &SimSpeedSpec) -> Result<Vec<SpeedRow>> {
+    let mut rows = Vec::new();
+    for &n in &spec.sizes {
+        let scenario = crossings(n, spec.ticks, spec.seed)?;
+        let (vehicle_ticks, seconds) = measure(&scenario, PairSearch::Grid)?;
+        let all_pairs_rate = if n <= spec.all_pairs_up_to {
+            let (vt, s) = measure(&scenario, PairSearch::AllPairs)?;
+            Some(vt as f64 / s)
+        } else {
+            None
+        };
+        let row = SpeedRow { n, vehicle_ticks, seconds, all_pairs_rate };
+        eprintln!("N = {n}: {:.0} vehicle-ticks/s", row.rate());
+        rows.push(row);
+    }
+    Ok(rows)
+}
+
+/// The rows as a Markdown table; costs relative to the first row.
+pub fn render(rows: &[SpeedRow]) -> Result<String> {
     let mut md = String::from(
         "| N | vehicle-ticks | loop [s] | vehicle-ticks/s | µs per vehicle-tick | cost vs first N | all pairs, vehicle-ticks/s | speed-up |\n| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n",
     );
-    let mut first: Option<f64> = None;
-    for &n in &spec.sizes {
-        let (vt, s) = measure(n, spec, PairSearch::Grid)?;
-        let rate = vt as f64 / s;
-        let cost = 1e6 / rate;
-        let base = *first.get_or_insert(cost);
-        let oracle = if n <= spec.all_pairs_up_to {
-            let (ovt, os) = measure(n, spec, PairSearch::AllPairs)?;
-            let orate = ovt as f64 / os;
-            format!("{orate:.0} | {:.1}×", rate / orate)
-        } else {
-            "— | —".into()
+    let base = rows.first().map_or(1.0, |r| 1e6 / r.rate());
+    for r in rows {
+        let cost = 1e6 / r.rate();
+        let oracle = match r.all_pairs_rate {
+            Some(o) => format!("{o:.0} | {:.1}×", r.rate() / o),
+            None => "— | —".into(),
         };
-        writeln!(md, "| {n} | {vt} | {s:.3} | {rate:.0} | {cost:.3} | {:.2}× | {oracle} |", cost / base)?;
-        eprintln!("N = {n}: {rate:.0} vehicle-ticks/s");
+        writeln!(
+            md,
+            "| {} | {} | {:.3} | {:.0} | {cost:.3} | {:.2}× | {oracle} |",
+            r.n,
+            r.vehicle_ticks,
+            r.seconds,
+            r.rate(),
+            cost / base
+        )?;
     }
     Ok(md)
+}
+
+/// `bench-sim`: measures and renders.
+pub fn sim_speed(spec: &SimSpeedSpec) -> Result<String> {
+    render(&measure_sizes(spec)?)
 }

@@ -1,0 +1,358 @@
+//! `uavca-world bench`: every performance figure beside its anchor, measured
+//! in one run: lockstep ticks/s against the raw-Zenoh floor, realtime lateness
+//! and delivered age against the injected delay, agent memory and threads,
+//! the simulator's vehicle-ticks/s across sizes, and what writing the run
+//! folder adds to the loop. It renders its section of BENCHMARKS.md and
+//! fails when a figure falls below the documented thresholds ([`Checks`]).
+
+use crate::distributed::{fly_distributed, RunSetup};
+use crate::floor::{floor_rate, FloorSpec, Round};
+use crate::net_world::{free_loopback_endpoint, Attach};
+use crate::perf_render::render;
+use crate::proc_sample::{sample_until, ProcSample};
+use crate::security::Security;
+use crate::sim_speed::{crossings, measure_sizes, SimSpeedSpec, SpeedRow};
+use anyhow::{Context, Result};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+use uavca_common::dynamics::{Command, Kinematics};
+use uavca_common::messages::{CommandReply, Decision, StateReport, Truth};
+use uavca_common::modes::Mode;
+use uavca_common::scenario::{circle, CircleSpec};
+use uavca_common::summary::Summary;
+use uavca_common::virtual_fleet::fly_in_process;
+use uavca_common::wire::{encode, Message};
+use uavca_common::Scenario;
+
+/// What `bench` measures: the full set, or `--quick` (under 2 minutes, for CI).
+#[derive(Debug, Clone)]
+pub struct Plan {
+    pub quick: bool,
+    pub lockstep_sizes: Vec<u32>,
+    pub lockstep_ticks: u64,
+    pub realtime_agents: u32,
+    pub realtime_seconds: f64,
+    pub sim_sizes: Vec<u32>,
+    pub sim_ticks: u64,
+    pub all_pairs_up_to: u32,
+    pub write_n: u32,
+    pub write_ticks: u64,
+}
+
+impl Plan {
+    pub fn new(quick: bool) -> Plan {
+        if quick {
+            Plan {
+                quick,
+                lockstep_sizes: vec![1, 3, 10],
+                lockstep_ticks: 400,
+                realtime_agents: 10,
+                realtime_seconds: 3.0,
+                sim_sizes: vec![10, 100, 1000],
+                sim_ticks: 100,
+                all_pairs_up_to: 100,
+                write_n: 300,
+                write_ticks: 200,
+            }
+        } else {
+            Plan {
+                quick,
+                lockstep_sizes: vec![1, 3, 10, 30, 100],
+                lockstep_ticks: 1000,
+                realtime_agents: 100,
+                realtime_seconds: 10.0,
+                sim_sizes: vec![10, 100, 1000, 10000],
+                sim_ticks: 500,
+                all_pairs_up_to: 1000,
+                write_n: 1000,
+                write_ticks: 500,
+            }
+        }
+    }
+}
+
+/// The thresholds a bench fails below: loose, for a noisy shared machine
+/// (the figures themselves are for BENCHMARKS.md).
+pub struct Checks;
+
+impl Checks {
+    /// Lockstep ticks/s at least this share of the floor's, at every size and both tick shapes.
+    pub const MIN_FLOOR_RATIO: f64 = 0.3;
+    /// Realtime: at most this share of commands late or missing.
+    pub const MAX_LATE_SHARE: f64 = 0.05;
+    /// Realtime: the median delivered age within this of the injected delay [s].
+    pub const MAX_AGE_ERROR: f64 = 0.03;
+    /// Simulator: cost per vehicle-tick at the largest size at most this many times the smallest's.
+    pub const MAX_COST_RATIO: f64 = 3.0;
+    /// Writing the run folder adds at most this share of the loop's own time.
+    pub const MAX_WRITE_SHARE: f64 = 1.0;
+}
+
+/// One lockstep size and tick shape: the run and its floor.
+#[derive(Debug, Clone)]
+pub struct LockstepRow {
+    pub agents: u32,
+    pub merged: bool,
+    pub ticks: u64,
+    /// Neighbour states in a picture, on average (sets the floor's message size).
+    pub states_per_picture: f64,
+    pub rounds: Vec<Round>,
+    pub run_rate: f64,
+    pub floor_rate: f64,
+}
+
+impl LockstepRow {
+    pub fn ratio(&self) -> f64 {
+        self.run_rate / self.floor_rate
+    }
+}
+
+/// The realtime run's figures.
+#[derive(Debug, Clone)]
+pub struct RealtimeRow {
+    pub agents: u32,
+    pub dt: f64,
+    pub delay: f64,
+    pub ticks: u64,
+    pub late_share: f64,
+    pub missing_share: f64,
+    pub age_p50: Option<f64>,
+    pub age_p99: Option<f64>,
+    pub rss_mean: f64,
+    pub rss_max: f64,
+    pub threads_max: u32,
+    pub samples: usize,
+}
+
+/// What writing the run folder costs.
+#[derive(Debug, Clone)]
+pub struct WriteRow {
+    pub n: u32,
+    pub ticks: u64,
+    pub loop_only: f64,
+    pub with_folder: f64,
+    /// After the loop: summary, plots.
+    pub finish: f64,
+}
+
+impl WriteRow {
+    pub fn share(&self) -> f64 {
+        (self.with_folder - self.loop_only) / self.loop_only
+    }
+}
+
+/// Everything one bench measured.
+#[derive(Debug, Clone)]
+pub struct BenchResults {
+    pub plan: Plan,
+    pub machine: String,
+    pub lockstep: Vec<LockstepRow>,
+    pub realtime: RealtimeRow,
+    pub sim: Vec<SpeedRow>,
+    pub write: WriteRow,
+}
+
+/// N vehicles on a circle wide enough that none arrives within `ticks` of
+/// `dt` (at 5 m/s), each to its antipode: they meet in the middle.
+fn circle_of(n: u32, ticks: u64, dt: f64, sets: &[String]) -> Result<Scenario> {
+    let radius = (0.5 * f64::from(n)).max(0.5 * 5.0 * ticks as f64 * dt + 1.0);
+    let spec = CircleSpec {
+        n,
+        radius,
+        dt,
+        duration: Some(ticks as f64 * dt),
+        seed: 1,
+        jitter: 0.0,
+        params: Default::default(),
+    };
+    let base = circle(&spec).with_context(|| format!("generating a circle of {n}"))?;
+    Ok(Scenario::parse(&base.to_toml(), sets).with_context(|| format!("overriding {sets:?}"))?.0)
+}
+
+/// Flies `scenario` with one agent process per vehicle on a fresh loopback port.
+fn fly_agents(scenario: &Scenario, agent_bin: &Path, dir: &Path, tag: &str) -> Result<Summary> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let setup = RunSetup {
+        run: format!("bench{}{tag}", std::process::id()),
+        attach: Attach::Listen(free_loopback_endpoint("tcp")?),
+        spawn: Some(agent_bin),
+        join_timeout: Duration::from_secs(120),
+        tick_timeout: Duration::from_secs(2),
+        mcap: None,
+        security: Security::default(),
+    };
+    Ok(fly_distributed(scenario, dir, setup)?.summary)
+}
+
+/// The encoded sizes of a lockstep tick's messages, with `states` neighbour
+/// states in a picture: two rounds, or one merged.
+pub fn tick_rounds(states: usize, merged: bool) -> Vec<Round> {
+    let kin = Kinematics { x: 12.5, y: -3.25, psi: 0.3, v: 5.0 };
+    let truth = Truth { tick: 150, t: 1.5, id: 7, kin, waypoint: 0, omega: 0.5 };
+    let state = truth.report(Mode::Safe);
+    let picture: Vec<StateReport> = (0..states as u32).map(|i| StateReport { id: i + 8, ..state }).collect();
+    let decision = Decision { command: Command { omega: 0.5, v: 5.0 }, mode: Mode::Safe, events: Vec::new() };
+    let command = CommandReply { tick: 150, id: 7, decision };
+    let size = |m: Message| encode(&m).len();
+    let round = |out: Message, back: Message| Round { out_bytes: size(out), back_bytes: size(back) as u32 };
+    if merged {
+        vec![round(Message::Step { truth, picture }, Message::StepReply { state, command })]
+    } else {
+        vec![
+            round(Message::Truth(truth), Message::State(state)),
+            round(Message::Picture { tick: 150, states: picture }, Message::Command(command)),
+        ]
+    }
+}
+
+fn lockstep(plan: &Plan, agent_bin: &Path, scratch: &Path) -> Result<Vec<LockstepRow>> {
+    let security = Security::default();
+    let mut rows = Vec::new();
+    for &n in &plan.lockstep_sizes {
+        for merged in [false, true] {
+            // A delay of one tick merges the phases into one round trip.
+            let sets: Vec<String> = if merged { vec!["link.delay=0.01".into()] } else { vec![] };
+            let scenario = circle_of(n, plan.lockstep_ticks, 0.01, &sets)?;
+            let tag = format!("n{n}{}", if merged { "m" } else { "t" });
+            let s = fly_agents(&scenario, agent_bin, &scratch.join(&tag), &tag)?;
+            let states_per_picture = s.link.counts.delivered as f64 / (s.ticks.max(1) * u64::from(n)) as f64;
+            let rounds = tick_rounds(states_per_picture.round() as usize, merged);
+            let floor = floor_rate(&FloorSpec {
+                agent_bin,
+                clients: n,
+                rounds: rounds.clone(),
+                warmup_ticks: 20,
+                ticks: s.ticks,
+                security: &security,
+            })?;
+            let row = LockstepRow {
+                agents: n,
+                merged,
+                ticks: s.ticks,
+                states_per_picture,
+                rounds,
+                run_rate: s.ticks as f64 / s.wall_seconds,
+                floor_rate: floor,
+            };
+            eprintln!(
+                "bench: lockstep {n} agents, {}: {:.0} ticks/s, floor {:.0} ({:.2}×)",
+                if merged { "merged" } else { "two-phase" },
+                row.run_rate,
+                row.floor_rate,
+                row.ratio()
+            );
+            rows.push(row);
+        }
+    }
+    Ok(rows)
+}
+
+fn realtime(plan: &Plan, agent_bin: &Path, scratch: &Path) -> Result<RealtimeRow> {
+    let (dt, delay) = (0.02, 0.05);
+    let ticks = (plan.realtime_seconds / dt).round() as u64;
+    let n = plan.realtime_agents;
+    let sets = vec!["sim.clock=\"realtime\"".to_string(), format!("link.delay={delay}")];
+    let scenario = circle_of(n, ticks, dt, &sets)?;
+    let stop = AtomicBool::new(false);
+    let (flown, samples) = std::thread::scope(|scope| {
+        let sampler = scope.spawn(|| sample_until("uavca-agent", Duration::from_millis(500), &stop));
+        let flown = fly_agents(&scenario, agent_bin, &scratch.join("realtime"), "rt");
+        stop.store(true, Ordering::Relaxed);
+        (flown, sampler.join().unwrap_or_default())
+    });
+    let s = flown?;
+    let expected = (s.ticks * u64::from(n)).max(1) as f64;
+    let rss: Vec<f64> = samples.iter().map(|p: &ProcSample| p.rss_bytes as f64 / 1e6).collect();
+    let row = RealtimeRow {
+        agents: n,
+        dt,
+        delay,
+        ticks: s.ticks,
+        late_share: s.commands.late as f64 / expected,
+        missing_share: s.commands.missing as f64 / expected,
+        age_p50: s.link.age.p50,
+        age_p99: s.link.age.p99,
+        rss_mean: rss.iter().sum::<f64>() / rss.len().max(1) as f64,
+        rss_max: rss.iter().copied().fold(0.0, f64::max),
+        threads_max: samples.iter().map(|p| p.threads).max().unwrap_or(0),
+        samples: samples.len(),
+    };
+    eprintln!(
+        "bench: realtime {n} agents at {:.0} Hz: {:.2} % late, age p50 {:?} s",
+        1.0 / dt,
+        100.0 * row.late_share,
+        row.age_p50
+    );
+    Ok(row)
+}
+
+fn write_time(plan: &Plan, scratch: &Path) -> Result<WriteRow> {
+    let scenario = crossings(plan.write_n, plan.write_ticks, 1)?;
+    let started = Instant::now();
+    fly_in_process(&scenario).context("flying in process")?;
+    let loop_only = started.elapsed().as_secs_f64();
+    let dir = scratch.join("write");
+    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    let started = Instant::now();
+    let out = crate::sim::simulate(&scenario, &dir, None)?;
+    let total = started.elapsed().as_secs_f64();
+    let with_folder = out.summary.wall_seconds;
+    let row =
+        WriteRow { n: plan.write_n, ticks: plan.write_ticks, loop_only, with_folder, finish: total - with_folder };
+    eprintln!("bench: writing the run folder of {} vehicles adds {:.0} % to the loop", row.n, 100.0 * row.share());
+    Ok(row)
+}
+
+/// The machine, as the section states it.
+fn machine() -> String {
+    let cores = std::thread::available_parallelism().map_or(0, |n| n.get());
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|c| {
+            c.lines()
+                .find_map(|l| l.strip_prefix("model name").map(|m| m.trim_start_matches([' ', '\t', ':']).to_string()))
+        })
+        .unwrap_or_else(|| "unknown CPU".into());
+    let load = std::fs::read_to_string("/proc/loadavg")
+        .ok()
+        .map(|l| l.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
+        .unwrap_or_else(|| "unknown".into());
+    let when = humantime::format_rfc3339_seconds(std::time::SystemTime::now());
+    format!("{when}, {cores} cores ({cpu}), load average {load} at the start")
+}
+
+/// Measures everything in `plan`.
+pub fn measure(plan: &Plan, agent_bin: &Path) -> Result<BenchResults> {
+    let scratch = tempfile::Builder::new().prefix("uavca-bench-").tempdir().context("making a scratch folder")?;
+    let machine = machine();
+    let lockstep = lockstep(plan, agent_bin, scratch.path())?;
+    let realtime = realtime(plan, agent_bin, scratch.path())?;
+    let sim = measure_sizes(&SimSpeedSpec {
+        sizes: plan.sim_sizes.clone(),
+        ticks: plan.sim_ticks,
+        seed: 1,
+        all_pairs_up_to: plan.all_pairs_up_to,
+    })?;
+    let write = write_time(plan, scratch.path())?;
+    Ok(BenchResults { plan: plan.clone(), machine, lockstep, realtime, sim, write })
+}
+
+/// `bench [--quick] [--out FILE]`: measures, prints or writes the section into
+/// FILE (between its markers, or appended), then fails if a check failed.
+pub fn bench(quick: bool, agent_bin: &Path, out: Option<&PathBuf>) -> Result<()> {
+    let results = measure(&Plan::new(quick), agent_bin)?;
+    let (section, failed) = render(&results)?;
+    match out {
+        Some(path) => {
+            crate::perf_render::write_section(path, &section)?;
+            println!("wrote the bench section of {}", path.display());
+        }
+        None => print!("{section}"),
+    }
+    if failed.is_empty() {
+        Ok(())
+    } else {
+        anyhow::bail!("bench: {} check(s) failed: {}", failed.len(), failed.join("; "))
+    }
+}

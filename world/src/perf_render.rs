@@ -1,0 +1,213 @@
+//! The bench's section of BENCHMARKS.md: its tables, and checks whose verdict
+//! is computed from the numbers in them (a sentence never states what a
+//! table does not show).
+
+use crate::perf::{BenchResults, Checks};
+use anyhow::{Context, Result};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// The markers the section lives between in BENCHMARKS.md.
+pub const BEGIN: &str = "<!-- begin: written by `uavca-world bench` -->";
+pub const END: &str = "<!-- end: written by `uavca-world bench` -->";
+
+fn ms(x: Option<f64>) -> String {
+    x.map_or("—".into(), |s| format!("{:.1}", 1e3 * s))
+}
+
+/// The section, and the checks that failed (empty: all held).
+pub fn render(r: &BenchResults) -> Result<(String, Vec<String>)> {
+    let mut md = String::new();
+    let mut failed = Vec::new();
+    let command = if r.plan.quick { "uavca-world bench --quick" } else { "uavca-world bench" };
+    writeln!(md, "{BEGIN}")?;
+    writeln!(md, "## Measured by `{command}`\n")?;
+    writeln!(md, "Reproduce with `cargo build --release && target/release/{command} --out BENCHMARKS.md`.")?;
+    writeln!(md, "Machine: {}. Every figure below comes from this one invocation.\n", r.machine)?;
+
+    writeln!(md, "### Lockstep against the raw-Zenoh floor\n")?;
+    writeln!(
+        md,
+        "Agents on a circle (`gen circle`, wide enough that nobody arrives), one `uavca-agent` process each, loopback TCP. \
+         The floor: the same number of bare Zenoh clients (`uavca-agent --floor-echo`, same session settings and publishers), \
+         sent one message per client per round of the byte size the run's messages have (with the run's mean neighbour states per picture) \
+         and answering each with one of the size of the run's answer; nothing else.\n"
+    )?;
+    writeln!(md, "| agents | tick | ticks | states per picture | bytes out / back per round | run ticks/s | floor ticks/s | run / floor |")?;
+    writeln!(md, "| ---: | --- | ---: | ---: | --- | ---: | ---: | ---: |")?;
+    for row in &r.lockstep {
+        let bytes: Vec<String> = row.rounds.iter().map(|x| format!("{} / {}", x.out_bytes, x.back_bytes)).collect();
+        writeln!(
+            md,
+            "| {} | {} | {} | {:.2} | {} | {:.0} | {:.0} | {:.2} |",
+            row.agents,
+            if row.merged { "merged" } else { "two-phase" },
+            row.ticks,
+            row.states_per_picture,
+            bytes.join(", "),
+            row.run_rate,
+            row.floor_rate,
+            row.ratio()
+        )?;
+    }
+
+    let rt = &r.realtime;
+    writeln!(md, "\n### Realtime\n")?;
+    writeln!(
+        md,
+        "| agents | rate | injected delay | ticks | late commands | missing commands | delivered age p50 [ms] | p99 [ms] | p50 − injected [ms] | agent RSS mean / max [MB] | agent threads (max) |"
+    )?;
+    writeln!(md, "| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- | ---: |")?;
+    writeln!(
+        md,
+        "| {} | {:.0} Hz | {:.0} ms | {} | {:.2} % | {:.2} % | {} | {} | {} | {:.1} / {:.1} ({} samples) | {} |",
+        rt.agents,
+        1.0 / rt.dt,
+        1e3 * rt.delay,
+        rt.ticks,
+        100.0 * rt.late_share,
+        100.0 * rt.missing_share,
+        ms(rt.age_p50),
+        ms(rt.age_p99),
+        ms(rt.age_p50.map(|a| a - rt.delay)),
+        rt.rss_mean,
+        rt.rss_max,
+        rt.samples,
+        rt.threads_max
+    )?;
+
+    writeln!(md, "\n### Simulator: vehicle-ticks per second at equal density\n")?;
+    writeln!(
+        md,
+        "Seeded random crossings (`gen random -n N --size 8·√N`, `dt` 0.01, {} ticks), the in-process loop only; the all-pairs oracle beside the spatial index where flown.\n",
+        r.plan.sim_ticks
+    )?;
+    md.push_str(&crate::sim_speed::render(&r.sim)?);
+
+    let w = &r.write;
+    writeln!(md, "\n### Writing the run folder\n")?;
+    writeln!(
+        md,
+        "`sim` of {} random crossings, {} ticks: the loop alone (rows kept in memory) against the loop streaming `trajectory.csv`, `metrics.csv`, `events.csv` and `run.mcap` to disk.\n",
+        w.n, w.ticks
+    )?;
+    writeln!(md, "| vehicles | ticks | loop alone [s] | loop writing the folder [s] | writing adds | summary and plots after the loop [s] |")?;
+    writeln!(md, "| ---: | ---: | ---: | ---: | ---: | ---: |")?;
+    writeln!(
+        md,
+        "| {} | {} | {:.3} | {:.3} | {:.0} % | {:.3} |",
+        w.n,
+        w.ticks,
+        w.loop_only,
+        w.with_folder,
+        100.0 * w.share(),
+        w.finish
+    )?;
+
+    writeln!(md, "\n### Checks (the bench fails when one does not hold)\n")?;
+    let mut check = |md: &mut String, holds: bool, text: String| -> Result<()> {
+        writeln!(md, "- {}: {text}", if holds { "holds" } else { "FAILS" })?;
+        if !holds {
+            failed.push(text);
+        }
+        Ok(())
+    };
+    if let Some(low) = r.lockstep.iter().min_by(|a, b| a.ratio().total_cmp(&b.ratio())) {
+        check(
+            &mut md,
+            low.ratio() >= Checks::MIN_FLOOR_RATIO,
+            format!(
+                "lockstep at least {:.2}× its floor at every size (lowest {:.2}×, {} agents {})",
+                Checks::MIN_FLOOR_RATIO,
+                low.ratio(),
+                low.agents,
+                if low.merged { "merged" } else { "two-phase" }
+            ),
+        )?;
+    }
+    let late = rt.late_share + rt.missing_share;
+    check(
+        &mut md,
+        late <= Checks::MAX_LATE_SHARE,
+        format!(
+            "realtime: at most {:.0} % of commands late or missing ({:.2} %)",
+            100.0 * Checks::MAX_LATE_SHARE,
+            100.0 * late
+        ),
+    )?;
+    let error = rt.age_p50.map(|a| (a - rt.delay).abs());
+    check(
+        &mut md,
+        error.is_some_and(|e| e <= Checks::MAX_AGE_ERROR),
+        format!(
+            "realtime: median delivered age within {:.0} ms of the injected delay ({} ms off)",
+            1e3 * Checks::MAX_AGE_ERROR,
+            ms(error)
+        ),
+    )?;
+    if let (Some(first), Some(last)) = (r.sim.first(), r.sim.last()) {
+        let cost = first.rate() / last.rate();
+        check(
+            &mut md,
+            cost <= Checks::MAX_COST_RATIO,
+            format!(
+                "simulator: a vehicle-tick at N = {} costs at most {:.1}× one at N = {} ({cost:.2}×)",
+                last.n,
+                Checks::MAX_COST_RATIO,
+                first.n
+            ),
+        )?;
+    }
+    check(
+        &mut md,
+        w.share() <= Checks::MAX_WRITE_SHARE,
+        format!(
+            "writing the run folder adds at most {:.0} % to the loop ({:.0} %)",
+            100.0 * Checks::MAX_WRITE_SHARE,
+            100.0 * w.share()
+        ),
+    )?;
+    writeln!(md, "{END}")?;
+    Ok((md, failed))
+}
+
+/// Puts `section` into the file at `path`: in place of the text between the
+/// markers if it has them, else appended (a new file holds just the section).
+pub fn write_section(path: &Path, section: &str) -> Result<()> {
+    let old = match std::fs::read_to_string(path) {
+        Ok(text) => text,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => String::new(),
+        Err(e) => return Err(e).with_context(|| format!("reading {}", path.display())),
+    };
+    let new = splice(&old, section);
+    std::fs::write(path, new).with_context(|| format!("writing {}", path.display()))
+}
+
+/// `old` with `section` in place of its marked part, or appended.
+fn splice(old: &str, section: &str) -> String {
+    match (old.find(BEGIN), old.find(END)) {
+        (Some(b), Some(e)) if b < e => {
+            let rest = old[e + END.len()..].trim_start_matches('\n');
+            let gap = if rest.is_empty() { "" } else { "\n" };
+            format!("{}{section}{gap}{rest}", &old[..b])
+        }
+        _ if old.is_empty() => section.to_string(),
+        _ => format!("{}\n\n{section}", old.trim_end()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_section_replaces_its_marked_part_and_nothing_else() {
+        let section = format!("{BEGIN}\nnew\n{END}\n");
+        let old = format!("# Benchmarks\nabove\n\n{BEGIN}\nold\n{END}\n\nbelow\n");
+        assert_eq!(splice(&old, &section), format!("# Benchmarks\nabove\n\n{BEGIN}\nnew\n{END}\n\nbelow\n"));
+        let again = splice(&splice(&old, &section), &section);
+        assert_eq!(again, splice(&old, &section), "stable when written again");
+        assert_eq!(splice("# Benchmarks\n", &section), format!("# Benchmarks\n\n{section}"));
+        assert_eq!(splice("", &section), section);
+    }
+}
