@@ -1,5 +1,7 @@
 //! What a run records, and its text forms: `trajectory.csv`, `events.csv`, `metrics.csv` (docs/MODEL.md §10).
-//! Numbers print in Rust's shortest round-trip form, so they read back to the same f64.
+//! Numbers print in their shortest round-trip form (`5.0`, `0.1`, `1e-7`), so
+//! they read back to the same f64; formatting them is most of what writing a
+//! run folder costs, so it goes through a fast formatter, not `Display`.
 
 use crate::dynamics::Kinematics;
 use crate::events::EventKind;
@@ -28,11 +30,30 @@ pub const TRAJECTORY_HEADER: &str = "tick,t,id,x,y,psi,v,omega,mode";
 pub const EVENTS_HEADER: &str = "tick,t,id,kind,other,detail";
 pub const METRICS_HEADER: &str = "tick,t,id,d_tsd,eta_sf,nearest";
 
+/// Appends `x` in its shortest round-trip form (`NaN`, `inf`, `-inf` as Rust prints them).
+fn push_f64(out: &mut String, x: f64) {
+    out.push_str(zmij::Buffer::new().format(x));
+}
+
+fn push_int(out: &mut String, x: impl itoa::Integer) {
+    out.push_str(itoa::Buffer::new().format(x));
+}
+
 /// Appends one `trajectory.csv` line.
 pub fn push_trajectory_row(out: &mut String, r: &TrajectoryRow) {
     let k = &r.kin;
-    let _ =
-        writeln!(out, "{},{},{},{},{},{},{},{},{}", r.tick, r.t, r.id, k.x, k.y, k.psi, k.v, r.omega, r.mode.as_str());
+    push_int(out, r.tick);
+    out.push(',');
+    push_f64(out, r.t);
+    out.push(',');
+    push_int(out, r.id);
+    for x in [k.x, k.y, k.psi, k.v, r.omega] {
+        out.push(',');
+        push_f64(out, x);
+    }
+    out.push(',');
+    out.push_str(r.mode.as_str());
+    out.push('\n');
 }
 
 /// Appends one `events.csv` line.
@@ -42,8 +63,20 @@ pub fn push_event_row(out: &mut String, e: &EventRow) {
 
 /// Appends one `metrics.csv` line.
 pub fn push_metric_row(out: &mut String, s: &Sample) {
-    let nearest = s.nearest.map(|o| o.to_string()).unwrap_or_default();
-    let _ = writeln!(out, "{},{},{},{},{},{}", s.tick, s.t, s.id, s.d_tsd, s.eta_sf, nearest);
+    push_int(out, s.tick);
+    out.push(',');
+    push_f64(out, s.t);
+    out.push(',');
+    push_int(out, s.id);
+    for x in [s.d_tsd, s.eta_sf] {
+        out.push(',');
+        push_f64(out, x);
+    }
+    out.push(',');
+    if let Some(o) = s.nearest {
+        let _ = write!(out, "{o}");
+    }
+    out.push('\n');
 }
 
 fn csv_text<T>(header: &str, rows: &[T], per_row: usize, push: fn(&mut String, &T)) -> String {
@@ -186,7 +219,7 @@ mod tests {
         assert_eq!(f[5].parse::<f64>().unwrap(), std::f64::consts::PI);
         assert_eq!(f[8], "danger");
         let s = Sample { tick: 0, t: 0.0, id: 0, d_tsd: 2.0, eta_sf: f64::INFINITY, nearest: None };
-        assert!(metrics_csv(&[s]).contains(",2,inf,"));
+        assert!(metrics_csv(&[s]).contains(",2.0,inf,"), "{}", metrics_csv(&[s]));
         let e =
             EventRow { tick: 0, t: 0.0, id: 0, kind: EventKind::Arrived, other: String::new(), detail: "a, b".into() };
         assert!(events_csv(std::slice::from_ref(&e)).contains("\"a, b\""));

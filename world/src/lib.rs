@@ -9,6 +9,7 @@ pub mod cli;
 pub mod distributed;
 pub mod feasibility_cmd;
 pub mod floor;
+pub mod folder_writer;
 pub mod gen;
 pub mod mcap_log;
 pub mod net_world;

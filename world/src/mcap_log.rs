@@ -17,24 +17,73 @@ const COMMAND_SCHEMA: &str = r#"{"type":"object","title":"uavca.Command","proper
 const MODE_SCHEMA: &str = r#"{"type":"object","title":"uavca.Mode","properties":{"tick":{"type":"integer"},"t":{"type":"number"},"id":{"type":"integer"},"mode":{"type":"string","enum":["safe","danger"]},"danger":{"type":"boolean"}}}"#;
 const EVENT_SCHEMA: &str = r#"{"type":"object","title":"uavca.Event","properties":{"tick":{"type":"integer"},"t":{"type":"number"},"id":{"type":"integer"},"kind":{"type":"string"},"other":{"type":"string"},"detail":{"type":"string"}}}"#;
 
-#[derive(Serialize)]
-struct StateMsg {
-    tick: u64,
-    t: f64,
-    id: u32,
-    x: f64,
-    y: f64,
-    psi: f64,
-    v: f64,
+/// A flat JSON object of numbers written straight into a buffer: the state
+/// and command messages, two per vehicle per tick, are most of what logging
+/// costs, and serde's general path is twice as slow for them. Equal, as JSON,
+/// to what serde_json writes for the same fields (tested).
+struct FlatJson<'a> {
+    buf: &'a mut Vec<u8>,
+    first: bool,
 }
-#[derive(Serialize)]
-struct CommandMsg {
-    tick: u64,
-    t: f64,
-    id: u32,
-    omega: f64,
-    v: f64,
+
+impl<'a> FlatJson<'a> {
+    fn new(buf: &'a mut Vec<u8>) -> Self {
+        buf.clear();
+        buf.push(b'{');
+        FlatJson { buf, first: true }
+    }
+
+    fn key(&mut self, key: &str) {
+        if !self.first {
+            self.buf.push(b',');
+        }
+        self.first = false;
+        self.buf.push(b'"');
+        self.buf.extend_from_slice(key.as_bytes());
+        self.buf.extend_from_slice(b"\":");
+    }
+
+    fn int(mut self, key: &str, x: impl itoa::Integer) -> Self {
+        self.key(key);
+        self.buf.extend_from_slice(itoa::Buffer::new().format(x).as_bytes());
+        self
+    }
+
+    /// A number; `null` when not finite, as serde_json writes it.
+    fn num(mut self, key: &str, x: f64) -> Self {
+        self.key(key);
+        if x.is_finite() {
+            self.buf.extend_from_slice(zmij::Buffer::new().format_finite(x).as_bytes());
+        } else {
+            self.buf.extend_from_slice(b"null");
+        }
+        self
+    }
+
+    fn end(self) {
+        self.buf.push(b'}');
+    }
 }
+
+/// `uavca.VehicleState` of a row.
+fn state_json(buf: &mut Vec<u8>, r: &TrajectoryRow) {
+    let k = &r.kin;
+    FlatJson::new(buf)
+        .int("tick", r.tick)
+        .num("t", r.t)
+        .int("id", r.id)
+        .num("x", k.x)
+        .num("y", k.y)
+        .num("psi", k.psi)
+        .num("v", k.v)
+        .end();
+}
+
+/// `uavca.Command` of a row.
+fn command_json(buf: &mut Vec<u8>, r: &TrajectoryRow) {
+    FlatJson::new(buf).int("tick", r.tick).num("t", r.t).int("id", r.id).num("omega", r.omega).num("v", r.kin.v).end();
+}
+
 #[derive(Serialize)]
 struct ModeMsg<'a> {
     tick: u64,
@@ -79,6 +128,8 @@ pub struct McapLog {
     channels: BTreeMap<u32, (u16, u16, u16)>,
     events: u16,
     last_mode: BTreeMap<u32, Mode>,
+    /// The message being encoded.
+    buf: Vec<u8>,
 }
 
 impl McapLog {
@@ -112,11 +163,26 @@ impl McapLog {
             channels.insert(id, c);
         }
         let events = w.add_channel(s_event, EVENTS_TOPIC, "json", &meta)?;
-        Ok(McapLog { path: path.to_path_buf(), w, seq: 0, channels, events, last_mode: BTreeMap::new() })
+        Ok(McapLog {
+            path: path.to_path_buf(),
+            w,
+            seq: 0,
+            channels,
+            events,
+            last_mode: BTreeMap::new(),
+            buf: Vec::new(),
+        })
     }
 
     fn put(&mut self, channel: u16, t: f64, msg: &impl Serialize) -> Result<()> {
-        let data = serde_json::to_vec(msg).context("encoding an MCAP message")?;
+        // One buffer for every message: no allocation per message.
+        self.buf.clear();
+        serde_json::to_writer(&mut self.buf, msg).context("encoding an MCAP message")?;
+        self.put_encoded(channel, t)
+    }
+
+    /// Writes the message in `self.buf`.
+    fn put_encoded(&mut self, channel: u16, t: f64) -> Result<()> {
         self.seq += 1;
         let header = mcap::records::MessageHeader {
             channel_id: channel,
@@ -124,7 +190,7 @@ impl McapLog {
             log_time: nanos(t),
             publish_time: nanos(t),
         };
-        self.w.write_to_known_channel(&header, &data).with_context(|| format!("writing {}", self.path.display()))
+        self.w.write_to_known_channel(&header, &self.buf).with_context(|| format!("writing {}", self.path.display()))
     }
 
     /// Logs whole ticks: each tick's rows, then its events.
@@ -135,9 +201,10 @@ impl McapLog {
                 self.put_event(e)?;
             }
             let Some(&(cs, cc, cm)) = self.channels.get(&r.id) else { continue };
-            let k = &r.kin;
-            self.put(cs, r.t, &StateMsg { tick: r.tick, t: r.t, id: r.id, x: k.x, y: k.y, psi: k.psi, v: k.v })?;
-            self.put(cc, r.t, &CommandMsg { tick: r.tick, t: r.t, id: r.id, omega: r.omega, v: k.v })?;
+            state_json(&mut self.buf, r);
+            self.put_encoded(cs, r.t)?;
+            command_json(&mut self.buf, r);
+            self.put_encoded(cc, r.t)?;
             if self.last_mode.insert(r.id, r.mode) != Some(r.mode) {
                 let danger = r.mode == Mode::Danger;
                 self.put(cm, r.t, &ModeMsg { tick: r.tick, t: r.t, id: r.id, mode: r.mode.as_str(), danger })?;
@@ -164,5 +231,25 @@ impl McapLog {
     pub fn finish(mut self) -> Result<()> {
         self.w.finish().with_context(|| format!("finishing MCAP file {}", self.path.display()))?;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use uavca_common::dynamics::Kinematics;
+
+    #[test]
+    fn the_flat_messages_are_the_json_serde_writes() {
+        let kin = Kinematics { x: -1.5e-7, y: 3.0, psi: std::f64::consts::PI, v: 5.0 };
+        let r = TrajectoryRow { tick: 12, t: 0.12, id: 4_000_000_000, kin, omega: -0.0, mode: Mode::Danger };
+        let mut buf = Vec::new();
+        state_json(&mut buf, &r);
+        let got: serde_json::Value = serde_json::from_slice(&buf).unwrap();
+        let want = serde_json::json!({"tick": 12, "t": 0.12, "id": 4_000_000_000u32, "x": -1.5e-7, "y": 3.0, "psi": std::f64::consts::PI, "v": 5.0});
+        assert_eq!(got, want);
+        command_json(&mut buf, &TrajectoryRow { omega: f64::NAN, ..r });
+        let got: serde_json::Value = serde_json::from_slice(&buf).unwrap();
+        assert_eq!(got, serde_json::json!({"tick": 12, "t": 0.12, "id": 4_000_000_000u32, "omega": null, "v": 5.0}));
     }
 }

@@ -6,25 +6,15 @@
 //! (`"completed": false`); a killed one keeps every flushed tick, and
 //! `uavca-world summarize DIR` rebuilds its summary from them.
 
-use crate::mcap_log::McapLog;
+use crate::folder_writer::FolderWriter;
 use anyhow::{bail, Context, Result};
-use std::fs::File;
-use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant};
-use uavca_common::plot_trace::PlotTrace;
-use uavca_common::record::{
-    push_event_row, push_metric_row, push_trajectory_row, EVENTS_HEADER, METRICS_HEADER, TRAJECTORY_HEADER,
-};
 use uavca_common::summary::Summary;
 use uavca_common::tick_loop::{FleetAbort, TickSink};
-use uavca_common::world_core::{Records, WorldCore};
+use uavca_common::world_core::WorldCore;
 use uavca_common::Scenario;
 
-/// The longest wall time a flown tick waits in memory before it is on disk.
-pub const FLUSH_EVERY: Duration = Duration::from_millis(500);
-/// Buffered text beyond which the files are written out early [bytes].
-const FLUSH_BYTES: usize = 4 << 20;
+pub use crate::folder_writer::FLUSH_EVERY;
 
 /// A new folder under `runs/` named after the scenario, or `out` as given.
 /// An existing `out` that is not empty is refused, unless `force` is set and
@@ -88,27 +78,6 @@ pub fn write_summary(dir: &Path, summary: &Summary) -> Result<()> {
     write_atomic(dir, "summary.json", &(json + "\n"))
 }
 
-/// One record file, appended to in whole ticks.
-struct Stream {
-    path: PathBuf,
-    file: File,
-    buf: String,
-}
-
-impl Stream {
-    fn create(path: PathBuf, header: &str) -> Result<Self> {
-        let file = File::create(&path).with_context(|| format!("creating {}", path.display()))?;
-        Ok(Stream { path, file, buf: format!("{header}\n") })
-    }
-
-    /// One `write` per flush, of whole lines: a crash leaves whole ticks behind.
-    fn flush(&mut self) -> Result<()> {
-        self.file.write_all(self.buf.as_bytes()).with_context(|| format!("writing {}", self.path.display()))?;
-        self.buf.clear();
-        Ok(())
-    }
-}
-
 /// Everything a finished (or stopped) run leaves behind.
 pub struct RunOutput {
     pub dir: PathBuf,
@@ -119,12 +88,7 @@ pub struct RunOutput {
 pub struct RunFolder {
     dir: PathBuf,
     scenario: Scenario,
-    trajectory: Stream,
-    events: Stream,
-    metrics: Stream,
-    mcap: McapLog,
-    trace: PlotTrace,
-    flushed: Instant,
+    writer: FolderWriter,
 }
 
 impl RunFolder {
@@ -136,39 +100,8 @@ impl RunFolder {
         Ok(RunFolder {
             dir: dir.to_path_buf(),
             scenario: scenario.clone(),
-            trajectory: Stream::create(dir.join("trajectory.csv"), TRAJECTORY_HEADER)?,
-            events: Stream::create(dir.join("events.csv"), EVENTS_HEADER)?,
-            metrics: Stream::create(dir.join("metrics.csv"), METRICS_HEADER)?,
-            mcap: McapLog::create(&mcap_path, scenario)?,
-            trace: PlotTrace::for_scenario(scenario),
-            flushed: Instant::now(),
+            writer: FolderWriter::start(dir, scenario, &mcap_path)?,
         })
-    }
-
-    /// Appends a batch of records; writes everything out when it is due.
-    fn append(&mut self, records: Records) -> Result<()> {
-        if records.is_empty() {
-            return Ok(());
-        }
-        records.rows.iter().for_each(|r| push_trajectory_row(&mut self.trajectory.buf, r));
-        records.events.iter().for_each(|e| push_event_row(&mut self.events.buf, e));
-        records.samples.iter().for_each(|s| push_metric_row(&mut self.metrics.buf, s));
-        self.mcap.put_records(&records.rows, &records.events)?;
-        self.trace.keep(&records);
-        let buffered = self.trajectory.buf.len() + self.events.buf.len() + self.metrics.buf.len();
-        if self.flushed.elapsed() >= FLUSH_EVERY || buffered >= FLUSH_BYTES {
-            self.flush()?;
-        }
-        Ok(())
-    }
-
-    fn flush(&mut self) -> Result<()> {
-        self.trajectory.flush()?;
-        self.events.flush()?;
-        self.metrics.flush()?;
-        self.mcap.flush()?;
-        self.flushed = Instant::now();
-        Ok(())
     }
 
     /// Writes the rest, the plots and `summary.json` for a run that flew to its end.
@@ -196,11 +129,10 @@ impl RunFolder {
     }
 
     fn close(mut self, core: &mut WorldCore, summary: Summary) -> Result<RunOutput> {
-        self.append(core.take_records())?;
-        self.flush()?;
-        self.mcap.finish()?;
-        let stride = self.trace.stride();
-        let (rows, samples) = self.trace.finish();
+        self.writer.send(core.take_records())?;
+        let trace = self.writer.finish()?;
+        let stride = trace.stride();
+        let (rows, samples) = trace.finish();
         let policy = self.scenario.params.policy.as_str();
         uavca_plots::plot_run(&self.dir, &self.scenario, &rows, &samples, stride, policy)
             .context("plotting the run")?;
@@ -211,6 +143,6 @@ impl RunFolder {
 
 impl TickSink for RunFolder {
     fn tick_closed(&mut self, core: &mut WorldCore) -> Result<(), FleetAbort> {
-        self.append(core.take_records()).map_err(|e| FleetAbort::Record(format!("{e:#}")))
+        self.writer.send(core.take_records()).map_err(|e| FleetAbort::Record(format!("{e:#}")))
     }
 }

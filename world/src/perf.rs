@@ -85,8 +85,10 @@ impl Checks {
     pub const MAX_AGE_ERROR: f64 = 0.03;
     /// Simulator: cost per vehicle-tick at the largest size at most this many times the smallest's.
     pub const MAX_COST_RATIO: f64 = 3.0;
-    /// Writing the run folder adds at most this share of the loop's own time.
-    pub const MAX_WRITE_SHARE: f64 = 1.0;
+    /// Writing the run folder adds at most this share of the loop's own time
+    /// (the goal is 0.5 at N = 1000 with a core free for the writer thread;
+    /// this bound catches a regression on a loaded machine).
+    pub const MAX_WRITE_SHARE: f64 = 2.5;
 }
 
 /// One lockstep size and tick shape: the run and its floor.

@@ -86,7 +86,7 @@ fn generated_scenarios_fly() {
     let o = sim(&file, &dir.join("run"), &[]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let csv = std::fs::read_to_string(dir.join("run/trajectory.csv")).unwrap();
-    assert!(csv.lines().nth(1).unwrap().starts_with("0,0,0,8,"), "{}", csv.lines().nth(1).unwrap());
+    assert!(csv.lines().nth(1).unwrap().starts_with("0,0.0,0,8.0,"), "{}", csv.lines().nth(1).unwrap());
     let o = world().args(["gen", "random", "-n", "4", "--seed", "7"]).run();
     assert!(o.status.success());
     assert!(String::from_utf8_lossy(&o.stdout).contains("random-4-seed7"));
@@ -98,7 +98,7 @@ fn generated_scenarios_fly() {
     let o = sim(&big, &dir.join("big"), &[]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let csv = std::fs::read_to_string(dir.join("big/trajectory.csv")).unwrap();
-    assert!(csv.lines().any(|l| l.starts_with("0,0,1199,")), "vehicle 1199 flies");
+    assert!(csv.lines().any(|l| l.starts_with("0,0.0,1199,")), "vehicle 1199 flies");
 }
 
 #[test]
