@@ -1,0 +1,34 @@
+//! `uavca-world bench --quick` as CI runs it: every figure measured, every
+//! check held (its thresholds are loose: the figures are for BENCHMARKS.md,
+//! not for timing assertions here). Its own test binary, so no other process
+//! test loads the machine beside it. Loopback only; the bench's processes are
+//! its children and die with it (the guard kills it on a panic or timeout).
+
+use std::process::Command;
+use std::time::Duration;
+use uavca_tests::*;
+
+#[test]
+fn the_quick_bench_measures_every_figure_and_holds_its_thresholds() {
+    let out = tmp("bench-quick").join("BENCHMARKS.md");
+    std::fs::create_dir_all(out.parent().unwrap()).unwrap();
+    std::fs::write(&out, "# Benchmarks\n\nkept above\n").unwrap();
+    let mut bench = Proc::start(Command::new(bin("uavca-world")).args(["bench", "--quick", "--out"]).arg(&out));
+    let (status, log) = bench.wait_exit(Duration::from_secs(300));
+    let section = std::fs::read_to_string(&out).unwrap_or_default();
+    eprintln!("{section}");
+    assert!(status.success(), "{log}");
+    assert!(section.starts_with("# Benchmarks\n\nkept above\n\n<!-- begin"), "the rest of the file is kept");
+    for needle in ["### Lockstep against the raw-Zenoh floor", "### Realtime", "### Simulator", "### Writing the run folder"] {
+        assert!(section.contains(needle), "{needle} missing");
+    }
+    // One lockstep row per size and tick shape, each with a positive floor.
+    let rows: Vec<&str> = section.lines().filter(|l| l.contains("| two-phase |") || l.contains("| merged |")).collect();
+    assert_eq!(rows.len(), 6, "{section}");
+    for row in rows {
+        let floor: f64 = row.split('|').nth(7).unwrap().trim().parse().unwrap();
+        assert!(floor > 0.0, "{row}");
+    }
+    assert_eq!(section.matches("- holds: ").count(), 5, "{section}");
+    assert!(!section.contains("FAILS"), "{section}");
+}
