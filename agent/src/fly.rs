@@ -175,7 +175,12 @@ fn answer_ticks(
             // Silence is normal once our vehicle has arrived (the world sends it
             // nothing until the end): keep waiting while the world is alive.
             None if world_alive(session, keys, cfg.idle) => continue,
-            None => return Err(AgentError::WorldSilent { run, seconds: cfg.idle.as_secs_f64() }),
+            // The world may have ended the run and gone while we asked: its
+            // End is then waiting here, and the run ended well.
+            None => match wiring.rx.recv_timeout(Duration::ZERO) {
+                Some(i) => i,
+                None => return Err(AgentError::WorldSilent { run, seconds: cfg.idle.as_secs_f64() }),
+            },
         };
         let (key, payload) = match inbound {
             Inbound::Interrupted => return Err(AgentError::Interrupted),
