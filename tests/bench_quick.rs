@@ -19,7 +19,9 @@ fn the_quick_bench_measures_every_figure_and_holds_its_thresholds() {
     eprintln!("{section}");
     assert!(status.success(), "{log}");
     assert!(section.starts_with("# Benchmarks\n\nkept above\n\n<!-- begin"), "the rest of the file is kept");
-    for needle in ["### Lockstep against the raw-Zenoh floor", "### Realtime", "### Simulator", "### Writing the run folder"] {
+    for needle in
+        ["### Lockstep against the raw-Zenoh floor", "### Realtime", "### Simulator", "### Writing the run folder"]
+    {
         assert!(section.contains(needle), "{needle} missing");
     }
     // One lockstep row per size and tick shape, each with a positive floor.

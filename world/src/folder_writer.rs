@@ -1,8 +1,8 @@
-//! The run folder's writer thread: it formats each tick's records into
-//! `trajectory.csv`, `events.csv`, `metrics.csv` and `run.mcap` and writes
-//! them out in whole ticks, at least every [`FLUSH_EVERY`], while the loop
-//! flies on. At most [`IN_FLIGHT`] ticks wait for it: a slow disk holds the
-//! loop back rather than fill memory.
+//! The run folder's writer threads: one formats each tick's records into
+//! `trajectory.csv`, `events.csv` and `metrics.csv`, one into `run.mcap`; each
+//! writes them out in whole ticks, at least every [`FLUSH_EVERY`], while the
+//! loop flies on. At most [`IN_FLIGHT`] ticks wait for either: a slow disk
+//! holds the loop back rather than fill memory.
 
 use crate::mcap_log::McapLog;
 use anyhow::{anyhow, Context, Result};
@@ -10,6 +10,7 @@ use std::fs::File;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{sync_channel, RecvTimeoutError, SyncSender};
+use std::sync::Arc;
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 use uavca_common::plot_trace::PlotTrace;
@@ -47,123 +48,178 @@ impl Stream {
     }
 }
 
-/// The files of a run folder and the plot trace, owned by the writer thread.
-struct Files {
+/// One share of the writing, done on its own thread.
+trait Lane: Send + 'static {
+    fn append(&mut self, records: &Records) -> Result<()>;
+    /// Text waiting to be written [bytes].
+    fn buffered(&self) -> usize;
+    fn flush(&mut self) -> Result<()>;
+    /// Writes out the rest; the CSV lane hands back the plot trace.
+    fn close(self: Box<Self>) -> Result<Option<PlotTrace>>;
+}
+
+/// The three CSV files, and the plot trace.
+struct CsvLane {
     trajectory: Stream,
     events: Stream,
     metrics: Stream,
-    mcap: McapLog,
     trace: PlotTrace,
-    flushed: Instant,
 }
 
-impl Files {
-    fn create(dir: &Path, scenario: &Scenario, mcap: &Path) -> Result<Self> {
-        Ok(Files {
-            trajectory: Stream::create(dir.join("trajectory.csv"), TRAJECTORY_HEADER)?,
-            events: Stream::create(dir.join("events.csv"), EVENTS_HEADER)?,
-            metrics: Stream::create(dir.join("metrics.csv"), METRICS_HEADER)?,
-            mcap: McapLog::create(mcap, scenario)?,
-            trace: PlotTrace::for_scenario(scenario),
-            flushed: Instant::now(),
-        })
-    }
-
+impl Lane for CsvLane {
     fn append(&mut self, records: &Records) -> Result<()> {
         records.rows.iter().for_each(|r| push_trajectory_row(&mut self.trajectory.buf, r));
         records.events.iter().for_each(|e| push_event_row(&mut self.events.buf, e));
         records.samples.iter().for_each(|s| push_metric_row(&mut self.metrics.buf, s));
-        self.mcap.put_records(&records.rows, &records.events)?;
         self.trace.keep(records);
-        let buffered = self.trajectory.buf.len() + self.events.buf.len() + self.metrics.buf.len();
-        if buffered >= FLUSH_BYTES {
-            self.flush()?;
-        }
         Ok(())
     }
 
-    fn flush_if_due(&mut self) -> Result<()> {
-        if self.flushed.elapsed() >= FLUSH_EVERY {
-            self.flush()?;
-        }
-        Ok(())
+    fn buffered(&self) -> usize {
+        self.trajectory.buf.len() + self.events.buf.len() + self.metrics.buf.len()
     }
 
     fn flush(&mut self) -> Result<()> {
         self.trajectory.flush()?;
         self.events.flush()?;
-        self.metrics.flush()?;
-        self.mcap.flush()?;
-        self.flushed = Instant::now();
-        Ok(())
+        self.metrics.flush()
     }
 
-    /// Writes out the rest and completes the MCAP file; the trace is for the plots.
-    fn close(mut self) -> Result<PlotTrace> {
+    fn close(mut self: Box<Self>) -> Result<Option<PlotTrace>> {
         self.flush()?;
-        self.mcap.finish()?;
-        Ok(self.trace)
+        Ok(Some(self.trace))
     }
 }
 
-/// The writer thread, fed one batch of records at a time.
-pub struct FolderWriter {
-    tx: Option<SyncSender<Records>>,
-    thread: Option<JoinHandle<Result<PlotTrace>>>,
+/// The MCAP log.
+struct McapLane(McapLog);
+
+impl Lane for McapLane {
+    fn append(&mut self, records: &Records) -> Result<()> {
+        self.0.put_records(&records.rows, &records.events)
+    }
+
+    fn buffered(&self) -> usize {
+        // The MCAP writer closes a chunk itself when it is full.
+        0
+    }
+
+    fn flush(&mut self) -> Result<()> {
+        self.0.flush()
+    }
+
+    fn close(self: Box<Self>) -> Result<Option<PlotTrace>> {
+        let mut log = self.0;
+        log.flush()?;
+        log.finish()?;
+        Ok(None)
+    }
 }
 
-impl FolderWriter {
-    /// Creates the record files in `dir` (the MCAP log at `mcap`) and starts the thread.
-    pub fn start(dir: &Path, scenario: &Scenario, mcap: &Path) -> Result<Self> {
-        let mut files = Files::create(dir, scenario, mcap)?;
-        let (tx, rx) = sync_channel::<Records>(IN_FLIGHT);
+/// A lane's thread, fed one batch of records at a time.
+struct LaneThread {
+    tx: Option<SyncSender<Arc<Records>>>,
+    thread: Option<JoinHandle<Result<Option<PlotTrace>>>>,
+}
+
+impl LaneThread {
+    fn start(name: &str, mut lane: Box<dyn Lane>) -> Result<Self> {
+        let (tx, rx) = sync_channel::<Arc<Records>>(IN_FLIGHT);
         let thread = std::thread::Builder::new()
-            .name("run-folder".into())
-            .spawn(move || -> Result<PlotTrace> {
+            .name(name.into())
+            .spawn(move || -> Result<Option<PlotTrace>> {
+                let mut flushed = Instant::now();
                 loop {
                     match rx.recv_timeout(FLUSH_EVERY) {
-                        Ok(records) => files.append(&records)?,
+                        Ok(records) => lane.append(&records)?,
                         Err(RecvTimeoutError::Timeout) => {}
-                        Err(RecvTimeoutError::Disconnected) => return files.close(),
+                        Err(RecvTimeoutError::Disconnected) => return lane.close(),
                     }
-                    files.flush_if_due()?;
+                    if flushed.elapsed() >= FLUSH_EVERY || lane.buffered() >= FLUSH_BYTES {
+                        lane.flush()?;
+                        flushed = Instant::now();
+                    }
                 }
             })
-            .context("starting the run folder's writer thread")?;
-        Ok(FolderWriter { tx: Some(tx), thread: Some(thread) })
+            .with_context(|| format!("starting the run folder's {name} thread"))?;
+        Ok(LaneThread { tx: Some(tx), thread: Some(thread) })
     }
 
-    /// Hands over one batch. If the thread has stopped (a write failed), its error.
-    pub fn send(&mut self, records: Records) -> Result<()> {
-        if records.is_empty() {
-            return Ok(());
-        }
-        let sent = self.tx.as_ref().map(|tx| tx.send(records));
-        match sent {
+    /// Hands over one batch; if the thread has stopped (a write failed), its error.
+    fn send(&mut self, records: Arc<Records>) -> Result<()> {
+        match self.tx.as_ref().map(|tx| tx.send(records)) {
             Some(Ok(())) => Ok(()),
             _ => Err(self.join().err().unwrap_or_else(|| anyhow!("the run folder's writer stopped"))),
         }
     }
 
-    /// Ends the thread once it has written everything; the plot trace.
-    pub fn finish(mut self) -> Result<PlotTrace> {
-        self.join()
-    }
-
-    fn join(&mut self) -> Result<PlotTrace> {
+    fn join(&mut self) -> Result<Option<PlotTrace>> {
         self.tx = None;
         let thread = self.thread.take().ok_or_else(|| anyhow!("the run folder's writer already ended"))?;
-        thread.join().map_err(|_| anyhow!("the run folder's writer thread panicked"))?
+        thread.join().map_err(|_| anyhow!("a run folder writer thread panicked"))?
     }
 }
 
-impl Drop for FolderWriter {
-    /// A folder dropped unfinished (an aborted run) still gets every tick it was handed.
+impl Drop for LaneThread {
+    /// A folder dropped unfinished (an aborted run) still gets every tick it
+    /// was handed. An error here follows the one that aborted the run (the
+    /// other lane's write failed first, on the same disk), already reported.
     fn drop(&mut self) {
         if self.thread.is_some() {
             if let Err(e) = self.join() {
-                tracing::warn!("{e:#}");
+                tracing::debug!("{e:#}");
             }
+        }
+    }
+}
+
+/// The writer threads of a run folder: the CSV files and the MCAP log, each
+/// on its own, so both overlap the loop (and each other) where cores are free.
+pub struct FolderWriter {
+    lanes: Vec<LaneThread>,
+}
+
+impl FolderWriter {
+    /// Creates the record files in `dir` (the MCAP log at `mcap`) and starts the threads.
+    pub fn start(dir: &Path, scenario: &Scenario, mcap: &Path) -> Result<Self> {
+        let csv = CsvLane {
+            trajectory: Stream::create(dir.join("trajectory.csv"), TRAJECTORY_HEADER)?,
+            events: Stream::create(dir.join("events.csv"), EVENTS_HEADER)?,
+            metrics: Stream::create(dir.join("metrics.csv"), METRICS_HEADER)?,
+            trace: PlotTrace::for_scenario(scenario),
+        };
+        let log = McapLane(McapLog::create(mcap, scenario)?);
+        Ok(FolderWriter {
+            lanes: vec![
+                LaneThread::start("run-folder-csv", Box::new(csv))?,
+                LaneThread::start("run-folder-mcap", Box::new(log))?,
+            ],
+        })
+    }
+
+    /// Hands over one batch to every thread. If one has stopped (a write failed), its error.
+    pub fn send(&mut self, records: Records) -> Result<()> {
+        if records.is_empty() {
+            return Ok(());
+        }
+        let records = Arc::new(records);
+        self.lanes.iter_mut().try_for_each(|lane| lane.send(records.clone()))
+    }
+
+    /// Ends the threads once they have written everything; the plot trace.
+    pub fn finish(mut self) -> Result<PlotTrace> {
+        let mut trace = None;
+        let mut first_error = None;
+        for lane in &mut self.lanes {
+            match lane.join() {
+                Ok(t) => trace = trace.or(t),
+                Err(e) => first_error = first_error.or(Some(e)),
+            }
+        }
+        match (first_error, trace) {
+            (Some(e), _) => Err(e),
+            (None, Some(t)) => Ok(t),
+            (None, None) => Err(anyhow!("the run folder's CSV writer left no plot trace")),
         }
     }
 }
