@@ -206,9 +206,15 @@ impl WorldCore {
     /// Takes the rows, samples and events recorded since the last take
     /// (the run folder streams them to disk; `rows()` and friends then hold only what came after).
     pub fn take_records(&mut self) -> Records {
+        // The next tick records about as many: room for them now, not a
+        // doubling (and a copy) at every power of two.
+        fn take_sized<T>(v: &mut Vec<T>) -> Vec<T> {
+            let room = v.len();
+            std::mem::replace(v, Vec::with_capacity(room))
+        }
         Records {
-            rows: std::mem::take(&mut self.rows),
-            samples: std::mem::take(&mut self.samples),
+            rows: take_sized(&mut self.rows),
+            samples: take_sized(&mut self.samples),
             events: std::mem::take(&mut self.events),
         }
     }
