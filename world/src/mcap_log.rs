@@ -19,7 +19,7 @@ const EVENT_SCHEMA: &str = r#"{"type":"object","title":"uavca.Event","properties
 
 /// A flat JSON object of numbers written straight into a buffer: the state
 /// and command messages, two per vehicle per tick, are most of what logging
-/// costs, and serde's general path is twice as slow for them. Equal, as JSON,
+/// costs, so they skip serde's general path. Equal, as JSON,
 /// to what serde_json writes for the same fields (tested).
 struct FlatJson<'a> {
     buf: &'a mut Vec<u8>,

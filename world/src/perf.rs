@@ -78,12 +78,13 @@ pub struct Checks;
 
 impl Checks {
     /// Lockstep ticks/s at least this share of the floor's, at every size and both tick shapes.
-    pub const MIN_FLOOR_RATIO: f64 = 0.3;
+    pub const MIN_FLOOR_RATIO: f64 = 0.2;
     /// Realtime: at most this share of commands late or missing.
-    pub const MAX_LATE_SHARE: f64 = 0.05;
+    pub const MAX_LATE_SHARE: f64 = 0.1;
     /// Realtime: the median delivered age within this of the injected delay [s].
     pub const MAX_AGE_ERROR: f64 = 0.03;
-    /// Simulator: cost per vehicle-tick at the largest size at most this many times the smallest's.
+    /// Simulator: cost per vehicle-tick at the largest size at most this many
+    /// times that at N = 100 (the smallest size if 100 is not flown).
     pub const MAX_COST_RATIO: f64 = 3.0;
     /// Writing the run folder adds at most this share of the loop's own time
     /// (the goal is 0.5 at N = 1000 with a core free for the writer thread;

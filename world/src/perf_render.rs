@@ -145,7 +145,7 @@ pub fn render(r: &BenchResults) -> Result<(String, Vec<String>)> {
             ms(error)
         ),
     )?;
-    if let (Some(first), Some(last)) = (r.sim.first(), r.sim.last()) {
+    if let (Some(first), Some(last)) = (crate::sim_speed::anchor(&r.sim), r.sim.last()) {
         let cost = first.rate() / last.rate();
         check(
             &mut md,

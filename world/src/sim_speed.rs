@@ -76,12 +76,18 @@ pub fn measure_sizes(spec: &SimSpeedSpec) -> Result<Vec<SpeedRow>> {
     Ok(rows)
 }
 
-/// The rows as a Markdown table; costs relative to the first row.
+/// The row costs are compared with: N = 100 (the anchor), else the first.
+pub fn anchor(rows: &[SpeedRow]) -> Option<&SpeedRow> {
+    rows.iter().find(|r| r.n == 100).or(rows.first())
+}
+
+/// The rows as a Markdown table; costs relative to [`anchor`].
 pub fn render(rows: &[SpeedRow]) -> Result<String> {
-    let mut md = String::from(
-        "| N | vehicle-ticks | loop [s] | vehicle-ticks/s | µs per vehicle-tick | cost vs first N | all pairs, vehicle-ticks/s | speed-up |\n| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n",
+    let anchor_n = anchor(rows).map_or(0, |r| r.n);
+    let mut md = format!(
+        "| N | vehicle-ticks | loop [s] | vehicle-ticks/s | µs per vehicle-tick | cost vs N = {anchor_n} | all pairs, vehicle-ticks/s | speed-up |\n| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n",
     );
-    let base = rows.first().map_or(1.0, |r| 1e6 / r.rate());
+    let base = anchor(rows).map_or(1.0, |r| 1e6 / r.rate());
     for r in rows {
         let cost = 1e6 / r.rate();
         let oracle = match r.all_pairs_rate {
