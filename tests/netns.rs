@@ -327,7 +327,9 @@ fn agents_leave_within_the_lease_when_their_world_dies_behind_a_cut_link() {
         "RESULT agents on another host gone {:.2} s after their world died behind a cut link (lease 2 s)",
         gone.as_secs_f64()
     );
-    // 2.0 s on a quiet machine (the lease); the bound the issue sets is 3 s.
+    // 2.0 s (the lease). It took 3.1-3.6 s in about one run in four while
+    // the agents closed their sessions on the way out (zenoh undeclaring over
+    // a dead link); they now close in the background.
     assert!(gone < Duration::from_secs(3), "agents took {gone:?} to leave");
 }
 

@@ -184,7 +184,10 @@ fn answer_ticks(
         };
         let (key, payload) = match inbound {
             Inbound::Interrupted => return Err(AgentError::Interrupted),
-            Inbound::Left { .. } => return Err(AgentError::WorldLeft { run }),
+            Inbound::Left { .. } => {
+                tracing::info!(id = cfg.id, "the world's liveliness token went");
+                return Err(AgentError::WorldLeft { run });
+            }
             Inbound::Joined { .. } | Inbound::Query(_) => continue,
             Inbound::Data { key, payload } => (key, payload),
         };
@@ -249,9 +252,23 @@ pub fn fly(cfg: AgentConfig) -> Result<()> {
     let mut agent = AgentCore::new(&scenario, cfg.id)
         .map_err(|e| AgentError::Join { run: keys.run().to_string(), reason: e.to_string() })?;
     let wiring = wire_up(&session, &keys, cfg.id, &scenario)?;
-    let _token = claim(&session, &keys, &cfg, &wiring, &mut agent)?;
+    let token = claim(&session, &keys, &cfg, &wiring, &mut agent)?;
     tracing::info!(id = cfg.id, run = keys.run(), "admitted");
-    answer_ticks(&session, &keys, &cfg, &wiring, &mut agent)
+    let flown = answer_ticks(&session, &keys, &cfg, &wiring, &mut agent);
+    if flown.is_err() {
+        // The world is gone or unreachable: undeclaring and closing may wait
+        // on a link that will never answer. Let that happen off the exit path.
+        close_in_background((token, wiring, session));
+    }
+    flown
+}
+
+/// Drops `parts` (a session and what it declared) on a thread of its own,
+/// which the process does not wait for when it exits.
+fn close_in_background<T: Send + 'static>(parts: T) {
+    if let Err(e) = std::thread::Builder::new().name("zenoh-close".into()).spawn(move || drop(parts)) {
+        tracing::debug!("closing the session in place: {e}");
+    }
 }
 
 /// Is the world's liveliness token still there? Asked with a timeout.
