@@ -411,6 +411,92 @@ fn flown_margin(h: f64, contacts: &[Contact], own: &Kinematics, p: &Params) -> f
 /// at zero delay and loses R_s from 0.04 s on, passing ahead keeps R_s.
 const FLOWN_SIDE_MARGIN: f64 = 0.1;
 
+/// How much better as flown a heading must be to replace the chosen one in
+/// [`rescue`], and how near the best flown margin the replacement must come
+/// unless it is clear as flown [m] (the same width as [`FLOWN_SIDE_MARGIN`]).
+const RESCUE_MARGIN: f64 = 0.1;
+
+/// Step 7, the rescue: the chosen heading `chosen` is admissible by Theorem
+/// 1's test but short as flown ([`flown_margin`] < 0), e.g. boxed in by a
+/// third vehicle, where the straight-line test judges each pair alone. Fly
+/// instead the heading of the fan that is better as flown ([`best_as_flown`]),
+/// first among those that keep the pass side of every cooperative partner
+/// ([`keeps_partner_sides`]): breaking a side alone while the partner keeps it
+/// turns both the same way into parallel flight. Only when those are all short
+/// too, and more than a lone cooperative partner is in view (a lone partner does
+/// its half of the pass, which the flown margin, holding its velocity, does not
+/// count), the whole fan.
+fn rescue(
+    chosen: f64,
+    cands: &[f64],
+    contacts: &[Contact],
+    conflicts: &BTreeMap<Other, Pass>,
+    own: &Kinematics,
+    p: &Params,
+) -> f64 {
+    let margin = flown_margin(chosen, contacts, own, p);
+    if margin >= 0.0 {
+        return chosen;
+    }
+    let kept: Vec<f64> =
+        cands.iter().copied().filter(|&h| keeps_partner_sides(h, contacts, conflicts, own, p)).collect();
+    let best = best_as_flown((chosen, margin), &kept, contacts, own, p);
+    if best.1 >= 0.0 || lone_partner(contacts, conflicts) {
+        return best.0;
+    }
+    best_as_flown(best, cands, contacts, own, p).0
+}
+
+/// Does heading `h` pass every cooperative partner in conflict on its latched
+/// side? A partner the pair already passes the other way (at the present
+/// heading) binds nothing: it or a third party has broken the side, and
+/// holding to it would turn into the partner.
+fn keeps_partner_sides(
+    h: f64,
+    contacts: &[Contact],
+    conflicts: &BTreeMap<Other, Pass>,
+    own: &Kinematics,
+    p: &Params,
+) -> bool {
+    contacts.iter().all(|c| match conflicts.get(&c.other) {
+        Some(&pass) if pass != Pass::Either && passes_as(c, pass, own.psi, own.v, p) => passes_as(c, pass, h, own.v, p),
+        _ => true,
+    })
+}
+
+/// The only contact is a cooperative partner with a latched pass side.
+fn lone_partner(contacts: &[Contact], conflicts: &BTreeMap<Other, Pass>) -> bool {
+    match contacts {
+        [c] => c.cooperative && matches!(conflicts.get(&c.other), Some(Pass::Port | Pass::Starboard)),
+        _ => false,
+    }
+}
+
+/// The heading of `pool` that replaces `start` (heading, flown margin): none
+/// unless the pool's best flown margin beats `start`'s by [`RESCUE_MARGIN`];
+/// then, of the headings clear as flown (or, if none, within the margin of the
+/// best), the nearest to `start`: the least departure from the law's choice.
+/// Every test is even under a mirror image; an exact tie goes to the first in
+/// fan order (the right).
+fn best_as_flown(start: (f64, f64), pool: &[f64], contacts: &[Contact], own: &Kinematics, p: &Params) -> (f64, f64) {
+    let scored: Vec<(f64, f64)> = pool.iter().map(|&h| (h, flown_margin(h, contacts, own, p))).collect();
+    let top = scored.iter().map(|s| s.1).fold(f64::NEG_INFINITY, f64::max);
+    if top <= start.1 + RESCUE_MARGIN {
+        return start;
+    }
+    let floor = (top - RESCUE_MARGIN).min(0.0);
+    let turn = |h: f64| wrap_angle(h - start.0).abs();
+    let mut best = start;
+    let mut found = false;
+    for &(h, m) in &scored {
+        if m >= floor && (!found || turn(h) < turn(best.0)) {
+            best = (h, m);
+            found = true;
+        }
+    }
+    best
+}
+
 /// Deadlock: nothing reachable is clear. Fly the least bad heading, the one
 /// whose flown margin ([`flown_margin`]) is largest, on the side already taken (right if
 /// none) unless the other side's best is better by [`DEADLOCK_SIDE_MARGIN`];
@@ -471,6 +557,8 @@ impl Policy for ConePolicy {
         let omega = match pick(&allowed, bearing, memory.cone.side, &contacts, &s.own, p) {
             Some((_, heading)) => {
                 memory.cone.side = Some(side_of(heading, bearing));
+                // The side kept in memory is the pick's; the rescue overrides one tick at a time.
+                let heading = rescue(heading, &cands, &contacts, conflicts, &s.own, p);
                 steer_to(heading, s.own.psi, p)
             }
             None => {
