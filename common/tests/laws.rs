@@ -466,3 +466,28 @@ fn cone_has_no_attributable_loss_through_the_delay_budget() {
     }
     eprintln!("RESULT cone through the budget {delays:?}: worst min separation {worst:.4}");
 }
+
+#[test]
+fn cone_has_no_attributable_loss_on_the_random_cases_it_used_to_lose() {
+    use uavca_common::classify::{attributable_los, classify};
+    use uavca_common::scenario::{random_crossings, RandomSpec};
+    // The suite's random crossings (12 m box) where the law lost separation
+    // before the rescue (docs/MODEL.md §9), e.g. random-5-seed19: vehicle 2,
+    // boxed in by vehicles 0 and 1, broke its pass side with 1, which kept it
+    // and swung into 2. The suite's delays within the budget, both settings.
+    let cases = [(5, 19), (5, 24), (6, 60), (6, 15), (3, 67), (6, 95), (6, 10), (3, 32)];
+    for (n, seed) in cases {
+        let params = Params { policy: PolicyName::Cone, ..Params::default() };
+        let s = random_crossings(&RandomSpec { n, size: 12.0, dt: 0.01, duration: None, seed, params }).unwrap();
+        let label = classify(&s).unwrap();
+        for delay in [0.0, 0.02, 0.04, 0.06] {
+            for compensate in [false, true] {
+                let o = [format!("link.delay={delay}"), format!("params.compensate={compensate}")];
+                let f = fly(&s.with(&o).unwrap());
+                let name = format!("random-{n}-seed{seed} delay={delay} compensate={compensate}");
+                report("cone", &name, &f);
+                assert_eq!(attributable_los(label, f.core.metrics().cooperative_los_events), 0, "{name}");
+            }
+        }
+    }
+}
