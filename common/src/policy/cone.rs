@@ -48,12 +48,20 @@
 //!    flown margin is larger by [`FLOWN_SIDE_MARGIN`]: the straight-line test
 //!    of Theorem 1 judges each pair from the present position, and misses the
 //!    ground covered while the heading lags;
-//! 6. `omega = sat(K_psi wrap(chosen - psi), omega_max)` (docs/MODEL.md §5's heading law).
+//! 6. rescue ([`rescue`]): when the heading of step 5 is short as flown
+//!    (flown margin < 0), the fan heading that is better by [`RESCUE_MARGIN`]
+//!    and turns least from it, first among those that keep every cooperative
+//!    partner's pass side (unless the pair already passes the other way), and
+//!    the whole fan only when those are short too and more than a lone partner
+//!    is in view: the straight-line test judges each pair alone, and misses a
+//!    third vehicle that boxes the turn in;
+//! 7. `omega = sat(K_psi wrap(chosen - psi), omega_max)` (docs/MODEL.md §5's heading law).
 //!
 //! Mirror symmetry: reflecting a scenario about the x axis reflects every
 //! decision (the fan is symmetric about `psi`, the costs are even) except
 //! where a right-hand rule acts: the port-to-port pass side, the right bias
-//! of a fresh deviation, a deadlock without memory. The mirror of "right" is
+//! of a fresh deviation, a deadlock without memory, an exact tie of the
+//! rescue (the rescue's tests are otherwise even). The mirror of "right" is
 //! "left", and there the law is deliberately not symmetric: it is the mirror
 //! of the rules of the air that a mirrored scenario would need. With
 //! `cone_right_bias = 0` and a case whose pairs never latch a pass side (so
@@ -655,10 +663,10 @@ mod tests {
 
     #[test]
     fn chosen_heading_is_clear_and_nearest_the_bearing() {
-        let p = Params::default();
+        let p = Params { policy: PolicyName::Cone, ..Params::default() };
         let me = kin(0.0, 0.0, 0.0);
         // Head-on with a 0.6 m offset: the needed right turn (~0.45 rad) is
-        // below the saturation of K_psi = 10, so omega reveals the chosen heading.
+        // below the saturation of K_psi = 10.
         let other = kin(2.8, 0.6, PI);
         let mut m = Memory::default();
         let d = decide(me, Vec2::new(10.0, 0.0), &[(1, other)], &mut m);
@@ -666,18 +674,25 @@ mod tests {
         let c = contact(1, &me, &other, true);
         let pass = m.cone.conflicts[&Other::Vehicle(1)];
         let admissible = |h: f64| clear_for(&c, h, 5.0, &p) && passes_as(&c, pass, h, 5.0, &p);
-        // Unsaturated: recover the chosen heading from omega; it is admissible,
-        // and every candidate nearer the bearing is not.
-        assert!(d.command.omega < 0.0 && d.command.omega.abs() < p.omega_max, "{d:?}");
-        {
-            let chosen = d.command.omega / p.k_heading;
-            assert!(admissible(chosen));
-            for h in candidates(0.0, 0.0, &p) {
-                if cost(h, 0.0) < cost(chosen, 0.0) - 1e-12 {
-                    assert!(!admissible(h), "{h} is admissible and nearer than {chosen}");
-                }
+        // The pick is admissible, and every candidate nearer the bearing is not.
+        let n = [Neighbour::current(1, other, true)];
+        let s = Situation { id: 0, own: me, target: Vec2::new(10.0, 0.0), neighbours: &n, obstacles: &[], params: &p };
+        let cs = cone_contacts(&s);
+        let fan = candidates(0.0, 0.0, &p);
+        let allowed = admissible_candidates(&fan, &cs, &m.cone.conflicts, 5.0, &p);
+        let (_, chosen) = pick(&allowed, 0.0, None, &cs, &me, &p).unwrap();
+        assert!(admissible(chosen));
+        for &h in &fan {
+            if cost(h, 0.0) < cost(chosen, 0.0) - 1e-12 {
+                assert!(!admissible(h), "{h} is admissible and nearer than {chosen}");
             }
         }
+        // Flown, the pick is short (the heading lags): the rescue turns further
+        // right, still passing port, and that is what the law flies.
+        assert!(flown_margin(chosen, &cs, &me, &p) < 0.0);
+        let flown = rescue(chosen, &fan, &cs, &m.cone.conflicts, &me, &p);
+        assert!(flown < chosen && passes_as(&c, pass, flown, 5.0, &p), "{flown} {chosen}");
+        assert_eq!(d.command.omega, steer_to(flown, 0.0, &p));
         assert!(d.command.omega.abs() <= p.omega_max);
     }
 
@@ -743,5 +758,54 @@ mod tests {
         let d = policy_for(PolicyName::Cone).decide(&s, &mut m);
         assert_eq!(d.mode, Mode::Danger);
         assert_eq!(m.cone.side, Some(expected), "{mr} {ml} {d:?}");
+    }
+
+    #[test]
+    fn a_partners_pass_side_binds_the_rescue_until_it_is_broken() {
+        let p = Params::default();
+        let me = kin(0.0, 0.0, 0.0);
+        let port = BTreeMap::from([(Other::Vehicle(1), Pass::Port)]);
+        // Head-on, offset to the left: passing port now. A left turn that would
+        // cross over to starboard is refused, a right turn kept.
+        let c = contact(1, &me, &kin(3.0, 0.5, PI), true);
+        assert!(passes_as(&c, Pass::Port, 0.0, 5.0, &p));
+        assert!(!keeps_partner_sides(0.5, &[c], &port, &me, &p));
+        assert!(keeps_partner_sides(-0.3, &[c], &port, &me, &p));
+        // Offset to the right, latched port but passing starboard at the present
+        // heading: the side is already broken and binds nothing.
+        let c = contact(1, &me, &kin(3.0, -0.5, PI), true);
+        assert!(!passes_as(&c, Pass::Port, 0.0, 5.0, &p));
+        assert!(candidates(0.0, 0.0, &p).iter().all(|&h| keeps_partner_sides(h, &[c], &port, &me, &p)));
+        // A lone latched partner is one; with a second contact, or unlatched, it is not.
+        assert!(lone_partner(&[c], &port));
+        assert!(!lone_partner(&[c, c], &port));
+        assert!(!lone_partner(&[c], &BTreeMap::new()));
+    }
+
+    #[test]
+    fn the_rescue_turns_least_to_a_heading_clear_as_flown_and_mirrors() {
+        let p = Params::default();
+        let me = kin(0.0, 0.0, 0.0);
+        let still = |y: f64| contact(1000, &me, &Kinematics { x: 2.0, y, psi: 0.0, v: 0.0 }, false);
+        let fan = candidates(0.0, 0.0, &p);
+        let c = still(0.3);
+        let m0 = flown_margin(0.0, &[c], &me, &p);
+        assert!(m0 < 0.0, "{m0}");
+        let (h, m) = best_as_flown((0.0, m0), &fan, &[c], &me, &p);
+        let top = fan.iter().map(|&g| flown_margin(g, &[c], &me, &p)).fold(f64::NEG_INFINITY, f64::max);
+        let floor = (top - RESCUE_MARGIN).min(0.0);
+        assert!(m >= floor && m > m0 + RESCUE_MARGIN, "{h} {m} {top}");
+        // No heading at least as good as the floor turns less.
+        for &g in &fan {
+            if flown_margin(g, &[c], &me, &p) >= floor {
+                assert!(g.abs() >= h.abs(), "{g} turns less than {h}");
+            }
+        }
+        // The mirror image of the case gives the mirror image of the heading.
+        let (hm, mm) = best_as_flown((0.0, m0), &fan, &[still(-0.3)], &me, &p);
+        assert!((hm + h).abs() < 1e-12 && (mm - m).abs() < 1e-12, "{hm} {h}");
+        // A start within the margin of the best is kept.
+        let (h2, _) = best_as_flown((h, m), &fan, &[c], &me, &p);
+        assert_eq!(h2, h);
     }
 }
