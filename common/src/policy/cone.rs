@@ -31,10 +31,13 @@
 //!    they do not settle side by side in parallel flight with each goal
 //!    beyond the other's track, as a plain nearest-to-goal rule does on shallow
 //!    crossings. A pair leaves the conflict once the mission's heading is
-//!    admissible against it (so the status does not flap while the vehicle
-//!    deviates and the deviated heading diverges);
+//!    admissible against it, clear by [`EXIT_MARGIN`] more than the
+//!    separation (so the status does not flap while the vehicle deviates and
+//!    the deviated heading diverges, nor under delay as the heading turns back);
 //! 5. if the candidate nearest the bearing is admissible, the mission law
-//!    flies (mode `safe`); otherwise the vehicle deviates (mode `danger`) to the
+//!    flies (mode `safe`), or, while a pair is still held in conflict by the
+//!    exit margin, that candidate (mode `danger`, no side kept, rescued as in
+//!    step 6); otherwise the vehicle deviates (mode `danger`) to the
 //!    admissible candidate nearest the bearing, on the side of the bearing kept
 //!    in memory unless the other side is nearer by `cone_switch_margin`
 //!    (hysteresis); on a fresh deviation the right side unless the left is
@@ -162,8 +165,19 @@ fn cone_contacts(s: &Situation<'_>) -> Vec<Contact> {
 
 /// Does contact `c` leave heading `heading` clear (step 3)?
 fn clear_for(c: &Contact, heading: f64, speed: f64, p: &Params) -> bool {
-    is_clear(c.p, velocity(speed, heading) - c.v, separation(c, p), p.horizon)
+    clear_by(c, heading, speed, 0.0, p)
 }
+
+/// [`clear_for`] with the separation widened by `widen` [m].
+fn clear_by(c: &Contact, heading: f64, speed: f64, widen: f64, p: &Params) -> bool {
+    is_clear(c.p, velocity(speed, heading) - c.v, separation(c, p) + widen, p.horizon)
+}
+
+/// How much wider than the separation the mission's heading must clear a
+/// pair in conflict before the pair leaves [m]: without it the heading is
+/// admissible for a tick, the mission law turns back, and the pair re-enters
+/// (the mode flaps safe / danger under delay).
+const EXIT_MARGIN: f64 = 0.1;
 
 /// `L x W` for the relative velocity `w`: negative when the pair passes port to port.
 fn pass_cross(c: &Contact, w: Vec2) -> f64 {
@@ -249,7 +263,8 @@ fn nearest(it: impl Iterator<Item = f64>, bearing: f64) -> Option<f64> {
 
 /// Step 4: updates the per-pair conflicts (latched). A pair enters when it
 /// blocks the mission's heading `mission`, with its pass side; it leaves once
-/// that heading is admissible against it (clear, and on its side), or when it is lost.
+/// that heading is admissible against it (clear by [`EXIT_MARGIN`] more than
+/// the separation, and on its side), or when it is lost.
 fn update_conflicts(
     conflicts: &mut BTreeMap<Other, Pass>,
     contacts: &[Contact],
@@ -265,7 +280,7 @@ fn update_conflicts(
     for c in contacts {
         let w = own_v - c.v;
         match old.get(&c.other) {
-            Some(&pass) if clear_for(c, mission, speed, p) && passes_as(c, pass, mission, speed, p) => {
+            Some(&pass) if clear_by(c, mission, speed, EXIT_MARGIN, p) && passes_as(c, pass, mission, speed, p) => {
                 events.push(PairEvent { other: c.other, kind: PairEventKind::ExitDanger { distance: c.d } })
             }
             Some(&pass) => {
@@ -559,7 +574,17 @@ impl Policy for ConePolicy {
         let conflicts = &memory.cone.conflicts;
         if admissible(unconstrained, &contacts, conflicts, s.own.v, p) {
             memory.cone.side = None;
-            return Decision { command: Command { omega: mission_omega(s), v: p.speed }, mode: Mode::Safe, events };
+            if conflicts.is_empty() {
+                return Decision { command: Command { omega: mission_omega(s), v: p.speed }, mode: Mode::Safe, events };
+            }
+            // A pair held by the exit margin: the mission's heading, rescued if short as
+            // flown; a deviation from here is fresh (no side kept).
+            let h = rescue(unconstrained, &cands, &contacts, conflicts, &s.own, p);
+            return Decision {
+                command: Command { omega: steer_to(h, s.own.psi, p), v: p.speed },
+                mode: Mode::Danger,
+                events,
+            };
         }
         let allowed = admissible_candidates(&cands, &contacts, conflicts, s.own.v, p);
         let omega = match pick(&allowed, bearing, memory.cone.side, &contacts, &s.own, p) {
