@@ -833,4 +833,29 @@ mod tests {
         let (h2, _) = best_as_flown((h, m), &fan, &[c], &me, &p);
         assert_eq!(h2, h);
     }
+
+    #[test]
+    fn a_pair_leaves_its_conflict_only_clear_by_the_exit_margin() {
+        // Opposite tracks 1.25 m apart, passing port: the mission's heading is
+        // clear of the 1.2 m separation, but not by the exit margin.
+        let held = |y: f64| {
+            let mut m = Memory::default();
+            m.cone.conflicts.insert(Other::Vehicle(1), Pass::Port);
+            m.cone.side = Some(Side::Right);
+            let d = decide(kin(0.0, 0.0, 0.0), Vec2::new(10.0, 0.0), &[(1, kin(2.5, y, PI))], &mut m);
+            (d, m)
+        };
+        let (d, m) = held(1.25);
+        assert_eq!(d.mode, Mode::Danger);
+        assert!(d.events.is_empty(), "{d:?}");
+        assert_eq!(m.cone.conflicts.get(&Other::Vehicle(1)), Some(&Pass::Port));
+        // The mission's heading flies (clear as flown), and a later deviation is fresh.
+        assert_eq!(d.command.omega, 0.0);
+        assert_eq!(m.cone.side, None);
+        // Clear by more than the margin: the pair leaves, the mission law flies.
+        let (d, m) = held(1.35);
+        assert_eq!(d.mode, Mode::Safe);
+        assert!(matches!(d.events[..], [PairEvent { kind: PairEventKind::ExitDanger { .. }, .. }]), "{d:?}");
+        assert!(m.cone.conflicts.is_empty());
+    }
 }
