@@ -31,10 +31,13 @@
 //!    they do not settle side by side in parallel flight with each goal
 //!    beyond the other's track, as a plain nearest-to-goal rule does on shallow
 //!    crossings. A pair leaves the conflict once the mission's heading is
-//!    admissible against it (so the status does not flap while the vehicle
-//!    deviates and the deviated heading diverges);
+//!    admissible against it, clear by [`EXIT_MARGIN`] more than the
+//!    separation (so the status does not flap while the vehicle deviates and
+//!    the deviated heading diverges, nor under delay as the heading turns back);
 //! 5. if the candidate nearest the bearing is admissible, the mission law
-//!    flies (mode `safe`); otherwise the vehicle deviates (mode `danger`) to the
+//!    flies (mode `safe`), or, while a pair is still held in conflict by the
+//!    exit margin, that candidate (mode `danger`, no side kept, rescued as in
+//!    step 6); otherwise the vehicle deviates (mode `danger`) to the
 //!    admissible candidate nearest the bearing, on the side of the bearing kept
 //!    in memory unless the other side is nearer by `cone_switch_margin`
 //!    (hysteresis); on a fresh deviation the right side unless the left is
@@ -48,12 +51,20 @@
 //!    flown margin is larger by [`FLOWN_SIDE_MARGIN`]: the straight-line test
 //!    of Theorem 1 judges each pair from the present position, and misses the
 //!    ground covered while the heading lags;
-//! 6. `omega = sat(K_psi wrap(chosen - psi), omega_max)` (docs/MODEL.md §5's heading law).
+//! 6. rescue ([`rescue`]): when the heading of step 5 is short as flown
+//!    (flown margin < 0), the fan heading that is better by [`RESCUE_MARGIN`]
+//!    and turns least from it, first among those that keep every cooperative
+//!    partner's pass side (unless the pair already passes the other way), and
+//!    the whole fan only when those are short too and more than a lone partner
+//!    is in view: the straight-line test judges each pair alone, and misses a
+//!    third vehicle that boxes the turn in;
+//! 7. `omega = sat(K_psi wrap(chosen - psi), omega_max)` (docs/MODEL.md §5's heading law).
 //!
 //! Mirror symmetry: reflecting a scenario about the x axis reflects every
 //! decision (the fan is symmetric about `psi`, the costs are even) except
 //! where a right-hand rule acts: the port-to-port pass side, the right bias
-//! of a fresh deviation, a deadlock without memory. The mirror of "right" is
+//! of a fresh deviation, a deadlock without memory, an exact tie of the
+//! rescue (the rescue's tests are otherwise even). The mirror of "right" is
 //! "left", and there the law is deliberately not symmetric: it is the mirror
 //! of the rules of the air that a mirrored scenario would need. With
 //! `cone_right_bias = 0` and a case whose pairs never latch a pass side (so
@@ -154,8 +165,19 @@ fn cone_contacts(s: &Situation<'_>) -> Vec<Contact> {
 
 /// Does contact `c` leave heading `heading` clear (step 3)?
 fn clear_for(c: &Contact, heading: f64, speed: f64, p: &Params) -> bool {
-    is_clear(c.p, velocity(speed, heading) - c.v, separation(c, p), p.horizon)
+    clear_by(c, heading, speed, 0.0, p)
 }
+
+/// [`clear_for`] with the separation widened by `widen` [m].
+fn clear_by(c: &Contact, heading: f64, speed: f64, widen: f64, p: &Params) -> bool {
+    is_clear(c.p, velocity(speed, heading) - c.v, separation(c, p) + widen, p.horizon)
+}
+
+/// How much wider than the separation the mission's heading must clear a
+/// pair in conflict before the pair leaves [m]: without it the heading is
+/// admissible for a tick, the mission law turns back, and the pair re-enters
+/// (the mode flaps safe / danger under delay).
+const EXIT_MARGIN: f64 = 0.1;
 
 /// `L x W` for the relative velocity `w`: negative when the pair passes port to port.
 fn pass_cross(c: &Contact, w: Vec2) -> f64 {
@@ -241,7 +263,8 @@ fn nearest(it: impl Iterator<Item = f64>, bearing: f64) -> Option<f64> {
 
 /// Step 4: updates the per-pair conflicts (latched). A pair enters when it
 /// blocks the mission's heading `mission`, with its pass side; it leaves once
-/// that heading is admissible against it (clear, and on its side), or when it is lost.
+/// that heading is admissible against it (clear by [`EXIT_MARGIN`] more than
+/// the separation, and on its side), or when it is lost.
 fn update_conflicts(
     conflicts: &mut BTreeMap<Other, Pass>,
     contacts: &[Contact],
@@ -257,7 +280,7 @@ fn update_conflicts(
     for c in contacts {
         let w = own_v - c.v;
         match old.get(&c.other) {
-            Some(&pass) if clear_for(c, mission, speed, p) && passes_as(c, pass, mission, speed, p) => {
+            Some(&pass) if clear_by(c, mission, speed, EXIT_MARGIN, p) && passes_as(c, pass, mission, speed, p) => {
                 events.push(PairEvent { other: c.other, kind: PairEventKind::ExitDanger { distance: c.d } })
             }
             Some(&pass) => {
@@ -411,6 +434,92 @@ fn flown_margin(h: f64, contacts: &[Contact], own: &Kinematics, p: &Params) -> f
 /// at zero delay and loses R_s from 0.04 s on, passing ahead keeps R_s.
 const FLOWN_SIDE_MARGIN: f64 = 0.1;
 
+/// How much better as flown a heading must be to replace the chosen one in
+/// [`rescue`], and how near the best flown margin the replacement must come
+/// unless it is clear as flown [m] (the same width as [`FLOWN_SIDE_MARGIN`]).
+const RESCUE_MARGIN: f64 = 0.1;
+
+/// Step 7, the rescue: the chosen heading `chosen` is admissible by Theorem
+/// 1's test but short as flown ([`flown_margin`] < 0), e.g. boxed in by a
+/// third vehicle, where the straight-line test judges each pair alone. Fly
+/// instead the heading of the fan that is better as flown ([`best_as_flown`]),
+/// first among those that keep the pass side of every cooperative partner
+/// ([`keeps_partner_sides`]): breaking a side alone while the partner keeps it
+/// turns both the same way into parallel flight. Only when those are all short
+/// too, and more than a lone cooperative partner is in view (a lone partner does
+/// its half of the pass, which the flown margin, holding its velocity, does not
+/// count), the whole fan.
+fn rescue(
+    chosen: f64,
+    cands: &[f64],
+    contacts: &[Contact],
+    conflicts: &BTreeMap<Other, Pass>,
+    own: &Kinematics,
+    p: &Params,
+) -> f64 {
+    let margin = flown_margin(chosen, contacts, own, p);
+    if margin >= 0.0 {
+        return chosen;
+    }
+    let kept: Vec<f64> =
+        cands.iter().copied().filter(|&h| keeps_partner_sides(h, contacts, conflicts, own, p)).collect();
+    let best = best_as_flown((chosen, margin), &kept, contacts, own, p);
+    if best.1 >= 0.0 || lone_partner(contacts, conflicts) {
+        return best.0;
+    }
+    best_as_flown(best, cands, contacts, own, p).0
+}
+
+/// Does heading `h` pass every cooperative partner in conflict on its latched
+/// side? A partner the pair already passes the other way (at the present
+/// heading) binds nothing: it or a third party has broken the side, and
+/// holding to it would turn into the partner.
+fn keeps_partner_sides(
+    h: f64,
+    contacts: &[Contact],
+    conflicts: &BTreeMap<Other, Pass>,
+    own: &Kinematics,
+    p: &Params,
+) -> bool {
+    contacts.iter().all(|c| match conflicts.get(&c.other) {
+        Some(&pass) if pass != Pass::Either && passes_as(c, pass, own.psi, own.v, p) => passes_as(c, pass, h, own.v, p),
+        _ => true,
+    })
+}
+
+/// The only contact is a cooperative partner with a latched pass side.
+fn lone_partner(contacts: &[Contact], conflicts: &BTreeMap<Other, Pass>) -> bool {
+    match contacts {
+        [c] => c.cooperative && matches!(conflicts.get(&c.other), Some(Pass::Port | Pass::Starboard)),
+        _ => false,
+    }
+}
+
+/// The heading of `pool` that replaces `start` (heading, flown margin): none
+/// unless the pool's best flown margin beats `start`'s by [`RESCUE_MARGIN`];
+/// then, of the headings clear as flown (or, if none, within the margin of the
+/// best), the nearest to `start`: the least departure from the law's choice.
+/// Every test is even under a mirror image; an exact tie goes to the first in
+/// fan order (the right).
+fn best_as_flown(start: (f64, f64), pool: &[f64], contacts: &[Contact], own: &Kinematics, p: &Params) -> (f64, f64) {
+    let scored: Vec<(f64, f64)> = pool.iter().map(|&h| (h, flown_margin(h, contacts, own, p))).collect();
+    let top = scored.iter().map(|s| s.1).fold(f64::NEG_INFINITY, f64::max);
+    if top <= start.1 + RESCUE_MARGIN {
+        return start;
+    }
+    let floor = (top - RESCUE_MARGIN).min(0.0);
+    let turn = |h: f64| wrap_angle(h - start.0).abs();
+    let mut best = start;
+    let mut found = false;
+    for &(h, m) in &scored {
+        if m >= floor && (!found || turn(h) < turn(best.0)) {
+            best = (h, m);
+            found = true;
+        }
+    }
+    best
+}
+
 /// Deadlock: nothing reachable is clear. Fly the least bad heading, the one
 /// whose flown margin ([`flown_margin`]) is largest, on the side already taken (right if
 /// none) unless the other side's best is better by [`DEADLOCK_SIDE_MARGIN`];
@@ -465,12 +574,24 @@ impl Policy for ConePolicy {
         let conflicts = &memory.cone.conflicts;
         if admissible(unconstrained, &contacts, conflicts, s.own.v, p) {
             memory.cone.side = None;
-            return Decision { command: Command { omega: mission_omega(s), v: p.speed }, mode: Mode::Safe, events };
+            if conflicts.is_empty() {
+                return Decision { command: Command { omega: mission_omega(s), v: p.speed }, mode: Mode::Safe, events };
+            }
+            // A pair held by the exit margin: the mission's heading, rescued if short as
+            // flown; a deviation from here is fresh (no side kept).
+            let h = rescue(unconstrained, &cands, &contacts, conflicts, &s.own, p);
+            return Decision {
+                command: Command { omega: steer_to(h, s.own.psi, p), v: p.speed },
+                mode: Mode::Danger,
+                events,
+            };
         }
         let allowed = admissible_candidates(&cands, &contacts, conflicts, s.own.v, p);
         let omega = match pick(&allowed, bearing, memory.cone.side, &contacts, &s.own, p) {
             Some((_, heading)) => {
                 memory.cone.side = Some(side_of(heading, bearing));
+                // The side kept in memory is the pick's; the rescue overrides one tick at a time.
+                let heading = rescue(heading, &cands, &contacts, conflicts, &s.own, p);
                 steer_to(heading, s.own.psi, p)
             }
             None => {
@@ -567,10 +688,10 @@ mod tests {
 
     #[test]
     fn chosen_heading_is_clear_and_nearest_the_bearing() {
-        let p = Params::default();
+        let p = Params { policy: PolicyName::Cone, ..Params::default() };
         let me = kin(0.0, 0.0, 0.0);
         // Head-on with a 0.6 m offset: the needed right turn (~0.45 rad) is
-        // below the saturation of K_psi = 10, so omega reveals the chosen heading.
+        // below the saturation of K_psi = 10.
         let other = kin(2.8, 0.6, PI);
         let mut m = Memory::default();
         let d = decide(me, Vec2::new(10.0, 0.0), &[(1, other)], &mut m);
@@ -578,18 +699,25 @@ mod tests {
         let c = contact(1, &me, &other, true);
         let pass = m.cone.conflicts[&Other::Vehicle(1)];
         let admissible = |h: f64| clear_for(&c, h, 5.0, &p) && passes_as(&c, pass, h, 5.0, &p);
-        // Unsaturated: recover the chosen heading from omega; it is admissible,
-        // and every candidate nearer the bearing is not.
-        assert!(d.command.omega < 0.0 && d.command.omega.abs() < p.omega_max, "{d:?}");
-        {
-            let chosen = d.command.omega / p.k_heading;
-            assert!(admissible(chosen));
-            for h in candidates(0.0, 0.0, &p) {
-                if cost(h, 0.0) < cost(chosen, 0.0) - 1e-12 {
-                    assert!(!admissible(h), "{h} is admissible and nearer than {chosen}");
-                }
+        // The pick is admissible, and every candidate nearer the bearing is not.
+        let n = [Neighbour::current(1, other, true)];
+        let s = Situation { id: 0, own: me, target: Vec2::new(10.0, 0.0), neighbours: &n, obstacles: &[], params: &p };
+        let cs = cone_contacts(&s);
+        let fan = candidates(0.0, 0.0, &p);
+        let allowed = admissible_candidates(&fan, &cs, &m.cone.conflicts, 5.0, &p);
+        let (_, chosen) = pick(&allowed, 0.0, None, &cs, &me, &p).unwrap();
+        assert!(admissible(chosen));
+        for &h in &fan {
+            if cost(h, 0.0) < cost(chosen, 0.0) - 1e-12 {
+                assert!(!admissible(h), "{h} is admissible and nearer than {chosen}");
             }
         }
+        // Flown, the pick is short (the heading lags): the rescue turns further
+        // right, still passing port, and that is what the law flies.
+        assert!(flown_margin(chosen, &cs, &me, &p) < 0.0);
+        let flown = rescue(chosen, &fan, &cs, &m.cone.conflicts, &me, &p);
+        assert!(flown < chosen && passes_as(&c, pass, flown, 5.0, &p), "{flown} {chosen}");
+        assert_eq!(d.command.omega, steer_to(flown, 0.0, &p));
         assert!(d.command.omega.abs() <= p.omega_max);
     }
 
@@ -655,5 +783,79 @@ mod tests {
         let d = policy_for(PolicyName::Cone).decide(&s, &mut m);
         assert_eq!(d.mode, Mode::Danger);
         assert_eq!(m.cone.side, Some(expected), "{mr} {ml} {d:?}");
+    }
+
+    #[test]
+    fn a_partners_pass_side_binds_the_rescue_until_it_is_broken() {
+        let p = Params::default();
+        let me = kin(0.0, 0.0, 0.0);
+        let port = BTreeMap::from([(Other::Vehicle(1), Pass::Port)]);
+        // Head-on, offset to the left: passing port now. A left turn that would
+        // cross over to starboard is refused, a right turn kept.
+        let c = contact(1, &me, &kin(3.0, 0.5, PI), true);
+        assert!(passes_as(&c, Pass::Port, 0.0, 5.0, &p));
+        assert!(!keeps_partner_sides(0.5, &[c], &port, &me, &p));
+        assert!(keeps_partner_sides(-0.3, &[c], &port, &me, &p));
+        // Offset to the right, latched port but passing starboard at the present
+        // heading: the side is already broken and binds nothing.
+        let c = contact(1, &me, &kin(3.0, -0.5, PI), true);
+        assert!(!passes_as(&c, Pass::Port, 0.0, 5.0, &p));
+        assert!(candidates(0.0, 0.0, &p).iter().all(|&h| keeps_partner_sides(h, &[c], &port, &me, &p)));
+        // A lone latched partner is one; with a second contact, or unlatched, it is not.
+        assert!(lone_partner(&[c], &port));
+        assert!(!lone_partner(&[c, c], &port));
+        assert!(!lone_partner(&[c], &BTreeMap::new()));
+    }
+
+    #[test]
+    fn the_rescue_turns_least_to_a_heading_clear_as_flown_and_mirrors() {
+        let p = Params::default();
+        let me = kin(0.0, 0.0, 0.0);
+        let still = |y: f64| contact(1000, &me, &Kinematics { x: 2.0, y, psi: 0.0, v: 0.0 }, false);
+        let fan = candidates(0.0, 0.0, &p);
+        let c = still(0.3);
+        let m0 = flown_margin(0.0, &[c], &me, &p);
+        assert!(m0 < 0.0, "{m0}");
+        let (h, m) = best_as_flown((0.0, m0), &fan, &[c], &me, &p);
+        let top = fan.iter().map(|&g| flown_margin(g, &[c], &me, &p)).fold(f64::NEG_INFINITY, f64::max);
+        let floor = (top - RESCUE_MARGIN).min(0.0);
+        assert!(m >= floor && m > m0 + RESCUE_MARGIN, "{h} {m} {top}");
+        // No heading at least as good as the floor turns less.
+        for &g in &fan {
+            if flown_margin(g, &[c], &me, &p) >= floor {
+                assert!(g.abs() >= h.abs(), "{g} turns less than {h}");
+            }
+        }
+        // The mirror image of the case gives the mirror image of the heading.
+        let (hm, mm) = best_as_flown((0.0, m0), &fan, &[still(-0.3)], &me, &p);
+        assert!((hm + h).abs() < 1e-12 && (mm - m).abs() < 1e-12, "{hm} {h}");
+        // A start within the margin of the best is kept.
+        let (h2, _) = best_as_flown((h, m), &fan, &[c], &me, &p);
+        assert_eq!(h2, h);
+    }
+
+    #[test]
+    fn a_pair_leaves_its_conflict_only_clear_by_the_exit_margin() {
+        // Opposite tracks 1.25 m apart, passing port: the mission's heading is
+        // clear of the 1.2 m separation, but not by the exit margin.
+        let held = |y: f64| {
+            let mut m = Memory::default();
+            m.cone.conflicts.insert(Other::Vehicle(1), Pass::Port);
+            m.cone.side = Some(Side::Right);
+            let d = decide(kin(0.0, 0.0, 0.0), Vec2::new(10.0, 0.0), &[(1, kin(2.5, y, PI))], &mut m);
+            (d, m)
+        };
+        let (d, m) = held(1.25);
+        assert_eq!(d.mode, Mode::Danger);
+        assert!(d.events.is_empty(), "{d:?}");
+        assert_eq!(m.cone.conflicts.get(&Other::Vehicle(1)), Some(&Pass::Port));
+        // The mission's heading flies (clear as flown), and a later deviation is fresh.
+        assert_eq!(d.command.omega, 0.0);
+        assert_eq!(m.cone.side, None);
+        // Clear by more than the margin: the pair leaves, the mission law flies.
+        let (d, m) = held(1.35);
+        assert_eq!(d.mode, Mode::Safe);
+        assert!(matches!(d.events[..], [PairEvent { kind: PairEventKind::ExitDanger { .. }, .. }]), "{d:?}");
+        assert!(m.cone.conflicts.is_empty());
     }
 }
