@@ -25,6 +25,9 @@ use uavca_common::virtual_fleet::fly_in_process;
 use uavca_common::wire::{encode, Message};
 use uavca_common::Scenario;
 
+/// How many times each lockstep run and its floor are measured (the best kept).
+pub const REPEATS: usize = 2;
+
 /// What `bench` measures: the full set, or `--quick` (under 2 minutes, for CI).
 #[derive(Debug, Clone)]
 pub struct Plan {
@@ -218,26 +221,27 @@ fn lockstep(plan: &Plan, agent_bin: &Path, scratch: &Path) -> Result<Vec<Lockste
             let sets: Vec<String> = if merged { vec!["link.delay=0.01".into()] } else { vec![] };
             let scenario = circle_of(n, plan.lockstep_ticks, 0.01, &sets)?;
             let tag = format!("n{n}{}", if merged { "m" } else { "t" });
-            let s = fly_agents(&scenario, agent_bin, &scratch.join(&tag), &tag)?;
-            let states_per_picture = s.link.counts.delivered as f64 / (s.ticks.max(1) * u64::from(n)) as f64;
-            let rounds = tick_rounds(states_per_picture.round() as usize, merged);
-            let floor = floor_rate(&FloorSpec {
-                agent_bin,
-                clients: n,
-                rounds: rounds.clone(),
-                warmup_ticks: 20,
-                ticks: s.ticks,
-                security: &security,
-            })?;
-            let row = LockstepRow {
-                agents: n,
-                merged,
-                ticks: s.ticks,
-                states_per_picture,
-                rounds,
-                run_rate: s.ticks as f64 / s.wall_seconds,
-                floor_rate: floor,
-            };
+            // Run and floor in turn, each `REPEATS` times, the best of each
+            // kept: on a shared machine the best is the least disturbed.
+            let (mut run_rate, mut floor, mut flown) = (0.0_f64, 0.0_f64, None);
+            for k in 0..REPEATS {
+                let tag = format!("{tag}r{k}");
+                let s = fly_agents(&scenario, agent_bin, &scratch.join(&tag), &tag)?;
+                run_rate = run_rate.max(s.ticks as f64 / s.wall_seconds);
+                let spp = s.link.counts.delivered as f64 / (s.ticks.max(1) * u64::from(n)) as f64;
+                let rounds = tick_rounds(spp.round() as usize, merged);
+                floor = floor.max(floor_rate(&FloorSpec {
+                    agent_bin,
+                    clients: n,
+                    rounds: rounds.clone(),
+                    warmup_ticks: 20,
+                    ticks: s.ticks,
+                    security: &security,
+                })?);
+                flown = Some((s.ticks, spp, rounds));
+            }
+            let Some((ticks, states_per_picture, rounds)) = flown else { continue };
+            let row = LockstepRow { agents: n, merged, ticks, states_per_picture, rounds, run_rate, floor_rate: floor };
             eprintln!(
                 "bench: lockstep {n} agents, {}: {:.0} ticks/s, floor {:.0} ({:.2}×)",
                 if merged { "merged" } else { "two-phase" },

@@ -33,6 +33,11 @@ pub fn render(r: &BenchResults) -> Result<(String, Vec<String>)> {
          sent one message per client per round of the byte size the run's messages have (with the run's mean neighbour states per picture) \
          and answering each with one of the size of the run's answer; nothing else.\n"
     )?;
+    writeln!(
+        md,
+        "Each run and its floor were measured {} times, in turn; the table keeps the best of each.\n",
+        crate::perf::REPEATS
+    )?;
     writeln!(md, "| agents | tick | ticks | states per picture | bytes out / back per round | run ticks/s | floor ticks/s | run / floor |")?;
     writeln!(md, "| ---: | --- | ---: | ---: | --- | ---: | ---: | ---: |")?;
     for row in &r.lockstep {
@@ -117,10 +122,11 @@ pub fn render(r: &BenchResults) -> Result<(String, Vec<String>)> {
             &mut md,
             low.ratio() >= Checks::MIN_FLOOR_RATIO,
             format!(
-                "lockstep at least {:.2}× its floor at every size (lowest {:.2}×, {} agents {})",
+                "lockstep at least {:.2}× its floor at every size (lowest {:.2}×, {} agent{} {})",
                 Checks::MIN_FLOOR_RATIO,
                 low.ratio(),
                 low.agents,
+                if low.agents == 1 { "" } else { "s" },
                 if low.merged { "merged" } else { "two-phase" }
             ),
         )?;
