@@ -52,7 +52,8 @@ fn fetch_manifest(session: &Session, cfg: &AgentConfig, deadline: Instant) -> Re
         }
         let replies = session
             .get(selector.as_str())
-            .timeout(remaining.min(Duration::from_secs(1)))
+            // Long enough for a world busy admitting a swarm; the loop asks again anyway.
+            .timeout(remaining.min(Duration::from_secs(3)))
             .wait()
             .map_err(|e| AgentError::Query { key: selector.clone(), reason: e.to_string() })?;
         let mut found = Vec::new();

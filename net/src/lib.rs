@@ -53,6 +53,12 @@ mod inflow;
 pub use config::{client_config, is_loopback, router_config, SessionOptions, TlsFiles, Who, DEFAULT_LEASE};
 pub use inflow::{inflow, Inflow, Outflow, Refused, MAX_PAYLOAD, QUEUE_BYTES};
 
+/// The log filter of both binaries when `RUST_LOG` is not set: warnings,
+/// except zenoh's per-query timeout notices, which a swarm of agents asking
+/// for the manifest at once on a loaded machine produces by the hundred while
+/// every agent simply asks again.
+pub const DEFAULT_LOG_FILTER: &str = "warn,zenoh::net::routing::dispatcher::queries=error";
+
 /// Opens a session, giving up after `wait` with a message naming `what`.
 /// (`open` blocks while a client retries its router, so it runs on its own thread.)
 pub fn open_within(config: Config, wait: Duration, what: &str) -> Result<Session> {
