@@ -477,23 +477,25 @@ fn partition(tag: u32, link: &str) {
     // What the others made of vehicle 3 while it was cut off (sim time of the
     // held gap, plus the 0.5 s `stale_after` it takes to forget it).
     let (from, to) = (first as f64 * dt, last as f64 * dt + 0.6);
-    let views: Vec<Roster> = (0..8)
+    let views: BTreeMap<usize, Roster> = (0..8)
         .filter(|&id| id != 3)
         .map(|id| {
             let (forgot, again) = roster_of(&logs[id], 3);
             let inside = |t: &f64| (from..=to).contains(t);
-            (forgot.into_iter().filter(|(t, _)| inside(t)).collect(), again.into_iter().filter(|t| inside(t)).collect())
+            let view =
+                (forgot.into_iter().filter(|(t, _)| inside(t)).collect(), again.into_iter().filter(inside).collect());
+            (id, view)
         })
         .collect();
-    let forgot: Vec<(f64, f64)> = views.iter().flat_map(|(f, _)| f.iter().copied()).collect();
+    let forgot: Vec<(f64, f64)> = views.values().flat_map(|(f, _)| f.iter().copied()).collect();
     eprintln!(
         "RESULT {link}: over sim time {from:.2}..{to:.2} s, {} of 7 neighbours forgot vehicle 3 ((t, silent) = {forgot:?} s) and {} heard it again",
-        views.iter().filter(|(f, _)| !f.is_empty()).count(),
-        views.iter().filter(|(f, a)| !f.is_empty() && a.last() > f.last().map(|x| &x.0)).count(),
+        views.values().filter(|(f, _)| !f.is_empty()).count(),
+        views.values().filter(|(f, a)| !f.is_empty() && a.last() > f.last().map(|x| &x.0)).count(),
     );
     if link == "direct" {
-        for (i, (forgot, again)) in views.iter().enumerate() {
-            let log = &logs[i + (i >= 3) as usize];
+        for (&id, (forgot, again)) in &views {
+            let log = &logs[id];
             // Forgotten once or more (the agent's backlog of old truths after the
             // cut may flicker it once more), and in the end heard again.
             assert!(!forgot.is_empty(), "a neighbour forgets the cut-off vehicle:\n{log}");
@@ -512,12 +514,8 @@ fn partition(tag: u32, link: &str) {
         eprintln!("RESULT relay: vehicles within R_d of vehicle 3 all through the cut: {near:?}");
         assert!(!near.is_empty(), "the test needs a neighbour that stays close");
         for &j in &near {
-            let i = (j - (j > 3) as u32) as usize;
-            assert!(
-                views[i].0.is_empty(),
-                "relay: vehicle {j} kept vehicle 3 in range, yet forgot it: {:?}",
-                views[i].0
-            );
+            let forgot = &views[&(j as usize)].0;
+            assert!(forgot.is_empty(), "relay: vehicle {j} kept vehicle 3 in range, yet forgot it: {forgot:?}");
         }
     }
     assert!(left.is_empty(), "a 1 s cut must not end the agent's session (lease 2 s): left at {left:?}");

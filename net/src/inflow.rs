@@ -95,6 +95,11 @@ impl Inflow {
         }
     }
 
+    /// Has the loop's end gone (nobody will read what is sent)?
+    pub fn is_closed(&self) -> bool {
+        self.tx.is_disconnected()
+    }
+
     /// Presence and interrupts are never refused: they cost nothing to hold,
     /// and a loop must not miss one.
     pub fn control(&self, inbound: Inbound) {

@@ -146,7 +146,11 @@ static INTERRUPT_HANDLER: std::sync::OnceLock<std::result::Result<(), String>> =
 /// Routes SIGINT/SIGTERM into a loop's channel, so every wait ends on it.
 /// The process-wide handler is installed once; each call adds a channel.
 pub fn interrupt_into(tx: &Inflow) -> Result<()> {
-    INTERRUPT_TARGETS.lock().map_err(|_| NetError::Interrupt("interrupt targets poisoned".into()))?.push(tx.clone());
+    let mut targets = INTERRUPT_TARGETS.lock().map_err(|_| NetError::Interrupt("interrupt targets poisoned".into()))?;
+    // A process that opens many sessions in turn (the bench) keeps only the live loops.
+    targets.retain(|t| !t.is_closed());
+    targets.push(tx.clone());
+    drop(targets);
     INTERRUPT_HANDLER
         .get_or_init(|| {
             ctrlc::set_handler(|| {

@@ -173,7 +173,7 @@ fn circle_of(n: u32, ticks: u64, dt: f64, sets: &[String]) -> Result<Scenario> {
         params: Default::default(),
     };
     let base = circle(&spec).with_context(|| format!("generating a circle of {n}"))?;
-    Ok(Scenario::parse(&base.to_toml(), sets).with_context(|| format!("overriding {sets:?}"))?.0)
+    base.with(sets).with_context(|| format!("overriding {sets:?}"))
 }
 
 /// Flies `scenario` with one agent process per vehicle on a fresh loopback port.
