@@ -467,6 +467,60 @@ fn cone_has_no_attributable_loss_through_the_delay_budget() {
     eprintln!("RESULT cone through the budget {delays:?}: worst min separation {worst:.4}");
 }
 
+/// The policy suite's crossings: each vehicle 5 m from the crossing point
+/// (the 30-degree pair starts 2.6 m apart, inside `R_d`), 4 s.
+fn suite_crossing(theta_deg: f64) -> Scenario {
+    let (c, sn) = (5.0 * theta_deg.to_radians().cos(), 5.0 * theta_deg.to_radians().sin());
+    scenario(
+        &format!("suite-crossing-{theta_deg}"),
+        "cone",
+        4.0,
+        &[(0, [-5.0, 0.0], [5.0, 0.0]), (1, [-c, -sn], [c, sn])],
+        &[],
+    )
+}
+
+#[test]
+fn cone_does_not_chatter_beyond_the_delay_budget() {
+    // Beyond the budget separation may be lost, but the law must not flap.
+    // Before the turn-back guard (docs/MODEL.md §9) the suite's 30-degree
+    // crossing switched mode 13 times per encounter at 0.1 s, and the crossings
+    // below up to 28 times per vehicle: a limit cycle of period about twice the
+    // delay. Each case at 0.08 and 0.1 s, with and without compensation, and
+    // the most mode switches any vehicle of it may make.
+    let mut cases: Vec<(String, Scenario, u32)> =
+        [30.0, 60.0, 90.0].iter().map(|&a| (format!("suite-crossing-{a}"), suite_crossing(a), 4)).collect();
+    for a in [30.0, 60.0, 90.0, 120.0, 150.0, 180.0] {
+        // From 1.5 R_d on the 30-degree crossing the pair still cycles: each
+        // deviation carries it beyond R_d, where it is forgotten, and the
+        // mission brings it back (8 switches per vehicle at 0.1 s, 28 before).
+        let bound = if a == 30.0 { 8 } else { 4 };
+        cases.push((
+            format!("crossing-{a}"),
+            scenario(&format!("crossing-{a}"), "cone", 6.0, &crossing(a), &[]),
+            bound,
+        ));
+    }
+    for (name, s, bound) in &cases {
+        let mut worst = 0;
+        for delay in [0.08, 0.1] {
+            for compensate in [false, true] {
+                let o = [format!("link.delay={delay}"), format!("params.compensate={compensate}")];
+                let f = fly(&s.with(&o).unwrap());
+                for (id, v) in &f.core.metrics().vehicles {
+                    worst = worst.max(v.mode_switches);
+                    assert!(
+                        v.mode_switches <= *bound,
+                        "{name} delay {delay} compensate {compensate}: vehicle {id} switched {} times (at most {bound})",
+                        v.mode_switches
+                    );
+                }
+            }
+        }
+        eprintln!("RESULT cone {name} at 0.08 and 0.1 s: at most {worst} mode switches per vehicle (bound {bound})");
+    }
+}
+
 #[test]
 fn cone_has_no_attributable_loss_on_the_random_cases_it_used_to_lose() {
     use uavca_common::classify::{attributable_los, classify};

@@ -109,9 +109,19 @@ pub enum Pass {
 pub struct ConeMemory {
     /// The side of the current deviation; `None` while the mission law flies.
     pub side: Option<Side>,
-    /// Pairs in conflict and the pass side latched when the conflict began
+    /// Pairs in conflict, each with what was latched when its conflict began
     /// (like (23)'s maneuver, latched at entry); a pair leaves when it diverges.
-    pub conflicts: BTreeMap<Other, Pass>,
+    pub conflicts: BTreeMap<Other, Conflict>,
+}
+
+/// A pair in conflict, as latched when the conflict began.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Conflict {
+    /// The side on which the pair passes.
+    pub pass: Pass,
+    /// The other party's velocity at entry: what a cooperative partner flies
+    /// again if it turns back before the conflict is over ([`with_turned_back`]).
+    pub entry_v: Vec2,
 }
 
 /// The separation the law keeps from a contact: `R_s + cone_margin` (+ an
@@ -178,6 +188,54 @@ fn clear_by(c: &Contact, heading: f64, speed: f64, widen: f64, p: &Params) -> bo
 /// admissible for a tick, the mission law turns back, and the pair re-enters
 /// (the mode flaps safe / danger under delay).
 const EXIT_MARGIN: f64 = 0.1;
+
+/// Contact `c` of a pair in conflict as the law counts on it before it turns
+/// back: a cooperative partner's velocity taken between its velocity at the
+/// pair's entry ([`Conflict::entry_v`]) and its velocity now, so only part of
+/// the partner's deviation is credited, the less the older its state.
+///
+/// Why: each vehicle of a pair sees the other's deviation a delay late. If
+/// both take the whole deviation as lasting, both turn back together, meet
+/// again a delay later and deviate again: a limit cycle of period about twice
+/// the delay (the 30-degree crossing chattered so at 0.1 s, 13 mode switches
+/// per encounter). The credit is whole up to [`CREDIT_ONSET`] heading-law time
+/// constants `1 / K_psi` of age, where the heading's own lag still damps the
+/// loop, and falls to [`MIN_CREDIT`] at one time constant.
+fn credited(c: &Contact, held: &Conflict, p: &Params) -> Contact {
+    let lateness = ((c.age * p.k_heading - CREDIT_ONSET) / (1.0 - CREDIT_ONSET)).clamp(0.0, 1.0);
+    let credit = 1.0 - (1.0 - MIN_CREDIT) * lateness;
+    let (now, then) = (c.v.norm(), held.entry_v.norm());
+    if !c.cooperative || credit >= 1.0 || now == 0.0 || then == 0.0 {
+        return *c;
+    }
+    let mid = c.v / now * credit + held.entry_v / then * (1.0 - credit);
+    if mid.norm() < 1e-9 {
+        return *c;
+    }
+    Contact { v: mid * (now / mid.norm()), ..*c }
+}
+
+/// The age, in heading-law time constants, below which [`credited`] counts
+/// the whole of a partner's deviation. Measured on the policy suite: at ages
+/// up to 0.06 s (0.6 time constants) `cone` chatters nowhere (at most 3.3
+/// switches per encounter) and the full credit keeps every attributable case.
+const CREDIT_ONSET: f64 = 0.6;
+
+/// The share of a partner's deviation [`credited`] counts on at the oldest.
+const MIN_CREDIT: f64 = 0.5;
+
+/// The turn-back guard: while exactly one pair is in conflict, a heading
+/// nearer the bearing than the present one (turning back) must also be clear
+/// of the partner as [`credited`]. Only turning back is guarded, so the law
+/// never deviates further than without the guard; and only for a lone pair,
+/// since with more parties in conflict turning back may be the way out of
+/// the third.
+fn turn_back_allowed(h: f64, psi: f64, bearing: f64, credited: Option<&[Contact]>, p: &Params, speed: f64) -> bool {
+    match credited {
+        Some(credited) if cost(h, bearing) < cost(psi, bearing) => credited.iter().all(|c| clear_for(c, h, speed, p)),
+        _ => true,
+    }
+}
 
 /// `L x W` for the relative velocity `w`: negative when the pair passes port to port.
 fn pass_cross(c: &Contact, w: Vec2) -> f64 {
@@ -266,7 +324,7 @@ fn nearest(it: impl Iterator<Item = f64>, bearing: f64) -> Option<f64> {
 /// that heading is admissible against it (clear by [`EXIT_MARGIN`] more than
 /// the separation, and on its side), or when it is lost.
 fn update_conflicts(
-    conflicts: &mut BTreeMap<Other, Pass>,
+    conflicts: &mut BTreeMap<Other, Conflict>,
     contacts: &[Contact],
     mission: f64,
     own: &Kinematics,
@@ -280,14 +338,17 @@ fn update_conflicts(
     for c in contacts {
         let w = own_v - c.v;
         match old.get(&c.other) {
-            Some(&pass) if clear_by(c, mission, speed, EXIT_MARGIN, p) && passes_as(c, pass, mission, speed, p) => {
+            Some(&held)
+                if clear_by(&credited(c, &held, p), mission, speed, EXIT_MARGIN, p)
+                    && passes_as(&credited(c, &held, p), held.pass, mission, speed, p) =>
+            {
                 events.push(PairEvent { other: c.other, kind: PairEventKind::ExitDanger { distance: c.d } })
             }
-            Some(&pass) => {
-                conflicts.insert(c.other, pass);
+            Some(&held) => {
+                conflicts.insert(c.other, held);
             }
             None if !clear_for(c, mission, speed, p) => {
-                conflicts.insert(c.other, latch_pass(c, w, p));
+                conflicts.insert(c.other, Conflict { pass: latch_pass(c, w, p), entry_v: c.v });
                 events.push(PairEvent {
                     other: c.other,
                     kind: PairEventKind::EnterDanger { distance: c.d, close: c.d < close_limit },
@@ -300,11 +361,11 @@ fn update_conflicts(
 }
 
 /// Step 3: heading `h` is clear of every contact, and on the latched side of every pair in conflict.
-fn admissible(h: f64, contacts: &[Contact], conflicts: &BTreeMap<Other, Pass>, speed: f64, p: &Params) -> bool {
+fn admissible(h: f64, contacts: &[Contact], conflicts: &BTreeMap<Other, Conflict>, speed: f64, p: &Params) -> bool {
     contacts.iter().all(|c| {
         clear_for(c, h, speed, p)
             && match conflicts.get(&c.other) {
-                Some(&pass) => passes_as(c, pass, h, speed, p),
+                Some(held) => passes_as(c, held.pass, h, speed, p),
                 None => true,
             }
     })
@@ -315,7 +376,7 @@ fn admissible(h: f64, contacts: &[Contact], conflicts: &BTreeMap<Other, Pass>, s
 fn admissible_candidates(
     cands: &[f64],
     contacts: &[Contact],
-    conflicts: &BTreeMap<Other, Pass>,
+    conflicts: &BTreeMap<Other, Conflict>,
     speed: f64,
     p: &Params,
 ) -> Vec<f64> {
@@ -453,7 +514,7 @@ fn rescue(
     chosen: f64,
     cands: &[f64],
     contacts: &[Contact],
-    conflicts: &BTreeMap<Other, Pass>,
+    conflicts: &BTreeMap<Other, Conflict>,
     own: &Kinematics,
     p: &Params,
 ) -> f64 {
@@ -477,20 +538,22 @@ fn rescue(
 fn keeps_partner_sides(
     h: f64,
     contacts: &[Contact],
-    conflicts: &BTreeMap<Other, Pass>,
+    conflicts: &BTreeMap<Other, Conflict>,
     own: &Kinematics,
     p: &Params,
 ) -> bool {
-    contacts.iter().all(|c| match conflicts.get(&c.other) {
-        Some(&pass) if pass != Pass::Either && passes_as(c, pass, own.psi, own.v, p) => passes_as(c, pass, h, own.v, p),
+    contacts.iter().all(|c| match conflicts.get(&c.other).map(|held| held.pass) {
+        Some(pass) if pass != Pass::Either && passes_as(c, pass, own.psi, own.v, p) => passes_as(c, pass, h, own.v, p),
         _ => true,
     })
 }
 
 /// The only contact is a cooperative partner with a latched pass side.
-fn lone_partner(contacts: &[Contact], conflicts: &BTreeMap<Other, Pass>) -> bool {
+fn lone_partner(contacts: &[Contact], conflicts: &BTreeMap<Other, Conflict>) -> bool {
     match contacts {
-        [c] => c.cooperative && matches!(conflicts.get(&c.other), Some(Pass::Port | Pass::Starboard)),
+        [c] => {
+            c.cooperative && matches!(conflicts.get(&c.other).map(|held| held.pass), Some(Pass::Port | Pass::Starboard))
+        }
         _ => false,
     }
 }
@@ -572,7 +635,13 @@ impl Policy for ConePolicy {
         let unconstrained = nearest(cands.iter().copied(), bearing).expect("the fan is never empty");
         let events = update_conflicts(&mut memory.cone.conflicts, &contacts, unconstrained, &s.own, p);
         let conflicts = &memory.cone.conflicts;
-        if admissible(unconstrained, &contacts, conflicts, s.own.v, p) {
+        // The turn-back guard (on a lone pair in conflict): the partner as credited.
+        let credited_partner: Option<Vec<Contact>> = (conflicts.len() == 1).then(|| {
+            contacts.iter().map(|c| conflicts.get(&c.other).map_or(*c, |held| credited(c, held, p))).collect()
+        });
+        let turn_back_ok = |h: f64| turn_back_allowed(h, s.own.psi, bearing, credited_partner.as_deref(), p, s.own.v);
+        let guarded: Vec<f64> = cands.iter().copied().filter(|&h| turn_back_ok(h)).collect();
+        if admissible(unconstrained, &contacts, conflicts, s.own.v, p) && turn_back_ok(unconstrained) {
             memory.cone.side = None;
             if conflicts.is_empty() {
                 return Decision { command: Command { omega: mission_omega(s), v: p.speed }, mode: Mode::Safe, events };
@@ -586,7 +655,7 @@ impl Policy for ConePolicy {
                 events,
             };
         }
-        let allowed = admissible_candidates(&cands, &contacts, conflicts, s.own.v, p);
+        let allowed = admissible_candidates(&guarded, &contacts, conflicts, s.own.v, p);
         let omega = match pick(&allowed, bearing, memory.cone.side, &contacts, &s.own, p) {
             Some((_, heading)) => {
                 memory.cone.side = Some(side_of(heading, bearing));
@@ -632,6 +701,7 @@ mod tests {
             radius: 0.0,
             cooperative,
             uncertainty: 0.0,
+            age: 0.0,
         }
     }
 
@@ -671,7 +741,7 @@ mod tests {
             d.events[..],
             [PairEvent { other: Other::Vehicle(1), kind: PairEventKind::EnterDanger { .. } }]
         ));
-        assert_eq!(m.cone.conflicts.get(&Other::Vehicle(1)), Some(&Pass::Port));
+        assert_eq!(m.cone.conflicts.get(&Other::Vehicle(1)).map(|held| held.pass), Some(Pass::Port));
         // A neighbour slightly right of the track is still passed port to port
         // (the rules of the air), from memory or afresh.
         let d = decide(kin(0.0, 0.0, 0.0), Vec2::new(10.0, 0.0), &[(1, kin(2.9, -0.05, PI))], &mut m);
@@ -683,7 +753,7 @@ mod tests {
         let mut m = Memory::default();
         let d = decide(kin(0.0, 0.0, 0.0), Vec2::new(10.0, 0.0), &[(1, kin(2.8, -0.8, PI))], &mut m);
         assert!(d.command.omega > 0.0, "{d:?} {m:?}");
-        assert_eq!(m.cone.conflicts.get(&Other::Vehicle(1)), Some(&Pass::Starboard));
+        assert_eq!(m.cone.conflicts.get(&Other::Vehicle(1)).map(|held| held.pass), Some(Pass::Starboard));
     }
 
     #[test]
@@ -697,7 +767,7 @@ mod tests {
         let d = decide(me, Vec2::new(10.0, 0.0), &[(1, other)], &mut m);
         assert_eq!(d.mode, Mode::Danger);
         let c = contact(1, &me, &other, true);
-        let pass = m.cone.conflicts[&Other::Vehicle(1)];
+        let pass = m.cone.conflicts[&Other::Vehicle(1)].pass;
         let admissible = |h: f64| clear_for(&c, h, 5.0, &p) && passes_as(&c, pass, h, 5.0, &p);
         // The pick is admissible, and every candidate nearer the bearing is not.
         let n = [Neighbour::current(1, other, true)];
@@ -789,7 +859,7 @@ mod tests {
     fn a_partners_pass_side_binds_the_rescue_until_it_is_broken() {
         let p = Params::default();
         let me = kin(0.0, 0.0, 0.0);
-        let port = BTreeMap::from([(Other::Vehicle(1), Pass::Port)]);
+        let port = BTreeMap::from([(Other::Vehicle(1), Conflict { pass: Pass::Port, entry_v: Vec2::new(-5.0, 0.0) })]);
         // Head-on, offset to the left: passing port now. A left turn that would
         // cross over to starboard is refused, a right turn kept.
         let c = contact(1, &me, &kin(3.0, 0.5, PI), true);
@@ -835,12 +905,40 @@ mod tests {
     }
 
     #[test]
+    fn an_old_partner_state_is_credited_half_and_guards_the_turn_back() {
+        let p = Params::default();
+        let me = kin(0.0, 0.0, 0.3);
+        // Head-on at entry; since then the partner turned 1 rad (to its right): the
+        // mission's heading 0 is clear of it as it now flies, by Theorem 1's test.
+        let held = Conflict { pass: Pass::Port, entry_v: kin(3.0, 0.0, PI).velocity() };
+        let aged = |age: f64| Contact { age, ..contact(1, &me, &kin(3.0, 0.0, PI + 1.0), true) };
+        assert!(clear_for(&aged(0.1), 0.0, 5.0, &p));
+        // Young states are credited whole (up to 0.6 time constants of the heading law).
+        assert_eq!(credited(&aged(0.05), &held, &p).v, aged(0.05).v);
+        // At one time constant, half: the velocity halfway between entry and now.
+        let half = credited(&aged(0.1), &held, &p);
+        assert!((half.v.y.atan2(half.v.x) - wrap_angle(PI + 0.5)).abs() < 1e-12, "{:?}", half.v);
+        assert!((half.v.norm() - 5.0).abs() < 1e-12);
+        assert!(!clear_for(&half, 0.0, 5.0, &p));
+        // So turning back to 0 from 0.3 is refused against the half-credited partner;
+        // deviating further, or turning back against a young state, is not.
+        assert!(!turn_back_allowed(0.0, me.psi, 0.0, Some(&[half]), &p, 5.0));
+        assert!(turn_back_allowed(0.4, me.psi, 0.0, Some(&[half]), &p, 5.0));
+        assert!(turn_back_allowed(0.0, me.psi, 0.0, Some(&[credited(&aged(0.05), &held, &p)]), &p, 5.0));
+        // An intruder does no half of a pass: whatever it flies is what it flies.
+        let intruder = Contact { cooperative: false, ..aged(0.1) };
+        assert_eq!(credited(&intruder, &held, &p).v, intruder.v);
+    }
+
+    #[test]
     fn a_pair_leaves_its_conflict_only_clear_by_the_exit_margin() {
         // Opposite tracks 1.25 m apart, passing port: the mission's heading is
         // clear of the 1.2 m separation, but not by the exit margin.
         let held = |y: f64| {
             let mut m = Memory::default();
-            m.cone.conflicts.insert(Other::Vehicle(1), Pass::Port);
+            m.cone
+                .conflicts
+                .insert(Other::Vehicle(1), Conflict { pass: Pass::Port, entry_v: kin(2.5, y, PI).velocity() });
             m.cone.side = Some(Side::Right);
             let d = decide(kin(0.0, 0.0, 0.0), Vec2::new(10.0, 0.0), &[(1, kin(2.5, y, PI))], &mut m);
             (d, m)
@@ -848,7 +946,7 @@ mod tests {
         let (d, m) = held(1.25);
         assert_eq!(d.mode, Mode::Danger);
         assert!(d.events.is_empty(), "{d:?}");
-        assert_eq!(m.cone.conflicts.get(&Other::Vehicle(1)), Some(&Pass::Port));
+        assert_eq!(m.cone.conflicts.get(&Other::Vehicle(1)).map(|held| held.pass), Some(Pass::Port));
         // The mission's heading flies (clear as flown), and a later deviation is fresh.
         assert_eq!(d.command.omega, 0.0);
         assert_eq!(m.cone.side, None);

@@ -75,6 +75,8 @@ pub(crate) struct Contact {
     /// How far the contact may be from where it is believed to be [m] (0
     /// unless a law widens for the age of the state, as `cone` does).
     pub uncertainty: f64,
+    /// How old the state behind it is [s] (0 for an obstacle).
+    pub age: f64,
 }
 
 /// Every neighbour and obstacle within `R_d`: vehicles by id, then obstacles by index.
@@ -94,6 +96,7 @@ pub(crate) fn contacts(s: &Situation<'_>) -> Vec<Contact> {
                 radius: 0.0,
                 cooperative: n.cooperative,
                 uncertainty: 0.0,
+                age: n.age,
             });
         }
     }
@@ -109,6 +112,7 @@ pub(crate) fn contacts(s: &Situation<'_>) -> Vec<Contact> {
                 radius: o.radius,
                 cooperative: false,
                 uncertainty: 0.0,
+                age: 0.0,
             });
         }
     }
