@@ -143,12 +143,12 @@ fn headline(b: &BenchOutput, md: &mut String, claims: &mut Claims) {
     ];
     let met: Vec<&str> = goals.iter().filter(|g| g.0).map(|g| g.1.as_str()).collect();
     let missed: Vec<&str> = goals.iter().filter(|g| !g.0).map(|g| g.2.as_str()).collect();
-    let _ = writeln!(
-        md,
-        "\nThe goals of `cone` over the suite — met: {}; missed: {}.\n",
-        if met.is_empty() { "none".to_string() } else { met.join("; ") },
-        if missed.is_empty() { "none".to_string() } else { missed.join("; ") }
-    );
+    let verdict = match (met.is_empty(), missed.is_empty()) {
+        (_, true) => format!("all met: {}", met.join("; ")),
+        (true, false) => format!("none met; missed: {}", missed.join("; ")),
+        (false, false) => format!("met: {}; missed: {}", met.join("; "), missed.join("; ")),
+    };
+    let _ = writeln!(md, "\nThe goals of `cone` over the suite — {verdict}.\n");
     non_monotone(b, md, claims);
 }
 

@@ -33,7 +33,11 @@
 //!    crossings. A pair leaves the conflict once the mission's heading is
 //!    admissible against it, clear by [`EXIT_MARGIN`] more than the
 //!    separation (so the status does not flap while the vehicle deviates and
-//!    the deviated heading diverges, nor under delay as the heading turns back);
+//!    the deviated heading diverges, nor under delay as the heading turns back),
+//!    judged against the partner as [`credited`]: under delay only part of its
+//!    deviation is counted on; while one pair alone is in conflict, that
+//!    credited partner also guards any turn back towards the bearing
+//!    ([`turn_back_allowed`]);
 //! 5. if the candidate nearest the bearing is admissible, the mission law
 //!    flies (mode `safe`), or, while a pair is still held in conflict by the
 //!    exit margin, that candidate (mode `danger`, no side kept, rescued as in
