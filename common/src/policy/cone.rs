@@ -124,7 +124,7 @@ pub struct Conflict {
     /// The side on which the pair passes.
     pub pass: Pass,
     /// The other party's velocity at entry: what a cooperative partner flies
-    /// again if it turns back before the conflict is over ([`with_turned_back`]).
+    /// again if it turns back before the conflict is over ([`credited`]).
     pub entry_v: Vec2,
 }
 
