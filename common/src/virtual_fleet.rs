@@ -146,10 +146,19 @@ pub fn fly_in_process_into(
     scenario: &Scenario,
     sink: &mut dyn TickSink,
 ) -> Result<(WorldCore, Result<(), FleetAbort>), InProcessError> {
+    fly_in_process_searching_into(scenario, PairSearch::default(), sink)
+}
+
+/// [`fly_in_process_into`] with the pairs found by `search` (the bench flies both).
+pub fn fly_in_process_searching_into(
+    scenario: &Scenario,
+    search: PairSearch,
+    sink: &mut dyn TickSink,
+) -> Result<(WorldCore, Result<(), FleetAbort>), InProcessError> {
     check_flyable(scenario)?;
     let mut fleet = VirtualFleet::new(scenario)?;
     let pace = Pace::of(scenario, IN_PROCESS_TIMEOUT_NS);
-    let mut core = WorldCore::new(scenario, pace.link_clock());
+    let mut core = WorldCore::searching(scenario, pace.link_clock(), search);
     let flown = run_ticks_into(&mut core, &mut fleet, pace, sink);
     Ok((core, flown))
 }

@@ -7,7 +7,9 @@ use std::fmt::Write as _;
 use std::time::Instant;
 use uavca_common::scenario::{random_crossings, RandomSpec};
 use uavca_common::spatial::PairSearch;
-use uavca_common::virtual_fleet::fly_in_process_searching;
+use uavca_common::tick_loop::{FleetAbort, TickSink};
+use uavca_common::virtual_fleet::fly_in_process_searching_into;
+use uavca_common::world_core::WorldCore;
 use uavca_common::Scenario;
 
 /// What to measure.
@@ -49,12 +51,29 @@ pub fn crossings(n: u32, ticks: u64, seed: u64) -> Result<Scenario> {
     random_crossings(&random).with_context(|| format!("generating {n} random crossings"))
 }
 
-/// Vehicle-ticks and seconds of one flight, the loop only (no scenario generation, no output).
+/// Takes each tick's records from the world, as a run folder does, and
+/// counts the trajectory rows (vehicle-ticks) instead of writing them.
+#[derive(Default)]
+struct CountRows(u64);
+
+impl TickSink for CountRows {
+    fn tick_closed(&mut self, core: &mut WorldCore) -> Result<(), FleetAbort> {
+        self.0 += core.take_records().rows.len() as u64;
+        Ok(())
+    }
+}
+
+/// Vehicle-ticks and seconds of one flight, the loop only (no scenario
+/// generation, no output): the loop as `sim` flies it, each tick's records
+/// taken away as they close (the run folder streams them), so the figure is
+/// not the cost of keeping every row of the flight in memory.
 fn measure(scenario: &Scenario, search: PairSearch) -> Result<(u64, f64)> {
+    let mut rows = CountRows::default();
     let started = Instant::now();
-    let core = fly_in_process_searching(scenario, search).context("flying in process")?;
+    let (_, flown) = fly_in_process_searching_into(scenario, search, &mut rows).context("flying in process")?;
     let seconds = started.elapsed().as_secs_f64();
-    Ok((core.rows().len() as u64, seconds))
+    flown.context("flying in process")?;
+    Ok((rows.0, seconds))
 }
 
 /// Runs the measurements, one row per size.
