@@ -68,7 +68,7 @@ impl AgentCore {
     /// Reacts to one message from the world (or, direct link, from a neighbour).
     pub fn handle(&mut self, message: Message) -> AgentAction {
         let id = self.id();
-        let mut out = Vec::new();
+        let mut out = Vec::with_capacity(2);
         match message {
             Message::Truth(truth) if truth.id == id => {
                 // A truth it cannot expect next is dropped by the pilot (counted): no answer.

@@ -186,7 +186,7 @@ impl Receivers {
 
 impl LinkModel {
     /// Sends `s` (stamped `tick`) to each receiver other than its source:
-    /// counts every send and returns the deliveries as `(receiver, delay [s],
+    /// counts every send and puts the deliveries in `out` (cleared) as `(receiver, delay [s],
     /// delay [ticks])`, by receiver id. The one place a send is decided, for
     /// the lockstep buffer and the realtime relay alike. Only receivers the
     /// grid puts near the sender are looked at; the others are beyond `R_d`
@@ -197,7 +197,8 @@ impl LinkModel {
         s: &StateReport,
         receivers: &Receivers,
         near: &mut Vec<u32>,
-    ) -> Vec<(u32, f64, u64)> {
+        out: &mut Vec<(u32, f64, u64)>,
+    ) {
         let list = &receivers.list;
         match &receivers.grid {
             Some(g) => g.near(Vec2::new(s.kin.x, s.kin.y), self.r_detect, near),
@@ -209,7 +210,7 @@ impl LinkModel {
         let others = list.len() as u64 - list.binary_search_by_key(&s.id, |r| r.0).is_ok() as u64;
         stats.sent += others;
         stats.out_of_range += others;
-        let mut out = Vec::new();
+        out.clear();
         for &k in near.iter() {
             let (dst, x, y) = list[k as usize];
             if dst == s.id {
@@ -223,7 +224,6 @@ impl LinkModel {
             }
             stats.out_of_range -= 1;
         }
-        out
     }
 }
 
@@ -255,15 +255,15 @@ pub enum LinkClock {
 pub struct RelayBuffer {
     pub model: LinkModel,
     clock: LinkClock,
-    /// `(due, send order) -> (receiver, state)`.
-    in_flight: BTreeMap<(u64, u64), (u32, StateReport)>,
-    sent: u64,
+    /// `due -> (receiver, state)` in send order: one push per delivery, and
+    /// the order of `(due, send order)` without a tree node per state.
+    in_flight: BTreeMap<u64, Vec<(u32, StateReport)>>,
     pub stats: LinkStats,
 }
 
 impl RelayBuffer {
     pub fn new(model: LinkModel, clock: LinkClock) -> Self {
-        RelayBuffer { model, clock, in_flight: BTreeMap::new(), sent: 0, stats: LinkStats::default() }
+        RelayBuffer { model, clock, in_flight: BTreeMap::new(), stats: LinkStats::default() }
     }
 
     pub fn clock(&self) -> LinkClock {
@@ -274,41 +274,76 @@ impl RelayBuffer {
     /// fly an agent), applying the link model. `at` is the send
     /// time in this buffer's keys: the tick (lockstep) or nanoseconds (realtime).
     pub fn send(&mut self, states: &[StateReport], receivers: &Receivers, at: u64) {
-        let mut near = Vec::new();
+        let (mut near, mut routes) = (Vec::new(), Vec::new());
         for s in states {
-            for (dst, delay, ticks) in self.model.route(&mut self.stats, s, receivers, &mut near) {
+            self.model.route(&mut self.stats, s, receivers, &mut near, &mut routes);
+            for &(dst, delay, ticks) in &routes {
                 let after = match self.clock {
                     LinkClock::Ticks => ticks,
                     LinkClock::Nanos => nanos(delay),
                 };
-                self.sent += 1;
-                self.in_flight.insert((at.saturating_add(after), self.sent), (dst, *s));
+                self.in_flight.entry(at.saturating_add(after)).or_default().push((dst, *s));
             }
         }
     }
 
     /// When the next state in flight is due, in this buffer's keys.
     pub fn next_due(&self) -> Option<u64> {
-        self.in_flight.keys().next().map(|(due, _)| *due)
+        self.in_flight.keys().next().copied()
     }
 
     /// The states due at or before `now` (in this buffer's keys), per
     /// receiver, sorted by (source, tick). Every one is counted delivered,
     /// with its age measured from the tick it was stamped with.
-    pub fn deliver(&mut self, now: u64) -> BTreeMap<u32, Vec<StateReport>> {
+    pub fn deliver(&mut self, now: u64) -> Pictures {
         let dt = nanos(self.model.dt);
         let now_ns = match self.clock {
             LinkClock::Ticks => now.saturating_mul(dt),
             LinkClock::Nanos => now,
         };
-        let mut out: BTreeMap<u32, Vec<StateReport>> = BTreeMap::new();
-        let later = self.in_flight.split_off(&(now.saturating_add(1), 0));
-        for (_, (dst, s)) in std::mem::replace(&mut self.in_flight, later) {
-            self.stats.delivered(now_ns.saturating_sub(s.tick.saturating_mul(dt)));
-            out.entry(dst).or_default().push(s);
+        let later = self.in_flight.split_off(&now.saturating_add(1));
+        let mut due: Vec<(u32, StateReport)> = Vec::new();
+        for (_, bucket) in std::mem::replace(&mut self.in_flight, later) {
+            for &(_, s) in &bucket {
+                self.stats.delivered(now_ns.saturating_sub(s.tick.saturating_mul(dt)));
+            }
+            due.extend(bucket);
         }
-        for v in out.values_mut() {
-            v.sort_by_key(|s| (s.id, s.tick));
+        // Stable: equal keys keep their order of (due, send order).
+        due.sort_by_key(|(dst, s)| (*dst, s.id, s.tick));
+        Pictures(due)
+    }
+}
+
+/// What the relay hands out at once: per receiver, its states sorted by
+/// (source, tick); `(receiver, state)` sorted by receiver.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Pictures(Vec<(u32, StateReport)>);
+
+impl Pictures {
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+
+    /// The states for receiver `dst` (empty when none).
+    pub fn get(&self, dst: u32) -> impl Iterator<Item = &StateReport> {
+        let from = self.0.partition_point(|(d, _)| *d < dst);
+        self.0[from..].iter().take_while(move |(d, _)| *d == dst).map(|(_, s)| s)
+    }
+
+    /// The states for receiver `dst`, as its picture.
+    pub fn picture_of(&self, dst: u32) -> Vec<StateReport> {
+        self.get(dst).copied().collect()
+    }
+
+    /// Each receiver with its picture, by receiver.
+    pub fn into_pictures(self) -> Vec<(u32, Vec<StateReport>)> {
+        let mut out: Vec<(u32, Vec<StateReport>)> = Vec::new();
+        for (dst, s) in self.0 {
+            match out.last_mut() {
+                Some((d, v)) if *d == dst => v.push(s),
+                _ => out.push((dst, vec![s])),
+            }
         }
         out
     }
@@ -353,9 +388,9 @@ mod tests {
         assert!(r.deliver(7).is_empty());
         assert_eq!(r.next_due(), Some(8));
         let got = r.deliver(8);
-        assert_eq!(got[&1].iter().map(|s| s.id).collect::<Vec<_>>(), vec![2]);
-        assert_eq!(got[&2].iter().map(|s| s.id).collect::<Vec<_>>(), vec![1]);
-        assert!(!got.contains_key(&3));
+        assert_eq!(got.get(1).map(|s| s.id).collect::<Vec<_>>(), vec![2]);
+        assert_eq!(got.get(2).map(|s| s.id).collect::<Vec<_>>(), vec![1]);
+        assert_eq!(got.get(3).count(), 0);
         assert_eq!(r.stats.out_of_range, 4);
         assert_eq!(r.stats.delivered, 2);
         assert_eq!(r.stats.age_percentiles().p50, Some(0.03));
@@ -370,7 +405,7 @@ mod tests {
         assert_eq!(r.next_due(), Some(at + nanos(0.0237)));
         assert!(r.deliver(at + nanos(0.0237) - 1).is_empty());
         let got = r.deliver(at + nanos(0.0237));
-        assert_eq!(got[&2].len(), 1);
+        assert_eq!(got.get(2).count(), 1);
         // Age from the stamp: 1 ms of turnaround plus the injected delay, exactly.
         assert_eq!(r.stats.ages.bins().collect::<Vec<_>>(), vec![(0.0247, 1)]);
     }

@@ -161,12 +161,13 @@ fn gather(
     waiting: &BTreeSet<u32>,
     wanted: fn(&FromAgent) -> bool,
     deadline: u64,
-) -> Result<BTreeMap<u32, FromAgent>, FleetAbort> {
+) -> Result<ById<FromAgent>, FleetAbort> {
     let tick = core.tick();
-    // By id, with whether each is still awaited: a lookup per answer, no tree to rebalance.
+    // By id, with whether each is still awaited: a lookup per answer, no tree to
+    // rebalance; each answer goes straight to its agent's slot of `got`.
     let mut awaited: Vec<(u32, bool)> = waiting.iter().map(|&id| (id, true)).collect();
     let mut left = awaited.len();
-    let mut got = Vec::with_capacity(left);
+    let mut got: ById<FromAgent> = ById(waiting.iter().map(|&id| (id, None)).collect());
     let mut look = true;
     loop {
         // An agent that died is not waited for: its vehicle flies on its last command.
@@ -180,7 +181,7 @@ fn gather(
             look = transport.agents_can_leave();
         }
         if left == 0 || transport.now() >= deadline {
-            return Ok(got.into_iter().collect());
+            return Ok(got);
         }
         let Some(m) = transport.next(deadline, core.drops_mut())? else { continue };
         let slot = awaited.binary_search_by_key(&m.id(), |(id, _)| *id).ok().filter(|&k| awaited[k].1);
@@ -192,7 +193,7 @@ fn gather(
         } else if let Some(k) = slot {
             awaited[k].1 = false;
             left -= 1;
-            got.push((m.id(), m));
+            got.0[k].1 = Some(m);
         } else {
             core.dropped(DropReason::DuplicateOrUnasked);
         }
@@ -210,12 +211,12 @@ fn answer<T>(transport: &dyn Transport, id: u32, got: Option<T>) -> Answer<T> {
 
 /// Lockstep: checks the answers of every flying vehicle (intruders and
 /// vehicles without an agent stand in with their truth) and relays them.
-fn accept_states(core: &mut WorldCore, transport: &dyn Transport, states: BTreeMap<u32, StateReport>) {
+fn accept_states(core: &mut WorldCore, transport: &dyn Transport, mut states: ById<StateReport>) {
     let checked: Vec<StateReport> = core
         .flying()
         .into_iter()
         .filter_map(|(id, cooperative)| {
-            let a = if cooperative { answer(transport, id, states.get(&id).copied()) } else { Answer::Absent };
+            let a = if cooperative { answer(transport, id, states.take(id)) } else { Answer::Absent };
             core.check_state(id, a)
         })
         .collect();
@@ -226,9 +227,26 @@ fn accept_states(core: &mut WorldCore, transport: &dyn Transport, states: BTreeM
 fn command_answers(
     transport: &dyn Transport,
     truths: &[Truth],
-    mut commands: BTreeMap<u32, CommandReply>,
+    mut take: impl FnMut(u32) -> Option<CommandReply>,
 ) -> Vec<Answer<CommandReply>> {
-    truths.iter().map(|t| answer(transport, t.id, commands.remove(&t.id))).collect()
+    truths.iter().map(|t| answer(transport, t.id, take(t.id))).collect()
+}
+
+/// One phase's answers by agent id (each id once), sorted: a binary search
+/// per lookup, where a map would build a tree of a thousand nodes twice a tick.
+struct ById<T>(Vec<(u32, Option<T>)>);
+
+impl<T> ById<T> {
+    /// The answer of `id`, taken out (`None` when there is none, or it was taken).
+    fn take(&mut self, id: u32) -> Option<T> {
+        let k = self.0.binary_search_by_key(&id, |(k, _)| *k).ok()?;
+        self.0[k].1.take()
+    }
+
+    /// Each answer mapped by `f`, those it refuses left out.
+    fn filter_map<U>(self, f: impl Fn(T) -> Option<U>) -> ById<U> {
+        ById(self.0.into_iter().filter_map(|(id, x)| Some((id, Some(f(x?)?)))).collect())
+    }
 }
 
 /// Lockstep, delay of at least one tick: picture(k) holds only states of
@@ -241,22 +259,20 @@ fn merged_tick(
     timeout: u64,
 ) -> Result<(), FleetAbort> {
     let tick = core.tick();
-    let mut pictures = core.deliver(tick);
-    let sent = send_each(transport, truths, |t| Message::Step {
-        truth: *t,
-        picture: pictures.remove(&t.id).unwrap_or_default(),
-    })?;
+    let pictures = core.deliver(tick);
+    let sent = send_each(transport, truths, |t| Message::Step { truth: *t, picture: pictures.picture_of(t.id) })?;
     let deadline = transport.now().saturating_add(timeout);
     let got = gather(core, transport, &sent, |m| matches!(m, FromAgent::StepReply(..)), deadline)?;
-    let (mut states, mut commands) = (BTreeMap::new(), BTreeMap::new());
-    for (id, m) in got {
-        if let FromAgent::StepReply(s, c) = m {
-            states.insert(id, s);
-            commands.insert(id, c);
+    let (mut states, mut commands) = (Vec::with_capacity(got.0.len()), Vec::with_capacity(got.0.len()));
+    for (id, m) in got.0 {
+        if let Some(FromAgent::StepReply(s, c)) = m {
+            states.push((id, Some(s)));
+            commands.push((id, Some(c)));
         }
     }
-    accept_states(core, transport, states);
-    core.apply_commands(truths, command_answers(transport, truths, commands));
+    accept_states(core, transport, ById(states));
+    let mut commands = ById(commands);
+    core.apply_commands(truths, command_answers(transport, truths, |id| commands.take(id)));
     Ok(())
 }
 
@@ -271,27 +287,23 @@ fn two_phase_tick(
     let sent = send_each(transport, truths, |t| Message::Truth(*t))?;
     let deadline = transport.now().saturating_add(timeout);
     let got = gather(core, transport, &sent, |m| matches!(m, FromAgent::State(_)), deadline)?;
-    let states = got.into_iter().filter_map(|(id, m)| if let FromAgent::State(s) = m { Some((id, s)) } else { None });
-    accept_states(core, transport, states.collect());
-    let mut pictures = core.deliver(tick);
+    let states = got.filter_map(|m| if let FromAgent::State(s) = m { Some(s) } else { None });
+    accept_states(core, transport, states);
+    let pictures = core.deliver(tick);
     // Only those sent this tick's truth get its picture.
     let asked: Vec<Truth> = truths.iter().filter(|t| sent.contains(&t.id)).copied().collect();
-    let sent = send_each(transport, &asked, |t| Message::Picture {
-        tick,
-        states: pictures.remove(&t.id).unwrap_or_default(),
-    })?;
+    let sent = send_each(transport, &asked, |t| Message::Picture { tick, states: pictures.picture_of(t.id) })?;
     let deadline = transport.now().saturating_add(timeout);
     let got = gather(core, transport, &sent, |m| matches!(m, FromAgent::Command(_)), deadline)?;
-    let commands =
-        got.into_iter().filter_map(|(id, m)| if let FromAgent::Command(c) = m { Some((id, c)) } else { None });
-    core.apply_commands(truths, command_answers(transport, truths, commands.collect()));
+    let mut commands = got.filter_map(|m| if let FromAgent::Command(c) = m { Some(c) } else { None });
+    core.apply_commands(truths, command_answers(transport, truths, |id| commands.take(id)));
     Ok(())
 }
 
 /// Realtime: the relay hands out everything due by now, one picture per live receiver.
 fn hand_out_due(core: &mut WorldCore, transport: &mut dyn Transport) -> Result<(), FleetAbort> {
     let tick = core.tick();
-    for (dst, states) in core.deliver(transport.now()) {
+    for (dst, states) in core.deliver(transport.now()).into_pictures() {
         if transport.is_live(dst) {
             transport.send(dst, &Message::Picture { tick, states })?;
         }
@@ -371,6 +383,6 @@ fn realtime_tick(core: &mut WorldCore, transport: &mut dyn Transport, truths: &[
         let stand_in = core.check_state(id, answer(transport, id, None)).expect("flying");
         pass_on(core, transport, stand_in, false)?;
     }
-    core.apply_commands(truths, command_answers(transport, truths, commands));
+    core.apply_commands(truths, command_answers(transport, truths, |id| commands.remove(&id)));
     Ok(())
 }

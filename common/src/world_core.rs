@@ -6,7 +6,7 @@
 use crate::dynamics::{integrate, saturate, Command, Kinematics, Limits};
 use crate::events::{DropCounts, DropReason, EventKind};
 use crate::geometry::Vec2;
-use crate::link::{nanos, LinkClock, LinkModel, Receivers, RelayBuffer};
+use crate::link::{nanos, LinkClock, LinkModel, Pictures, Receivers, RelayBuffer};
 use crate::messages::{CommandReply, PairEvent, PairEventKind, StateReport, Truth};
 use crate::metrics::{Crossing, Metrics, Present, Sample};
 use crate::modes::Mode;
@@ -15,7 +15,7 @@ use crate::record::{EventRow, TrajectoryRow};
 use crate::scenario::Scenario;
 use crate::spatial::PairSearch;
 use serde::Serialize;
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeSet;
 
 /// One agent's answer to one request.
 #[derive(Debug, Clone, PartialEq)]
@@ -343,7 +343,7 @@ impl WorldCore {
     }
 
     /// The states the link delivers by `now` (in its keys), per receiver.
-    pub fn deliver(&mut self, now: u64) -> BTreeMap<u32, Vec<StateReport>> {
+    pub fn deliver(&mut self, now: u64) -> Pictures {
         self.relay.deliver(now)
     }
 
