@@ -40,21 +40,22 @@ pub fn safety_value(d_tsd: f64, relative_speed: f64) -> f64 {
 
 /// (32)–(33) for every vehicle present at one tick, every pair compared.
 pub fn samples(tick: u64, t: f64, present: &[Present], obstacles: &[Obstacle]) -> Vec<Sample> {
-    let mut closest = f64::INFINITY;
-    samples_with(tick, t, present, obstacles, None, &mut closest)
+    samples_with(tick, t, present, obstacles, None, &mut Vec::new())
 }
 
 /// (32)–(33); with a grid over `present`, the nearest vehicle is found by an
 /// expanding search instead of by all pairs (the same one, ties included),
-/// and `closest` lowered to each vehicle's distance to its nearest vehicle.
+/// and `nearest_vehicle` filled with each vehicle's distance to its nearest
+/// vehicle (infinite when none).
 fn samples_with(
     tick: u64,
     t: f64,
     present: &[Present],
     obstacles: &[Obstacle],
     grid: Option<&Grid>,
-    closest: &mut f64,
+    nearest_vehicle: &mut Vec<f64>,
 ) -> Vec<Sample> {
+    nearest_vehicle.clear();
     present
         .iter()
         .enumerate()
@@ -68,8 +69,9 @@ fn samples_with(
             }
             match grid {
                 Some(g) => {
-                    if let Some((j, d)) = g.nearest(a.p, i, |j| (a.p - present[j].p).norm()) {
-                        *closest = closest.min(d);
+                    let found = g.nearest(a.p, i, |j| (a.p - present[j].p).norm());
+                    nearest_vehicle.push(found.map_or(f64::INFINITY, |(_, d)| d));
+                    if let Some((j, d)) = found {
                         if d < best.0 {
                             best = (d, Some(Other::Vehicle(present[j].id)), present[j].v);
                         }
@@ -220,7 +222,9 @@ impl Metrics {
             let reach = self.r_safe.max(self.wingspan);
             Grid::new(present.iter().map(|a| a.p).collect(), reach)
         });
-        let samples = samples_with(tick, t, present, obstacles, grid.as_ref(), &mut self.min_vehicle_separation);
+        let mut nearest_vehicle = Vec::with_capacity(present.len());
+        let samples = samples_with(tick, t, present, obstacles, grid.as_ref(), &mut nearest_vehicle);
+        self.min_vehicle_separation = nearest_vehicle.iter().fold(self.min_vehicle_separation, |m, &d| m.min(d));
         for (s, mode) in samples.iter().zip(modes) {
             let v = self.vehicles.get_mut(&s.id).expect("every present vehicle is registered");
             v.min_d_tsd = v.min_d_tsd.min(s.d_tsd);
@@ -232,7 +236,7 @@ impl Metrics {
             self.min_separation = self.min_separation.min(s.d_tsd);
         }
         let distances = match &grid {
-            Some(g) => self.near_distances(present, obstacles, g),
+            Some(g) => self.near_distances(present, obstacles, g, &nearest_vehicle),
             None => self.all_distances(present, obstacles),
         };
         let mut crossings = Vec::new();
@@ -292,12 +296,24 @@ impl Metrics {
     /// [`Metrics::all_distances`]: pairs the grid puts within `R_s` or the
     /// wingspan, and pairs in LoS last tick (which may end it now). Every
     /// other pair is beyond both thresholds and out of LoS: nothing to count.
-    /// (The closest pair is a vehicle's nearest, taken from the samples.)
-    fn near_distances(&mut self, present: &[Present], obstacles: &[Obstacle], grid: &Grid) -> Vec<(Pair, f64)> {
+    /// (The closest pair is a vehicle's nearest, taken from the samples.) A
+    /// vehicle whose nearest vehicle (`nearest_vehicle`) is beyond both
+    /// thresholds has no pair within them: the grid is not asked.
+    fn near_distances(
+        &mut self,
+        present: &[Present],
+        obstacles: &[Obstacle],
+        grid: &Grid,
+        nearest_vehicle: &[f64],
+    ) -> Vec<(Pair, f64)> {
         let reach = self.r_safe.max(self.wingspan);
         let (mut near, mut distances) = (Vec::new(), Vec::new());
         for (i, a) in present.iter().enumerate() {
-            grid.near(a.p, reach, &mut near);
+            if nearest_vehicle[i] < reach {
+                grid.near(a.p, reach, &mut near);
+            } else {
+                near.clear();
+            }
             let partners = self.in_los.range(Pair(a.id, Other::Vehicle(0))..=Pair(a.id, Other::Vehicle(u32::MAX)));
             near.extend(partners.filter_map(|p| match p.1 {
                 Other::Vehicle(b) => present.binary_search_by_key(&b, |x| x.id).ok().map(|j| j as u32),
