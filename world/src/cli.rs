@@ -195,6 +195,9 @@ pub enum Command {
         /// Fly the all-pairs oracle too, for N up to this.
         #[arg(long, default_value_t = 1000)]
         all_pairs_up_to: u32,
+        /// Flights per size; the fastest is reported.
+        #[arg(long, default_value_t = 1)]
+        repeats: u32,
     },
     /// Every performance figure beside its anchor: lockstep against a raw-Zenoh floor, realtime, agents, simulator, output.
     Bench {

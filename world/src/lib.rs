@@ -185,11 +185,12 @@ pub fn run(cli: Cli) -> Result<()> {
             println!("rebuilt {}", dir.join("summary.json").display());
             Ok(())
         }
-        Command::BenchSim { n, ticks, seed, all_pairs_up_to } => {
-            if ticks == 0 || n.contains(&0) {
-                bail!("bench-sim: --ticks {ticks} and --n {n:?}: expected positive numbers");
+        Command::BenchSim { n, ticks, seed, all_pairs_up_to, repeats } => {
+            if ticks == 0 || n.contains(&0) || repeats == 0 {
+                bail!("bench-sim: --ticks {ticks}, --n {n:?} and --repeats {repeats}: expected positive numbers");
             }
-            print!("{}", sim_speed::sim_speed(&sim_speed::SimSpeedSpec { sizes: n, ticks, seed, all_pairs_up_to })?);
+            let spec = sim_speed::SimSpeedSpec { sizes: n, ticks, seed, all_pairs_up_to, repeats };
+            print!("{}", sim_speed::sim_speed(&spec)?);
             Ok(())
         }
         Command::Bench { quick, out, agent_bin } => {

@@ -340,6 +340,7 @@ pub fn measure(plan: &Plan, agent_bin: &Path) -> Result<BenchResults> {
         ticks: plan.sim_ticks,
         seed: 1,
         all_pairs_up_to: plan.all_pairs_up_to,
+        repeats: REPEATS as u32,
     })?;
     let write = write_time(plan, scratch.path())?;
     Ok(BenchResults { plan: plan.clone(), machine, lockstep, realtime, sim, write })

@@ -84,8 +84,9 @@ pub fn render(r: &BenchResults) -> Result<(String, Vec<String>)> {
     writeln!(md, "\n### Simulator: vehicle-ticks per second at equal density\n")?;
     writeln!(
         md,
-        "Seeded random crossings (`gen random -n N --size 8·√N`, `dt` 0.01, {} ticks), the in-process loop only, each tick's records taken away as the tick closes (as `sim` streams them), not kept; the all-pairs oracle beside the spatial index where flown.\n",
-        r.plan.sim_ticks
+        "Seeded random crossings (`gen random -n N --size 8·√N`, `dt` 0.01, {} ticks), the in-process loop only, each tick's records taken away as the tick closes (as `sim` streams them), not kept; the all-pairs oracle beside the spatial index where flown. Each flown {} times, the fastest kept.\n",
+        r.plan.sim_ticks,
+        crate::perf::REPEATS
     )?;
     md.push_str(&crate::sim_speed::render(&r.sim)?);
 

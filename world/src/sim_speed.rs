@@ -19,6 +19,8 @@ pub struct SimSpeedSpec {
     pub seed: u64,
     /// Fly the all-pairs oracle too, for N up to this.
     pub all_pairs_up_to: u32,
+    /// Flights per size and search; the fastest is kept (the machine's noise only slows).
+    pub repeats: u32,
 }
 
 /// One fleet size's figures.
@@ -76,14 +78,26 @@ fn measure(scenario: &Scenario, search: PairSearch) -> Result<(u64, f64)> {
     Ok((rows.0, seconds))
 }
 
+/// The fastest of `repeats` (at least one) flights of [`measure`].
+fn fastest(scenario: &Scenario, search: PairSearch, repeats: u32) -> Result<(u64, f64)> {
+    let mut best = measure(scenario, search)?;
+    for _ in 1..repeats {
+        let (vt, s) = measure(scenario, search)?;
+        if s < best.1 {
+            best = (vt, s);
+        }
+    }
+    Ok(best)
+}
+
 /// Runs the measurements, one row per size.
 pub fn measure_sizes(spec: &SimSpeedSpec) -> Result<Vec<SpeedRow>> {
     let mut rows = Vec::new();
     for &n in &spec.sizes {
         let scenario = crossings(n, spec.ticks, spec.seed)?;
-        let (vehicle_ticks, seconds) = measure(&scenario, PairSearch::Grid)?;
+        let (vehicle_ticks, seconds) = fastest(&scenario, PairSearch::Grid, spec.repeats)?;
         let all_pairs_rate = if n <= spec.all_pairs_up_to {
-            let (vt, s) = measure(&scenario, PairSearch::AllPairs)?;
+            let (vt, s) = fastest(&scenario, PairSearch::AllPairs, spec.repeats)?;
             Some(vt as f64 / s)
         } else {
             None
