@@ -11,7 +11,7 @@ use crate::net_world::{free_loopback_endpoint, Attach};
 use crate::perf_render::render;
 use crate::proc_sample::{sample_until, ProcSample};
 use crate::security::Security;
-use crate::sim_speed::{crossings, measure_sizes, SimSpeedSpec, SpeedRow};
+use crate::sim_speed::{crossings, loop_seconds, measure_sizes, SimSpeedSpec, SpeedRow};
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -21,7 +21,6 @@ use uavca_common::messages::{CommandReply, Decision, StateReport, Truth};
 use uavca_common::modes::Mode;
 use uavca_common::scenario::{circle, CircleSpec};
 use uavca_common::summary::Summary;
-use uavca_common::virtual_fleet::fly_in_process;
 use uavca_common::wire::{encode, Message};
 use uavca_common::Scenario;
 
@@ -296,17 +295,21 @@ fn realtime(plan: &Plan, agent_bin: &Path, scratch: &Path) -> Result<RealtimeRow
 
 fn write_time(plan: &Plan, scratch: &Path) -> Result<WriteRow> {
     let scenario = crossings(plan.write_n, plan.write_ticks, 1)?;
-    let started = Instant::now();
-    fly_in_process(&scenario).context("flying in process")?;
-    let loop_only = started.elapsed().as_secs_f64();
-    let dir = scratch.join("write");
-    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-    let started = Instant::now();
-    let out = crate::sim::simulate(&scenario, &dir, None)?;
-    let total = started.elapsed().as_secs_f64();
-    let with_folder = out.summary.wall_seconds;
-    let row =
-        WriteRow { n: plan.write_n, ticks: plan.write_ticks, loop_only, with_folder, finish: total - with_folder };
+    // Each `REPEATS` times in turn, the fastest of each kept, as for lockstep.
+    let (mut loop_only, mut with_folder, mut finish) = (f64::INFINITY, f64::INFINITY, 0.0);
+    for k in 0..REPEATS {
+        loop_only = loop_only.min(loop_seconds(&scenario)?);
+        let dir = scratch.join(format!("write-{k}"));
+        std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+        let started = Instant::now();
+        let out = crate::sim::simulate(&scenario, &dir, None)?;
+        let total = started.elapsed().as_secs_f64();
+        if out.summary.wall_seconds < with_folder {
+            with_folder = out.summary.wall_seconds;
+            finish = total - with_folder;
+        }
+    }
+    let row = WriteRow { n: plan.write_n, ticks: plan.write_ticks, loop_only, with_folder, finish };
     eprintln!("bench: writing the run folder of {} vehicles adds {:.0} % to the loop", row.n, 100.0 * row.share());
     Ok(row)
 }

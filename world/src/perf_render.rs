@@ -94,8 +94,8 @@ pub fn render(r: &BenchResults) -> Result<(String, Vec<String>)> {
     writeln!(md, "\n### Writing the run folder\n")?;
     writeln!(
         md,
-        "`sim` of {} random crossings, {} ticks: the loop alone (rows kept in memory) against the loop streaming `trajectory.csv`, `metrics.csv`, `events.csv` and `run.mcap` to disk.\n",
-        w.n, w.ticks
+        "`sim` of {} random crossings, {} ticks: the loop alone (each tick's records taken and dropped, as in the simulator table) against the loop streaming `trajectory.csv`, `metrics.csv`, `events.csv` and `run.mcap` to disk. Each {} times in turn, the fastest of each kept.\n",
+        w.n, w.ticks, crate::perf::REPEATS
     )?;
     writeln!(md, "| vehicles | ticks | loop alone [s] | loop writing the folder [s] | writing adds | summary and plots after the loop [s] |")?;
     writeln!(md, "| ---: | ---: | ---: | ---: | ---: | ---: |")?;

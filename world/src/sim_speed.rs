@@ -78,6 +78,12 @@ fn measure(scenario: &Scenario, search: PairSearch) -> Result<(u64, f64)> {
     Ok((rows.0, seconds))
 }
 
+/// The seconds of one flight of [`measure`] with the spatial index: the loop
+/// a run folder's writing is compared with.
+pub fn loop_seconds(scenario: &Scenario) -> Result<f64> {
+    Ok(measure(scenario, PairSearch::Grid)?.1)
+}
+
 /// The fastest of `repeats` (at least one) flights of [`measure`].
 fn fastest(scenario: &Scenario, search: PairSearch, repeats: u32) -> Result<(u64, f64)> {
     let mut best = measure(scenario, search)?;
