@@ -308,6 +308,8 @@ fn write_time(plan: &Plan, scratch: &Path) -> Result<WriteRow> {
             with_folder = out.summary.wall_seconds;
             finish = total - with_folder;
         }
+        // A 1000-vehicle folder is a few hundred MB: not kept for the next one.
+        std::fs::remove_dir_all(&dir).with_context(|| format!("removing {}", dir.display()))?;
     }
     let row = WriteRow { n: plan.write_n, ticks: plan.write_ticks, loop_only, with_folder, finish };
     eprintln!("bench: writing the run folder of {} vehicles adds {:.0} % to the loop", row.n, 100.0 * row.share());

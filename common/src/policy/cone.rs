@@ -342,10 +342,7 @@ fn update_conflicts(
     for c in contacts {
         let w = own_v - c.v;
         match old.get(&c.other) {
-            Some(&held)
-                if clear_by(&credited(c, &held, p), mission, speed, EXIT_MARGIN, p)
-                    && passes_as(&credited(c, &held, p), held.pass, mission, speed, p) =>
-            {
+            Some(&held) if leaves(&credited(c, &held, p), held.pass, mission, speed, p) => {
                 events.push(PairEvent { other: c.other, kind: PairEventKind::ExitDanger { distance: c.d } })
             }
             Some(&held) => {
@@ -362,6 +359,12 @@ fn update_conflicts(
         }
     }
     events
+}
+
+/// A pair in conflict leaves it: the mission's heading clears contact `c` (as
+/// [`credited`]) by [`EXIT_MARGIN`] more than the separation, on its side.
+fn leaves(c: &Contact, pass: Pass, mission: f64, speed: f64, p: &Params) -> bool {
+    clear_by(c, mission, speed, EXIT_MARGIN, p) && passes_as(c, pass, mission, speed, p)
 }
 
 /// Step 3: heading `h` is clear of every contact, and on the latched side of every pair in conflict.
@@ -644,7 +647,6 @@ impl Policy for ConePolicy {
             contacts.iter().map(|c| conflicts.get(&c.other).map_or(*c, |held| credited(c, held, p))).collect()
         });
         let turn_back_ok = |h: f64| turn_back_allowed(h, s.own.psi, bearing, credited_partner.as_deref(), p, s.own.v);
-        let guarded: Vec<f64> = cands.iter().copied().filter(|&h| turn_back_ok(h)).collect();
         if admissible(unconstrained, &contacts, conflicts, s.own.v, p) && turn_back_ok(unconstrained) {
             memory.cone.side = None;
             if conflicts.is_empty() {
@@ -659,6 +661,7 @@ impl Policy for ConePolicy {
                 events,
             };
         }
+        let guarded: Vec<f64> = cands.iter().copied().filter(|&h| turn_back_ok(h)).collect();
         let allowed = admissible_candidates(&guarded, &contacts, conflicts, s.own.v, p);
         let omega = match pick(&allowed, bearing, memory.cone.side, &contacts, &s.own, p) {
             Some((_, heading)) => {
