@@ -3,16 +3,16 @@
 //! what it answers, until the world ends the run.
 
 use crate::error::AgentError;
+use crate::flight::{checked, Flight};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
-use uavca_common::agent_core::{AgentAction, AgentCore};
-use uavca_common::events::DropReason;
+use uavca_common::agent_core::AgentCore;
 use uavca_common::keys::Keys;
-use uavca_common::pilot::RosterChange;
 use uavca_common::scenario::{Clock, LinkMode};
-use uavca_common::wire::{decode, encode, fits, Message};
+use uavca_common::wire::{decode, Message};
 use uavca_common::Scenario;
 use uavca_net::{self as net, Inbound};
-use zenoh::pubsub::{Publisher, Subscriber};
+use zenoh::pubsub::Subscriber;
 use zenoh::{Session, Wait};
 
 type Result<T> = std::result::Result<T, AgentError>;
@@ -85,32 +85,39 @@ fn fetch_manifest(session: &Session, cfg: &AgentConfig, deadline: Instant) -> Re
 struct Wiring {
     rx: net::Outflow,
     _subs: Vec<Subscriber<()>>,
-    state: Publisher<'static>,
-    cmd: Publisher<'static>,
+    flight: Arc<Flight>,
 }
 
-fn wire_up(session: &Session, keys: &Keys, id: u32, scenario: &Scenario) -> Result<Wiring> {
+/// Declares the agent's publishers and subscribers around `core`: tick
+/// messages are answered in Zenoh's callbacks (`Flight`), the rest goes
+/// through the loop's channel.
+fn wire_up(session: &Session, keys: &Keys, scenario: &Scenario, core: AgentCore) -> Result<Wiring> {
+    let id = core.id();
     let realtime = scenario.sim.clock == Clock::Realtime;
     let direct = scenario.link.mode == LinkMode::Direct;
     let (tx, rx) = net::inflow();
     net::interrupt_into(&tx)?;
+    let publishers = [
+        // Realtime broadcasts agent to agent may drop; everything else is lossless.
+        net::tick_publisher(session, keys.state(id), !(realtime && direct))?,
+        net::tick_publisher(session, keys.cmd(id), true)?,
+    ];
+    let flight = Arc::new(Flight::new(core, keys.clone(), session.zid().to_string(), publishers, tx.clone()));
+    let answer = |key: &str| {
+        let flight = flight.clone();
+        net::answer(session, key, move |key, payload| flight.on_sample(key, payload))
+    };
     let mut subs = vec![
-        net::forward(session, &keys.truth(id), &tx)?,
-        net::forward(session, &keys.picture(id), &tx)?,
-        net::forward(session, &keys.admission(id), &tx)?,
+        answer(&keys.truth(id))?,
+        answer(&keys.picture(id))?,
+        answer(&keys.admission(id))?,
         net::forward(session, &keys.control(), &tx)?,
         net::forward_liveliness(session, &keys.world(), &tx)?,
     ];
     if direct {
-        subs.push(net::forward(session, &keys.state_all(), &tx)?);
+        subs.push(answer(&keys.state_all())?);
     }
-    Ok(Wiring {
-        rx,
-        _subs: subs,
-        // Realtime broadcasts agent to agent may drop; everything else is lossless.
-        state: net::tick_publisher(session, keys.state(id), !(realtime && direct))?,
-        cmd: net::tick_publisher(session, keys.cmd(id), true)?,
-    })
+    Ok(Wiring { rx, _subs: subs, flight })
 }
 
 /// Claims the id with a liveliness token and waits for the world's answer.
@@ -120,7 +127,6 @@ fn claim(
     keys: &Keys,
     cfg: &AgentConfig,
     wiring: &Wiring,
-    agent: &mut AgentCore,
 ) -> Result<zenoh::liveliness::LivelinessToken> {
     let zid = session.zid().to_string();
     let key = keys.alive(cfg.id, &zid);
@@ -133,49 +139,46 @@ fn claim(
     let run = keys.run().to_string();
     loop {
         let inbound = wiring.rx.recv_deadline(deadline);
-        count_refused(&wiring.rx, agent);
-        let inbound = inbound.ok_or_else(|| AgentError::NotAdmitted {
-            run: run.clone(),
-            id: cfg.id,
-            seconds: cfg.wait.as_secs_f64(),
-        })?;
+        count_refused(wiring);
+        if wiring.flight.admitted() {
+            return Ok(token);
+        }
+        if let Some(reason) = wiring.flight.refused() {
+            return Err(AgentError::Refused { run, id: cfg.id, reason });
+        }
         match inbound {
-            Inbound::Interrupted => return Err(AgentError::Interrupted),
-            Inbound::Data { key, payload } => match decode(&payload) {
-                Ok(Message::Admission(a))
-                    if a.session == zid && fits(keys.topic(&key), &Message::Admission(a.clone())) =>
-                {
-                    return match a.refused {
-                        None => Ok(token),
-                        Some(reason) => Err(AgentError::Refused { run, id: cfg.id, reason }),
-                    };
-                }
-                // The world sends ticks only to admitted agents: anything else is not ours.
-                Ok(_) => {}
-                Err(e) => agent.dropped(e.counter()),
-            },
-            _ => {}
+            None => return Err(AgentError::NotAdmitted { run, id: cfg.id, seconds: cfg.wait.as_secs_f64() }),
+            Some(Inbound::Interrupted) => return Err(AgentError::Interrupted),
+            // The world sends ticks only to admitted agents: anything else is not ours.
+            Some(_) => {}
         }
     }
 }
 
-/// Answers the world until it ends the run.
-fn answer_ticks(
-    session: &Session,
-    keys: &Keys,
-    cfg: &AgentConfig,
-    wiring: &Wiring,
-    agent: &mut AgentCore,
-) -> Result<()> {
+/// Waits until the world ends the run, while the callbacks answer its ticks.
+fn answer_ticks(session: &Session, keys: &Keys, cfg: &AgentConfig, wiring: &Wiring) -> Result<()> {
     let run = keys.run().to_string();
+    let flight = &wiring.flight;
     loop {
-        let inbound = wiring.rx.recv_timeout(cfg.idle);
-        count_refused(&wiring.rx, agent);
+        // Silence counts from the last message any callback handled.
+        let inbound = wiring.rx.recv_timeout(cfg.idle.saturating_sub(flight.silent_for()));
+        count_refused(wiring);
+        if let Some(e) = flight.take_failure() {
+            return Err(e);
+        }
+        if flight.ended() {
+            return ended(cfg.id, &flight.core());
+        }
         let inbound = match inbound {
             Some(i) => i,
+            // A callback handled a tick meanwhile: the world speaks.
+            None if flight.silent_for() < cfg.idle => continue,
             // Silence is normal once our vehicle has arrived (the world sends it
             // nothing until the end): keep waiting while the world is alive.
-            None if world_alive(session, keys, cfg.idle) => continue,
+            None if world_alive(session, keys, cfg.idle) => {
+                flight.heard();
+                continue;
+            }
             // The world may have ended the run and gone while we asked: its
             // End is then waiting here, and the run ended well.
             None => match wiring.rx.recv_timeout(Duration::ZERO) {
@@ -189,60 +192,23 @@ fn answer_ticks(
                 tracing::info!(id = cfg.id, "the world's liveliness token went");
                 return Err(AgentError::WorldLeft { run });
             }
-            Inbound::Joined { .. } | Inbound::Query(_) => continue,
+            Inbound::Joined { .. } | Inbound::Query(_) | Inbound::Wake => continue,
             Inbound::Data { key, payload } => (key, payload),
         };
-        let message = match decode(&payload) {
-            // A valid message on a key it does not belong on is a forgery (a neighbour's
-            // `state/j` carrying a truth or an End): dropped, whoever may publish there.
-            Ok(m) if !fits(keys.topic(&key), &m) => {
-                agent.dropped(DropReason::UnexpectedMessage);
-                continue;
-            }
-            Ok(m) => m,
-            Err(e) => {
-                // Debug, not warn: a flood of junk must not become a flood of log lines.
-                tracing::debug!("dropping a payload: {e}");
-                agent.dropped(e.counter());
-                continue;
-            }
-        };
-        let action = agent.handle(message);
-        log_roster(cfg.id, &agent.take_roster_changes());
-        match action {
-            AgentAction::End => {
-                let drops: Vec<String> = agent.drops().0.iter().map(|(r, n)| format!("{r}={n}")).collect();
-                tracing::info!(
-                    id = cfg.id,
-                    "run over; dropped: {}",
-                    if drops.is_empty() { "none".into() } else { drops.join(", ") }
-                );
-                return Ok(());
-            }
-            AgentAction::Send(out) => {
-                for m in &out {
-                    let publisher = if matches!(m, Message::State(_)) { &wiring.state } else { &wiring.cmd };
-                    net::publish(publisher, encode(m))?;
-                }
-            }
+        let mut core = flight.core();
+        let Some(message) = checked(keys, &mut core, &key, &payload) else { continue };
+        let action = core.handle(message);
+        if flight.act(action)? {
+            return ended(cfg.id, &core);
         }
     }
 }
 
-/// Logs the neighbours this agent forgot or heard again: where a partition
-/// or a lost neighbour shows (`RUST_LOG=uavca_agent=info`).
-fn log_roster(own: u32, changes: &[RosterChange]) {
-    for change in changes {
-        match *change {
-            RosterChange::Heard { id } => tracing::debug!(id = own, "neighbour {id} heard"),
-            RosterChange::Forgotten { id, silent, at } => {
-                tracing::info!(id = own, "neighbour {id} forgotten at t={at:.2} s: not heard for {silent:.2} s")
-            }
-            RosterChange::HeardAgain { id, at } => {
-                tracing::info!(id = own, "neighbour {id} heard again at t={at:.2} s")
-            }
-        }
-    }
+/// The run is over: say what was dropped.
+fn ended(id: u32, core: &AgentCore) -> Result<()> {
+    let drops: Vec<String> = core.drops().0.iter().map(|(r, n)| format!("{r}={n}")).collect();
+    tracing::info!(id, "run over; dropped: {}", if drops.is_empty() { "none".into() } else { drops.join(", ") });
+    Ok(())
 }
 
 /// Flies one vehicle until the world ends the run.
@@ -250,12 +216,12 @@ pub fn fly(cfg: AgentConfig) -> Result<()> {
     let deadline = Instant::now() + cfg.wait;
     let session = net::open_within(net::client_config(&cfg.connect, &cfg.session)?, cfg.wait, &cfg.where_())?;
     let (keys, scenario) = fetch_manifest(&session, &cfg, deadline)?;
-    let mut agent = AgentCore::new(&scenario, cfg.id)
+    let core = AgentCore::new(&scenario, cfg.id)
         .map_err(|e| AgentError::Join { run: keys.run().to_string(), reason: e.to_string() })?;
-    let wiring = wire_up(&session, &keys, cfg.id, &scenario)?;
-    let token = claim(&session, &keys, &cfg, &wiring, &mut agent)?;
+    let wiring = wire_up(&session, &keys, &scenario, core)?;
+    let token = claim(&session, &keys, &cfg, &wiring)?;
     tracing::info!(id = cfg.id, run = keys.run(), "admitted");
-    let flown = answer_ticks(&session, &keys, &cfg, &wiring, &mut agent);
+    let flown = answer_ticks(&session, &keys, &cfg, &wiring);
     if flown.is_err() {
         // The world is gone or unreachable: undeclaring and closing may wait
         // on a link that will never answer. Let that happen off the exit path.
@@ -290,6 +256,9 @@ fn world_alive(session: &Session, keys: &Keys, timeout: Duration) -> bool {
 }
 
 /// Counts what the bounded channel refused as the agent's drops.
-fn count_refused(rx: &net::Outflow, agent: &mut AgentCore) {
-    rx.take_refused().count_into(agent.drops_mut());
+fn count_refused(wiring: &Wiring) {
+    let refused = wiring.rx.take_refused();
+    if refused != net::Refused::default() {
+        refused.count_into(wiring.flight.core().drops_mut());
+    }
 }

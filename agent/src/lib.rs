@@ -1,6 +1,7 @@
 //! The uavca agent: one UAV flown as its own process over Zenoh.
 
 pub mod error;
+pub mod flight;
 pub mod floor;
 pub mod fly;
 

@@ -65,7 +65,7 @@ fn cost(inbound: &Inbound) -> usize {
     match inbound {
         Inbound::Data { payload, .. } => payload.len(),
         Inbound::Query(_) => QUERY_COST,
-        Inbound::Joined { .. } | Inbound::Left { .. } | Inbound::Interrupted => 0,
+        Inbound::Joined { .. } | Inbound::Left { .. } | Inbound::Interrupted | Inbound::Wake => 0,
     }
 }
 

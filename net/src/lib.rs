@@ -21,6 +21,9 @@ pub enum Inbound {
     Query(zenoh::query::Query),
     /// The user interrupted (Ctrl-C / SIGTERM).
     Interrupted,
+    /// A callback that answers its samples itself ([`answer`]) asks the loop
+    /// to look at what they share (an error, the end of the run).
+    Wake,
 }
 
 /// What went wrong talking to Zenoh; every variant names the key or endpoint.
@@ -118,6 +121,23 @@ pub fn forward(session: &Session, key: &str, tx: &Inflow) -> Result<zenoh::pubsu
                 payload: s.payload().to_bytes().into_owned(),
             });
         })
+        .wait()
+        .map_err(|e| NetError::Declare { what: "subscriber", key: key.into(), reason: e.to_string() })
+}
+
+/// Subscribes `key` and hands every sample to `on_sample(key, payload)` in
+/// Zenoh's own callback, without a channel: for messages a process answers at
+/// once (an agent's ticks), one thread wake fewer per message than [`forward`].
+/// `on_sample` must be quick and must not wait on the loop.
+pub fn answer(
+    session: &Session,
+    key: &str,
+    on_sample: impl Fn(&str, &[u8]) + Send + Sync + 'static,
+) -> Result<zenoh::pubsub::Subscriber<()>> {
+    session
+        .declare_subscriber(key.to_string())
+        .allowed_origin(Locality::Remote)
+        .callback(move |s| on_sample(s.key_expr().as_str(), &s.payload().to_bytes()))
         .wait()
         .map_err(|e| NetError::Declare { what: "subscriber", key: key.into(), reason: e.to_string() })
 }

@@ -210,6 +210,10 @@ pub enum Command {
         /// The uavca-agent binary (default: next to uavca-world).
         #[arg(long, value_name = "PATH")]
         agent_bin: Option<std::path::PathBuf>,
+        /// Measure only lockstep against its floor, at these agent counts, and print that table
+        /// (for studying one size; the section of BENCHMARKS.md needs the whole bench).
+        #[arg(long, value_name = "N,...", value_delimiter = ',', conflicts_with_all = ["out", "quick"])]
+        lockstep: Option<Vec<u32>>,
     },
     /// Regenerate RESULTS.md and its figures (results/) from the shipped scenarios.
     Report {

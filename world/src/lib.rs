@@ -193,8 +193,12 @@ pub fn run(cli: Cli) -> Result<()> {
             print!("{}", sim_speed::sim_speed(&spec)?);
             Ok(())
         }
-        Command::Bench { quick, out, agent_bin } => {
-            perf::bench(quick, &procs::agent_binary(agent_bin.as_deref())?, out.as_ref())
+        Command::Bench { quick, out, agent_bin, lockstep } => {
+            let agent_bin = procs::agent_binary(agent_bin.as_deref())?;
+            match lockstep {
+                Some(sizes) => perf::bench_lockstep(sizes, &agent_bin),
+                None => perf::bench(quick, &agent_bin, out.as_ref()),
+            }
         }
         Command::Report { repo, quick } => {
             let path = report::report(&repo, quick)?;

@@ -155,6 +155,8 @@ impl WorldNet {
             let Some(inbound) = inbound else { return Ok(None) };
             match inbound {
                 Inbound::Interrupted => return Err(FleetAbort::Interrupted),
+                // The world answers nothing in Zenoh's callbacks: no one wakes it.
+                Inbound::Wake => {}
                 Inbound::Query(query) => {
                     if let Err(e) = query.reply(self.keys.manifest(), self.manifest.clone()).wait() {
                         tracing::warn!("answering a manifest query: {e}");

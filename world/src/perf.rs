@@ -351,6 +351,18 @@ pub fn measure(plan: &Plan, agent_bin: &Path) -> Result<BenchResults> {
     Ok(BenchResults { plan: plan.clone(), machine, lockstep, realtime, sim, write })
 }
 
+/// `bench --lockstep N,...`: the lockstep table alone, at these sizes.
+pub fn bench_lockstep(sizes: Vec<u32>, agent_bin: &Path) -> Result<()> {
+    if let Some(bad) = sizes.iter().find(|&&n| n == 0) {
+        anyhow::bail!("--lockstep: {bad} agents; expected at least 1 per size");
+    }
+    let plan = Plan { lockstep_sizes: sizes, ..Plan::new(false) };
+    let scratch = tempfile::Builder::new().prefix("uavca-bench-").tempdir().context("making a scratch folder")?;
+    println!("Machine: {}\n", machine());
+    print!("{}", crate::perf_render::lockstep_table(&lockstep(&plan, agent_bin, scratch.path())?)?);
+    Ok(())
+}
+
 /// `bench [--quick] [--out FILE]`: measures, prints or writes the section into
 /// FILE (between its markers, or appended), then fails if a check failed.
 pub fn bench(quick: bool, agent_bin: &Path, out: Option<&PathBuf>) -> Result<()> {

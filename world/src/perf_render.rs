@@ -2,7 +2,7 @@
 //! is computed from the numbers in them (a sentence never states what a
 //! table does not show).
 
-use crate::perf::{BenchResults, Checks};
+use crate::perf::{BenchResults, Checks, LockstepRow};
 use anyhow::{Context, Result};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -13,6 +13,29 @@ pub const END: &str = "<!-- end: written by `uavca-world bench` -->";
 
 fn ms(x: Option<f64>) -> String {
     x.map_or("—".into(), |s| format!("{:.1}", 1e3 * s))
+}
+
+/// The lockstep table: each size and tick shape, the run beside its floor.
+pub fn lockstep_table(rows: &[LockstepRow]) -> Result<String> {
+    let mut md = String::new();
+    writeln!(md, "| agents | tick | ticks | states per picture | bytes out / back per round | run ticks/s | floor ticks/s | run / floor |")?;
+    writeln!(md, "| ---: | --- | ---: | ---: | --- | ---: | ---: | ---: |")?;
+    for row in rows {
+        let bytes: Vec<String> = row.rounds.iter().map(|x| format!("{} / {}", x.out_bytes, x.back_bytes)).collect();
+        writeln!(
+            md,
+            "| {} | {} | {} | {:.2} | {} | {:.0} | {:.0} | {:.2} |",
+            row.agents,
+            if row.merged { "merged" } else { "two-phase" },
+            row.ticks,
+            row.states_per_picture,
+            bytes.join(", "),
+            row.run_rate,
+            row.floor_rate,
+            row.ratio()
+        )?;
+    }
+    Ok(md)
 }
 
 /// The section, and the checks that failed (empty: all held).
@@ -38,23 +61,7 @@ pub fn render(r: &BenchResults) -> Result<(String, Vec<String>)> {
         "Each run and its floor were measured {} times, in turn; the table keeps the best of each.\n",
         crate::perf::REPEATS
     )?;
-    writeln!(md, "| agents | tick | ticks | states per picture | bytes out / back per round | run ticks/s | floor ticks/s | run / floor |")?;
-    writeln!(md, "| ---: | --- | ---: | ---: | --- | ---: | ---: | ---: |")?;
-    for row in &r.lockstep {
-        let bytes: Vec<String> = row.rounds.iter().map(|x| format!("{} / {}", x.out_bytes, x.back_bytes)).collect();
-        writeln!(
-            md,
-            "| {} | {} | {} | {:.2} | {} | {:.0} | {:.0} | {:.2} |",
-            row.agents,
-            if row.merged { "merged" } else { "two-phase" },
-            row.ticks,
-            row.states_per_picture,
-            bytes.join(", "),
-            row.run_rate,
-            row.floor_rate,
-            row.ratio()
-        )?;
-    }
+    md.push_str(&lockstep_table(&r.lockstep)?);
 
     let rt = &r.realtime;
     writeln!(md, "\n### Realtime\n")?;
