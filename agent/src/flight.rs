@@ -1,8 +1,9 @@
-//! The agent's tick path: every tick message (truth, picture, a neighbour's
-//! state) is checked, handed to [`AgentCore`] and answered inside Zenoh's own
-//! callback, with no hop through the loop's channel. The loop keeps what is
-//! rare (admission, the end, the world's liveliness, silence) and learns
-//! from here when the run must end.
+//! The agent's tick path under the lockstep clock: every tick message (truth,
+//! picture, a neighbour's state) is checked, handed to [`AgentCore`] and
+//! answered inside Zenoh's own callback, with no hop through the loop's
+//! channel. The loop keeps what is rare (the end, the world's liveliness,
+//! silence; under the realtime clock also the ticks) and learns from here
+//! when the run must end. The admission always comes through here.
 
 use crate::error::AgentError;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -131,8 +132,7 @@ impl Flight {
         }
         self.heard();
         let action = core.handle(message);
-        let own = core.id();
-        log_roster(own, &core.take_roster_changes());
+        log_roster(&mut core);
         match self.act(action) {
             Ok(false) => return,
             Ok(true) => self.ended.store(true, Ordering::Release),
@@ -179,11 +179,12 @@ pub fn checked(keys: &Keys, core: &mut AgentCore, key: &str, payload: &[u8]) -> 
     }
 }
 
-/// Logs the neighbours this agent forgot or heard again: where a partition
-/// or a lost neighbour shows (`RUST_LOG=uavca_agent=info`).
-fn log_roster(own: u32, changes: &[RosterChange]) {
-    for change in changes {
-        match *change {
+/// Logs the neighbours this agent forgot or heard again since the last
+/// call: where a partition or a lost neighbour shows (`RUST_LOG=uavca_agent=info`).
+pub fn log_roster(core: &mut AgentCore) {
+    let own = core.id();
+    for change in core.take_roster_changes() {
+        match change {
             RosterChange::Heard { id } => tracing::debug!(id = own, "neighbour {id} heard"),
             RosterChange::Forgotten { id, silent, at } => {
                 tracing::info!(id = own, "neighbour {id} forgotten at t={at:.2} s: not heard for {silent:.2} s")

@@ -3,7 +3,7 @@
 //! what it answers, until the world ends the run.
 
 use crate::error::AgentError;
-use crate::flight::{checked, Flight};
+use crate::flight::{checked, log_roster, Flight};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 use uavca_common::agent_core::AgentCore;
@@ -88,9 +88,13 @@ struct Wiring {
     flight: Arc<Flight>,
 }
 
-/// Declares the agent's publishers and subscribers around `core`: tick
-/// messages are answered in Zenoh's callbacks (`Flight`), the rest goes
-/// through the loop's channel.
+/// Declares the agent's publishers and subscribers around `core`. Under the
+/// lockstep clock tick messages are answered in Zenoh's callbacks (`Flight`):
+/// the world sends one message and waits for its answer, so an answer never
+/// finds its queue full on a working link. Under the realtime clock messages
+/// keep coming whatever the agent does, and after a cut link the answers may
+/// wait for the network: there the loop answers, so that Zenoh goes on
+/// reading (and hearing the lease's keep-alives) meanwhile.
 fn wire_up(session: &Session, keys: &Keys, scenario: &Scenario, core: AgentCore) -> Result<Wiring> {
     let id = core.id();
     let realtime = scenario.sim.clock == Clock::Realtime;
@@ -103,19 +107,21 @@ fn wire_up(session: &Session, keys: &Keys, scenario: &Scenario, core: AgentCore)
         net::tick_publisher(session, keys.cmd(id), true)?,
     ];
     let flight = Arc::new(Flight::new(core, keys.clone(), session.zid().to_string(), publishers, tx.clone()));
-    let answer = |key: &str| {
+    let in_callback = |key: &str| {
         let flight = flight.clone();
         net::answer(session, key, move |key, payload| flight.on_sample(key, payload))
     };
+    let tick = |key: &str| if realtime { net::forward(session, key, &tx) } else { in_callback(key) };
     let mut subs = vec![
-        answer(&keys.truth(id))?,
-        answer(&keys.picture(id))?,
-        answer(&keys.admission(id))?,
+        tick(&keys.truth(id))?,
+        tick(&keys.picture(id))?,
+        // Always in the callback: it must be read before the first tick behind it.
+        in_callback(&keys.admission(id))?,
         net::forward(session, &keys.control(), &tx)?,
         net::forward_liveliness(session, &keys.world(), &tx)?,
     ];
     if direct {
-        subs.push(answer(&keys.state_all())?);
+        subs.push(tick(&keys.state_all())?);
     }
     Ok(Wiring { rx, _subs: subs, flight })
 }
@@ -140,22 +146,25 @@ fn claim(
     loop {
         let inbound = wiring.rx.recv_deadline(deadline);
         count_refused(wiring);
-        if wiring.flight.admitted() {
-            return Ok(token);
-        }
-        if let Some(reason) = wiring.flight.refused() {
-            return Err(AgentError::Refused { run, id: cfg.id, reason });
-        }
         match inbound {
             None => return Err(AgentError::NotAdmitted { run, id: cfg.id, seconds: cfg.wait.as_secs_f64() }),
             Some(Inbound::Interrupted) => return Err(AgentError::Interrupted),
+            // The admission's callback wakes us after it: what came before it
+            // in the channel (a neighbour's state) is behind us, and not ours.
+            Some(Inbound::Wake) if wiring.flight.admitted() => return Ok(token),
+            Some(Inbound::Wake) => {
+                if let Some(reason) = wiring.flight.refused() {
+                    return Err(AgentError::Refused { run, id: cfg.id, reason });
+                }
+            }
             // The world sends ticks only to admitted agents: anything else is not ours.
             Some(_) => {}
         }
     }
 }
 
-/// Waits until the world ends the run, while the callbacks answer its ticks.
+/// Answers the world until it ends the run (under the lockstep clock the
+/// callbacks answer the ticks, and the loop waits for the end).
 fn answer_ticks(session: &Session, keys: &Keys, cfg: &AgentConfig, wiring: &Wiring) -> Result<()> {
     let run = keys.run().to_string();
     let flight = &wiring.flight;
@@ -197,7 +206,9 @@ fn answer_ticks(session: &Session, keys: &Keys, cfg: &AgentConfig, wiring: &Wiri
         };
         let mut core = flight.core();
         let Some(message) = checked(keys, &mut core, &key, &payload) else { continue };
+        flight.heard();
         let action = core.handle(message);
+        log_roster(&mut core);
         if flight.act(action)? {
             return ended(cfg.id, &core);
         }

@@ -35,9 +35,14 @@ struct Args {
     /// Bench only: echo the floor's probes instead of flying (`uavca-world bench`).
     #[arg(long, hide = true)]
     floor_echo: bool,
+    /// Bench only, with --floor-echo: echo inside Zenoh's callback (the tight floor).
+    #[arg(long, hide = true, requires = "floor_echo")]
+    floor_in_callback: bool,
 }
 
 fn main() -> ExitCode {
+    // First: zenoh reads its thread layout once, and no other thread may exist yet.
+    uavca_net::use_agent_runtime();
     tracing_subscriber::fmt()
         .with_env_filter(
             tracing_subscriber::EnvFilter::try_from_default_env()
@@ -68,7 +73,7 @@ fn main() -> ExitCode {
     let session = uavca_net::SessionOptions { base: a.zenoh_config, tls, access_control: None, lease };
     let cfg = uavca_agent::AgentConfig { id: a.id, connect: a.connect, run: a.run, wait, idle, session };
     let id = cfg.id;
-    let flown = if a.floor_echo { uavca_agent::echo_probes(&cfg) } else { uavca_agent::fly(cfg) };
+    let flown = if a.floor_echo { uavca_agent::echo_probes(&cfg, a.floor_in_callback) } else { uavca_agent::fly(cfg) };
     match flown {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

@@ -1,6 +1,7 @@
 //! The Zenoh plumbing world and agents share: session configs, opening with a
-//! deadline, publishers with the tick QoS, and subscribers that hand samples
-//! to a channel without ever blocking Zenoh's threads (docs/MODEL.md §7).
+//! deadline, publishers with the tick QoS, subscribers that hand samples to a
+//! channel without ever blocking Zenoh's threads or that answer them in place,
+//! and the agent's zenoh thread layout.
 
 use std::time::Duration;
 use zenoh::qos::{CongestionControl, Priority};
@@ -61,6 +62,29 @@ pub use inflow::{inflow, Inflow, Outflow, Refused, MAX_PAYLOAD, QUEUE_BYTES};
 /// for the manifest at once on a loaded machine produces by the hundred while
 /// every agent simply asks again.
 pub const DEFAULT_LOG_FILTER: &str = "warn,zenoh::net::routing::dispatcher::queries=error";
+
+/// Zenoh's thread layout for an agent (its `ZENOH_RUNTIME`): every zenoh
+/// runtime handed over to one pool of two threads. By default zenoh reads a
+/// socket on one thread (`app`), runs the receiving task on another (`rx`) and
+/// writes on a third (`tx`): three thread wakes per message, which on a
+/// machine with fewer cores than processes cost more than the message. With
+/// one pool, the thread that reads a tick also answers it and usually writes
+/// the answer. Two threads, not one: an answer published in a callback may
+/// wait for a full queue, and the writer must be able to run meanwhile.
+pub const AGENT_RUNTIME: &str =
+    "(app: (worker_threads: 2), rx: (handover: app), tx: (handover: app), acc: (handover: app), net: (handover: app))";
+
+/// Sets [`AGENT_RUNTIME`] as this process's zenoh thread layout, unless the
+/// user set `ZENOH_RUNTIME` themselves. Call it first in `main`, before any
+/// thread exists and before zenoh is used (zenoh reads it once, at its first use).
+pub fn use_agent_runtime() {
+    if std::env::var_os(ZENOH_RUNTIME).is_none() {
+        std::env::set_var(ZENOH_RUNTIME, AGENT_RUNTIME);
+    }
+}
+
+/// The variable zenoh reads its thread layout from (RON, see [`AGENT_RUNTIME`]).
+pub const ZENOH_RUNTIME: &str = "ZENOH_RUNTIME";
 
 /// Opens a session, giving up after `wait` with a message naming `what`.
 /// (`open` blocks while a client retries its router, so it runs on its own thread.)

@@ -31,6 +31,8 @@ pub struct FloorSpec<'a> {
     pub warmup_ticks: u64,
     pub ticks: u64,
     pub security: &'a Security,
+    /// The clients echo inside Zenoh's callback (the tight floor), not from their loop.
+    pub in_callback: bool,
 }
 
 /// The longest wait for one round's echoes, as a lockstep phase's `--tick-timeout`.
@@ -53,6 +55,9 @@ pub fn floor_rate(spec: &FloorSpec<'_>) -> Result<f64> {
     let publishers =
         ids.iter().map(|&i| net::tick_publisher(&session, keys.truth(i), true)).collect::<Result<Vec<_>, _>>()?;
     let mut extra = vec!["--floor-echo".into()];
+    if spec.in_callback {
+        extra.push("--floor-in-callback".into());
+    }
     extra.extend(spec.security.agent_args());
     let mut clients = Agents::spawn(spec.agent_bin, &ids, &endpoint, keys.run(), &extra)?;
     // Until every client has echoed once: its subscription has reached the router.

@@ -105,11 +105,17 @@ pub struct LockstepRow {
     pub rounds: Vec<Round>,
     pub run_rate: f64,
     pub floor_rate: f64,
+    /// The tight floor: its clients echo inside Zenoh's callback, as agents answer.
+    pub tight_floor_rate: f64,
 }
 
 impl LockstepRow {
     pub fn ratio(&self) -> f64 {
         self.run_rate / self.floor_rate
+    }
+
+    pub fn tight_ratio(&self) -> f64 {
+        self.run_rate / self.tight_floor_rate
     }
 }
 
@@ -222,31 +228,47 @@ fn lockstep(plan: &Plan, agent_bin: &Path, scratch: &Path) -> Result<Vec<Lockste
             let tag = format!("n{n}{}", if merged { "m" } else { "t" });
             // Run and floor in turn, each `REPEATS` times, the best of each
             // kept: on a shared machine the best is the least disturbed.
-            let (mut run_rate, mut floor, mut flown) = (0.0_f64, 0.0_f64, None);
+            let (mut run_rate, mut floor, mut tight, mut flown) = (0.0_f64, 0.0_f64, 0.0_f64, None);
             for k in 0..REPEATS {
                 let tag = format!("{tag}r{k}");
                 let s = fly_agents(&scenario, agent_bin, &scratch.join(&tag), &tag)?;
                 run_rate = run_rate.max(s.ticks as f64 / s.wall_seconds);
                 let spp = s.link.counts.delivered as f64 / (s.ticks.max(1) * u64::from(n)) as f64;
                 let rounds = tick_rounds(spp.round() as usize, merged);
-                floor = floor.max(floor_rate(&FloorSpec {
-                    agent_bin,
-                    clients: n,
-                    rounds: rounds.clone(),
-                    warmup_ticks: 20,
-                    ticks: s.ticks,
-                    security: &security,
-                })?);
+                let floor_of = |in_callback| {
+                    floor_rate(&FloorSpec {
+                        agent_bin,
+                        clients: n,
+                        rounds: rounds.clone(),
+                        warmup_ticks: 20,
+                        ticks: s.ticks,
+                        security: &security,
+                        in_callback,
+                    })
+                };
+                floor = floor.max(floor_of(false)?);
+                tight = tight.max(floor_of(true)?);
                 flown = Some((s.ticks, spp, rounds));
             }
             let Some((ticks, states_per_picture, rounds)) = flown else { continue };
-            let row = LockstepRow { agents: n, merged, ticks, states_per_picture, rounds, run_rate, floor_rate: floor };
+            let row = LockstepRow {
+                agents: n,
+                merged,
+                ticks,
+                states_per_picture,
+                rounds,
+                run_rate,
+                floor_rate: floor,
+                tight_floor_rate: tight,
+            };
             eprintln!(
-                "bench: lockstep {n} agents, {}: {:.0} ticks/s, floor {:.0} ({:.2}×)",
+                "bench: lockstep {n} agents, {}: {:.0} ticks/s, floor {:.0} ({:.2}×), tight floor {:.0} ({:.2}×)",
                 if merged { "merged" } else { "two-phase" },
                 row.run_rate,
                 row.floor_rate,
-                row.ratio()
+                row.ratio(),
+                row.tight_floor_rate,
+                row.tight_ratio()
             );
             rows.push(row);
         }

@@ -18,13 +18,16 @@ fn ms(x: Option<f64>) -> String {
 /// The lockstep table: each size and tick shape, the run beside its floor.
 pub fn lockstep_table(rows: &[LockstepRow]) -> Result<String> {
     let mut md = String::new();
-    writeln!(md, "| agents | tick | ticks | states per picture | bytes out / back per round | run ticks/s | floor ticks/s | run / floor |")?;
-    writeln!(md, "| ---: | --- | ---: | ---: | --- | ---: | ---: | ---: |")?;
+    writeln!(
+        md,
+        "| agents | tick | ticks | states per picture | bytes out / back per round | run ticks/s | floor ticks/s | run / floor | tight floor ticks/s | run / tight floor |"
+    )?;
+    writeln!(md, "| ---: | --- | ---: | ---: | --- | ---: | ---: | ---: | ---: | ---: |")?;
     for row in rows {
         let bytes: Vec<String> = row.rounds.iter().map(|x| format!("{} / {}", x.out_bytes, x.back_bytes)).collect();
         writeln!(
             md,
-            "| {} | {} | {} | {:.2} | {} | {:.0} | {:.0} | {:.2} |",
+            "| {} | {} | {} | {:.2} | {} | {:.0} | {:.0} | {:.2} | {:.0} | {:.2} |",
             row.agents,
             if row.merged { "merged" } else { "two-phase" },
             row.ticks,
@@ -32,10 +35,38 @@ pub fn lockstep_table(rows: &[LockstepRow]) -> Result<String> {
             bytes.join(", "),
             row.run_rate,
             row.floor_rate,
-            row.ratio()
+            row.ratio(),
+            row.tight_floor_rate,
+            row.tight_ratio()
         )?;
     }
     Ok(md)
+}
+
+/// The agent counts the floor goal is stated for.
+const GOAL_SIZES: [u32; 2] = [30, 100];
+
+/// Whether the run reached its floor at [`GOAL_SIZES`], computed from the
+/// rows (empty when the bench flew neither size).
+fn floor_goal(rows: &[LockstepRow]) -> String {
+    let at: Vec<&LockstepRow> = rows.iter().filter(|r| GOAL_SIZES.contains(&r.agents)).collect();
+    let low = |ratio: fn(&LockstepRow) -> f64| at.iter().copied().min_by(|a, b| ratio(a).total_cmp(&ratio(b)));
+    let (Some(low), Some(tight)) = (low(LockstepRow::ratio), low(LockstepRow::tight_ratio)) else {
+        return String::new();
+    };
+    let shape = |r: &LockstepRow| format!("{} agents {}", r.agents, if r.merged { "merged" } else { "two-phase" });
+    let high_tight = at.iter().map(|r| r.tight_ratio()).fold(f64::MIN, f64::max);
+    format!(
+        "\nGoal, at least 1.0× the floor at {} and {} agents in both tick shapes: {} (lowest {:.2}×, {}). \
+         Against the tight floor the run reaches {:.2}× to {:.2}× there.\n",
+        GOAL_SIZES[0],
+        GOAL_SIZES[1],
+        if low.ratio() >= 1.0 { "met" } else { "not met" },
+        low.ratio(),
+        shape(low),
+        tight.tight_ratio(),
+        high_tight
+    )
 }
 
 /// The section, and the checks that failed (empty: all held).
@@ -52,9 +83,12 @@ pub fn render(r: &BenchResults) -> Result<(String, Vec<String>)> {
     writeln!(
         md,
         "Agents on a circle (`gen circle`, wide enough that nobody arrives), one `uavca-agent` process each, loopback TCP. \
-         The floor: the same number of bare Zenoh clients (`uavca-agent --floor-echo`, same session settings and publishers), \
+         The floor: the same number of bare Zenoh clients (`uavca-agent --floor-echo`, same session settings, thread layout and publishers), \
          sent one message per client per round of the byte size the run's messages have (with the run's mean neighbour states per picture) \
-         and answering each with one of the size of the run's answer; nothing else.\n"
+         and answering each with one of the size of the run's answer; nothing else. \
+         Its clients hand each message to their loop through a channel, as a plain Zenoh client does. \
+         The tight floor's clients (`--floor-in-callback`) echo inside Zenoh's callback, as the agents answer their ticks: \
+         that is Zenoh's own cost of one round trip, which a run, doing the same and more, stays below.\n"
     )?;
     writeln!(
         md,
@@ -62,6 +96,7 @@ pub fn render(r: &BenchResults) -> Result<(String, Vec<String>)> {
         crate::perf::REPEATS
     )?;
     md.push_str(&lockstep_table(&r.lockstep)?);
+    md.push_str(&floor_goal(&r.lockstep));
 
     let rt = &r.realtime;
     writeln!(md, "\n### Realtime\n")?;
@@ -223,5 +258,31 @@ mod tests {
         assert_eq!(again, splice(&old, &section), "stable when written again");
         assert_eq!(splice("# Benchmarks\n", &section), format!("# Benchmarks\n\n{section}"));
         assert_eq!(splice("", &section), section);
+    }
+
+    fn row(agents: u32, merged: bool, run_rate: f64, floor_rate: f64, tight_floor_rate: f64) -> LockstepRow {
+        LockstepRow {
+            agents,
+            merged,
+            ticks: 1000,
+            states_per_picture: 1.0,
+            rounds: Vec::new(),
+            run_rate,
+            floor_rate,
+            tight_floor_rate,
+        }
+    }
+
+    #[test]
+    fn the_floor_goal_is_stated_from_the_rows_at_30_and_100_agents() {
+        let mut rows = vec![row(3, true, 10.0, 100.0, 100.0), row(30, true, 120.0, 100.0, 150.0)];
+        rows.push(row(100, false, 110.0, 100.0, 125.0));
+        let text = floor_goal(&rows);
+        assert!(text.contains(": met (lowest 1.10×, 100 agents two-phase)"), "{text}");
+        assert!(text.contains("reaches 0.80× to 0.88×"), "{text}");
+        rows.push(row(100, true, 99.0, 100.0, 100.0));
+        let text = floor_goal(&rows);
+        assert!(text.contains(": not met (lowest 0.99×, 100 agents merged)"), "{text}");
+        assert_eq!(floor_goal(&rows[..1]), "", "no claim without the goal's sizes");
     }
 }
