@@ -65,7 +65,7 @@ impl Junk {
 fn a_flood_of_junk_and_replays_on_every_key_changes_nothing_and_costs_bounded_memory() {
     let dir = tmp("flood");
     let file = dir.join("circle.toml");
-    let gen = ["gen", "circle", "-n", "8", "--radius", "40", "--duration", "12", "--out"];
+    let gen = ["gen", "circle", "-n", "8", "--radius", "80", "--duration", "30", "--out"];
     let o = output_within(Command::new(bin("uavca-world")).args(gen).arg(&file), T);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let sim = dir.join("sim");

@@ -1,8 +1,9 @@
 //! The run folder's writer threads: one formats each tick's records into
 //! `trajectory.csv`, `events.csv` and `metrics.csv`, one into `run.mcap`; each
 //! writes them out in whole ticks, at least every [`FLUSH_EVERY`], while the
-//! loop flies on. At most [`IN_FLIGHT`] ticks wait for either: a slow disk
-//! holds the loop back rather than fill memory.
+//! loop flies on. Ticks reach them in batches (at most [`BATCH_TICKS`] ticks,
+//! [`BATCH_ROWS`] rows or [`BATCH_WAIT`] old). At most [`IN_FLIGHT`] ticks wait
+//! for either: a slow disk holds the loop back rather than fill memory.
 
 use crate::mcap_log::McapLog;
 use anyhow::{anyhow, Context, Result};
@@ -24,8 +25,17 @@ use uavca_common::Scenario;
 pub const FLUSH_EVERY: Duration = Duration::from_millis(500);
 /// Buffered text beyond which the files are written out early [bytes].
 const FLUSH_BYTES: usize = 4 << 20;
-/// Ticks handed to the writer and not yet formatted, at most.
+/// Ticks handed to the writer and not yet formatted, at most (about: in
+/// batches of up to [`BATCH_TICKS`]).
 pub const IN_FLIGHT: usize = 64;
+/// Ticks handed over to the writer threads at once: each hand-over may wake
+/// them, which at hundreds of ticks a second costs the agents' cores more
+/// than the writing.
+const BATCH_TICKS: usize = 16;
+/// Rows beyond which a batch is handed over before it has [`BATCH_TICKS`] ticks.
+const BATCH_ROWS: usize = 4096;
+/// The longest wall time a tick waits in a batch before it is handed over.
+const BATCH_WAIT: Duration = Duration::from_millis(100);
 
 /// One record file, appended to in whole ticks.
 struct Stream {
@@ -116,22 +126,22 @@ impl Lane for McapLane {
     }
 }
 
-/// A lane's thread, fed one batch of records at a time.
+/// A lane's thread, fed one batch of ticks' records at a time.
 struct LaneThread {
-    tx: Option<SyncSender<Arc<Records>>>,
+    tx: Option<SyncSender<Arc<Vec<Records>>>>,
     thread: Option<JoinHandle<Result<Option<PlotTrace>>>>,
 }
 
 impl LaneThread {
     fn start(name: &str, mut lane: Box<dyn Lane>) -> Result<Self> {
-        let (tx, rx) = sync_channel::<Arc<Records>>(IN_FLIGHT);
+        let (tx, rx) = sync_channel::<Arc<Vec<Records>>>(IN_FLIGHT / BATCH_TICKS);
         let thread = std::thread::Builder::new()
             .name(name.into())
             .spawn(move || -> Result<Option<PlotTrace>> {
                 let mut flushed = Instant::now();
                 loop {
                     match rx.recv_timeout(FLUSH_EVERY) {
-                        Ok(records) => lane.append(&records)?,
+                        Ok(batch) => batch.iter().try_for_each(|records| lane.append(records))?,
                         Err(RecvTimeoutError::Timeout) => {}
                         Err(RecvTimeoutError::Disconnected) => return lane.close(),
                     }
@@ -146,7 +156,7 @@ impl LaneThread {
     }
 
     /// Hands over one batch; if the thread has stopped (a write failed), its error.
-    fn send(&mut self, records: Arc<Records>) -> Result<()> {
+    fn send(&mut self, records: Arc<Vec<Records>>) -> Result<()> {
         match self.tx.as_ref().map(|tx| tx.send(records)) {
             Some(Ok(())) => Ok(()),
             _ => Err(self.join().err().unwrap_or_else(|| anyhow!("the run folder's writer stopped"))),
@@ -177,6 +187,10 @@ impl Drop for LaneThread {
 /// on its own, so both overlap the loop (and each other) where cores are free.
 pub struct FolderWriter {
     lanes: Vec<LaneThread>,
+    /// Ticks not yet handed over, their rows, and when the first of them came.
+    batch: Vec<Records>,
+    rows: usize,
+    since: Instant,
 }
 
 impl FolderWriter {
@@ -194,20 +208,42 @@ impl FolderWriter {
                 LaneThread::start("run-folder-csv", Box::new(csv))?,
                 LaneThread::start("run-folder-mcap", Box::new(log))?,
             ],
+            batch: Vec::with_capacity(BATCH_TICKS),
+            rows: 0,
+            since: Instant::now(),
         })
     }
 
-    /// Hands over one batch to every thread. If one has stopped (a write failed), its error.
+    /// Takes one tick's records; hands the batch to every thread once it is
+    /// full or old. If a thread has stopped (a write failed), its error.
     pub fn send(&mut self, records: Records) -> Result<()> {
         if records.is_empty() {
             return Ok(());
         }
-        let records = Arc::new(records);
-        self.lanes.iter_mut().try_for_each(|lane| lane.send(records.clone()))
+        if self.batch.is_empty() {
+            self.since = Instant::now();
+        }
+        self.rows += records.rows.len() + records.samples.len() + records.events.len();
+        self.batch.push(records);
+        if self.batch.len() >= BATCH_TICKS || self.rows >= BATCH_ROWS || self.since.elapsed() >= BATCH_WAIT {
+            self.hand_over()?;
+        }
+        Ok(())
+    }
+
+    /// Hands the batch so far to every thread.
+    fn hand_over(&mut self) -> Result<()> {
+        if self.batch.is_empty() {
+            return Ok(());
+        }
+        self.rows = 0;
+        let batch = Arc::new(std::mem::replace(&mut self.batch, Vec::with_capacity(BATCH_TICKS)));
+        self.lanes.iter_mut().try_for_each(|lane| lane.send(batch.clone()))
     }
 
     /// Ends the threads once they have written everything; the plot trace.
     pub fn finish(mut self) -> Result<PlotTrace> {
+        self.hand_over()?;
         let mut trace = None;
         let mut first_error = None;
         for lane in &mut self.lanes {
@@ -220,6 +256,16 @@ impl FolderWriter {
             (Some(e), _) => Err(e),
             (None, Some(t)) => Ok(t),
             (None, None) => Err(anyhow!("the run folder's CSV writer left no plot trace")),
+        }
+    }
+}
+
+impl Drop for FolderWriter {
+    /// A folder dropped unfinished (an aborted run) hands over its last
+    /// batch, so that its threads write every tick they were given.
+    fn drop(&mut self) {
+        if let Err(e) = self.hand_over() {
+            tracing::debug!("{e:#}");
         }
     }
 }
