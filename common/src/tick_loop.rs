@@ -93,7 +93,7 @@ pub trait Transport {
     /// Does a live agent fly vehicle `id` now?
     fn is_live(&self, id: u32) -> bool;
     /// Can an agent stop being live during a run? If not, the loop need not
-    /// look again at who is live after every answer (a cost of N per answer).
+    /// look again at who is live when `next` returns early.
     fn agents_can_leave(&self) -> bool {
         true
     }
@@ -178,12 +178,17 @@ fn gather(
                     left -= 1;
                 }
             }
-            look = transport.agents_can_leave();
+            look = false;
         }
         if left == 0 || transport.now() >= deadline {
             return Ok(got);
         }
-        let Some(m) = transport.next(deadline, core.drops_mut())? else { continue };
+        // `next` returns early when presence changed: only then look again
+        // (not after every answer, a cost of N per answer).
+        let Some(m) = transport.next(deadline, core.drops_mut())? else {
+            look = transport.agents_can_leave();
+            continue;
+        };
         let slot = awaited.binary_search_by_key(&m.id(), |(id, _)| *id).ok().filter(|&k| awaited[k].1);
         if m.tick() != tick {
             core.dropped(DropReason::StaleTick);

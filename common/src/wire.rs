@@ -122,9 +122,47 @@ pub fn from_agent(m: Message) -> Option<FromAgent> {
 }
 
 pub fn encode(m: &Message) -> Vec<u8> {
-    let mut out = vec![PROTOCOL_VERSION];
-    out.extend(postcard::to_allocvec(m).expect("messages always serialize"));
-    out
+    // Room for a tick's message at once: a picture of a few neighbours is
+    // about 200 bytes; larger ones grow the vector a few times.
+    let mut out = Vec::with_capacity(256);
+    out.push(PROTOCOL_VERSION);
+    postcard::to_extend(m, out).expect("messages always serialize")
+}
+
+/// A postcard output that writes nothing: it checks that what would be
+/// written is exactly `rest`, and stops at the first byte that differs.
+struct SameAs<'a> {
+    rest: &'a [u8],
+}
+
+impl postcard::ser_flavors::Flavor for SameAs<'_> {
+    type Output = bool;
+
+    fn try_extend(&mut self, data: &[u8]) -> postcard::Result<()> {
+        match self.rest.strip_prefix(data) {
+            Some(rest) => {
+                self.rest = rest;
+                Ok(())
+            }
+            None => Err(postcard::Error::SerializeBufferFull),
+        }
+    }
+
+    fn try_push(&mut self, byte: u8) -> postcard::Result<()> {
+        self.try_extend(&[byte])
+    }
+
+    fn finalize(self) -> postcard::Result<bool> {
+        Ok(self.rest.is_empty())
+    }
+}
+
+/// Is `bytes` exactly `encode(m)`? Compared as it is serialized, with no copy.
+fn is_encoding_of(m: &Message, bytes: &[u8]) -> bool {
+    match bytes.split_first() {
+        Some((&PROTOCOL_VERSION, body)) => postcard::serialize_with_flavor(m, SameAs { rest: body }).unwrap_or(false),
+        _ => false,
+    }
 }
 
 pub fn decode(bytes: &[u8]) -> Result<Message, WireError> {
@@ -141,7 +179,7 @@ pub fn decode(bytes: &[u8]) -> Result<Message, WireError> {
     check_finite(&m)?;
     // One encoding per message: an overlong varint (a valid value written
     // with extra bytes) is refused, so no message has two spellings on the wire.
-    if encode(&m) != bytes {
+    if !is_encoding_of(&m, bytes) {
         return Err(WireError::Malformed("not the canonical encoding of its message".into()));
     }
     Ok(m)
@@ -241,6 +279,27 @@ mod tests {
         assert!(!fits(Topic::State(4), &Message::Truth(truth)), "a truth on a state key");
         assert!(!fits(Topic::Truth(5), &Message::Step { truth, picture: vec![] }));
         assert!(!fits(Topic::Other, &Message::State(s)));
+    }
+
+    #[test]
+    fn the_encoding_is_the_version_then_postcard_and_only_it_passes_the_canonical_check() {
+        let big = Message::Picture { tick: 9, states: (0..40).map(|i| state(f64::from(i))).collect() };
+        for m in [Message::State(state(1.5)), Message::Control(Control::End), big] {
+            let bytes = encode(&m);
+            let mut spelled = vec![PROTOCOL_VERSION];
+            spelled.extend(postcard::to_allocvec(&m).unwrap());
+            assert_eq!(bytes, spelled, "the wire format is unchanged");
+            assert!(is_encoding_of(&m, &bytes));
+            assert!(!is_encoding_of(&m, &bytes[..bytes.len() - 1]), "a prefix");
+            let mut longer = bytes.clone();
+            longer.push(0);
+            assert!(!is_encoding_of(&m, &longer), "a longer payload");
+            for k in [0, 1, bytes.len() - 1] {
+                let mut other = bytes.clone();
+                other[k] ^= 1;
+                assert!(!is_encoding_of(&m, &other), "byte {k} changed");
+            }
+        }
     }
 
     proptest! {
