@@ -60,6 +60,7 @@ fn bad_flags_are_refused_naming_the_flag() {
     refused(world().arg("run").arg(&scenario).args(["--tick-timeout", "0"]), "--tick-timeout");
     refused(world().arg("run").arg(&scenario).args(["--join-timeout", "1e300"]), "--join-timeout");
     refused(world().args(["router", "--listen", &ep, "--for=-3"]), "--for");
+    refused(world().args(["bench", "--lockstep", "30,0"]), "--lockstep");
     for (flag, value) in [("--wait", "NaN"), ("--wait", "-1"), ("--idle", "1e20"), ("--lease", "0")] {
         refused(agent().args(["--id", "0", "--connect", &ep, &format!("{flag}={value}")]), flag);
     }

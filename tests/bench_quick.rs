@@ -24,13 +24,15 @@ fn the_quick_bench_measures_every_figure_and_holds_its_thresholds() {
     {
         assert!(section.contains(needle), "{needle} missing");
     }
-    // One lockstep row per size and tick shape, each with a positive floor.
+    // One lockstep row per size and tick shape, each with a positive floor and tight floor.
     let rows: Vec<&str> = section.lines().filter(|l| l.contains("| two-phase |") || l.contains("| merged |")).collect();
     assert_eq!(rows.len(), 6, "{section}");
     for row in rows {
-        let floor: f64 = row.split('|').nth(7).unwrap().trim().parse().unwrap();
-        assert!(floor > 0.0, "{row}");
+        let column = |k: usize| -> f64 { row.split('|').nth(k).unwrap().trim().parse().unwrap() };
+        assert!(column(7) > 0.0 && column(9) > 0.0, "{row}");
     }
+    // The quick bench flies neither of the goal's sizes: it claims nothing about it.
+    assert!(!section.contains("Goal, at least"), "{section}");
     assert_eq!(section.matches("- holds: ").count(), 5, "{section}");
     assert!(!section.contains("FAILS"), "{section}");
 }

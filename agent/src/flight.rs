@@ -117,8 +117,9 @@ impl Flight {
         self.ended.load(Ordering::Acquire)
     }
 
-    /// A tick message (or, before admission, the admission) from Zenoh's callback: checked against its key,
-    /// handled, answered. Never panics, never waits on the loop.
+    /// A tick message (or, before admission, the admission) from Zenoh's
+    /// callback: checked against its key, handled, answered. Never panics,
+    /// never waits on the loop.
     pub fn on_sample(&self, key: &str, payload: &[u8]) {
         let mut core = self.core();
         if payload.len() > net::MAX_PAYLOAD {

@@ -209,8 +209,11 @@ fn answer_ticks(session: &Session, keys: &Keys, cfg: &AgentConfig, wiring: &Wiri
         flight.heard();
         let action = core.handle(message);
         log_roster(&mut core);
+        // Published without the core held: a publish may wait on the network,
+        // and a callback must never wait on it meanwhile.
+        drop(core);
         if flight.act(action)? {
-            return ended(cfg.id, &core);
+            return ended(cfg.id, &flight.core());
         }
     }
 }

@@ -92,7 +92,7 @@ pub fn render(r: &BenchResults) -> Result<(String, Vec<String>)> {
     )?;
     writeln!(
         md,
-        "Each run and its floor were measured {} times, in turn; the table keeps the best of each.\n",
+        "Each run and its floors were measured {} times, in turn; the table keeps the best of each.\n",
         crate::perf::REPEATS
     )?;
     md.push_str(&lockstep_table(&r.lockstep)?);
