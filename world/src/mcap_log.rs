@@ -118,6 +118,15 @@ pub fn mode_topic(id: u32) -> String {
 }
 pub const EVENTS_TOPIC: &str = "/events";
 
+/// One vehicle's channels in the log, and the mode it last logged.
+struct VehicleChannels {
+    id: u32,
+    state: u16,
+    command: u16,
+    mode: u16,
+    last_mode: Option<Mode>,
+}
+
 /// The MCAP log of one run, written as the run flies: messages go into chunks
 /// that [`McapLog::flush`] closes and writes out, so a killed run leaves every
 /// flushed chunk readable (`mcap recover` restores the index a clean end writes).
@@ -125,9 +134,10 @@ pub struct McapLog {
     path: PathBuf,
     w: mcap::Writer<BufWriter<File>>,
     seq: u32,
-    channels: BTreeMap<u32, (u16, u16, u16)>,
+    /// Each vehicle's channels (state, command, mode) and the mode it last
+    /// logged, by id: a lookup per row, where a map cost a tree walk and an insert.
+    vehicles: Vec<VehicleChannels>,
     events: u16,
-    last_mode: BTreeMap<u32, Mode>,
     /// The message being encoded.
     buf: Vec<u8>,
 }
@@ -153,25 +163,19 @@ impl McapLog {
         let mut ids = scenario.vehicle_ids();
         ids.extend(scenario.intruders.iter().map(|t| t.id));
         ids.sort_unstable();
-        let mut channels = BTreeMap::new();
+        ids.dedup();
+        let mut vehicles = Vec::with_capacity(ids.len());
         for id in ids {
-            let c = (
-                w.add_channel(s_state, &state_topic(id), "json", &meta)?,
-                w.add_channel(s_cmd, &command_topic(id), "json", &meta)?,
-                w.add_channel(s_mode, &mode_topic(id), "json", &meta)?,
-            );
-            channels.insert(id, c);
+            vehicles.push(VehicleChannels {
+                id,
+                state: w.add_channel(s_state, &state_topic(id), "json", &meta)?,
+                command: w.add_channel(s_cmd, &command_topic(id), "json", &meta)?,
+                mode: w.add_channel(s_mode, &mode_topic(id), "json", &meta)?,
+                last_mode: None,
+            });
         }
         let events = w.add_channel(s_event, EVENTS_TOPIC, "json", &meta)?;
-        Ok(McapLog {
-            path: path.to_path_buf(),
-            w,
-            seq: 0,
-            channels,
-            events,
-            last_mode: BTreeMap::new(),
-            buf: Vec::new(),
-        })
+        Ok(McapLog { path: path.to_path_buf(), w, seq: 0, vehicles, events, buf: Vec::new() })
     }
 
     fn put(&mut self, channel: u16, t: f64, msg: &impl Serialize) -> Result<()> {
@@ -200,12 +204,15 @@ impl McapLog {
             while let Some(e) = ev.next_if(|e| e.tick < r.tick) {
                 self.put_event(e)?;
             }
-            let Some(&(cs, cc, cm)) = self.channels.get(&r.id) else { continue };
+            let Some(k) = self.vehicle(r.id) else { continue };
+            let v = &mut self.vehicles[k];
+            let (cs, cc, cm) = (v.state, v.command, v.mode);
+            let mode_changed = v.last_mode.replace(r.mode) != Some(r.mode);
             state_json(&mut self.buf, r);
             self.put_encoded(cs, r.t)?;
             command_json(&mut self.buf, r);
             self.put_encoded(cc, r.t)?;
-            if self.last_mode.insert(r.id, r.mode) != Some(r.mode) {
+            if mode_changed {
                 let danger = r.mode == Mode::Danger;
                 self.put(cm, r.t, &ModeMsg { tick: r.tick, t: r.t, id: r.id, mode: r.mode.as_str(), danger })?;
             }
@@ -214,6 +221,15 @@ impl McapLog {
             self.put_event(e)?;
         }
         Ok(())
+    }
+
+    /// Where vehicle `id` is in `vehicles` (fleets are mostly numbered 0, 1,
+    /// 2, ...: look where the id would be first).
+    fn vehicle(&self, id: u32) -> Option<usize> {
+        match self.vehicles.get(id as usize) {
+            Some(v) if v.id == id => Some(id as usize),
+            _ => self.vehicles.binary_search_by_key(&id, |v| v.id).ok(),
+        }
     }
 
     fn put_event(&mut self, e: &EventRow) -> Result<()> {
