@@ -4,6 +4,7 @@
 
 pub mod acl;
 pub mod agent_core;
+pub mod by_id;
 pub mod classify;
 pub mod dynamics;
 pub mod events;

@@ -45,11 +45,7 @@ impl VirtualFleet {
     }
 
     fn agent(&self, id: u32) -> Option<usize> {
-        // Fleets are mostly numbered 0, 1, 2, ...: look where the id would be first.
-        match self.ids.get(id as usize) {
-            Some(&at) if at == id => Some(id as usize),
-            _ => self.ids.binary_search(&id).ok(),
-        }
+        crate::by_id::position_by_id(&self.ids, id, |&i| i)
     }
 }
 

@@ -287,11 +287,7 @@ impl WorldCore {
 
     /// The body flying as `id` (bodies are kept by id).
     fn body(&self, id: u32) -> Option<usize> {
-        // Fleets are mostly numbered 0, 1, 2, ...: look where the id would be first.
-        match self.bodies.get(id as usize) {
-            Some(b) if b.id == id => Some(id as usize),
-            _ => self.bodies.binary_search_by_key(&id, |b| b.id).ok(),
-        }
+        crate::by_id::position_by_id(&self.bodies, id, |b| b.id)
     }
 
     /// `(id, cooperative)` of every vehicle flying this tick, by id.

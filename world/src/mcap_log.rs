@@ -223,13 +223,9 @@ impl McapLog {
         Ok(())
     }
 
-    /// Where vehicle `id` is in `vehicles` (fleets are mostly numbered 0, 1,
-    /// 2, ...: look where the id would be first).
+    /// Where vehicle `id` is in `vehicles`.
     fn vehicle(&self, id: u32) -> Option<usize> {
-        match self.vehicles.get(id as usize) {
-            Some(v) if v.id == id => Some(id as usize),
-            _ => self.vehicles.binary_search_by_key(&id, |v| v.id).ok(),
-        }
+        uavca_common::by_id::position_by_id(&self.vehicles, id, |v| v.id)
     }
 
     fn put_event(&mut self, e: &EventRow) -> Result<()> {
