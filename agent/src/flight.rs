@@ -63,10 +63,9 @@ impl Flight {
         }
     }
 
-    /// The vehicle's core. A callback that panicked holding it (a bug) must
-    /// not take the loop down with it: the core is used as it was left.
+    /// The vehicle's core.
     pub fn core(&self) -> MutexGuard<'_, AgentCore> {
-        self.core.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+        lock(&self.core)
     }
 
     /// Has the world admitted this agent?
@@ -76,7 +75,7 @@ impl Flight {
 
     /// Why the world refused this agent's claim, if it did.
     pub fn refused(&self) -> Option<String> {
-        self.refused.lock().unwrap_or_else(|p| p.into_inner()).clone()
+        lock(&self.refused).clone()
     }
 
     /// Before admission: the world's answer to this claim, if `message` is one.
@@ -90,7 +89,7 @@ impl Flight {
                 self.heard();
                 self.admitted.store(true, Ordering::Release);
             }
-            Some(reason) => *self.refused.lock().unwrap_or_else(|p| p.into_inner()) = Some(reason),
+            Some(reason) => *lock(&self.refused) = Some(reason),
         }
         self.wake.control(Inbound::Wake);
     }
@@ -109,7 +108,7 @@ impl Flight {
 
     /// The error a callback met, once.
     pub fn take_failure(&self) -> Option<AgentError> {
-        self.failure.lock().unwrap_or_else(|p| p.into_inner()).take()
+        lock(&self.failure).take()
     }
 
     /// Did a callback's message end the run?
@@ -120,12 +119,12 @@ impl Flight {
     /// A tick message (or, before admission, the admission) from Zenoh's
     /// callback: checked against its key, handled, answered. Never panics,
     /// never waits on the loop.
-    pub fn on_sample(&self, key: &str, payload: &[u8]) {
+    pub fn on_sample(&self, key: &str, payload: Option<&[u8]>) {
         let mut core = self.core();
-        if payload.len() > net::MAX_PAYLOAD {
+        let Some(payload) = payload else {
             core.dropped(DropReason::Oversize);
             return;
-        }
+        };
         let Some(message) = checked(&self.keys, &mut core, key, payload) else { return };
         if !self.admitted() {
             drop(core);
@@ -138,7 +137,7 @@ impl Flight {
             Ok(false) => return,
             Ok(true) => self.ended.store(true, Ordering::Release),
             Err(e) => {
-                self.failure.lock().unwrap_or_else(|p| p.into_inner()).get_or_insert(e);
+                lock(&self.failure).get_or_insert(e);
             }
         }
         drop(core);
@@ -158,6 +157,12 @@ impl Flight {
             }
         }
     }
+}
+
+/// `m` locked. A callback that panicked holding it (a bug) must not take the
+/// loop down with it: what it guards is used as it was left.
+fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
 }
 
 /// `payload` decoded, if it is a valid message that belongs on `key`;

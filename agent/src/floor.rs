@@ -34,7 +34,7 @@ pub fn echo_probes(cfg: &AgentConfig, in_callback: bool) -> Result<(), AgentErro
     let probes = if in_callback {
         let (publisher, echoed) = (publisher.clone(), echoed.clone());
         net::answer(&session, &keys.truth(cfg.id), move |_, payload| {
-            if let Some((tag, len)) = read_probe(payload) {
+            if let Some((tag, len)) = payload.and_then(read_probe) {
                 // A failed echo shows as a missing one: the bench's round times out and says so.
                 if let Err(e) = net::publish(&publisher, echo(tag, len, MAX_ECHO)) {
                     tracing::warn!("{e}");

@@ -73,10 +73,14 @@ impl Inflow {
     /// Hands a payload of `len` bytes over if it fits; `make` copies it only then.
     pub fn data(&self, len: usize, make: impl FnOnce() -> Inbound) {
         if len > MAX_PAYLOAD {
-            self.gauge.oversize.fetch_add(1, Ordering::Relaxed);
-            return;
+            return self.oversize();
         }
         self.bounded(len, make);
+    }
+
+    /// Counts a payload refused unread for its size (over [`MAX_PAYLOAD`]).
+    pub fn oversize(&self) {
+        self.gauge.oversize.fetch_add(1, Ordering::Relaxed);
     }
 
     /// A query, bounded like data.

@@ -135,33 +135,34 @@ pub fn put(session: &Session, key: &str, payload: Vec<u8>) -> Result<()> {
 /// budget (an oversize payload is not even copied). It never blocks.
 pub fn forward(session: &Session, key: &str, tx: &Inflow) -> Result<zenoh::pubsub::Subscriber<()>> {
     let tx = tx.clone();
-    session
-        .declare_subscriber(key.to_string())
-        // Only what others publish: a process's own broadcasts are not news to it.
-        .allowed_origin(Locality::Remote)
-        .callback(move |s| {
-            tx.data(s.payload().len(), || Inbound::Data {
-                key: s.key_expr().as_str().to_string(),
-                payload: s.payload().to_bytes().into_owned(),
-            });
-        })
-        .wait()
-        .map_err(|e| NetError::Declare { what: "subscriber", key: key.into(), reason: e.to_string() })
+    answer(session, key, move |key, payload| match payload {
+        Some(p) => tx.data(p.len(), || Inbound::Data { key: key.to_string(), payload: p.to_vec() }),
+        None => tx.oversize(),
+    })
 }
 
-/// Subscribes `key` and hands every sample to `on_sample(key, payload)` in
-/// Zenoh's own callback, without a channel: for messages a process answers at
-/// once (an agent's ticks), one thread wake fewer per message than [`forward`].
+/// Subscribes `key` (samples from other sessions only: a process's own
+/// broadcasts are not news to it) and hands every sample to
+/// `on_sample(key, payload)` in Zenoh's own callback, without a channel: for
+/// messages a process answers at once (an agent's ticks), one thread wake
+/// fewer per message than [`forward`]. The payload is `None` when it is larger
+/// than [`MAX_PAYLOAD`]: such a payload is not read, not even copied.
 /// `on_sample` must be quick and must not wait on the loop.
 pub fn answer(
     session: &Session,
     key: &str,
-    on_sample: impl Fn(&str, &[u8]) + Send + Sync + 'static,
+    on_sample: impl Fn(&str, Option<&[u8]>) + Send + Sync + 'static,
 ) -> Result<zenoh::pubsub::Subscriber<()>> {
     session
         .declare_subscriber(key.to_string())
         .allowed_origin(Locality::Remote)
-        .callback(move |s| on_sample(s.key_expr().as_str(), &s.payload().to_bytes()))
+        .callback(move |s| {
+            let key = s.key_expr().as_str();
+            match s.payload().len() {
+                n if n > MAX_PAYLOAD => on_sample(key, None),
+                _ => on_sample(key, Some(&s.payload().to_bytes())),
+            }
+        })
         .wait()
         .map_err(|e| NetError::Declare { what: "subscriber", key: key.into(), reason: e.to_string() })
 }
