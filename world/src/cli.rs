@@ -214,6 +214,9 @@ pub enum Command {
         /// (for studying one size; the section of BENCHMARKS.md needs the whole bench).
         #[arg(long, value_name = "N,...", value_delimiter = ',', conflicts_with_all = ["out", "quick"])]
         lockstep: Option<Vec<u32>>,
+        /// Measure only the run folder's write time against the loop's, and print that table.
+        #[arg(long, conflicts_with_all = ["out", "quick", "lockstep"])]
+        writing: bool,
     },
     /// Regenerate RESULTS.md and its figures (results/) from the shipped scenarios.
     Report {

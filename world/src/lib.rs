@@ -193,7 +193,8 @@ pub fn run(cli: Cli) -> Result<()> {
             print!("{}", sim_speed::sim_speed(&spec)?);
             Ok(())
         }
-        Command::Bench { quick, out, agent_bin, lockstep } => {
+        Command::Bench { writing: true, .. } => perf::bench_writing(),
+        Command::Bench { quick, out, agent_bin, lockstep, writing: false } => {
             let agent_bin = procs::agent_binary(agent_bin.as_deref())?;
             match lockstep {
                 Some(sizes) => perf::bench_lockstep(sizes, &agent_bin),

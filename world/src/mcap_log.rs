@@ -1,6 +1,6 @@
 //! The run as an MCAP log that Foxglove opens and plays back: per-vehicle
-//! state, command and mode channels and one events channel, JSON-encoded with
-//! JSON schemas, stamped with sim time.
+//! state (with the command it flies on) and mode channels and one events
+//! channel, JSON-encoded with JSON schemas, stamped with sim time.
 
 use anyhow::{Context, Result};
 use serde::Serialize;
@@ -12,14 +12,13 @@ use uavca_common::modes::Mode;
 use uavca_common::record::{EventRow, TrajectoryRow};
 use uavca_common::Scenario;
 
-const STATE_SCHEMA: &str = r#"{"type":"object","title":"uavca.VehicleState","properties":{"tick":{"type":"integer"},"t":{"type":"number","description":"sim time [s]"},"id":{"type":"integer"},"x":{"type":"number","description":"[m]"},"y":{"type":"number","description":"[m]"},"psi":{"type":"number","description":"heading [rad]"},"v":{"type":"number","description":"speed [m/s]"}}}"#;
-const COMMAND_SCHEMA: &str = r#"{"type":"object","title":"uavca.Command","properties":{"tick":{"type":"integer"},"t":{"type":"number"},"id":{"type":"integer"},"omega":{"type":"number","description":"turn rate after saturation [rad/s]"},"v":{"type":"number","description":"[m/s]"}}}"#;
+const STATE_SCHEMA: &str = r#"{"type":"object","title":"uavca.VehicleState","properties":{"tick":{"type":"integer"},"t":{"type":"number","description":"sim time [s]"},"id":{"type":"integer"},"x":{"type":"number","description":"[m]"},"y":{"type":"number","description":"[m]"},"psi":{"type":"number","description":"heading [rad]"},"v":{"type":"number","description":"speed [m/s]"},"omega":{"type":"number","description":"turn rate commanded from this tick to the next, after saturation [rad/s]"}}}"#;
 const MODE_SCHEMA: &str = r#"{"type":"object","title":"uavca.Mode","properties":{"tick":{"type":"integer"},"t":{"type":"number"},"id":{"type":"integer"},"mode":{"type":"string","enum":["safe","danger"]},"danger":{"type":"boolean"}}}"#;
 const EVENT_SCHEMA: &str = r#"{"type":"object","title":"uavca.Event","properties":{"tick":{"type":"integer"},"t":{"type":"number"},"id":{"type":"integer"},"kind":{"type":"string"},"other":{"type":"string"},"detail":{"type":"string"}}}"#;
 
 /// A flat JSON object of numbers written straight into a buffer: the state
-/// and command messages, two per vehicle per tick, are most of what logging
-/// costs, so they skip serde's general path. Equal, as JSON,
+/// messages, one per vehicle per tick, are most of what logging costs, so
+/// they skip serde's general path. Equal, as JSON,
 /// to what serde_json writes for the same fields (tested).
 struct FlatJson<'a> {
     buf: &'a mut Vec<u8>,
@@ -65,7 +64,10 @@ impl<'a> FlatJson<'a> {
     }
 }
 
-/// `uavca.VehicleState` of a row.
+/// `uavca.VehicleState` of a row: the state and the command it flies on, as
+/// one message. Two messages (state, command) per vehicle-tick cost the
+/// 1000-vehicle run a third more wall time than one: the MCAP writer's cost
+/// is mostly per message (BENCHMARKS.md).
 fn state_json(buf: &mut Vec<u8>, r: &TrajectoryRow) {
     let k = &r.kin;
     FlatJson::new(buf)
@@ -76,12 +78,8 @@ fn state_json(buf: &mut Vec<u8>, r: &TrajectoryRow) {
         .num("y", k.y)
         .num("psi", k.psi)
         .num("v", k.v)
+        .num("omega", r.omega)
         .end();
-}
-
-/// `uavca.Command` of a row.
-fn command_json(buf: &mut Vec<u8>, r: &TrajectoryRow) {
-    FlatJson::new(buf).int("tick", r.tick).num("t", r.t).int("id", r.id).num("omega", r.omega).num("v", r.kin.v).end();
 }
 
 #[derive(Serialize)]
@@ -110,9 +108,6 @@ fn nanos(t: f64) -> u64 {
 pub fn state_topic(id: u32) -> String {
     format!("/vehicle/{id}/state")
 }
-pub fn command_topic(id: u32) -> String {
-    format!("/vehicle/{id}/command")
-}
 pub fn mode_topic(id: u32) -> String {
     format!("/vehicle/{id}/mode")
 }
@@ -122,7 +117,6 @@ pub const EVENTS_TOPIC: &str = "/events";
 struct VehicleChannels {
     id: u32,
     state: u16,
-    command: u16,
     mode: u16,
     last_mode: Option<Mode>,
 }
@@ -134,7 +128,7 @@ pub struct McapLog {
     path: PathBuf,
     w: mcap::Writer<BufWriter<File>>,
     seq: u32,
-    /// Each vehicle's channels (state, command, mode) and the mode it last
+    /// Each vehicle's channels (state, mode) and the mode it last
     /// logged, by id: a lookup per row, where a map cost a tree walk and an insert.
     vehicles: Vec<VehicleChannels>,
     events: u16,
@@ -153,9 +147,8 @@ impl McapLog {
         let mut w =
             options.create(BufWriter::new(file)).with_context(|| format!("starting MCAP file {}", path.display()))?;
         let mut schema = |name: &str, text: &str| w.add_schema(name, "jsonschema", text.as_bytes());
-        let (s_state, s_cmd, s_mode, s_event) = (
+        let (s_state, s_mode, s_event) = (
             schema("uavca.VehicleState", STATE_SCHEMA)?,
-            schema("uavca.Command", COMMAND_SCHEMA)?,
             schema("uavca.Mode", MODE_SCHEMA)?,
             schema("uavca.Event", EVENT_SCHEMA)?,
         );
@@ -169,7 +162,6 @@ impl McapLog {
             vehicles.push(VehicleChannels {
                 id,
                 state: w.add_channel(s_state, &state_topic(id), "json", &meta)?,
-                command: w.add_channel(s_cmd, &command_topic(id), "json", &meta)?,
                 mode: w.add_channel(s_mode, &mode_topic(id), "json", &meta)?,
                 last_mode: None,
             });
@@ -206,12 +198,10 @@ impl McapLog {
             }
             let Some(k) = self.vehicle(r.id) else { continue };
             let v = &mut self.vehicles[k];
-            let (cs, cc, cm) = (v.state, v.command, v.mode);
+            let (cs, cm) = (v.state, v.mode);
             let mode_changed = v.last_mode.replace(r.mode) != Some(r.mode);
             state_json(&mut self.buf, r);
             self.put_encoded(cs, r.t)?;
-            command_json(&mut self.buf, r);
-            self.put_encoded(cc, r.t)?;
             if mode_changed {
                 let danger = r.mode == Mode::Danger;
                 self.put(cm, r.t, &ModeMsg { tick: r.tick, t: r.t, id: r.id, mode: r.mode.as_str(), danger })?;
@@ -258,10 +248,11 @@ mod tests {
         let mut buf = Vec::new();
         state_json(&mut buf, &r);
         let got: serde_json::Value = serde_json::from_slice(&buf).unwrap();
-        let want = serde_json::json!({"tick": 12, "t": 0.12, "id": 4_000_000_000u32, "x": -1.5e-7, "y": 3.0, "psi": std::f64::consts::PI, "v": 5.0});
+        let want = serde_json::json!({"tick": 12, "t": 0.12, "id": 4_000_000_000u32, "x": -1.5e-7, "y": 3.0, "psi": std::f64::consts::PI, "v": 5.0, "omega": -0.0});
         assert_eq!(got, want);
-        command_json(&mut buf, &TrajectoryRow { omega: f64::NAN, ..r });
+        state_json(&mut buf, &TrajectoryRow { omega: f64::NAN, ..r });
         let got: serde_json::Value = serde_json::from_slice(&buf).unwrap();
-        assert_eq!(got, serde_json::json!({"tick": 12, "t": 0.12, "id": 4_000_000_000u32, "omega": null, "v": 5.0}));
+        assert_eq!(got["omega"], serde_json::Value::Null);
+        assert_eq!(got["psi"], serde_json::json!(std::f64::consts::PI));
     }
 }

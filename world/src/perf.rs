@@ -385,6 +385,15 @@ pub fn bench_lockstep(sizes: Vec<u32>, agent_bin: &Path) -> Result<()> {
     Ok(())
 }
 
+/// `bench --writing`: the run folder's table alone.
+pub fn bench_writing() -> Result<()> {
+    let plan = Plan::new(false);
+    let scratch = tempfile::Builder::new().prefix("uavca-bench-").tempdir().context("making a scratch folder")?;
+    println!("Machine: {}\n", machine());
+    print!("{}", crate::perf_render::write_table(&write_time(&plan, scratch.path())?)?);
+    Ok(())
+}
+
 /// `bench [--quick] [--out FILE]`: measures, prints or writes the section into
 /// FILE (between its markers, or appended), then fails if a check failed.
 pub fn bench(quick: bool, agent_bin: &Path, out: Option<&PathBuf>) -> Result<()> {

@@ -2,7 +2,7 @@
 //! is computed from the numbers in them (a sentence never states what a
 //! table does not show).
 
-use crate::perf::{BenchResults, Checks, LockstepRow};
+use crate::perf::{BenchResults, Checks, LockstepRow, WriteRow};
 use anyhow::{Context, Result};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -69,6 +69,39 @@ fn floor_goal(rows: &[LockstepRow]) -> String {
     )
 }
 
+/// The goal of writing the run folder: at most this share of the loop's time.
+const WRITE_GOAL: f64 = 0.5;
+
+/// The run folder's table and its goal's sentence, worked out from the row.
+pub fn write_table(w: &WriteRow) -> Result<String> {
+    let mut md = String::new();
+    writeln!(
+        md,
+        "`sim` of {} random crossings, {} ticks: the loop alone (each tick's records taken and dropped, as in the simulator table) against the loop streaming `trajectory.csv`, `metrics.csv`, `events.csv` and `run.mcap` to disk. Each {} times in turn, the fastest of each kept.\n",
+        w.n, w.ticks, crate::perf::REPEATS
+    )?;
+    writeln!(md, "| vehicles | ticks | loop alone [s] | loop writing the folder [s] | writing adds | summary and plots after the loop [s] |")?;
+    writeln!(md, "| ---: | ---: | ---: | ---: | ---: | ---: |")?;
+    writeln!(
+        md,
+        "| {} | {} | {:.3} | {:.3} | {:.0} % | {:.3} |",
+        w.n,
+        w.ticks,
+        w.loop_only,
+        w.with_folder,
+        100.0 * w.share(),
+        w.finish
+    )?;
+    writeln!(
+        md,
+        "\nGoal, writing adds at most {:.0} % to the loop: {} ({:.0} %).",
+        100.0 * WRITE_GOAL,
+        if w.share() <= WRITE_GOAL { "met" } else { "not met" },
+        100.0 * w.share()
+    )?;
+    Ok(md)
+}
+
 /// The section, and the checks that failed (empty: all held).
 pub fn render(r: &BenchResults) -> Result<(String, Vec<String>)> {
     let mut md = String::new();
@@ -132,25 +165,8 @@ pub fn render(r: &BenchResults) -> Result<(String, Vec<String>)> {
     )?;
     md.push_str(&crate::sim_speed::render(&r.sim)?);
 
-    let w = &r.write;
     writeln!(md, "\n### Writing the run folder\n")?;
-    writeln!(
-        md,
-        "`sim` of {} random crossings, {} ticks: the loop alone (each tick's records taken and dropped, as in the simulator table) against the loop streaming `trajectory.csv`, `metrics.csv`, `events.csv` and `run.mcap` to disk. Each {} times in turn, the fastest of each kept.\n",
-        w.n, w.ticks, crate::perf::REPEATS
-    )?;
-    writeln!(md, "| vehicles | ticks | loop alone [s] | loop writing the folder [s] | writing adds | summary and plots after the loop [s] |")?;
-    writeln!(md, "| ---: | ---: | ---: | ---: | ---: | ---: |")?;
-    writeln!(
-        md,
-        "| {} | {} | {:.3} | {:.3} | {:.0} % | {:.3} |",
-        w.n,
-        w.ticks,
-        w.loop_only,
-        w.with_folder,
-        100.0 * w.share(),
-        w.finish
-    )?;
+    md.push_str(&write_table(&r.write)?);
 
     writeln!(md, "\n### Checks (the bench fails when one does not hold)\n")?;
     let mut check = |md: &mut String, holds: bool, text: String| -> Result<()> {
@@ -207,6 +223,7 @@ pub fn render(r: &BenchResults) -> Result<(String, Vec<String>)> {
             ),
         )?;
     }
+    let w = &r.write;
     check(
         &mut md,
         w.share() <= Checks::MAX_WRITE_SHARE,
@@ -284,5 +301,15 @@ mod tests {
         let text = floor_goal(&rows);
         assert!(text.contains(": not met (lowest 0.99×, 100 agents merged)"), "{text}");
         assert_eq!(floor_goal(&rows[..1]), "", "no claim without the goal's sizes");
+    }
+
+    #[test]
+    fn the_write_goal_is_stated_from_the_row() {
+        let row = |with_folder| WriteRow { n: 1000, ticks: 500, loop_only: 0.4, with_folder, finish: 1.0 };
+        let text = write_table(&row(0.56)).unwrap();
+        assert!(text.contains("| 1000 | 500 | 0.400 | 0.560 | 40 % | 1.000 |"), "{text}");
+        assert!(text.contains("at most 50 % to the loop: met (40 %)"), "{text}");
+        let text = write_table(&row(0.64)).unwrap();
+        assert!(text.contains(": not met (60 %)"), "{text}");
     }
 }

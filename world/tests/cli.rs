@@ -123,7 +123,7 @@ fn the_mcap_log_reads_back_with_every_channel() {
     for id in ["0", "1000", "1001"] {
         let n = rows.iter().filter(|r| r[2] == id).count();
         assert_eq!(per_topic[&format!("/vehicle/{id}/state")], n, "{per_topic:?}");
-        assert_eq!(per_topic[&format!("/vehicle/{id}/command")], n);
+        assert!(!per_topic.contains_key(&format!("/vehicle/{id}/command")), "the command rides in the state");
         let modes = rows.iter().filter(|r| r[2] == id).map(|r| r[8]).collect::<Vec<_>>();
         let changes = 1 + modes.windows(2).filter(|w| w[0] != w[1]).count();
         assert_eq!(per_topic[&format!("/vehicle/{id}/mode")], changes);
