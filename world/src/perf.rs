@@ -24,13 +24,13 @@ use uavca_common::summary::Summary;
 use uavca_common::wire::{encode, Message};
 use uavca_common::Scenario;
 
-/// How many times each lockstep run and its floor are measured (the best kept).
-pub const REPEATS: usize = 2;
-
 /// What `bench` measures: the full set, or `--quick` (under 2 minutes, for CI).
 #[derive(Debug, Clone)]
 pub struct Plan {
     pub quick: bool,
+    /// How many times each figure and its anchor are measured, in turn (the
+    /// best of each kept: on a shared machine the best is the least disturbed).
+    pub repeats: u32,
     pub lockstep_sizes: Vec<u32>,
     pub lockstep_ticks: u64,
     pub realtime_agents: u32,
@@ -47,6 +47,7 @@ impl Plan {
         if quick {
             Plan {
                 quick,
+                repeats: 2,
                 lockstep_sizes: vec![1, 3, 10],
                 lockstep_ticks: 400,
                 realtime_agents: 10,
@@ -60,6 +61,9 @@ impl Plan {
         } else {
             Plan {
                 quick,
+                // Three: with two, the floor's best at 30 agents still moved by ±7 %
+                // between invocations.
+                repeats: 3,
                 lockstep_sizes: vec![1, 3, 10, 30, 100],
                 lockstep_ticks: 1000,
                 realtime_agents: 100,
@@ -141,6 +145,7 @@ pub struct RealtimeRow {
 pub struct WriteRow {
     pub n: u32,
     pub ticks: u64,
+    pub repeats: u32,
     pub loop_only: f64,
     pub with_folder: f64,
     /// After the loop: summary, plots.
@@ -226,10 +231,10 @@ fn lockstep(plan: &Plan, agent_bin: &Path, scratch: &Path) -> Result<Vec<Lockste
             let sets: Vec<String> = if merged { vec!["link.delay=0.01".into()] } else { vec![] };
             let scenario = circle_of(n, plan.lockstep_ticks, 0.01, &sets)?;
             let tag = format!("n{n}{}", if merged { "m" } else { "t" });
-            // Run and floor in turn, each `REPEATS` times, the best of each
+            // Run and floor in turn, each `plan.repeats` times, the best of each
             // kept: on a shared machine the best is the least disturbed.
             let (mut run_rate, mut floor, mut tight, mut flown) = (0.0_f64, 0.0_f64, 0.0_f64, None);
-            for k in 0..REPEATS {
+            for k in 0..plan.repeats {
                 let tag = format!("{tag}r{k}");
                 let s = fly_agents(&scenario, agent_bin, &scratch.join(&tag), &tag)?;
                 run_rate = run_rate.max(s.ticks as f64 / s.wall_seconds);
@@ -317,9 +322,9 @@ fn realtime(plan: &Plan, agent_bin: &Path, scratch: &Path) -> Result<RealtimeRow
 
 fn write_time(plan: &Plan, scratch: &Path) -> Result<WriteRow> {
     let scenario = crossings(plan.write_n, plan.write_ticks, 1)?;
-    // Each `REPEATS` times in turn, the fastest of each kept, as for lockstep.
+    // Each `plan.repeats` times in turn, the fastest of each kept, as for lockstep.
     let (mut loop_only, mut with_folder, mut finish) = (f64::INFINITY, f64::INFINITY, 0.0);
-    for k in 0..REPEATS {
+    for k in 0..plan.repeats {
         loop_only = loop_only.min(loop_seconds(&scenario)?);
         let dir = scratch.join(format!("write-{k}"));
         std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
@@ -333,7 +338,8 @@ fn write_time(plan: &Plan, scratch: &Path) -> Result<WriteRow> {
         // A 1000-vehicle folder is a few hundred MB: not kept for the next one.
         std::fs::remove_dir_all(&dir).with_context(|| format!("removing {}", dir.display()))?;
     }
-    let row = WriteRow { n: plan.write_n, ticks: plan.write_ticks, loop_only, with_folder, finish };
+    let row =
+        WriteRow { n: plan.write_n, ticks: plan.write_ticks, repeats: plan.repeats, loop_only, with_folder, finish };
     eprintln!("bench: writing the run folder of {} vehicles adds {:.0} % to the loop", row.n, 100.0 * row.share());
     Ok(row)
 }
@@ -367,7 +373,7 @@ pub fn measure(plan: &Plan, agent_bin: &Path) -> Result<BenchResults> {
         ticks: plan.sim_ticks,
         seed: 1,
         all_pairs_up_to: plan.all_pairs_up_to,
-        repeats: REPEATS as u32,
+        repeats: plan.repeats,
     })?;
     let write = write_time(plan, scratch.path())?;
     Ok(BenchResults { plan: plan.clone(), machine, lockstep, realtime, sim, write })

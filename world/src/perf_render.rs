@@ -78,7 +78,7 @@ pub fn write_table(w: &WriteRow) -> Result<String> {
     writeln!(
         md,
         "`sim` of {} random crossings, {} ticks: the loop alone (each tick's records taken and dropped, as in the simulator table) against the loop streaming `trajectory.csv`, `metrics.csv`, `events.csv` and `run.mcap` to disk. Each {} times in turn, the fastest of each kept.\n",
-        w.n, w.ticks, crate::perf::REPEATS
+        w.n, w.ticks, w.repeats
     )?;
     writeln!(md, "| vehicles | ticks | loop alone [s] | loop writing the folder [s] | writing adds | summary and plots after the loop [s] |")?;
     writeln!(md, "| ---: | ---: | ---: | ---: | ---: | ---: |")?;
@@ -126,7 +126,7 @@ pub fn render(r: &BenchResults) -> Result<(String, Vec<String>)> {
     writeln!(
         md,
         "Each run and its floors were measured {} times, in turn; the table keeps the best of each.\n",
-        crate::perf::REPEATS
+        r.plan.repeats
     )?;
     md.push_str(&lockstep_table(&r.lockstep)?);
     md.push_str(&floor_goal(&r.lockstep));
@@ -161,7 +161,7 @@ pub fn render(r: &BenchResults) -> Result<(String, Vec<String>)> {
         md,
         "Seeded random crossings (`gen random -n N --size 8·√N`, `dt` 0.01, {} ticks), the in-process loop only, each tick's records taken away as the tick closes (as `sim` streams them), not kept; the all-pairs oracle beside the spatial index where flown. Each flown {} times, the fastest kept.\n",
         r.plan.sim_ticks,
-        crate::perf::REPEATS
+        r.plan.repeats
     )?;
     md.push_str(&crate::sim_speed::render(&r.sim)?);
 
@@ -305,7 +305,7 @@ mod tests {
 
     #[test]
     fn the_write_goal_is_stated_from_the_row() {
-        let row = |with_folder| WriteRow { n: 1000, ticks: 500, loop_only: 0.4, with_folder, finish: 1.0 };
+        let row = |with_folder| WriteRow { n: 1000, ticks: 500, repeats: 2, loop_only: 0.4, with_folder, finish: 1.0 };
         let text = write_table(&row(0.56)).unwrap();
         assert!(text.contains("| 1000 | 500 | 0.400 | 0.560 | 40 % | 1.000 |"), "{text}");
         assert!(text.contains("at most 50 % to the loop: met (40 %)"), "{text}");
