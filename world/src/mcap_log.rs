@@ -65,9 +65,10 @@ impl<'a> FlatJson<'a> {
 }
 
 /// `uavca.VehicleState` of a row: the state and the command it flies on, as
-/// one message. Two messages (state, command) per vehicle-tick cost the
-/// 1000-vehicle run a third more wall time than one: the MCAP writer's cost
-/// is mostly per message (BENCHMARKS.md).
+/// one message. The MCAP writer's cost is mostly per message: with two
+/// (state, command) per vehicle-tick it was the longest lane of a
+/// 1000-vehicle run, 941 M instructions to the loop's 754 M; with one, 528 M
+/// (BENCHMARKS.md).
 fn state_json(buf: &mut Vec<u8>, r: &TrajectoryRow) {
     let k = &r.kin;
     FlatJson::new(buf)

@@ -69,8 +69,10 @@ fn floor_goal(rows: &[LockstepRow]) -> String {
     )
 }
 
-/// The goal of writing the run folder: at most this share of the loop's time.
+/// The goal of writing the run folder: at most this share of the loop's time,
+/// at this many vehicles.
 const WRITE_GOAL: f64 = 0.5;
+const WRITE_GOAL_VEHICLES: u32 = 1000;
 
 /// The run folder's table and its goal's sentence, worked out from the row.
 pub fn write_table(w: &WriteRow) -> Result<String> {
@@ -92,13 +94,17 @@ pub fn write_table(w: &WriteRow) -> Result<String> {
         100.0 * w.share(),
         w.finish
     )?;
-    writeln!(
-        md,
-        "\nGoal, writing adds at most {:.0} % to the loop: {} ({:.0} %).",
-        100.0 * WRITE_GOAL,
-        if w.share() <= WRITE_GOAL { "met" } else { "not met" },
-        100.0 * w.share()
-    )?;
+    // The goal is stated only where it was set (not for `--quick`'s smaller run).
+    if w.n == WRITE_GOAL_VEHICLES {
+        writeln!(
+            md,
+            "\nGoal, writing adds at most {:.0} % to the loop at {} vehicles: {} ({:.0} %).",
+            100.0 * WRITE_GOAL,
+            WRITE_GOAL_VEHICLES,
+            if w.share() <= WRITE_GOAL { "met" } else { "not met" },
+            100.0 * w.share()
+        )?;
+    }
     Ok(md)
 }
 
@@ -305,11 +311,13 @@ mod tests {
 
     #[test]
     fn the_write_goal_is_stated_from_the_row() {
-        let row = |with_folder| WriteRow { n: 1000, ticks: 500, repeats: 2, loop_only: 0.4, with_folder, finish: 1.0 };
-        let text = write_table(&row(0.56)).unwrap();
+        let row = |n, with_folder| WriteRow { n, ticks: 500, repeats: 2, loop_only: 0.4, with_folder, finish: 1.0 };
+        let text = write_table(&row(1000, 0.56)).unwrap();
         assert!(text.contains("| 1000 | 500 | 0.400 | 0.560 | 40 % | 1.000 |"), "{text}");
-        assert!(text.contains("at most 50 % to the loop: met (40 %)"), "{text}");
-        let text = write_table(&row(0.64)).unwrap();
+        assert!(text.contains("at most 50 % to the loop at 1000 vehicles: met (40 %)"), "{text}");
+        let text = write_table(&row(1000, 0.64)).unwrap();
         assert!(text.contains(": not met (60 %)"), "{text}");
+        let text = write_table(&row(300, 0.56)).unwrap();
+        assert!(!text.contains("Goal"), "no claim where the goal was not set: {text}");
     }
 }
