@@ -214,11 +214,12 @@ fn a_killed_agent_is_recorded_and_a_restart_takes_over() {
 fn realtime_holds_its_rate_and_delivers_at_the_injected_delay() {
     let dir = tmp("rt");
     let file = dir.join("circle5.toml");
-    let o = world()
-        .args(["gen", "circle", "-n", "5", "--radius", "30", "--dt", "0.02", "--duration", "10", "--out"])
-        .arg(&file)
-        .output()
-        .unwrap();
+    let o = output_within(
+        world()
+            .args(["gen", "circle", "-n", "5", "--radius", "30", "--dt", "0.02", "--duration", "10", "--out"])
+            .arg(&file),
+        T,
+    );
     assert!(o.status.success());
     let mut w = Proc::start(
         world()

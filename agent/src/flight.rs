@@ -133,6 +133,11 @@ impl Flight {
         self.heard();
         let action = core.handle(message);
         log_roster(&mut core);
+        // Published without the core held, as the loop does: a publish may wait
+        // for the link, and the loop must not wait on the core meanwhile (its
+        // idle check and Ctrl-C read it). Under lockstep the world sends the
+        // next tick only after this answer, so answers cannot overtake.
+        drop(core);
         match self.act(action) {
             Ok(false) => return,
             Ok(true) => self.ended.store(true, Ordering::Release),
@@ -140,7 +145,6 @@ impl Flight {
                 lock(&self.failure).get_or_insert(e);
             }
         }
-        drop(core);
         self.wake.control(Inbound::Wake);
     }
 

@@ -20,12 +20,31 @@ pub struct Rescored {
     pub commands: CommandStats,
 }
 
+/// Rows that do not belong to their scenario.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RescoreError {
+    #[error("the row of tick {tick} is of vehicle {id}, which the scenario does not have")]
+    UnknownVehicle { tick: u64, id: u32 },
+}
+
 /// Scores `rows` (in tick order, as `trajectory.csv` holds them) and counts
 /// `events` (`(tick, t, id, kind)`) the way the world did while it flew.
-pub fn rescore(scenario: &Scenario, rows: &[TrajectoryRow], events: &[(u64, f64, u32, EventKind)]) -> Rescored {
+/// A row of a vehicle the scenario does not have is refused (the metrics
+/// score only registered vehicles).
+pub fn rescore(
+    scenario: &Scenario,
+    rows: &[TrajectoryRow],
+    events: &[(u64, f64, u32, EventKind)],
+) -> Result<Rescored, RescoreError> {
     let p = &scenario.params;
     let dt = scenario.sim.dt;
-    let mut metrics = Metrics::new(p.r_safe, p.wingspan, dt, &registry(scenario));
+    let registered = registry(scenario);
+    let mut known: Vec<u32> = registered.iter().map(|&(id, _, _)| id).collect();
+    known.sort_unstable();
+    if let Some(r) = rows.iter().find(|r| known.binary_search(&r.id).is_err()) {
+        return Err(RescoreError::UnknownVehicle { tick: r.tick, id: r.id });
+    }
+    let mut metrics = Metrics::new(p.r_safe, p.wingspan, dt, &registered);
     let mut commands = CommandStats::default();
     for &(_, t, id, kind) in events {
         match kind {
@@ -53,7 +72,7 @@ pub fn rescore(scenario: &Scenario, rows: &[TrajectoryRow], events: &[(u64, f64,
         }
     }
     metrics.finish(p.goal_radius);
-    Rescored { metrics, ticks: ticks.last().map_or(0, |t| t[0].tick + 1), commands }
+    Ok(Rescored { metrics, ticks: ticks.last().map_or(0, |t| t[0].tick + 1), commands })
 }
 
 #[cfg(test)]
@@ -76,7 +95,7 @@ mod tests {
             let core = fly_in_process(&s).unwrap();
             let rows = read_trajectory_csv(&trajectory_csv(core.rows())).unwrap();
             let events = read_event_kinds(&events_csv(core.events())).unwrap();
-            let r = rescore(&s, &rows, &events);
+            let r = rescore(&s, &rows, &events).unwrap();
             let (m, want) = (&r.metrics, core.metrics());
             assert_eq!(r.ticks, core.tick(), "{name}");
             assert_eq!(m.min_separation, want.min_separation, "{name}");
@@ -104,9 +123,21 @@ mod tests {
         let s = paper("paper-5.2.toml");
         let core = fly_in_process(&s).unwrap();
         let half: Vec<TrajectoryRow> = core.rows().iter().filter(|r| r.tick < 100).copied().collect();
-        let r = rescore(&s, &half, &[]);
+        let r = rescore(&s, &half, &[]).unwrap();
         assert_eq!(r.ticks, 100);
         assert!(r.metrics.min_separation >= core.metrics().min_separation);
         assert!(r.metrics.vehicles.values().all(|v| !v.arrived));
+    }
+
+    #[test]
+    fn a_row_of_a_vehicle_the_scenario_does_not_have_is_refused() {
+        let s = paper("paper-5.2.toml");
+        let core = fly_in_process(&s).unwrap();
+        let mut rows: Vec<TrajectoryRow> = core.rows().iter().filter(|r| r.tick < 3).copied().collect();
+        assert!(rescore(&s, &rows, &[]).is_ok());
+        rows[4].id = 777;
+        let e = rescore(&s, &rows, &[]).unwrap_err();
+        assert_eq!(e, RescoreError::UnknownVehicle { tick: rows[4].tick, id: 777 });
+        assert!(e.to_string().contains("vehicle 777"), "{e}");
     }
 }

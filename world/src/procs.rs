@@ -8,8 +8,9 @@ use std::time::{Duration, Instant};
 
 /// Linux: the child gets SIGTERM when this process dies, however it dies
 /// (SIGKILL included), so a spawned agent never outlives its world; its
-/// Ctrl-C handler then ends it with a non-zero exit.
-fn die_with_parent(cmd: &mut Command) {
+/// Ctrl-C handler then ends it with a non-zero exit. (Strictly, when the
+/// spawning thread dies: spawn from a thread that waits for the child.)
+pub(crate) fn die_with_parent(cmd: &mut Command) {
     #[cfg(target_os = "linux")]
     {
         use std::os::unix::process::CommandExt;

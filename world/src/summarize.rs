@@ -28,7 +28,8 @@ pub fn summarize(dir: &Path) -> Result<Summary> {
         .with_context(|| format!("reading {}", dir.join("trajectory.csv").display()))?;
     let events = read_event_kinds(&read(dir, "events.csv")?)
         .with_context(|| format!("reading {}", dir.join("events.csv").display()))?;
-    let r = rescore(&scenario, &rows, &events);
+    let r = rescore(&scenario, &rows, &events)
+        .with_context(|| format!("scoring {} against its scenario.toml", dir.join("trajectory.csv").display()))?;
     let books = Books {
         scenario: &scenario,
         metrics: &r.metrics,

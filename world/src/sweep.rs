@@ -183,6 +183,10 @@ fn fly_run(spec: &SweepSpec, cell: &Cell, overrides: &[String], dir: &Path) -> O
     for o in overrides {
         cmd.arg("--set").arg(o);
     }
+    // A killed sweep takes its runs (and through them their agents) with it.
+    // The wait itself is bounded by the run: its join wait, its tick timeouts
+    // and its duration.
+    crate::procs::die_with_parent(&mut cmd);
     let out = cmd.output().map_err(CellError::Spawn)?;
     if !out.status.success() {
         let stderr = String::from_utf8_lossy(&out.stderr);

@@ -21,16 +21,21 @@ impl Shard {
     }
 }
 
+impl Shard {
+    /// One of N, 1-based: what `--shard` accepts and a manifest must hold.
+    fn is_valid(&self) -> bool {
+        self.index >= 1 && self.index <= self.count
+    }
+}
+
 impl std::str::FromStr for Shard {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
         let bad = || format!("--shard {s}: expected I/N with 1 <= I <= N, e.g. 2/8");
         let (i, n) = s.split_once('/').ok_or_else(bad)?;
         let (index, count): (u64, u64) = (i.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
-        if index == 0 || index > count {
-            return Err(bad());
-        }
-        Ok(Shard { index, count })
+        let shard = Shard { index, count };
+        shard.is_valid().then_some(shard).ok_or_else(bad)
     }
 }
 
@@ -73,7 +78,17 @@ impl Manifest {
         let path = dir.join(FILE);
         let text = std::fs::read_to_string(&path)
             .with_context(|| format!("reading {} (is {} a sweep folder?)", path.display(), dir.display()))?;
-        serde_json::from_str(&text).with_context(|| format!("reading {}", path.display()))
+        let m: Manifest = serde_json::from_str(&text).with_context(|| format!("reading {}", path.display()))?;
+        // Serde does not run `--shard`'s check: a hand-edited file must not index out of the grid.
+        if let Some(s) = m.shard.filter(|s| !s.is_valid()) {
+            bail!(
+                "{}: shard {{ index: {}, count: {} }}: expected 1 <= index <= count",
+                path.display(),
+                s.index,
+                s.count
+            );
+        }
+        Ok(m)
     }
 
     /// The first thing (other than the shard) in which `other` differs from this sweep, as `what (ours vs theirs)`.
@@ -102,18 +117,22 @@ pub fn check_shards(shards: &[(std::path::PathBuf, Manifest)]) -> Result<&Manife
     let Some(shard) = first.shard else {
         bail!("{}: not a shard (a whole sweep, made without --shard)", first_dir.display())
     };
-    let mut seen = vec![None; shard.count as usize];
+    // By index, not a slot per shard: the count comes from a file.
+    let mut seen = std::collections::BTreeMap::new();
     for (dir, m) in shards {
         if let Some(d) = first.difference(m) {
             bail!("{}: not a shard of the sweep in {}: {d}", dir.display(), first_dir.display());
         }
-        let s = m.shard.expect("same shard count as a shard");
-        if let Some(other) = seen[(s.index - 1) as usize].replace(dir) {
+        let Some(s) = m.shard.filter(Shard::is_valid) else {
+            bail!("{}: not a shard 1..={} of the sweep in {}", dir.display(), shard.count, first_dir.display())
+        };
+        if let Some(other) = seen.insert(s.index, dir) {
             bail!("{}: shard {}/{} again (also {})", dir.display(), s.index, s.count, other.display());
         }
     }
-    if let Some(missing) = seen.iter().position(Option::is_none) {
-        bail!("sweep-merge: shard {}/{} is missing", missing + 1, shard.count);
+    // At most `shards.len()` are seen, so the first gap is found within that many steps.
+    if let Some(missing) = (1..=shard.count).find(|i| !seen.contains_key(i)) {
+        bail!("sweep-merge: shard {missing}/{} is missing", shard.count);
     }
     Ok(first)
 }

@@ -35,6 +35,7 @@ fn shard_rows(dir: &Path) -> Result<(String, BTreeMap<usize, String>)> {
     let path = dir.join("sweep.csv");
     let text = std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
     let (header, body) = text.split_once('\n').with_context(|| format!("{}: no header line", path.display()))?;
+    let columns = records(&format!("{header}\n")).first().map_or(0, Vec::len);
     let mut rows = BTreeMap::new();
     // Rows start with their unquoted index; a quoted field may hold a newline, so split on records.
     let mut rest = body;
@@ -42,6 +43,9 @@ fn shard_rows(dir: &Path) -> Result<(String, BTreeMap<usize, String>)> {
         let index: usize = record[0]
             .parse()
             .with_context(|| format!("{}: row index {:?} is not a number", path.display(), record[0]))?;
+        if record.len() != columns {
+            bail!("{}: row {index} has {} fields; expected {columns}, as the header", path.display(), record.len());
+        }
         let len = record_len(rest);
         rows.insert(index, rest[..len].to_string());
         rest = &rest[len..];

@@ -75,6 +75,17 @@ fn three_shards_merged_equal_the_unsharded_sweep() {
 }
 
 /// The one line of a refused merge.
+/// A copy of a shard folder's files (it holds no subfolders that matter here).
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for entry in std::fs::read_dir(from).unwrap() {
+        let entry = entry.unwrap();
+        if entry.file_type().unwrap().is_file() {
+            std::fs::copy(entry.path(), to.join(entry.file_name())).unwrap();
+        }
+    }
+}
+
 fn refusal(o: &Output) -> String {
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr).trim().to_string();
@@ -100,6 +111,24 @@ fn a_shard_of_another_grid_or_scenario_or_a_missing_shard_is_refused() {
     assert!(e.contains("shard 1/2 is missing"), "{e}");
     let e = refusal(&merge(&tmp("m4"), &[&one, &one]));
     assert!(e.contains("again"), "{e}");
+    // A hand-edited manifest or a truncated row is refused with one line, not a panic.
+    let edited = tmp("edited");
+    copy_dir(&two, &edited);
+    let manifest = edited.join("sweep.json");
+    let text = std::fs::read_to_string(&manifest).unwrap();
+    let index_of_two = text.find("\"index\": 2").expect("the manifest names shard 2");
+    std::fs::write(&manifest, format!("{}\"index\": 0{}", &text[..index_of_two], &text[index_of_two + 10..])).unwrap();
+    let e = refusal(&merge(&tmp("m5"), &[&one, &edited]));
+    assert!(e.contains("sweep.json") && e.contains("index: 0") && e.contains("expected 1 <= index <= count"), "{e}");
+    let truncated = tmp("truncated");
+    copy_dir(&two, &truncated);
+    let csv_path = truncated.join("sweep.csv");
+    let csv = std::fs::read_to_string(&csv_path).unwrap();
+    let (head, last) = csv.trim_end().rsplit_once('\n').unwrap();
+    let cut = last.rsplitn(4, ',').last().unwrap();
+    std::fs::write(&csv_path, format!("{head}\n{cut}\n")).unwrap();
+    let e = refusal(&merge(&tmp("m6"), &[&one, &truncated]));
+    assert!(e.contains("sweep.csv") && e.contains("fields; expected"), "{e}");
     // And a shard that is not one is refused before anything flies.
     let o = world(&["sweep", &head_on, "--vary", GRID, "--shard", "3/2", "--out", &tmp("bad").display().to_string()]);
     assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("--shard 3/2"));
