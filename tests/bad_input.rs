@@ -61,6 +61,12 @@ fn bad_flags_are_refused_naming_the_flag() {
     refused(world().arg("run").arg(&scenario).args(["--join-timeout", "1e300"]), "--join-timeout");
     refused(world().args(["router", "--listen", &ep, "--for=-3"]), "--for");
     refused(world().args(["bench", "--lockstep", "30,0"]), "--lockstep");
+    let out = tmp("bad-jitter").join("sweep").display().to_string();
+    refused(
+        world().arg("sweep").arg(&scenario).args(["--vary", "params.speed=5", "--out", &out, "--start-jitter=-1"]),
+        "--start-jitter = -1",
+    );
+    refused(world().args(["gen", "circle", "-n", "4", "--jitter", "NaN"]), "--jitter = NaN");
     for (flag, value) in [("--wait", "NaN"), ("--wait", "-1"), ("--idle", "1e20"), ("--lease", "0")] {
         refused(agent().args(["--id", "0", "--connect", &ep, &format!("{flag}={value}")]), flag);
     }

@@ -141,13 +141,15 @@ fn claim(
         .declare_token(key.clone())
         .wait()
         .map_err(|e| AgentError::Declare { key, reason: e.to_string() })?;
-    let deadline = Instant::now() + cfg.wait.max(Duration::from_secs(5));
+    let waited = cfg.wait.max(Duration::from_secs(5));
+    let deadline = Instant::now() + waited;
     let run = keys.run().to_string();
     loop {
         let inbound = wiring.rx.recv_deadline(deadline);
         count_refused(wiring);
         match inbound {
-            None => return Err(AgentError::NotAdmitted { run, id: cfg.id, seconds: cfg.wait.as_secs_f64() }),
+            // The wait it really had, not the flag's when that was shorter.
+            None => return Err(AgentError::NotAdmitted { run, id: cfg.id, seconds: waited.as_secs_f64() }),
             Some(Inbound::Interrupted) => return Err(AgentError::Interrupted),
             // The admission's callback wakes us after it: what came before it
             // in the channel (a neighbour's state) is behind us, and not ours.

@@ -39,9 +39,36 @@ pub fn seconds(flag: &str, value: f64) -> Result<Duration, BadSeconds> {
     }
 }
 
+/// A length flag out of range.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("--{flag} = {value}: expected a distance in metres, at least 0")]
+pub struct BadMetres {
+    pub flag: String,
+    pub value: f64,
+}
+
+/// A `--FLAG` in metres that may be 0 (off): finite and not negative.
+pub fn metres(flag: &str, value: f64) -> Result<f64, BadMetres> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(BadMetres { flag: flag.to_string(), value })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_length_that_is_negative_or_not_a_number_is_refused() {
+        assert_eq!(metres("jitter", 0.0), Ok(0.0));
+        assert_eq!(metres("jitter", 2.5), Ok(2.5));
+        for bad in [-0.1, f64::NAN, f64::INFINITY] {
+            let e = metres("start-jitter", bad).unwrap_err();
+            assert!(e.to_string().starts_with(&format!("--start-jitter = {bad}: expected")), "{e}");
+        }
+    }
 
     #[test]
     fn a_lease_below_the_floor_or_not_a_number_is_refused() {

@@ -23,7 +23,7 @@ pub fn generate(kind: &GenKind) -> Result<()> {
                 dt: common.dt,
                 duration: common.duration,
                 seed: common.seed,
-                jitter: *jitter,
+                jitter: uavca_common::flags::metres("jitter", *jitter)?,
                 params: params(common)?,
             })?,
             &common.out,

@@ -155,6 +155,7 @@ pub fn run(cli: Cli) -> Result<()> {
             if !sweep::HEADLINE.contains(&metric.as_str()) {
                 bail!("--metric {metric}: expected one of {}", sweep::HEADLINE.join(", "));
             }
+            let start_jitter = uavca_common::flags::metres("start-jitter", start_jitter)?;
             let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
             let spec =
                 sweep::SweepSpec { scenario, overrides, vary, seeds, start_jitter, engine, jobs, out, metric, shard };
