@@ -8,6 +8,7 @@
 
 mod chart;
 mod figure;
+mod fleet;
 mod run;
 
 pub use chart::{line_chart, Series};

@@ -4,6 +4,7 @@ use crate::figure::{
     color, create_dir, draw_legend, draw_mesh, draw_polyline, err, layout, padded, short, write_both, Curve, Drawn,
     Figure, HLine, LegendEntry, LineFigure, Stroke, Swatch, Target, MARGIN, X_LABEL_AREA, Y_LABEL_AREA,
 };
+use crate::fleet::{fleet_curves, nearest_rank, Ink, FLEET_VIEW_ABOVE};
 use crate::PlotError;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -97,18 +98,18 @@ fn samples_by_id(samples: &[Sample]) -> BTreeMap<u32, Vec<&Sample>> {
     by
 }
 
-/// Where a vehicle was when its `d_tsd` was smallest (the first such tick).
-fn closest_approach(id: u32, rows: &[TrajectoryRow], samples: &[Sample]) -> Option<(f64, f64)> {
+/// Where a vehicle was when its `d_tsd` was smallest (the first such tick), and that `d_tsd`.
+fn closest_approach(id: u32, rows: &[TrajectoryRow], samples: &[Sample]) -> Option<((f64, f64), f64)> {
     let best = samples
         .iter()
         .filter(|s| s.id == id && s.d_tsd.is_finite())
         .min_by(|a, b| a.d_tsd.total_cmp(&b.d_tsd).then(a.tick.cmp(&b.tick)))?;
-    rows.iter().find(|r| r.id == id && r.tick == best.tick).map(|r| (r.kin.x, r.kin.y))
+    rows.iter().find(|r| r.id == id && r.tick == best.tick).map(|r| ((r.kin.x, r.kin.y), best.d_tsd))
 }
 
-/// `(t, value)` polylines of one vehicle, broken where the value is not
-/// finite or the vehicle was absent.
-fn time_segments(samples: &[&Sample], stride: u64, value: impl Fn(&Sample) -> f64) -> Vec<Vec<(f64, f64)>> {
+/// `(tick, t, value)` points, in tick order, as polylines broken where the
+/// value is not finite or ticks are missing (more than `stride` apart).
+pub(crate) fn time_segments(points: impl IntoIterator<Item = (u64, f64, f64)>, stride: u64) -> Vec<Vec<(f64, f64)>> {
     // A lone finite sample becomes a zero-length segment, so it still shows where it is.
     fn flush(out: &mut Vec<Vec<(f64, f64)>>, current: &mut Vec<(f64, f64)>) {
         match current.len() {
@@ -121,16 +122,15 @@ fn time_segments(samples: &[&Sample], stride: u64, value: impl Fn(&Sample) -> f6
     let mut out = Vec::new();
     let mut current: Vec<(f64, f64)> = Vec::new();
     let mut last_tick = None;
-    for s in samples {
-        let v = value(s);
-        let contiguous = last_tick.is_some_and(|t: u64| s.tick > t && s.tick <= t + stride);
+    for (tick, t, v) in points {
+        let contiguous = last_tick.is_some_and(|last: u64| tick > last && tick <= last + stride);
         if !v.is_finite() || !contiguous {
             flush(&mut out, &mut current);
         }
         if v.is_finite() {
-            current.push((s.t, v));
+            current.push((t, v));
         }
-        last_tick = Some(s.tick);
+        last_tick = Some(tick);
     }
     flush(&mut out, &mut current);
     out
@@ -146,12 +146,16 @@ fn time_range(samples: &[Sample], scenario_duration: f64) -> (f64, f64) {
     }
 }
 
+/// A line per vehicle, or for a large fleet its spread per tick.
 fn time_curves(
     vehicles: &Vehicles,
     samples: &[Sample],
     stride: u64,
     value: impl Fn(&Sample) -> f64 + Copy,
 ) -> Vec<Curve> {
+    if vehicles.list.len() > FLEET_VIEW_ABOVE {
+        return fleet_curves(samples, stride, value);
+    }
     let by = samples_by_id(samples);
     vehicles
         .list
@@ -163,7 +167,7 @@ fn time_curves(
                 color: v.color,
                 stroke: v.stroke(),
                 width: 2,
-                segments: time_segments(s, stride, value),
+                segments: time_segments(s.iter().map(|s| (s.tick, s.t, value(s))), stride),
                 markers: false,
                 errors: Vec::new(),
             })
@@ -174,8 +178,9 @@ fn time_curves(
 /// Fig. 6/8: `d_tsd` over time, with `R_s` and the wingspan.
 fn distance(head: &str, scenario: &Scenario, vehicles: &Vehicles, samples: &[Sample], stride: u64) -> LineFigure {
     let p = &scenario.params;
-    let finite = samples.iter().map(|s| s.d_tsd).filter(|d| d.is_finite());
-    let (lo, hi) = finite.fold((0.0f64, p.r_safe.max(p.wingspan)), |(lo, hi), d| (lo.min(d), hi.max(d)));
+    let curves = time_curves(vehicles, samples, stride, |s| s.d_tsd);
+    let finite = drawn_values(&curves);
+    let (lo, hi) = finite.into_iter().fold((0.0f64, p.r_safe.max(p.wingspan)), |(lo, hi), d| (lo.min(d), hi.max(d)));
     let y_range = (if lo < 0.0 { lo - 0.05 * (hi - lo) } else { 0.0 }, hi + 0.05 * (hi - lo));
     LineFigure {
         title: format!("{head} · shortest distance"),
@@ -183,7 +188,8 @@ fn distance(head: &str, scenario: &Scenario, vehicles: &Vehicles, samples: &[Sam
         y_label: "shortest distance d_tsd [m]".into(),
         x_range: time_range(samples, scenario.sim.duration),
         y_range,
-        curves: time_curves(vehicles, samples, stride, |s| s.d_tsd),
+        curves,
+        notes: fleet_note(vehicles),
         hlines: vec![
             HLine { label: format!("R_s = {} m", p.r_safe), y: p.r_safe, color: BLACK, stroke: Stroke::Dashed },
             HLine {
@@ -193,7 +199,22 @@ fn distance(head: &str, scenario: &Scenario, vehicles: &Vehicles, samples: &[Sam
                 stroke: Stroke::Dotted,
             },
         ],
-        notes: Vec::new(),
+    }
+}
+
+/// Every value the curves draw (finite: the segments hold no other), which
+/// the axes are fitted to.
+fn drawn_values(curves: &[Curve]) -> Vec<f64> {
+    curves.iter().flat_map(|c| c.segments.iter().flatten().map(|&(_, y)| y)).collect()
+}
+
+/// Says what a fleet view's curves are.
+fn fleet_note(vehicles: &Vehicles) -> Vec<String> {
+    let n = vehicles.list.len();
+    if n > FLEET_VIEW_ABOVE {
+        vec![format!("{n} vehicles:\nthe fleet's spread\nat each tick")]
+    } else {
+        Vec::new()
     }
 }
 
@@ -206,20 +227,21 @@ fn safety_cap(values: &mut [f64]) -> Option<f64> {
         return None;
     }
     values.sort_by(f64::total_cmp);
-    let q = |p: f64| values[((values.len() as f64 * p).ceil() as usize).clamp(1, values.len()) - 1];
+    let q = |p: f64| nearest_rank(values, p);
     let (max, p95, p75) = (q(1.0), q(0.95), q(0.75));
     Some(if p75 > 0.0 { max.min(1.5 * p95).min(4.0 * p75) } else { max })
 }
 
 /// `eta_sf` over time.
 fn safety(head: &str, vehicles: &Vehicles, samples: &[Sample], stride: u64) -> LineFigure {
-    let mut values: Vec<f64> = samples.iter().map(|s| s.eta_sf).filter(|v| v.is_finite()).collect();
+    let curves = time_curves(vehicles, samples, stride, |s| s.eta_sf);
+    let mut values = drawn_values(&curves);
     let lo = values.iter().copied().fold(0.0f64, f64::min);
     let max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let cap = safety_cap(&mut values).filter(|c| *c > lo).unwrap_or(lo + 1.0);
     let span = cap - lo;
     let y_range = (if lo < 0.0 { lo - 0.05 * span } else { 0.0 }, cap + 0.05 * span);
-    let mut notes = Vec::new();
+    let mut notes = fleet_note(vehicles);
     if max > y_range.1 {
         notes.push(format!("cut off above {} s\n(max {} s)", short(y_range.1), short(max)));
     }
@@ -229,7 +251,7 @@ fn safety(head: &str, vehicles: &Vehicles, samples: &[Sample], stride: u64) -> L
         y_label: "safety value η_sf [s]".into(),
         x_range: time_range(samples, 0.0),
         y_range,
-        curves: time_curves(vehicles, samples, stride, |s| s.eta_sf),
+        curves,
         hlines: Vec::new(),
         notes,
     }
@@ -244,7 +266,8 @@ struct Track {
     start: Option<(f64, f64)>,
     /// Waypoints in order, the last one the goal.
     route: Vec<(f64, f64)>,
-    closest: Option<(f64, f64)>,
+    /// Where and how close its closest approach was.
+    closest: Option<((f64, f64), f64)>,
 }
 
 /// Fig. 5/7: the tracks on equal axes.
@@ -312,7 +335,7 @@ impl Trajectories {
         };
         for t in &self.tracks {
             t.points.iter().chain(&t.start).chain(&t.route).for_each(|&p| add(p, 0.0));
-            if let Some(c) = t.closest {
+            if let Some((c, _)) = t.closest {
                 add(c, self.r_safe);
             }
         }
@@ -363,22 +386,23 @@ impl Figure for Trajectories {
                 draw_polyline(area, circle_points(c, r), Stroke::Solid, BLACK.stroke_width(1), target)?;
             }
         }
-        for t in &self.tracks {
-            if let Some(c) = t.closest {
-                draw_polyline(area, circle_points(c, self.r_safe), Stroke::Dashed, t.color.stroke_width(2), target)?;
-                area.draw(&Circle::new(c, 4, t.color.filled())).map_err(err)?;
-            }
+        let pen = Ink::for_fleet(self.tracks.len());
+        let circled = |t: &&Track| t.closest.filter(|&(_, d)| pen.every_closest_approach || d < self.r_safe);
+        for (t, (c, _)) in self.tracks.iter().filter_map(|t| Some((t, circled(&t)?))) {
+            draw_polyline(area, circle_points(c, self.r_safe), Stroke::Dashed, t.color.stroke_width(2), target)?;
+            area.draw(&Circle::new(c, 4, t.color.filled())).map_err(err)?;
         }
         for t in &self.tracks {
-            draw_polyline(area, t.points.clone(), t.stroke, t.color.stroke_width(3), target)?;
+            draw_polyline(area, t.points.clone(), t.stroke, t.color.stroke_width(pen.track), target)?;
         }
         for t in &self.tracks {
+            let marker = t.color.stroke_width(pen.marker_stroke);
             if let Some(s) = t.start {
-                area.draw(&Circle::new(s, 8, t.color.stroke_width(3))).map_err(err)?;
+                area.draw(&Circle::new(s, pen.start, marker)).map_err(err)?;
             }
             for (k, &w) in t.route.iter().enumerate() {
-                let size = if k + 1 == t.route.len() { 9 } else { 6 };
-                area.draw(&Cross::new(w, size, t.color.stroke_width(3))).map_err(err)?;
+                let size = if k + 1 == t.route.len() { pen.goal } else { pen.waypoint };
+                area.draw(&Cross::new(w, size, marker)).map_err(err)?;
             }
         }
         for &(c, _) in &self.obstacles {
@@ -395,11 +419,9 @@ impl Figure for Trajectories {
         if !self.obstacles.is_empty() {
             legend.push(LegendEntry::new(Swatch::Dot(BLACK), "obstacle"));
         }
-        if self.tracks.iter().any(|t| t.closest.is_some()) {
-            legend.push(LegendEntry::new(
-                Swatch::DashedCircle(ink),
-                format!("R_s = {} m around\nclosest approach", self.r_safe),
-            ));
+        if self.tracks.iter().any(|t| circled(&t).is_some()) {
+            let at = if pen.every_closest_approach { "around\nclosest approach" } else { "where\nseparation was lost" };
+            legend.push(LegendEntry::new(Swatch::DashedCircle(ink), format!("R_s = {} m {at}", self.r_safe)));
         }
         draw_legend(&strip, &legend, target)
     }
@@ -436,8 +458,7 @@ mod tests {
     fn time_segments_break_at_gaps_and_non_finite_values() {
         let s = |tick: u64, v: f64| Sample { tick, t: tick as f64, id: 0, d_tsd: v, eta_sf: v, nearest: None };
         let all = [s(0, 1.0), s(1, 2.0), s(2, f64::INFINITY), s(3, 3.0), s(4, 4.0), s(7, 5.0), s(8, 6.0)];
-        let refs: Vec<&Sample> = all.iter().collect();
-        let segs = time_segments(&refs, 1, |s| s.d_tsd);
+        let segs = time_segments(all.iter().map(|s| (s.tick, s.t, s.d_tsd)), 1);
         assert_eq!(
             segs,
             vec![vec![(0.0, 1.0), (1.0, 2.0)], vec![(3.0, 3.0), (4.0, 4.0)], vec![(7.0, 5.0), (8.0, 6.0)]]
