@@ -432,6 +432,48 @@ mod tests {
     use super::*;
 
     #[test]
+    fn a_fleet_beyond_the_threshold_is_drawn_as_its_spread_and_a_smaller_one_per_vehicle() {
+        use uavca_common::params::Params;
+        use uavca_common::scenario::{circle, CircleSpec};
+        for (n, curves) in [(FLEET_VIEW_ABOVE as u32, FLEET_VIEW_ABOVE), (FLEET_VIEW_ABOVE as u32 + 1, 3)] {
+            let spec = CircleSpec {
+                n,
+                radius: 30.0,
+                dt: 0.01,
+                duration: None,
+                seed: 1,
+                jitter: 0.0,
+                params: Params::default(),
+            };
+            let scenario = circle(&spec).unwrap();
+            let samples: Vec<Sample> = (0..4)
+                .flat_map(|tick| {
+                    (0..n).map(move |id| Sample {
+                        tick,
+                        t: tick as f64 * 0.01,
+                        id,
+                        d_tsd: 2.0 + f64::from(id),
+                        eta_sf: 1.0,
+                        nearest: None,
+                    })
+                })
+                .collect();
+            let vehicles = Vehicles::new(&scenario, &[], &samples);
+            let d = distance("h", &scenario, &vehicles, &samples, 1);
+            assert_eq!(d.curves.len(), curves, "{n} vehicles");
+            let s = safety("h", &vehicles, &samples, 1);
+            assert_eq!(s.curves.len(), curves, "{n} vehicles");
+            if curves == 3 {
+                // The axis fits what is drawn: the median (id 15 of 0..=30, d = 17), not vehicle 30's 32 m.
+                assert!(d.y_range.1 < 20.0, "{:?}", d.y_range);
+                assert!(d.notes[0].starts_with(&format!("{n} vehicles")), "{:?}", d.notes);
+            } else {
+                assert!(d.y_range.1 > 2.0 + f64::from(n - 1), "{:?}", d.y_range);
+            }
+        }
+    }
+
+    #[test]
     fn equal_axes_have_the_same_metres_per_pixel() {
         let (x, y) = equal_axes((0.0, 10.0), (0.0, 2.0), (800, 600));
         let (sx, sy) = ((x.1 - x.0) / 800.0, (y.1 - y.0) / 600.0);
