@@ -195,14 +195,19 @@ pub fn output_within(cmd: &mut Command, timeout: Duration) -> std::process::Outp
     }
     let child = cmd.stdin(Stdio::null()).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().expect("spawn");
     let mut guard = Reap(child);
+    // Each pipe is read on its own thread into a channel: a grandchild that
+    // inherited the pipe and outlives the child holds it open, and then the
+    // read must not be waited for without a bound.
     let read = |s: Option<Box<dyn Read + Send>>| {
+        let (tx, rx) = std::sync::mpsc::channel();
         std::thread::spawn(move || {
             let mut buf = Vec::new();
             if let Some(mut s) = s {
                 let _ = s.read_to_end(&mut buf);
             }
-            buf
-        })
+            let _ = tx.send(buf);
+        });
+        rx
     };
     let out = read(guard.0.stdout.take().map(|s| Box::new(s) as Box<dyn Read + Send>));
     let err = read(guard.0.stderr.take().map(|s| Box::new(s) as Box<dyn Read + Send>));
@@ -214,5 +219,10 @@ pub fn output_within(cmd: &mut Command, timeout: Duration) -> std::process::Outp
         assert!(Instant::now() < deadline, "{cmd:?} did not finish within {timeout:?}");
         std::thread::sleep(Duration::from_millis(10));
     };
-    std::process::Output { status, stdout: out.join().unwrap_or_default(), stderr: err.join().unwrap_or_default() }
+    let rest = |rx: std::sync::mpsc::Receiver<Vec<u8>>, what: &str| {
+        let left = deadline.saturating_duration_since(Instant::now()).max(Duration::from_secs(5));
+        rx.recv_timeout(left)
+            .unwrap_or_else(|_| panic!("{cmd:?} exited but its {what} stayed open (a process it started?)"))
+    };
+    std::process::Output { status, stdout: rest(out, "stdout"), stderr: rest(err, "stderr") }
 }
