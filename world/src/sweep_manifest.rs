@@ -19,9 +19,7 @@ impl Shard {
     pub fn has(&self, cell: usize) -> bool {
         cell as u64 % self.count == self.index - 1
     }
-}
 
-impl Shard {
     /// One of N, 1-based: what `--shard` accepts and a manifest must hold.
     fn is_valid(&self) -> bool {
         self.index >= 1 && self.index <= self.count
