@@ -120,25 +120,19 @@ impl Flight {
     /// callback: checked against its key, handled, answered. Never panics,
     /// never waits on the loop.
     pub fn on_sample(&self, key: &str, payload: Option<&[u8]>) {
-        let mut core = self.core();
         let Some(payload) = payload else {
-            core.dropped(DropReason::Oversize);
+            self.core().dropped(DropReason::Oversize);
             return;
         };
-        let Some(message) = checked(&self.keys, &mut core, key, payload) else { return };
         if !self.admitted() {
-            drop(core);
-            return self.on_admission(key, message);
+            // The core's lock ends with this statement: none is held after it.
+            let message = checked(&self.keys, &mut self.core(), key, payload);
+            if let Some(m) = message {
+                self.on_admission(key, m);
+            }
+            return;
         }
-        self.heard();
-        let action = core.handle(message);
-        log_roster(&mut core);
-        // Published without the core held, as the loop does: a publish may wait
-        // for the link, and the loop must not wait on the core meanwhile (its
-        // idle check and Ctrl-C read it). Under lockstep the world sends the
-        // next tick only after this answer, so answers cannot overtake.
-        drop(core);
-        match self.act(action) {
+        match self.handle(key, payload) {
             Ok(false) => return,
             Ok(true) => self.ended.store(true, Ordering::Release),
             Err(e) => {
@@ -148,8 +142,25 @@ impl Flight {
         self.wake.control(Inbound::Wake);
     }
 
+    /// One tick message, by a callback or by the loop: checked against its
+    /// key, handed to the core, its answer published. `Ok(true)` when the run
+    /// ended; a message that does not pass the check is counted and ignored.
+    pub fn handle(&self, key: &str, payload: &[u8]) -> Result<bool, AgentError> {
+        let mut core = self.core();
+        let Some(message) = checked(&self.keys, &mut core, key, payload) else { return Ok(false) };
+        self.heard();
+        let action = core.handle(message);
+        log_roster(&mut core);
+        // Published without the core held: a publish may wait for the link,
+        // and nothing else (a callback, the loop's idle check, Ctrl-C) may
+        // wait on the core meanwhile. Under lockstep the world sends the next
+        // tick only after this answer, so answers cannot overtake.
+        drop(core);
+        self.act(action)
+    }
+
     /// Publishes what the core answered; `Ok(true)` when the run ended.
-    pub fn act(&self, action: AgentAction) -> Result<bool, AgentError> {
+    fn act(&self, action: AgentAction) -> Result<bool, AgentError> {
         match action {
             AgentAction::End => Ok(true),
             AgentAction::Send(out) => {
@@ -171,7 +182,7 @@ fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
 
 /// `payload` decoded, if it is a valid message that belongs on `key`;
 /// otherwise counted in the core's drops.
-pub fn checked(keys: &Keys, core: &mut AgentCore, key: &str, payload: &[u8]) -> Option<Message> {
+fn checked(keys: &Keys, core: &mut AgentCore, key: &str, payload: &[u8]) -> Option<Message> {
     match decode(payload) {
         // A valid message on a key it does not belong on is a forgery (a neighbour's
         // `state/j` carrying a truth or an End): dropped, whoever may publish there.
@@ -191,7 +202,7 @@ pub fn checked(keys: &Keys, core: &mut AgentCore, key: &str, payload: &[u8]) -> 
 
 /// Logs the neighbours this agent forgot or heard again since the last
 /// call: where a partition or a lost neighbour shows (`RUST_LOG=uavca_agent=info`).
-pub fn log_roster(core: &mut AgentCore) {
+fn log_roster(core: &mut AgentCore) {
     let own = core.id();
     for change in core.take_roster_changes() {
         match change {

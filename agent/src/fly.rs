@@ -3,7 +3,7 @@
 //! what it answers, until the world ends the run.
 
 use crate::error::AgentError;
-use crate::flight::{checked, log_roster, Flight};
+use crate::flight::Flight;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 use uavca_common::agent_core::AgentCore;
@@ -206,15 +206,7 @@ fn answer_ticks(session: &Session, keys: &Keys, cfg: &AgentConfig, wiring: &Wiri
             Inbound::Joined { .. } | Inbound::Query(_) | Inbound::Wake => continue,
             Inbound::Data { key, payload } => (key, payload),
         };
-        let mut core = flight.core();
-        let Some(message) = checked(keys, &mut core, &key, &payload) else { continue };
-        flight.heard();
-        let action = core.handle(message);
-        log_roster(&mut core);
-        // Published without the core held: a publish may wait on the network,
-        // and a callback must never wait on it meanwhile.
-        drop(core);
-        if flight.act(action)? {
+        if flight.handle(&key, &payload)? {
             return ended(cfg.id, &flight.core());
         }
     }

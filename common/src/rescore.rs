@@ -38,13 +38,10 @@ pub fn rescore(
 ) -> Result<Rescored, RescoreError> {
     let p = &scenario.params;
     let dt = scenario.sim.dt;
-    let registered = registry(scenario);
-    let mut known: Vec<u32> = registered.iter().map(|&(id, _, _)| id).collect();
-    known.sort_unstable();
-    if let Some(r) = rows.iter().find(|r| known.binary_search(&r.id).is_err()) {
+    let mut metrics = Metrics::new(p.r_safe, p.wingspan, dt, &registry(scenario));
+    if let Some(r) = rows.iter().find(|r| !metrics.vehicles.contains_key(&r.id)) {
         return Err(RescoreError::UnknownVehicle { tick: r.tick, id: r.id });
     }
-    let mut metrics = Metrics::new(p.r_safe, p.wingspan, dt, &registered);
     let mut commands = CommandStats::default();
     for &(_, t, id, kind) in events {
         match kind {

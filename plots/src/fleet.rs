@@ -8,8 +8,8 @@ use uavca_common::metrics::Sample;
 /// hundred overlapping lines show their colours and nothing else.
 pub(crate) const FLEET_VIEW_ABOVE: usize = 30;
 
-/// The value at rank `ceil(p n)` of `sorted` (nearest rank; `p` in (0, 1]).
-/// `sorted` must not be empty.
+/// The value at rank `ceil(p n)` of `sorted` (nearest rank; `p` in [0, 1],
+/// 0 the minimum). `sorted` must not be empty.
 pub(crate) fn nearest_rank(sorted: &[f64], p: f64) -> f64 {
     sorted[((sorted.len() as f64 * p).ceil() as usize).clamp(1, sorted.len()) - 1]
 }
@@ -32,7 +32,7 @@ pub(crate) fn spread(samples: &[Sample], stride: u64, value: impl Fn(&Sample) ->
             continue;
         }
         values.sort_by(f64::total_cmp);
-        let stat = STATISTICS.map(|(_, p, _)| if p == 0.0 { values[0] } else { nearest_rank(&values, p) });
+        let stat = STATISTICS.map(|(_, p, _)| nearest_rank(&values, p));
         out.push((tick[0].tick, tick[0].t, stat));
     }
     out
@@ -127,5 +127,6 @@ mod tests {
     fn nearest_rank_takes_the_ceiling_rank() {
         let v = [1.0, 2.0, 3.0, 4.0];
         assert_eq!((nearest_rank(&v, 0.1), nearest_rank(&v, 0.5), nearest_rank(&v, 1.0)), (1.0, 2.0, 4.0));
+        assert_eq!(nearest_rank(&v, 0.0), 1.0, "rank 0 is the minimum");
     }
 }
