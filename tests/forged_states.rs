@@ -5,9 +5,9 @@
 
 use std::process::Command;
 use std::time::{Duration, Instant};
-use uavca_common::keys::Keys;
-use uavca_common::messages::StateReport;
-use uavca_common::wire::{decode, encode, Message};
+use uavca_common::proto::keys::Keys;
+use uavca_common::proto::to_world::StateReport;
+use uavca_common::proto::wire::{decode, encode, Message};
 use uavca_net as net;
 use uavca_tests::*;
 use zenoh::Wait;
@@ -45,7 +45,7 @@ fn forged_states_never_reach_a_neighbour_in_a_realtime_relay_run() {
         let Some(net::Inbound::Data { key, payload }) = rx.recv_timeout(Duration::from_secs(2)) else { break };
         match decode(&payload) {
             Ok(Message::Truth(t)) => {
-                let mut lie: StateReport = t.report(uavca_common::modes::Mode::Safe);
+                let mut lie: StateReport = t.report(uavca_common::model::modes::Mode::Safe);
                 lie.kin.x += OFFSET;
                 forger.put(encode(&Message::State(lie))).wait().unwrap();
                 forged += 1;

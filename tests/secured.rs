@@ -8,9 +8,9 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
-use uavca_common::keys::Keys;
-use uavca_common::modes::Mode;
-use uavca_common::wire::{decode, encode, Admission, Control, Message};
+use uavca_common::model::modes::Mode;
+use uavca_common::proto::keys::Keys;
+use uavca_common::proto::wire::{decode, encode, Admission, Control, Message};
 use uavca_net::{self as net, SessionOptions, TlsFiles, Who};
 use uavca_tests::*;
 use zenoh::Wait;
@@ -154,11 +154,11 @@ fn attack(
         let mut next = truth;
         next.tick += 1;
         next.t = next.tick as f64 * 0.01;
-        let command = uavca_common::messages::CommandReply {
+        let command = uavca_common::proto::to_world::CommandReply {
             tick: t.tick,
             id: 2,
-            decision: uavca_common::messages::Decision {
-                command: uavca_common::dynamics::Command { omega: 5.0, v: 5.0 },
+            decision: uavca_common::model::policy::decision::Decision {
+                command: uavca_common::model::dynamics::Command { omega: 5.0, v: 5.0 },
                 mode: Mode::Danger,
                 events: Vec::new(),
             },

@@ -1,7 +1,7 @@
 //! Why an agent stopped: every way its flight can end other than the world's `End`.
 
-use uavca_common::keys::BadRunName;
-use uavca_common::scenario::ScenarioError;
+use uavca_common::model::scenario::ScenarioError;
+use uavca_common::proto::keys::BadRunName;
 use uavca_net::NetError;
 
 #[derive(Debug, thiserror::Error)]

@@ -9,11 +9,11 @@ use crate::error::AgentError;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Mutex, MutexGuard};
 use std::time::{Duration, Instant};
-use uavca_common::agent_core::{AgentAction, AgentCore};
-use uavca_common::events::DropReason;
-use uavca_common::keys::Keys;
-use uavca_common::pilot::RosterChange;
-use uavca_common::wire::{decode, encode, fits, Message};
+use uavca_common::engine::agent_core::{AgentAction, AgentCore};
+use uavca_common::engine::pilot::RosterChange;
+use uavca_common::proto::drops::DropReason;
+use uavca_common::proto::keys::Keys;
+use uavca_common::proto::wire::{decode, encode, fits, Message};
 use uavca_net::{self as net, Inbound, Inflow};
 use zenoh::pubsub::Publisher;
 

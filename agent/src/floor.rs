@@ -10,8 +10,8 @@ use crate::error::AgentError;
 use crate::fly::AgentConfig;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
-use uavca_common::floor_wire::{echo, read_probe};
-use uavca_common::keys::Keys;
+use uavca_common::proto::floor::{echo, read_probe};
+use uavca_common::proto::keys::Keys;
 use uavca_net::{self as net, Inbound};
 
 /// An echo is never longer than the inbound channel takes.

@@ -1,36 +1,22 @@
-//! The pure core of uavca: geometry, dynamics, the avoidance laws, the per-pair
-//! mode machine, the link model, metrics, the scenario schema, the wire format
-//! and the world's tick loop. No tokio, no zenoh, no I/O, no clock.
+//! The pure core of uavca: no tokio, no zenoh, no I/O, no clock. Its rooms, from
+//! the bottom up (each imports only the rooms above it in this list; ARCHITECTURE.md):
+//!
+//! - [`model`]: the mathematics of the paper and beyond: parameters, geometry,
+//!   dynamics, the mode machine, the avoidance laws, the physical limit, the
+//!   scenario schema, the seeded randomness, the spatial index;
+//! - [`proto`]: what world and agents say to each other: the messages by
+//!   direction, their one wire encoding, the keys, the access rules, drop reasons;
+//! - [`record`]: what a run writes each tick: rows, events, metrics (32)–(33);
+//! - [`engine`]: the one tick loop, the world's state, the link, the agent's
+//!   core around its pilot, the in-process fleet on a virtual clock;
+//! - [`score`]: what is read from a flown run: its summary, rescoring from the
+//!   rows on disk, attribution of losses, the (28) rotation, the plots' trace.
 
-pub mod acl;
-pub mod agent_core;
-pub mod by_id;
-pub mod classify;
-pub mod dynamics;
-pub mod events;
-pub mod feasibility;
+pub mod engine;
 pub mod flags;
-pub mod floor_wire;
-pub mod geometry;
-pub mod link;
-pub mod messages;
-pub mod metrics;
-pub mod modes;
-pub mod params;
-pub mod pilot;
-pub mod plot_trace;
-pub mod policy;
+pub mod model;
+pub mod proto;
 pub mod record;
-pub mod rescore;
-pub mod rng;
-pub mod rotation;
-pub mod scenario;
-pub mod summary;
-pub mod tick_loop;
-pub mod virtual_fleet;
-pub mod world_core;
+pub mod score;
 
-pub use scenario::Scenario;
-pub mod keys;
-pub mod spatial;
-pub mod wire;
+pub use model::scenario::Scenario;

@@ -5,16 +5,16 @@
 //! so it can be reported; only what the law promises is asserted.
 
 use std::f64::consts::PI;
-use uavca_common::events::DropCounts;
-use uavca_common::feasibility::{max_recoverable_delay, min_start_distance, table};
-use uavca_common::messages::{FromAgent, StateReport};
-use uavca_common::modes::Mode;
-use uavca_common::params::{Params, PolicyName};
-use uavca_common::scenario::{circle, CircleSpec};
-use uavca_common::tick_loop::{FleetAbort, Transport};
-use uavca_common::virtual_fleet::{fly_with, VirtualFleet};
-use uavca_common::wire::Message;
-use uavca_common::world_core::WorldCore;
+use uavca_common::engine::tick_loop::{FleetAbort, Transport};
+use uavca_common::engine::virtual_fleet::{fly_with, VirtualFleet};
+use uavca_common::engine::world_core::WorldCore;
+use uavca_common::model::feasibility::{max_recoverable_delay, min_start_distance, table};
+use uavca_common::model::modes::Mode;
+use uavca_common::model::params::{Params, PolicyName};
+use uavca_common::model::scenario::{circle, CircleSpec};
+use uavca_common::proto::drops::DropCounts;
+use uavca_common::proto::to_world::{FromAgent, StateReport};
+use uavca_common::proto::wire::Message;
 use uavca_common::Scenario;
 
 /// A vehicle of an inline scenario: id, start, goal.
@@ -433,7 +433,7 @@ fn delays_within_budget(s: &Scenario) -> Vec<f64> {
 
 #[test]
 fn cone_has_no_attributable_loss_through_the_delay_budget() {
-    use uavca_common::classify::{attributable_los, classify, Recoverable};
+    use uavca_common::score::classify::{attributable_los, classify, Recoverable};
     // Head-on, the crossing family and the circle of 8, every delay of
     // whole ticks up to the budget, with and without compensation.
     let mut subset: Vec<(String, Scenario)> = [180.0, 30.0, 60.0, 90.0, 120.0, 150.0]
@@ -523,8 +523,8 @@ fn cone_does_not_chatter_beyond_the_delay_budget() {
 
 #[test]
 fn cone_has_no_attributable_loss_on_the_random_cases_it_used_to_lose() {
-    use uavca_common::classify::{attributable_los, classify};
-    use uavca_common::scenario::{random_crossings, RandomSpec};
+    use uavca_common::model::scenario::{random_crossings, RandomSpec};
+    use uavca_common::score::classify::{attributable_los, classify};
     // The suite's random crossings (12 m box) where the law lost separation
     // before the rescue (docs/MODEL.md §9), e.g. random-5-seed19: vehicle 2,
     // boxed in by vehicles 0 and 1, broke its pass side with 1, which kept it

@@ -3,14 +3,15 @@
 //! about delays, strict about deadlines, and equal to lockstep where it must be.
 
 use std::collections::BTreeMap;
-use uavca_common::events::{DropCounts, EventKind};
-use uavca_common::link::nanos;
-use uavca_common::messages::{FromAgent, StateReport};
-use uavca_common::record::{events_csv, metrics_csv, trajectory_csv};
-use uavca_common::tick_loop::{FleetAbort, Transport};
-use uavca_common::virtual_fleet::{fly_in_process, fly_with, VirtualFleet};
-use uavca_common::wire::Message;
-use uavca_common::world_core::WorldCore;
+use uavca_common::engine::link::nanos;
+use uavca_common::engine::tick_loop::{FleetAbort, Transport};
+use uavca_common::engine::virtual_fleet::{fly_in_process, fly_with, VirtualFleet};
+use uavca_common::engine::world_core::WorldCore;
+use uavca_common::proto::drops::DropCounts;
+use uavca_common::proto::to_world::{FromAgent, StateReport};
+use uavca_common::proto::wire::Message;
+use uavca_common::record::events::EventKind;
+use uavca_common::record::rows::{events_csv, metrics_csv, trajectory_csv};
 use uavca_common::Scenario;
 
 fn scenario(file: &str, sets: &[&str]) -> Scenario {

@@ -1,8 +1,8 @@
 //! The reference simulator on the shipped scenarios: the paper's results, determinism.
 
 use std::path::PathBuf;
-use uavca_common::record::trajectory_csv;
-use uavca_common::world_core::WorldCore;
+use uavca_common::engine::world_core::WorldCore;
+use uavca_common::record::rows::trajectory_csv;
 use uavca_common::Scenario;
 
 fn scenario(name: &str, overrides: &[&str]) -> Scenario {
@@ -13,7 +13,7 @@ fn scenario(name: &str, overrides: &[&str]) -> Scenario {
 }
 
 fn fly(s: &Scenario) -> WorldCore {
-    uavca_common::virtual_fleet::fly_in_process(s).unwrap()
+    uavca_common::engine::virtual_fleet::fly_in_process(s).unwrap()
 }
 
 #[test]
@@ -65,8 +65,8 @@ fn trajectory_obeys_the_dynamics_exactly() {
     let mut checked = 0;
     for r in rows {
         if let Some(next) = rows.iter().find(|n| n.tick == r.tick + 1 && n.id == r.id) {
-            let cmd = uavca_common::dynamics::Command { omega: r.omega, v: r.kin.v };
-            let want = uavca_common::dynamics::integrate(&r.kin, &cmd, s.sim.dt);
+            let cmd = uavca_common::model::dynamics::Command { omega: r.omega, v: r.kin.v };
+            let want = uavca_common::model::dynamics::integrate(&r.kin, &cmd, s.sim.dt);
             assert_eq!(want, next.kin);
             assert!(r.omega.abs() <= s.params.omega_max);
             checked += 1;

@@ -2,12 +2,12 @@
 //! metrics, events, link counts and summary, bit for bit, on every shipped
 //! scenario and on seeded ones with vehicles exactly at `R_d` and on cell corners.
 
-use uavca_common::record::{events_csv, metrics_csv, trajectory_csv};
-use uavca_common::scenario::{random_crossings, RandomSpec};
-use uavca_common::spatial::PairSearch;
-use uavca_common::summary::Summary;
-use uavca_common::virtual_fleet::fly_in_process_searching;
-use uavca_common::world_core::WorldCore;
+use uavca_common::engine::virtual_fleet::fly_in_process_searching;
+use uavca_common::engine::world_core::WorldCore;
+use uavca_common::model::scenario::{random_crossings, RandomSpec};
+use uavca_common::model::spatial::PairSearch;
+use uavca_common::record::rows::{events_csv, metrics_csv, trajectory_csv};
+use uavca_common::score::summary::Summary;
 use uavca_common::Scenario;
 
 /// Everything a run folder is made of, as text (the wall time fixed).

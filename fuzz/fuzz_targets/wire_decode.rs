@@ -3,7 +3,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use uavca_common::wire::{decode, encode};
+use uavca_common::proto::wire::{decode, encode};
 
 fuzz_target!(|bytes: &[u8]| {
     match decode(bytes) {

@@ -7,7 +7,7 @@ use crate::Inbound;
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
-use uavca_common::events::{DropCounts, DropReason};
+use uavca_common::proto::drops::{DropCounts, DropReason};
 
 /// The largest payload a loop accepts [bytes]: far above any message of a
 /// run (a picture of 1000 neighbours is about 60 KiB), far below a flood's 1 MiB.

@@ -4,7 +4,7 @@
 //! `cargo run -p uavca-plots --example preview -- [OUT] [SCENARIO.toml ...]`
 
 use std::path::PathBuf;
-use uavca_common::virtual_fleet::fly_in_process;
+use uavca_common::engine::virtual_fleet::fly_in_process;
 use uavca_common::Scenario;
 use uavca_plots::{line_chart, plot_run, Series};
 

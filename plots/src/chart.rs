@@ -1,7 +1,7 @@
 //! A generic line chart with optional error bars, for sweeps.
 
+use crate::error::PlotError;
 use crate::figure::{color, create_dir, padded, write_both, Curve, LineFigure, Stroke};
-use crate::PlotError;
 use std::path::{Path, PathBuf};
 
 /// One line of a [`line_chart`].

@@ -3,7 +3,7 @@
 //! (curves, horizontal reference lines, error bars) on which the time plots
 //! and [`crate::line_chart`] are drawn.
 
-use crate::PlotError;
+use crate::error::PlotError;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -65,7 +65,7 @@ pub(crate) fn with_ext(stem: &Path, ext: &str) -> PathBuf {
 pub(crate) fn write_both(stem: &Path, fig: &impl Figure) -> Result<Vec<PathBuf>, PlotError> {
     let png = with_ext(stem, "png");
     let svg = with_ext(stem, "svg");
-    if !crate::register_font() {
+    if !crate::font::register_font() {
         return Err(PlotError::Font { path: png });
     }
     {

@@ -2,7 +2,7 @@
 //! instead of a line per vehicle, and the track plot thins its ink.
 
 use crate::figure::{color, Curve, Stroke};
-use uavca_common::metrics::Sample;
+use uavca_common::record::metrics::Sample;
 
 /// More vehicles than this and the plots draw the fleet, not each vehicle: a
 /// hundred overlapping lines show their colours and nothing else.
@@ -49,7 +49,7 @@ pub(crate) fn fleet_curves(samples: &[Sample], stride: u64, value: impl Fn(&Samp
             color: color(palette),
             stroke: Stroke::Solid,
             width: 2,
-            segments: crate::run::time_segments(spread.iter().map(|&(tick, t, s)| (tick, t, s[k])), stride),
+            segments: crate::segments::time_segments(spread.iter().map(|&(tick, t, s)| (tick, t, s[k])), stride),
             markers: false,
             errors: Vec::new(),
         })

@@ -7,33 +7,13 @@
 //! plotters from bytes, so no system font is looked up.
 
 mod chart;
+mod error;
 mod figure;
 mod fleet;
+mod font;
 mod run;
+mod segments;
 
 pub use chart::{line_chart, Series};
+pub use error::PlotError;
 pub use run::plot_run;
-
-use std::path::PathBuf;
-use std::sync::OnceLock;
-
-/// DejaVu Sans (Bitstream Vera license, see `assets/LICENSE-DejaVu.txt`).
-static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
-
-/// Why a plot was not written. Every variant names the file.
-#[derive(Debug, thiserror::Error)]
-pub enum PlotError {
-    #[error("{}: cannot create the directory: {source}", path.display())]
-    CreateDir { path: PathBuf, source: std::io::Error },
-    #[error("{}: cannot draw the plot: {message}", path.display())]
-    Draw { path: PathBuf, message: String },
-    #[error("{}: the shipped font was refused by the font renderer", path.display())]
-    Font { path: PathBuf },
-}
-
-/// Registers the shipped font as "sans-serif", once per process.
-fn register_font() -> bool {
-    static REGISTERED: OnceLock<bool> = OnceLock::new();
-    *REGISTERED
-        .get_or_init(|| plotters::style::register_font("sans-serif", plotters::style::FontStyle::Normal, FONT).is_ok())
-}

@@ -1,17 +1,18 @@
 //! The three plots of one run: trajectories, shortest distance, safety value.
 
+use crate::error::PlotError;
 use crate::figure::{
     color, create_dir, draw_legend, draw_mesh, draw_polyline, err, layout, padded, short, write_both, Curve, Drawn,
     Figure, HLine, LegendEntry, LineFigure, Stroke, Swatch, Target, MARGIN, X_LABEL_AREA, Y_LABEL_AREA,
 };
 use crate::fleet::{fleet_curves, nearest_rank, Ink, FLEET_VIEW_ABOVE};
-use crate::PlotError;
+use crate::segments::time_segments;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use uavca_common::metrics::Sample;
-use uavca_common::record::TrajectoryRow;
+use uavca_common::record::metrics::Sample;
+use uavca_common::record::rows::TrajectoryRow;
 use uavca_common::Scenario;
 
 /// Writes `trajectories.{png,svg}`, `distance.{png,svg}` and `safety.{png,svg}`
@@ -105,35 +106,6 @@ fn closest_approach(id: u32, rows: &[TrajectoryRow], samples: &[Sample]) -> Opti
         .filter(|s| s.id == id && s.d_tsd.is_finite())
         .min_by(|a, b| a.d_tsd.total_cmp(&b.d_tsd).then(a.tick.cmp(&b.tick)))?;
     rows.iter().find(|r| r.id == id && r.tick == best.tick).map(|r| ((r.kin.x, r.kin.y), best.d_tsd))
-}
-
-/// `(tick, t, value)` points, in tick order, as polylines broken where the
-/// value is not finite or ticks are missing (more than `stride` apart).
-pub(crate) fn time_segments(points: impl IntoIterator<Item = (u64, f64, f64)>, stride: u64) -> Vec<Vec<(f64, f64)>> {
-    // A lone finite sample becomes a zero-length segment, so it still shows where it is.
-    fn flush(out: &mut Vec<Vec<(f64, f64)>>, current: &mut Vec<(f64, f64)>) {
-        match current.len() {
-            0 => {}
-            1 => out.push(vec![current[0], current[0]]),
-            _ => out.push(std::mem::take(current)),
-        }
-        current.clear();
-    }
-    let mut out = Vec::new();
-    let mut current: Vec<(f64, f64)> = Vec::new();
-    let mut last_tick = None;
-    for (tick, t, v) in points {
-        let contiguous = last_tick.is_some_and(|last: u64| tick > last && tick <= last + stride);
-        if !v.is_finite() || !contiguous {
-            flush(&mut out, &mut current);
-        }
-        if v.is_finite() {
-            current.push((t, v));
-        }
-        last_tick = Some(tick);
-    }
-    flush(&mut out, &mut current);
-    out
 }
 
 fn time_range(samples: &[Sample], scenario_duration: f64) -> (f64, f64) {
@@ -433,8 +405,8 @@ mod tests {
 
     #[test]
     fn a_fleet_beyond_the_threshold_is_drawn_as_its_spread_and_a_smaller_one_per_vehicle() {
-        use uavca_common::params::Params;
-        use uavca_common::scenario::{circle, CircleSpec};
+        use uavca_common::model::params::Params;
+        use uavca_common::model::scenario::{circle, CircleSpec};
         for (n, curves) in [(FLEET_VIEW_ABOVE as u32, FLEET_VIEW_ABOVE), (FLEET_VIEW_ABOVE as u32 + 1, 3)] {
             let spec = CircleSpec {
                 n,

@@ -1,9 +1,9 @@
 //! The plots of real runs of the reference simulator, checked as files.
 
 use std::path::{Path, PathBuf};
-use uavca_common::metrics::Sample;
-use uavca_common::record::TrajectoryRow;
-use uavca_common::virtual_fleet::fly_in_process;
+use uavca_common::engine::virtual_fleet::fly_in_process;
+use uavca_common::record::metrics::Sample;
+use uavca_common::record::rows::TrajectoryRow;
 use uavca_common::Scenario;
 use uavca_plots::{line_chart, plot_run, PlotError, Series};
 

@@ -72,8 +72,8 @@ pub struct SecurityArgs {
 }
 
 impl SecurityArgs {
-    pub fn security(&self) -> anyhow::Result<crate::security::Security> {
-        Ok(crate::security::Security {
+    pub fn security(&self) -> anyhow::Result<crate::runtime::security::Security> {
+        Ok(crate::runtime::security::Security {
             tls: self.tls.clone(),
             zenoh_config: self.zenoh_config.clone(),
             insecure: self.insecure,
@@ -119,7 +119,7 @@ pub enum Command {
         scenario: PathBuf,
         /// A key and its values, e.g. `--vary params.r_conflict_in=1.2,1.5,1.8`; repeat for a grid.
         #[arg(long, required = true, value_name = "KEY=V1,V2,...")]
-        vary: Vec<crate::sweep::Vary>,
+        vary: Vec<crate::lab::sweep::grid::Vary>,
         /// Override a scenario key for every run.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         overrides: Vec<String>,
@@ -129,8 +129,8 @@ pub enum Command {
         /// Each seed moves every vehicle's start by up to this much in x and y [m].
         #[arg(long, default_value_t = 0.0)]
         start_jitter: f64,
-        #[arg(long, value_enum, default_value_t = crate::sweep::Engine::Sim)]
-        engine: crate::sweep::Engine,
+        #[arg(long, value_enum, default_value_t = crate::lab::sweep::grid::Engine::Sim)]
+        engine: crate::lab::sweep::grid::Engine,
         /// Runs in parallel (default: the number of cores).
         #[arg(long)]
         jobs: Option<usize>,
@@ -142,7 +142,7 @@ pub enum Command {
         metric: String,
         /// Fly only the I-th of N interleaved slices of the grid (cells I-1, I-1+N, ...), for `sweep-merge`.
         #[arg(long, value_name = "I/N")]
-        shard: Option<crate::sweep_manifest::Shard>,
+        shard: Option<crate::lab::sweep::manifest::Shard>,
     },
     /// Join the folders of `sweep --shard I/N` (all N of them) into one sweep.csv and plot.
     SweepMerge {

@@ -1,0 +1,396 @@
+//! The one tick loop (docs/MODEL.md §7): it drives a [`WorldCore`] against
+//! any [`Transport`] (the in-process fleet on a virtual clock, or Zenoh on the
+//! wall clock), under either clock. What differs between the clocks is a
+//! parameter: when a tick's gathering ends ([`Pace`]) and how the link keys
+//! its deliveries ([`LinkClock`]). Accepting and checking states, relaying
+//! them, holding missing commands and recording events exist once, in
+//! [`WorldCore`], and are called from here only.
+
+use crate::proto::drops::{DropCounts, DropReason};
+
+use crate::engine::link::LinkClock;
+use crate::engine::world_core::{Answer, WorldCore};
+use crate::model::scenario::{Clock, LinkMode, Scenario};
+use crate::proto::to_agent::Truth;
+use crate::proto::to_world::{CommandReply, FromAgent, StateReport};
+use crate::proto::wire::Message;
+use crate::record::events::EventKind;
+use std::cmp::Ordering;
+use std::collections::{BTreeMap, BTreeSet};
+
+/// The transport gave up (interrupted, or it could not send): the run stops.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FleetAbort {
+    #[error("interrupted")]
+    Interrupted,
+    #[error("publishing {what}: {reason}")]
+    Publish { what: String, reason: String },
+    #[error("{0}")]
+    Unsupported(&'static str),
+    /// The records of a tick could not be kept (e.g. the disk is full).
+    #[error("{0}")]
+    Record(String),
+}
+
+/// Sees the world after each tick closes: the run folder takes the tick's
+/// records there and writes them as the run flies.
+pub trait TickSink {
+    fn tick_closed(&mut self, core: &mut WorldCore) -> Result<(), FleetAbort>;
+}
+
+/// Keeps every record in the world (tests and in-memory callers read `rows()`).
+pub struct KeepInWorld;
+
+impl TickSink for KeepInWorld {
+    fn tick_closed(&mut self, _: &mut WorldCore) -> Result<(), FleetAbort> {
+        Ok(())
+    }
+}
+
+/// When a tick's gathering ends.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Pace {
+    /// Each phase ends when every live agent has answered, or after
+    /// `timeout` nanoseconds on the transport's clock.
+    Lockstep { timeout: u64 },
+    /// Tick k is the window `[k dt, (k + 1) dt)` of the transport's clock.
+    Realtime,
+}
+
+impl Pace {
+    /// The pace of a scenario's clock; `timeout` is lockstep's phase timeout [ns].
+    pub fn of(scenario: &Scenario, timeout: u64) -> Pace {
+        match scenario.sim.clock {
+            Clock::Lockstep => Pace::Lockstep { timeout },
+            Clock::Realtime => Pace::Realtime,
+        }
+    }
+
+    /// How the link keys its deliveries under this pace.
+    pub fn link_clock(self) -> LinkClock {
+        match self {
+            Pace::Lockstep { .. } => LinkClock::Ticks,
+            Pace::Realtime => LinkClock::Nanos,
+        }
+    }
+}
+
+/// What the loop needs from the agents' side: send, receive with a
+/// deadline, presence, and a clock. Times are nanoseconds since the run
+/// started, on the transport's own clock (virtual in process, wall over Zenoh).
+pub trait Transport {
+    fn now(&self) -> u64;
+    /// Sends a message to vehicle `id`'s agent.
+    fn send(&mut self, id: u32, message: &Message) -> Result<(), FleetAbort>;
+    /// Sends a message the caller has no further use for (a transport in
+    /// process hands it over instead of copying it).
+    fn send_owned(&mut self, id: u32, message: Message) -> Result<(), FleetAbort> {
+        self.send(id, &message)
+    }
+    /// Direct link: announces a state where the agents hear each other.
+    fn announce(&mut self, state: &StateReport) -> Result<(), FleetAbort>;
+    /// The next message from an agent, or `None` once the clock reaches
+    /// `deadline` (or earlier, when presence changed: the loop looks again).
+    /// Payloads that are not messages are counted in `drops`.
+    fn next(&mut self, deadline: u64, drops: &mut DropCounts) -> Result<Option<FromAgent>, FleetAbort>;
+    /// Does a live agent fly vehicle `id` now?
+    fn is_live(&self, id: u32) -> bool;
+    /// Can an agent stop being live during a run? If not, the loop need not
+    /// look again at who is live when `next` returns early.
+    fn agents_can_leave(&self) -> bool {
+        true
+    }
+    /// Presence changes since the last call: `(id, kind, detail)`.
+    fn presence_events(&mut self) -> Vec<(u32, EventKind, String)> {
+        Vec::new()
+    }
+}
+
+/// Runs the whole flight: ticks until the duration is flown or every vehicle arrived.
+pub fn run_ticks(core: &mut WorldCore, transport: &mut dyn Transport, pace: Pace) -> Result<(), FleetAbort> {
+    run_ticks_into(core, transport, pace, &mut KeepInWorld)
+}
+
+/// [`run_ticks`], handing the world to `sink` after every tick.
+pub fn run_ticks_into(
+    core: &mut WorldCore,
+    transport: &mut dyn Transport,
+    pace: Pace,
+    sink: &mut dyn TickSink,
+) -> Result<(), FleetAbort> {
+    debug_assert_eq!(core.link().clock(), pace.link_clock(), "the world's link must be keyed for its pace");
+    record_presence(core, transport);
+    while let Some(truths) = core.begin_tick() {
+        match pace {
+            Pace::Lockstep { timeout } if core.can_merge_phases() => merged_tick(core, transport, &truths, timeout)?,
+            Pace::Lockstep { timeout } => two_phase_tick(core, transport, &truths, timeout)?,
+            Pace::Realtime => realtime_tick(core, transport, &truths)?,
+        }
+        record_presence(core, transport);
+        sink.tick_closed(core)?;
+    }
+    core.finish();
+    Ok(())
+}
+
+fn record_presence(core: &mut WorldCore, transport: &mut dyn Transport) {
+    for (id, kind, detail) in transport.presence_events() {
+        core.record(id, kind, detail);
+    }
+}
+
+/// Sends each live vehicle its message for this tick; returns who was sent one.
+fn send_each(
+    transport: &mut dyn Transport,
+    truths: &[Truth],
+    mut make: impl FnMut(&Truth) -> Message,
+) -> Result<BTreeSet<u32>, FleetAbort> {
+    let mut sent = Vec::with_capacity(truths.len());
+    for t in truths {
+        if transport.is_live(t.id) {
+            transport.send_owned(t.id, make(t))?;
+            sent.push(t.id);
+        }
+    }
+    // Built at once (the truths come by id): far cheaper than an insert per vehicle.
+    Ok(sent.into_iter().collect())
+}
+
+/// Lockstep: gathers one answer of `tick` that `wanted` accepts from each of
+/// `waiting`, until all are in, their agents are gone, or `deadline` passes.
+fn gather(
+    core: &mut WorldCore,
+    transport: &mut dyn Transport,
+    waiting: &BTreeSet<u32>,
+    wanted: fn(&FromAgent) -> bool,
+    deadline: u64,
+) -> Result<ById<FromAgent>, FleetAbort> {
+    let tick = core.tick();
+    // By id, with whether each is still awaited: a lookup per answer, no tree to
+    // rebalance; each answer goes straight to its agent's slot of `got`.
+    let mut awaited: Vec<(u32, bool)> = waiting.iter().map(|&id| (id, true)).collect();
+    let mut left = awaited.len();
+    let mut got: ById<FromAgent> = ById(waiting.iter().map(|&id| (id, None)).collect());
+    let mut look = true;
+    loop {
+        // An agent that died is not waited for: its vehicle flies on its last command.
+        if look {
+            for (id, open) in awaited.iter_mut().filter(|(_, open)| *open) {
+                if !transport.is_live(*id) {
+                    *open = false;
+                    left -= 1;
+                }
+            }
+            look = false;
+        }
+        if left == 0 || transport.now() >= deadline {
+            return Ok(got);
+        }
+        // `next` returns early when presence changed: only then look again
+        // (not after every answer, a cost of N per answer).
+        let Some(m) = transport.next(deadline, core.drops_mut())? else {
+            look = transport.agents_can_leave();
+            continue;
+        };
+        let slot = awaited.binary_search_by_key(&m.id(), |(id, _)| *id).ok().filter(|&k| awaited[k].1);
+        if m.tick() != tick {
+            core.dropped(DropReason::StaleTick);
+        } else if !wanted(&m) {
+            // E.g. a state that missed phase 1 arriving in phase 2: not this phase's answer.
+            core.dropped(DropReason::LateForItsPhase);
+        } else if let Some(k) = slot {
+            awaited[k].1 = false;
+            left -= 1;
+            got.0[k].1 = Some(m);
+        } else {
+            core.dropped(DropReason::DuplicateOrUnasked);
+        }
+    }
+}
+
+/// An agent's answer, or why there is none: its agent is live (missing) or gone (absent).
+fn answer<T>(transport: &dyn Transport, id: u32, got: Option<T>) -> Answer<T> {
+    match got {
+        Some(x) => Answer::Got(x),
+        None if transport.is_live(id) => Answer::Missing,
+        None => Answer::Absent,
+    }
+}
+
+/// Lockstep: checks the answers of every flying vehicle (intruders and
+/// vehicles without an agent stand in with their truth) and relays them.
+fn accept_states(core: &mut WorldCore, transport: &dyn Transport, mut states: ById<StateReport>) {
+    let checked: Vec<StateReport> = core
+        .flying()
+        .into_iter()
+        .filter_map(|(id, cooperative)| {
+            let a = if cooperative { answer(transport, id, states.take(id)) } else { Answer::Absent };
+            core.check_state(id, a)
+        })
+        .collect();
+    let tick = core.tick();
+    core.relay(&checked, tick);
+}
+
+fn command_answers(
+    transport: &dyn Transport,
+    truths: &[Truth],
+    mut take: impl FnMut(u32) -> Option<CommandReply>,
+) -> Vec<Answer<CommandReply>> {
+    truths.iter().map(|t| answer(transport, t.id, take(t.id))).collect()
+}
+
+/// One phase's answers by agent id (each id once), sorted: a binary search
+/// per lookup, where a map would build a tree of a thousand nodes twice a tick.
+struct ById<T>(Vec<(u32, Option<T>)>);
+
+impl<T> ById<T> {
+    /// The answer of `id`, taken out (`None` when there is none, or it was taken).
+    fn take(&mut self, id: u32) -> Option<T> {
+        let k = self.0.binary_search_by_key(&id, |(k, _)| *k).ok()?;
+        self.0[k].1.take()
+    }
+
+    /// Each answer mapped by `f`, those it refuses left out.
+    fn filter_map<U>(self, f: impl Fn(T) -> Option<U>) -> ById<U> {
+        ById(self.0.into_iter().filter_map(|(id, x)| Some((id, Some(f(x?)?)))).collect())
+    }
+}
+
+/// Lockstep, delay of at least one tick: picture(k) holds only states of
+/// earlier ticks, so truth and picture go out together and state and
+/// command come back together (docs/MODEL.md §7).
+fn merged_tick(
+    core: &mut WorldCore,
+    transport: &mut dyn Transport,
+    truths: &[Truth],
+    timeout: u64,
+) -> Result<(), FleetAbort> {
+    let tick = core.tick();
+    let pictures = core.deliver(tick);
+    let sent = send_each(transport, truths, |t| Message::Step { truth: *t, picture: pictures.picture_of(t.id) })?;
+    let deadline = transport.now().saturating_add(timeout);
+    let got = gather(core, transport, &sent, |m| matches!(m, FromAgent::StepReply(..)), deadline)?;
+    let (mut states, mut commands) = (Vec::with_capacity(got.0.len()), Vec::with_capacity(got.0.len()));
+    for (id, m) in got.0 {
+        if let Some(FromAgent::StepReply(s, c)) = m {
+            states.push((id, Some(s)));
+            commands.push((id, Some(c)));
+        }
+    }
+    accept_states(core, transport, ById(states));
+    let mut commands = ById(commands);
+    core.apply_commands(truths, command_answers(transport, truths, |id| commands.take(id)));
+    Ok(())
+}
+
+/// Lockstep, zero delay: phase 1 gathers the states of tick k, which picture(k) may already carry.
+fn two_phase_tick(
+    core: &mut WorldCore,
+    transport: &mut dyn Transport,
+    truths: &[Truth],
+    timeout: u64,
+) -> Result<(), FleetAbort> {
+    let tick = core.tick();
+    let sent = send_each(transport, truths, |t| Message::Truth(*t))?;
+    let deadline = transport.now().saturating_add(timeout);
+    let got = gather(core, transport, &sent, |m| matches!(m, FromAgent::State(_)), deadline)?;
+    let states = got.filter_map(|m| if let FromAgent::State(s) = m { Some(s) } else { None });
+    accept_states(core, transport, states);
+    let pictures = core.deliver(tick);
+    // Only those sent this tick's truth get its picture.
+    let asked: Vec<Truth> = truths.iter().filter(|t| sent.contains(&t.id)).copied().collect();
+    let sent = send_each(transport, &asked, |t| Message::Picture { tick, states: pictures.picture_of(t.id) })?;
+    let deadline = transport.now().saturating_add(timeout);
+    let got = gather(core, transport, &sent, |m| matches!(m, FromAgent::Command(_)), deadline)?;
+    let mut commands = got.filter_map(|m| if let FromAgent::Command(c) = m { Some(c) } else { None });
+    core.apply_commands(truths, command_answers(transport, truths, |id| commands.take(id)));
+    Ok(())
+}
+
+/// Realtime: the relay hands out everything due by now, one picture per live receiver.
+fn hand_out_due(core: &mut WorldCore, transport: &mut dyn Transport) -> Result<(), FleetAbort> {
+    let tick = core.tick();
+    for (dst, states) in core.deliver(transport.now()).into_pictures() {
+        if transport.is_live(dst) {
+            transport.send(dst, &Message::Picture { tick, states })?;
+        }
+    }
+    Ok(())
+}
+
+/// Realtime: puts a checked state into the link now, or, direct link,
+/// announces it when `announce` says the world speaks for the vehicle
+/// (agents announce their own states there).
+fn pass_on(
+    core: &mut WorldCore,
+    transport: &mut dyn Transport,
+    state: StateReport,
+    announce: bool,
+) -> Result<(), FleetAbort> {
+    if core.scenario().link.mode == LinkMode::Direct {
+        return if announce { transport.announce(&state) } else { Ok(()) };
+    }
+    let now = transport.now();
+    core.relay(&[state], now);
+    Ok(())
+}
+
+/// Realtime: tick k is the window `[k dt, (k + 1) dt)` on the transport's
+/// clock, on an absolute schedule (a slow tick does not shift the next ones).
+/// States are checked as they arrive; what is still missing at the window's
+/// end is stood in for with the truth; a command for an earlier tick is late.
+fn realtime_tick(core: &mut WorldCore, transport: &mut dyn Transport, truths: &[Truth]) -> Result<(), FleetAbort> {
+    let tick = core.tick();
+    let end = tick.saturating_add(1).saturating_mul(core.dt_nanos());
+    // Deliveries due at the tick's start reach the agents before their truth.
+    hand_out_due(core, transport)?;
+    let sent = send_each(transport, truths, |t| Message::Truth(*t))?;
+    for (id, cooperative) in core.flying() {
+        if !cooperative || !sent.contains(&id) {
+            // Intruders, and vehicles whose agent is gone: the others keep
+            // seeing them, as they would a non-cooperative aircraft.
+            let stand_in = core.check_state(id, Answer::Absent).expect("flying");
+            pass_on(core, transport, stand_in, true)?;
+        }
+    }
+    let mut states: BTreeSet<u32> = BTreeSet::new();
+    let mut commands: BTreeMap<u32, CommandReply> = BTreeMap::new();
+    // What falls due at the window's end belongs to the next tick's start.
+    while transport.now() < end {
+        hand_out_due(core, transport)?;
+        let wake = core.next_due().map_or(end, |due| due.min(end));
+        let Some(m) = transport.next(wake, core.drops_mut())? else { continue };
+        match m {
+            FromAgent::State(s) if s.tick < tick => core.dropped(DropReason::StaleTick),
+            FromAgent::State(s) if s.tick > tick => core.dropped(DropReason::FutureTick),
+            FromAgent::State(s) if sent.contains(&s.id) && states.insert(s.id) => {
+                let checked = core.check_state(s.id, Answer::Got(s)).expect("flying");
+                pass_on(core, transport, checked, false)?;
+            }
+            FromAgent::State(_) => core.dropped(DropReason::DuplicateOrUnasked),
+            FromAgent::Command(c) => match c.tick.cmp(&tick) {
+                Ordering::Less => {
+                    if !core.command_late(&c) {
+                        core.dropped(DropReason::StaleTick);
+                    }
+                }
+                Ordering::Greater => core.dropped(DropReason::FutureTick),
+                Ordering::Equal if sent.contains(&c.id) && !commands.contains_key(&c.id) => {
+                    commands.insert(c.id, c);
+                }
+                Ordering::Equal => core.dropped(DropReason::DuplicateOrUnasked),
+            },
+            FromAgent::StepReply(..) => core.dropped(DropReason::UnexpectedMessage),
+        }
+    }
+    // Whoever was asked and said nothing: the truth stands in (counted when
+    // the agent is live). Direct link: neighbours may have heard the agent
+    // itself, so the world does not speak for it.
+    for &id in sent.difference(&states) {
+        let stand_in = core.check_state(id, answer(transport, id, None)).expect("flying");
+        pass_on(core, transport, stand_in, false)?;
+    }
+    core.apply_commands(truths, command_answers(transport, truths, |id| commands.remove(&id)));
+    Ok(())
+}

@@ -1,0 +1,117 @@
+//! Per-pair conflicts (step 4): entry, the credited partner, the turn-back guard, the exit.
+
+use crate::model::dynamics::Kinematics;
+use crate::model::modes::Other;
+use crate::model::params::Params;
+use crate::model::policy::cone::contacts::{clear_by, clear_for};
+use crate::model::policy::cone::headings::cost;
+use crate::model::policy::cone::memory::{Conflict, Pass};
+use crate::model::policy::cone::passing::{latch_pass, passes_as};
+use crate::model::policy::decision::{PairEvent, PairEventKind};
+use crate::model::policy::situation::{forget_unseen, Contact};
+use std::collections::BTreeMap;
+
+/// How much wider than the separation the mission's heading must clear a
+/// pair in conflict before the pair leaves [m]: without it the heading is
+/// admissible for a tick, the mission law turns back, and the pair re-enters
+/// (the mode flaps safe / danger under delay).
+pub(super) const EXIT_MARGIN: f64 = 0.1;
+
+/// Contact `c` of a pair in conflict as the law counts on it before it turns
+/// back: a cooperative partner's velocity taken between its velocity at the
+/// pair's entry ([`Conflict::entry_v`]) and its velocity now, so only part of
+/// the partner's deviation is credited, the less the older its state.
+///
+/// Why: each vehicle of a pair sees the other's deviation a delay late. If
+/// both take the whole deviation as lasting, both turn back together, meet
+/// again a delay later and deviate again: a limit cycle of period about twice
+/// the delay (the 30-degree crossing chattered so at 0.1 s, 13 mode switches
+/// per encounter). The credit is whole up to [`CREDIT_ONSET`] heading-law time
+/// constants `1 / K_psi` of age, where the heading's own lag still damps the
+/// loop, and falls to [`MIN_CREDIT`] at one time constant.
+pub(super) fn credited(c: &Contact, held: &Conflict, p: &Params) -> Contact {
+    let lateness = ((c.age * p.k_heading - CREDIT_ONSET) / (1.0 - CREDIT_ONSET)).clamp(0.0, 1.0);
+    let credit = 1.0 - (1.0 - MIN_CREDIT) * lateness;
+    let (now, then) = (c.v.norm(), held.entry_v.norm());
+    if !c.cooperative || credit >= 1.0 || now == 0.0 || then == 0.0 {
+        return *c;
+    }
+    let mid = c.v / now * credit + held.entry_v / then * (1.0 - credit);
+    if mid.norm() < 1e-9 {
+        return *c;
+    }
+    Contact { v: mid * (now / mid.norm()), ..*c }
+}
+
+/// The age, in heading-law time constants, below which [`credited`] counts
+/// the whole of a partner's deviation. Measured on the policy suite: at ages
+/// up to 0.06 s (0.6 time constants) `cone` chatters nowhere (at most 3.3
+/// switches per encounter) and the full credit keeps every attributable case.
+pub(super) const CREDIT_ONSET: f64 = 0.6;
+
+/// The share of a partner's deviation [`credited`] counts on at the oldest.
+pub(super) const MIN_CREDIT: f64 = 0.5;
+
+/// The turn-back guard: while exactly one pair is in conflict, a heading
+/// nearer the bearing than the present one (turning back) must also be clear
+/// of the partner as [`credited`]. Only turning back is guarded, so the law
+/// never deviates further than without the guard; and only for a lone pair,
+/// since with more parties in conflict turning back may be the way out of
+/// the third.
+pub(super) fn turn_back_allowed(
+    h: f64,
+    psi: f64,
+    bearing: f64,
+    credited: Option<&[Contact]>,
+    p: &Params,
+    speed: f64,
+) -> bool {
+    match credited {
+        Some(credited) if cost(h, bearing) < cost(psi, bearing) => credited.iter().all(|c| clear_for(c, h, speed, p)),
+        _ => true,
+    }
+}
+
+/// Step 4: updates the per-pair conflicts (latched). A pair enters when it
+/// blocks the mission's heading `mission`, with its pass side; it leaves once
+/// that heading is admissible against it (clear by [`EXIT_MARGIN`] more than
+/// the separation, and on its side), or when it is lost.
+pub(super) fn update_conflicts(
+    conflicts: &mut BTreeMap<Other, Conflict>,
+    contacts: &[Contact],
+    mission: f64,
+    own: &Kinematics,
+    p: &Params,
+) -> Vec<PairEvent> {
+    let speed = own.v;
+    let own_v = own.velocity();
+    let mut events = forget_unseen(conflicts, contacts);
+    let close_limit = 2.0 * p.speed / p.omega_max;
+    let old = std::mem::take(conflicts);
+    for c in contacts {
+        let w = own_v - c.v;
+        match old.get(&c.other) {
+            Some(&held) if leaves(&credited(c, &held, p), held.pass, mission, speed, p) => {
+                events.push(PairEvent { other: c.other, kind: PairEventKind::ExitDanger { distance: c.d } })
+            }
+            Some(&held) => {
+                conflicts.insert(c.other, held);
+            }
+            None if !clear_for(c, mission, speed, p) => {
+                conflicts.insert(c.other, Conflict { pass: latch_pass(c, w, p), entry_v: c.v });
+                events.push(PairEvent {
+                    other: c.other,
+                    kind: PairEventKind::EnterDanger { distance: c.d, close: c.d < close_limit },
+                });
+            }
+            None => {}
+        }
+    }
+    events
+}
+
+/// A pair in conflict leaves it: the mission's heading clears contact `c` (as
+/// [`credited`]) by [`EXIT_MARGIN`] more than the separation, on its side.
+pub(super) fn leaves(c: &Contact, pass: Pass, mission: f64, speed: f64, p: &Params) -> bool {
+    clear_by(c, mission, speed, EXIT_MARGIN, p) && passes_as(c, pass, mission, speed, p)
+}

@@ -1,0 +1,66 @@
+//! The contacts as `cone` sees them: predicted, widened by their age, and Theorem 1's clear test against each (steps 1 and 3).
+
+use crate::model::dynamics::{integrate, Command};
+use crate::model::geometry::{is_clear, velocity};
+use crate::model::modes::Other;
+use crate::model::params::Params;
+use crate::model::policy::situation::{contacts, Contact, Neighbour, Situation};
+
+/// The separation the law keeps from a contact: `R_s + cone_margin` (+ an
+/// obstacle's radius, + how far a stale state may be off, [`drift_bound`]).
+pub(super) fn separation(c: &Contact, p: &Params) -> f64 {
+    p.r_safe + p.cone_margin + c.radius + c.uncertainty
+}
+
+/// The worst-case closing a state `age` seconds old hides [m]: the neighbour
+/// was extrapolated along its reported arc (rate `omega`), but may have flown
+/// any rate in `[-omega_max, omega_max]` since the stamp. Two unicycle arcs
+/// from one state whose rates differ by at most `omega_max + |omega|` differ
+/// in heading by at most that times `t`, so their ends are at most
+/// `v (omega_max + |omega|) age^2 / 2` apart; and never more than `2 v age`.
+pub fn drift_bound(v: f64, omega: f64, omega_max: f64, age: f64) -> f64 {
+    let age = age.max(0.0);
+    (0.5 * v * (omega_max + omega.abs()) * age * age).min(2.0 * v * age)
+}
+
+/// The neighbours as `cone` sees them: each stamped state extrapolated to now
+/// along its reported arc (the unicycle with its reported turn rate, as
+/// `params.compensate` does, whatever that flag says), and how far off it may be.
+pub(super) fn predicted(s: &Situation<'_>) -> Vec<(Neighbour, f64)> {
+    let p = s.params;
+    s.neighbours
+        .iter()
+        .map(|n| {
+            let kin = if n.age > 0.0 {
+                integrate(&n.stamped, &Command { omega: n.omega, v: n.stamped.v }, n.age)
+            } else {
+                n.stamped
+            };
+            let age = n.age.max(p.cone_delay_bound);
+            (Neighbour { kin, ..*n }, drift_bound(n.stamped.v, n.omega, p.omega_max, age))
+        })
+        .collect()
+}
+
+/// Step 1 on the predicted neighbours, each widened by its drift bound.
+pub(super) fn cone_contacts(s: &Situation<'_>) -> Vec<Contact> {
+    let predicted = predicted(s);
+    let neighbours: Vec<Neighbour> = predicted.iter().map(|(n, _)| *n).collect();
+    let mut out = contacts(&Situation { neighbours: &neighbours, ..*s });
+    for c in &mut out {
+        if let Some((_, u)) = predicted.iter().find(|(n, _)| c.other == Other::Vehicle(n.id)) {
+            c.uncertainty = *u;
+        }
+    }
+    out
+}
+
+/// Does contact `c` leave heading `heading` clear (step 3)?
+pub(super) fn clear_for(c: &Contact, heading: f64, speed: f64, p: &Params) -> bool {
+    clear_by(c, heading, speed, 0.0, p)
+}
+
+/// [`clear_for`] with the separation widened by `widen` [m].
+pub(super) fn clear_by(c: &Contact, heading: f64, speed: f64, widen: f64, p: &Params) -> bool {
+    is_clear(c.p, velocity(speed, heading) - c.v, separation(c, p) + widen, p.horizon)
+}

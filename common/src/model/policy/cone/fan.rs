@@ -1,0 +1,101 @@
+//! Admissible headings (step 3) and the choice among them (step 5).
+
+use crate::model::dynamics::Kinematics;
+use crate::model::modes::Other;
+use crate::model::params::Params;
+use crate::model::policy::cone::contacts::clear_for;
+use crate::model::policy::cone::flown::{flown_margin, FLOWN_SIDE_MARGIN};
+use crate::model::policy::cone::headings::{cost, nearest, side_of};
+use crate::model::policy::cone::memory::{Conflict, Side};
+use crate::model::policy::cone::passing::passes_as;
+use crate::model::policy::situation::Contact;
+use std::collections::BTreeMap;
+
+/// Step 3: heading `h` is clear of every contact, and on the latched side of every pair in conflict.
+pub(super) fn admissible(
+    h: f64,
+    contacts: &[Contact],
+    conflicts: &BTreeMap<Other, Conflict>,
+    speed: f64,
+    p: &Params,
+) -> bool {
+    contacts.iter().all(|c| {
+        clear_for(c, h, speed, p)
+            && match conflicts.get(&c.other) {
+                Some(held) => passes_as(c, held.pass, h, speed, p),
+                None => true,
+            }
+    })
+}
+
+/// The admissible candidates, in fan order. When the pass sides leave none,
+/// safety comes before convention: every candidate clear of every contact.
+pub(super) fn admissible_candidates(
+    cands: &[f64],
+    contacts: &[Contact],
+    conflicts: &BTreeMap<Other, Conflict>,
+    speed: f64,
+    p: &Params,
+) -> Vec<f64> {
+    let strict: Vec<f64> = cands.iter().copied().filter(|&h| admissible(h, contacts, conflicts, speed, p)).collect();
+    if !strict.is_empty() {
+        return strict;
+    }
+    cands.iter().copied().filter(|&h| contacts.iter().all(|c| clear_for(c, h, speed, p))).collect()
+}
+
+/// Step 5: the heading to deviate to, with its side of the bearing: the
+/// nearest-to-bearing heading of the side [`choose_side`] keeps. `None` when
+/// nothing is admissible (deadlock).
+pub(super) fn pick(
+    allowed: &[f64],
+    bearing: f64,
+    remembered: Option<Side>,
+    contacts: &[Contact],
+    own: &Kinematics,
+    p: &Params,
+) -> Option<(Side, f64)> {
+    let (mut right, mut left): (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
+    for &c in allowed {
+        match side_of(c, bearing) {
+            Side::Right => right.push(c),
+            Side::Left => left.push(c),
+        }
+    }
+    let best_right = nearest(right.into_iter(), bearing);
+    let best_left = nearest(left.into_iter(), bearing);
+    match (best_right, best_left) {
+        (Some(r), Some(l)) => {
+            let mut side = choose_side(cost(r, bearing), cost(l, bearing), remembered, p);
+            if remembered.is_none() {
+                // A fresh deviation: the side whose best heading is clearly better as flown.
+                let (mr, ml) = (flown_margin(r, contacts, own, p), flown_margin(l, contacts, own, p));
+                if side == Side::Right && ml > mr + FLOWN_SIDE_MARGIN {
+                    side = Side::Left;
+                } else if side == Side::Left && mr > ml + FLOWN_SIDE_MARGIN {
+                    side = Side::Right;
+                }
+            }
+            Some((side, if side == Side::Right { r } else { l }))
+        }
+        (Some(r), None) => Some((Side::Right, r)),
+        (None, Some(l)) => Some((Side::Left, l)),
+        (None, None) => None,
+    }
+}
+
+/// The side to deviate to when both have an admissible heading, of costs `cr`
+/// (right) and `cl` (left): hysteresis on the remembered side, so the vehicle
+/// does not flap between near-equal sides; the rules of the air on a fresh deviation.
+pub(super) fn choose_side(cr: f64, cl: f64, remembered: Option<Side>, p: &Params) -> Side {
+    match remembered {
+        // Hysteresis: switch only when the other side is better by the margin.
+        Some(Side::Right) if cl + p.cone_switch_margin < cr => Side::Left,
+        Some(Side::Right) => Side::Right,
+        Some(Side::Left) if cr + p.cone_switch_margin < cl => Side::Right,
+        Some(Side::Left) => Side::Left,
+        // Fresh conflict: right unless left is nearer by the bias.
+        None if cl + p.cone_right_bias < cr => Side::Left,
+        None => Side::Right,
+    }
+}

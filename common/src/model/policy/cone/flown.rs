@@ -1,0 +1,203 @@
+//! Headings judged as flown: the flown margin, the rescue (step 6), deadlock.
+
+use crate::model::dynamics::{integrate, Command, Kinematics};
+use crate::model::geometry::{closest_approach, wrap_angle};
+use crate::model::modes::Other;
+use crate::model::params::Params;
+use crate::model::policy::cone::contacts::separation;
+use crate::model::policy::cone::memory::{Conflict, Pass, Side};
+use crate::model::policy::cone::passing::passes_as;
+use crate::model::policy::mission::steer_to;
+use crate::model::policy::situation::Contact;
+use std::collections::BTreeMap;
+
+/// How much a deadlocked heading must beat the other side's by to switch
+/// sides [m] (the vehicles of a symmetric pair round differently; without a
+/// width they could choose opposite world senses and turn into each other).
+pub(super) const DEADLOCK_SIDE_MARGIN: f64 = 0.1;
+
+/// Time step and number of steps of [`flown_margin`]'s turn phase [s]: 0.6 s,
+/// long enough for the heading law to settle on any heading of the fan (a
+/// full-rate turn of at most `omega_max cone_lookahead` = 0.3 s at the
+/// defaults, then three time constants `1 / K_psi` of its linear tail).
+pub(super) const FLOWN_DT: f64 = 0.02;
+pub(super) const FLOWN_STEPS: u32 = 30;
+
+/// The worst margin of heading `h` as it would be flown [m]: the vehicle
+/// turns to `h` with the heading law (docs/MODEL.md §5's `sat(K_psi wrap(h - psi))`),
+/// integrated on the unicycle (2), then flies straight; every contact holds
+/// its velocity, as in Theorem 1's test. Over every contact at once, the least
+/// distance less the separation kept from it, then the straight tail's miss
+/// distance (19) less the separation (none beyond the horizon). Larger is better.
+pub(super) fn flown_margin(h: f64, contacts: &[Contact], own: &Kinematics, p: &Params) -> f64 {
+    let at = |k: &Kinematics, t: f64| -> f64 {
+        contacts
+            .iter()
+            // `c.p` is own - contact at t = 0; the contact moves with `c.v`.
+            .map(|c| (k.position() - (own.position() - c.p + c.v * t)).norm() - separation(c, p))
+            .fold(f64::INFINITY, f64::min)
+    };
+    let mut k = *own;
+    let mut worst = at(&k, 0.0);
+    for i in 1..=FLOWN_STEPS {
+        k = integrate(&k, &Command { omega: steer_to(h, k.psi, p), v: own.v }, FLOWN_DT);
+        worst = worst.min(at(&k, FLOWN_DT * f64::from(i)));
+    }
+    let t0 = FLOWN_DT * f64::from(FLOWN_STEPS);
+    let tail = contacts
+        .iter()
+        .map(|c| {
+            let a = closest_approach(k.position() - (own.position() - c.p + c.v * t0), k.velocity() - c.v);
+            match a.t_star {
+                Some(t) if t + t0 > p.horizon => f64::INFINITY,
+                _ => a.miss - separation(c, p),
+            }
+        })
+        .fold(f64::INFINITY, f64::min);
+    worst.min(tail)
+}
+
+/// How much larger the other side's flown margin must be for a fresh
+/// deviation to leave the rules of the air's side [m]. Measured on the
+/// suite's intruder crossing: passing behind a straight intruder keeps 1.12 m
+/// at zero delay and loses R_s from 0.04 s on, passing ahead keeps R_s.
+pub(super) const FLOWN_SIDE_MARGIN: f64 = 0.1;
+
+/// How much better as flown a heading must be to replace the chosen one in
+/// [`rescue`], and how near the best flown margin the replacement must come
+/// unless it is clear as flown [m] (the same width as [`FLOWN_SIDE_MARGIN`]).
+pub(super) const RESCUE_MARGIN: f64 = 0.1;
+
+/// Step 7, the rescue: the chosen heading `chosen` is admissible by Theorem
+/// 1's test but short as flown ([`flown_margin`] < 0), e.g. boxed in by a
+/// third vehicle, where the straight-line test judges each pair alone. Fly
+/// instead the heading of the fan that is better as flown ([`best_as_flown`]),
+/// first among those that keep the pass side of every cooperative partner
+/// ([`keeps_partner_sides`]): breaking a side alone while the partner keeps it
+/// turns both the same way into parallel flight. Only when those are all short
+/// too, and more than a lone cooperative partner is in view (a lone partner does
+/// its half of the pass, which the flown margin, holding its velocity, does not
+/// count), the whole fan.
+pub(super) fn rescue(
+    chosen: f64,
+    cands: &[f64],
+    contacts: &[Contact],
+    conflicts: &BTreeMap<Other, Conflict>,
+    own: &Kinematics,
+    p: &Params,
+) -> f64 {
+    let margin = flown_margin(chosen, contacts, own, p);
+    if margin >= 0.0 {
+        return chosen;
+    }
+    let kept: Vec<f64> =
+        cands.iter().copied().filter(|&h| keeps_partner_sides(h, contacts, conflicts, own, p)).collect();
+    let best = best_as_flown((chosen, margin), &kept, contacts, own, p);
+    if best.1 >= 0.0 || lone_partner(contacts, conflicts) {
+        return best.0;
+    }
+    best_as_flown(best, cands, contacts, own, p).0
+}
+
+/// Does heading `h` pass every cooperative partner in conflict on its latched
+/// side? A partner the pair already passes the other way (at the present
+/// heading) binds nothing: it or a third party has broken the side, and
+/// holding to it would turn into the partner.
+pub(super) fn keeps_partner_sides(
+    h: f64,
+    contacts: &[Contact],
+    conflicts: &BTreeMap<Other, Conflict>,
+    own: &Kinematics,
+    p: &Params,
+) -> bool {
+    contacts.iter().all(|c| match conflicts.get(&c.other).map(|held| held.pass) {
+        Some(pass) if pass != Pass::Either && passes_as(c, pass, own.psi, own.v, p) => passes_as(c, pass, h, own.v, p),
+        _ => true,
+    })
+}
+
+/// The only contact is a cooperative partner with a latched pass side.
+pub(super) fn lone_partner(contacts: &[Contact], conflicts: &BTreeMap<Other, Conflict>) -> bool {
+    match contacts {
+        [c] => {
+            c.cooperative && matches!(conflicts.get(&c.other).map(|held| held.pass), Some(Pass::Port | Pass::Starboard))
+        }
+        _ => false,
+    }
+}
+
+/// The heading of `pool` that replaces `start` (heading, flown margin): none
+/// unless the pool's best flown margin beats `start`'s by [`RESCUE_MARGIN`];
+/// then, of the headings clear as flown (or, if none, within the margin of the
+/// best), the nearest to `start`: the least departure from the law's choice.
+/// Every test is even under a mirror image; an exact tie goes to the first in
+/// fan order (the right).
+pub(super) fn best_as_flown(
+    start: (f64, f64),
+    pool: &[f64],
+    contacts: &[Contact],
+    own: &Kinematics,
+    p: &Params,
+) -> (f64, f64) {
+    let scored: Vec<(f64, f64)> = pool.iter().map(|&h| (h, flown_margin(h, contacts, own, p))).collect();
+    let top = scored.iter().map(|s| s.1).fold(f64::NEG_INFINITY, f64::max);
+    if top <= start.1 + RESCUE_MARGIN {
+        return start;
+    }
+    let floor = (top - RESCUE_MARGIN).min(0.0);
+    let turn = |h: f64| wrap_angle(h - start.0).abs();
+    let mut best = start;
+    let mut found = false;
+    for &(h, m) in &scored {
+        if m >= floor && (!found || turn(h) < turn(best.0)) {
+            best = (h, m);
+            found = true;
+        }
+    }
+    best
+}
+
+/// Deadlock: nothing reachable is clear. Fly the least bad heading, the one
+/// whose flown margin ([`flown_margin`]) is largest, on the side already taken (right if
+/// none) unless the other side's best is better by [`DEADLOCK_SIDE_MARGIN`];
+/// on a head-on pair that is the full-rate turn to the right both vehicles
+/// make, the maneuver of the feasibility limit.
+pub(super) fn deadlock_heading(
+    cands: &[f64],
+    contacts: &[Contact],
+    side: &mut Option<Side>,
+    own: &Kinematics,
+    p: &Params,
+) -> f64 {
+    let best = |want: Side| -> Option<(f64, f64)> {
+        let mut best: Option<(f64, f64)> = None;
+        for &h in cands {
+            let s = if wrap_angle(h - own.psi) > 0.0 { Side::Left } else { Side::Right };
+            if s != want {
+                continue;
+            }
+            let m = flown_margin(h, contacts, own, p);
+            // Strictly greater: the outermost heading of the side (first in fan order on the right) wins a tie.
+            let outer_first =
+                if want == Side::Right { best.is_none_or(|b| m > b.1) } else { best.is_none_or(|b| m >= b.1) };
+            if outer_first {
+                best = Some((h, m));
+            }
+        }
+        best
+    };
+    let kept = *side.get_or_insert(Side::Right);
+    let other = if kept == Side::Right { Side::Left } else { Side::Right };
+    match (best(kept), best(other)) {
+        (Some(k), Some(o)) if o.1 > k.1 + DEADLOCK_SIDE_MARGIN => {
+            *side = Some(other);
+            o.0
+        }
+        (Some(k), _) => k.0,
+        (None, Some(o)) => {
+            *side = Some(other);
+            o.0
+        }
+        (None, None) => own.psi,
+    }
+}

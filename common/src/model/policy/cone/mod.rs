@@ -1,0 +1,149 @@
+//! `cone`: a signed collision-cone law (docs/MODEL.md §9). Of the headings reachable
+//! within a short look-ahead, fly the one nearest the goal bearing for which
+//! Theorem 1's clear test (docs/MODEL.md §4, (19)–(22)) holds against every contact;
+//! ties and deadlocks go right, as the rules of the air say.
+//!
+//! Why it improves on (23): the paper's `gamma` is unsigned and its law acts
+//! only inside `R_c_in` (docs/MODEL.md §5). Here every contact within `R_d` counts from
+//! the moment it is heard, the turn has a sign (the pair's pass side, agreed
+//! without negotiation, then whichever side of the goal bearing is nearer), and
+//! the heading flown is checked against all contacts at once rather than
+//! summed from per-pair maneuvers.
+//!
+//! The law, per tick:
+//! 1. contacts: neighbours within `R_d` (centre distance) and obstacles within
+//!    `R_d` (surface distance), with their current velocities (an obstacle's is 0);
+//! 2. candidates: `psi + omega_max T k / K` for `k = -K..=K` (`T` =
+//!    `cone_lookahead`, spacing about `cone_resolution`), plus the goal bearing
+//!    itself when it is reachable, `|wrap(bearing - psi)| <= omega_max T`;
+//! 3. a candidate `c` is admissible when, for every contact,
+//!    `is_clear(P, v (cos c, sin c) - V_j, R_s + cone_margin + radius, T_h)`:
+//!    own velocity along `c`, the contact's held; and, for a pair in
+//!    conflict, when it passes on the pair's latched side ([`Pass`]);
+//! 4. per-pair conflict: a contact enters when it blocks the candidate nearest
+//!    the bearing (the bearing itself when reachable), and latches a pass
+//!    side: port to port (the rules of the air: head-on both turn right;
+//!    converging, the one with the other on its right passes behind it),
+//!    unless the pair is already passing starboard by half the separation.
+//!    Both vehicles of a pair compute the same side (the sign of `L x W` is
+//!    the pair's), so their maneuvers rotate the relative velocity the same
+//!    way instead of undoing each other (the velocity-obstacle "dance"), and
+//!    they do not settle side by side in parallel flight with each goal
+//!    beyond the other's track, as a plain nearest-to-goal rule does on shallow
+//!    crossings. A pair leaves the conflict once the mission's heading is
+//!    admissible against it, clear by [`EXIT_MARGIN`] more than the
+//!    separation (so the status does not flap while the vehicle deviates and
+//!    the deviated heading diverges, nor under delay as the heading turns back),
+//!    judged against the partner as [`credited`]: under delay only part of its
+//!    deviation is counted on; while one pair alone is in conflict, that
+//!    credited partner also guards any turn back towards the bearing
+//!    ([`turn_back_allowed`]);
+//! 5. if the candidate nearest the bearing is admissible, the mission law
+//!    flies (mode `safe`), or, while a pair is still held in conflict by the
+//!    exit margin, that candidate (mode `danger`, no side kept, rescued as in
+//!    step 6); otherwise the vehicle deviates (mode `danger`) to the
+//!    admissible candidate nearest the bearing, on the side of the bearing kept
+//!    in memory unless the other side is nearer by `cone_switch_margin`
+//!    (hysteresis); on a fresh deviation the right side unless the left is
+//!    nearer by `cone_right_bias`. If the pass sides leave no candidate,
+//!    safety comes before convention: any candidate clear of every contact.
+//!    With none at all (deadlock), the candidate with the largest flown
+//!    margin ([`flown_margin`]) on the remembered side, right if none.
+//!    A fresh deviation flies out the best heading of each side
+//!    ([`flown_margin`]: the turn by the heading law, then straight, against
+//!    every contact at once) and takes the other side of the bearing when its
+//!    flown margin is larger by [`FLOWN_SIDE_MARGIN`]: the straight-line test
+//!    of Theorem 1 judges each pair from the present position, and misses the
+//!    ground covered while the heading lags;
+//! 6. rescue ([`rescue`]): when the heading of step 5 is short as flown
+//!    (flown margin < 0), the fan heading that is better by [`RESCUE_MARGIN`]
+//!    and turns least from it, first among those that keep every cooperative
+//!    partner's pass side (unless the pair already passes the other way), and
+//!    the whole fan only when those are short too and more than a lone partner
+//!    is in view: the straight-line test judges each pair alone, and misses a
+//!    third vehicle that boxes the turn in;
+//! 7. `omega = sat(K_psi wrap(chosen - psi), omega_max)` (docs/MODEL.md §5's heading law).
+//!
+//! Mirror symmetry: reflecting a scenario about the x axis reflects every
+//! decision (the fan is symmetric about `psi`, the costs are even) except
+//! where a right-hand rule acts: the port-to-port pass side, the right bias
+//! of a fresh deviation, a deadlock without memory, an exact tie of the
+//! rescue (the rescue's tests are otherwise even). The mirror of "right" is
+//! "left", and there the law is deliberately not symmetric: it is the mirror
+//! of the rules of the air that a mirrored scenario would need. With
+//! `cone_right_bias = 0` and a case whose pairs never latch a pass side (so
+//! without cooperative conflicts) the law is exactly mirror-symmetric.
+
+mod conflicts;
+mod contacts;
+mod fan;
+mod flown;
+mod headings;
+pub mod memory;
+mod passing;
+
+pub use memory::{ConeMemory, Pass, Side};
+
+use crate::model::dynamics::Command;
+use crate::model::modes::Mode;
+use crate::model::policy::cone::conflicts::{credited, turn_back_allowed, update_conflicts};
+use crate::model::policy::cone::contacts::cone_contacts;
+use crate::model::policy::cone::fan::{admissible, admissible_candidates, pick};
+use crate::model::policy::cone::flown::{deadlock_heading, rescue};
+use crate::model::policy::cone::headings::{candidates, nearest, side_of};
+use crate::model::policy::decision::Decision;
+use crate::model::policy::mission::{mission_omega, steer_to};
+use crate::model::policy::situation::{Contact, Memory, Policy, Situation};
+
+/// `cone`: the signed collision-cone law of this module.
+pub struct ConePolicy;
+
+impl Policy for ConePolicy {
+    fn decide(&self, s: &Situation<'_>, memory: &mut Memory) -> Decision {
+        let p = s.params;
+        let to_goal = s.target - s.own.position();
+        let bearing = to_goal.y.atan2(to_goal.x);
+        let contacts = cone_contacts(s);
+        let cands = candidates(s.own.psi, bearing, p);
+        let unconstrained = nearest(cands.iter().copied(), bearing).expect("the fan is never empty");
+        let events = update_conflicts(&mut memory.cone.conflicts, &contacts, unconstrained, &s.own, p);
+        let conflicts = &memory.cone.conflicts;
+        // The turn-back guard (on a lone pair in conflict): the partner as credited.
+        let credited_partner: Option<Vec<Contact>> = (conflicts.len() == 1).then(|| {
+            contacts.iter().map(|c| conflicts.get(&c.other).map_or(*c, |held| credited(c, held, p))).collect()
+        });
+        let turn_back_ok = |h: f64| turn_back_allowed(h, s.own.psi, bearing, credited_partner.as_deref(), p, s.own.v);
+        if admissible(unconstrained, &contacts, conflicts, s.own.v, p) && turn_back_ok(unconstrained) {
+            memory.cone.side = None;
+            if conflicts.is_empty() {
+                return Decision { command: Command { omega: mission_omega(s), v: p.speed }, mode: Mode::Safe, events };
+            }
+            // A pair held by the exit margin: the mission's heading, rescued if short as
+            // flown; a deviation from here is fresh (no side kept).
+            let h = rescue(unconstrained, &cands, &contacts, conflicts, &s.own, p);
+            return Decision {
+                command: Command { omega: steer_to(h, s.own.psi, p), v: p.speed },
+                mode: Mode::Danger,
+                events,
+            };
+        }
+        let guarded: Vec<f64> = cands.iter().copied().filter(|&h| turn_back_ok(h)).collect();
+        let allowed = admissible_candidates(&guarded, &contacts, conflicts, s.own.v, p);
+        let omega = match pick(&allowed, bearing, memory.cone.side, &contacts, &s.own, p) {
+            Some((_, heading)) => {
+                memory.cone.side = Some(side_of(heading, bearing));
+                // The side kept in memory is the pick's; the rescue overrides one tick at a time.
+                let heading = rescue(heading, &cands, &contacts, conflicts, &s.own, p);
+                steer_to(heading, s.own.psi, p)
+            }
+            None => {
+                let h = deadlock_heading(&cands, &contacts, &mut memory.cone.side, &s.own, p);
+                steer_to(h, s.own.psi, p)
+            }
+        };
+        Decision { command: Command { omega, v: p.speed }, mode: Mode::Danger, events }
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,284 @@
+//! `cone`'s unit tests.
+
+use super::conflicts::*;
+use super::contacts::*;
+use super::fan::*;
+use super::flown::*;
+use super::headings::*;
+use super::memory::*;
+use super::passing::*;
+use crate::model::dynamics::Kinematics;
+use crate::model::geometry::{wrap_angle, Vec2};
+use crate::model::modes::{Mode, Other};
+use crate::model::params::{Params, PolicyName};
+use crate::model::policy::decision::{Decision, PairEvent, PairEventKind};
+use crate::model::policy::mission::steer_to;
+use crate::model::policy::policy_for;
+use crate::model::policy::situation::{Contact, Memory, Neighbour, Situation};
+use std::collections::BTreeMap;
+use std::f64::consts::PI;
+
+fn kin(x: f64, y: f64, psi: f64) -> Kinematics {
+    Kinematics { x, y, psi, v: 5.0 }
+}
+
+fn decide(me: Kinematics, target: Vec2, others: &[(u32, Kinematics)], memory: &mut Memory) -> Decision {
+    let params = Params { policy: PolicyName::Cone, ..Params::default() };
+    let neighbours: Vec<Neighbour> = others.iter().map(|&(id, kin)| Neighbour::current(id, kin, true)).collect();
+    let s = Situation { id: 0, own: me, target, neighbours: &neighbours, obstacles: &[], params: &params };
+    policy_for(PolicyName::Cone).decide(&s, memory)
+}
+
+/// Vehicle `id` at `other` as a fresh contact of `me`.
+fn contact(id: u32, me: &Kinematics, other: &Kinematics, cooperative: bool) -> Contact {
+    Contact {
+        other: Other::Vehicle(id),
+        p: me.position() - other.position(),
+        v: other.velocity(),
+        d: 0.0,
+        radius: 0.0,
+        cooperative,
+        uncertainty: 0.0,
+        age: 0.0,
+    }
+}
+
+#[test]
+fn fan_mirrors_exactly_and_includes_the_bearing() {
+    let p = Params::default();
+    let c = candidates(0.3, 0.5, &p);
+    let mirrored = candidates(-0.3, -0.5, &p);
+    let k = (c.len() - 2) / 2;
+    assert_eq!(*c.last().unwrap(), 0.5);
+    // The mirror of the fan is the mirrored fan, bit for bit, in reverse order.
+    for i in 0..=2 * k {
+        assert_eq!(mirrored[i], -c[2 * k - i], "{i}");
+    }
+    assert_eq!(*mirrored.last().unwrap(), -0.5);
+    // A bearing out of reach is not a candidate.
+    assert_eq!(candidates(0.0, 3.0, &p).len(), 2 * k + 1);
+}
+
+#[test]
+fn no_contacts_flies_the_mission() {
+    let mut m = Memory::default();
+    let d = decide(kin(0.0, 0.0, 0.0), Vec2::new(1.0, 1.0), &[], &mut m);
+    assert_eq!(d.mode, Mode::Safe);
+    assert_eq!(d.command.omega, 5.0);
+    assert!(d.events.is_empty());
+}
+
+#[test]
+fn head_on_tie_turns_right_and_keeps_the_side() {
+    let mut m = Memory::default();
+    let d = decide(kin(0.0, 0.0, 0.0), Vec2::new(10.0, 0.0), &[(1, kin(2.9, 0.0, PI))], &mut m);
+    assert_eq!(d.mode, Mode::Danger);
+    assert!(d.command.omega < 0.0, "{:?}", d.command);
+    assert_eq!(m.cone.side, Some(Side::Right));
+    assert!(matches!(d.events[..], [PairEvent { other: Other::Vehicle(1), kind: PairEventKind::EnterDanger { .. } }]));
+    assert_eq!(m.cone.conflicts.get(&Other::Vehicle(1)).map(|held| held.pass), Some(Pass::Port));
+    // A neighbour slightly right of the track is still passed port to port
+    // (the rules of the air), from memory or afresh.
+    let d = decide(kin(0.0, 0.0, 0.0), Vec2::new(10.0, 0.0), &[(1, kin(2.9, -0.05, PI))], &mut m);
+    assert!(d.command.omega < 0.0);
+    assert!(d.events.is_empty());
+    let d = decide(kin(0.0, 0.0, 0.0), Vec2::new(10.0, 0.0), &[(1, kin(2.9, -0.05, PI))], &mut Memory::default());
+    assert!(d.command.omega < 0.0);
+    // Already passing starboard by more than half the separation: widened that way, a left turn.
+    let mut m = Memory::default();
+    let d = decide(kin(0.0, 0.0, 0.0), Vec2::new(10.0, 0.0), &[(1, kin(2.8, -0.8, PI))], &mut m);
+    assert!(d.command.omega > 0.0, "{d:?} {m:?}");
+    assert_eq!(m.cone.conflicts.get(&Other::Vehicle(1)).map(|held| held.pass), Some(Pass::Starboard));
+}
+
+#[test]
+fn chosen_heading_is_clear_and_nearest_the_bearing() {
+    let p = Params { policy: PolicyName::Cone, ..Params::default() };
+    let me = kin(0.0, 0.0, 0.0);
+    // Head-on with a 0.6 m offset: the needed right turn (~0.45 rad) is
+    // below the saturation of K_psi = 10.
+    let other = kin(2.8, 0.6, PI);
+    let mut m = Memory::default();
+    let d = decide(me, Vec2::new(10.0, 0.0), &[(1, other)], &mut m);
+    assert_eq!(d.mode, Mode::Danger);
+    let c = contact(1, &me, &other, true);
+    let pass = m.cone.conflicts[&Other::Vehicle(1)].pass;
+    let admissible = |h: f64| clear_for(&c, h, 5.0, &p) && passes_as(&c, pass, h, 5.0, &p);
+    // The pick is admissible, and every candidate nearer the bearing is not.
+    let n = [Neighbour::current(1, other, true)];
+    let s = Situation { id: 0, own: me, target: Vec2::new(10.0, 0.0), neighbours: &n, obstacles: &[], params: &p };
+    let cs = cone_contacts(&s);
+    let fan = candidates(0.0, 0.0, &p);
+    let allowed = admissible_candidates(&fan, &cs, &m.cone.conflicts, 5.0, &p);
+    let (_, chosen) = pick(&allowed, 0.0, None, &cs, &me, &p).unwrap();
+    assert!(admissible(chosen));
+    for &h in &fan {
+        if cost(h, 0.0) < cost(chosen, 0.0) - 1e-12 {
+            assert!(!admissible(h), "{h} is admissible and nearer than {chosen}");
+        }
+    }
+    // Flown, the pick is short (the heading lags): the rescue turns further
+    // right, still passing port, and that is what the law flies.
+    assert!(flown_margin(chosen, &cs, &me, &p) < 0.0);
+    let flown = rescue(chosen, &fan, &cs, &m.cone.conflicts, &me, &p);
+    assert!(flown < chosen && passes_as(&c, pass, flown, 5.0, &p), "{flown} {chosen}");
+    assert_eq!(d.command.omega, steer_to(flown, 0.0, &p));
+    assert!(d.command.omega.abs() <= p.omega_max);
+}
+
+#[test]
+fn deadlock_flies_the_largest_flown_margin() {
+    // Boxed in by two close neighbours converging from ahead on both sides.
+    let others = [
+        (1, kin(1.3, 0.3, PI)),
+        (2, kin(1.3, -0.3, PI)),
+        (3, kin(0.0, 1.25, -PI / 2.0)),
+        (4, kin(0.0, -1.25, PI / 2.0)),
+    ];
+    let p = Params { policy: PolicyName::Cone, ..Params::default() };
+    let me = kin(0.0, 0.0, 0.0);
+    let mut m = Memory::default();
+    let d = decide(me, Vec2::new(10.0, 0.0), &others, &mut m);
+    assert_eq!(d.mode, Mode::Danger);
+    let neighbours: Vec<Neighbour> = others.iter().map(|&(id, k)| Neighbour::current(id, k, true)).collect();
+    let s =
+        Situation { id: 0, own: me, target: Vec2::new(10.0, 0.0), neighbours: &neighbours, obstacles: &[], params: &p };
+    let cs = cone_contacts(&s);
+    let fan = candidates(0.0, 0.0, &p);
+    assert!(fan.iter().all(|&h| !cs.iter().all(|c| clear_for(c, h, 5.0, &p))), "not a deadlock");
+    let best = fan.iter().map(|&h| flown_margin(h, &cs, &me, &p)).fold(f64::NEG_INFINITY, f64::max);
+    let flown = fan.iter().find(|&&h| steer_to(h, 0.0, &p) == d.command.omega).copied().unwrap();
+    assert!(flown_margin(flown, &cs, &me, &p) + DEADLOCK_SIDE_MARGIN >= best, "{flown} {best}");
+    // Better than the blind full-rate right turn of the old rule.
+    assert!(flown_margin(flown, &cs, &me, &p) >= flown_margin(fan[0], &cs, &me, &p));
+}
+
+#[test]
+fn a_straight_intruder_is_passed_ahead_when_behind_is_short_as_flown() {
+    // The suite's intruder crossing at first detection: the intruder, which
+    // will not turn, comes up from the right on a collision course.
+    let p = Params::default();
+    let me = kin(2.95, 0.0, 0.0);
+    let intruder = kin(5.0, -2.05, PI / 2.0);
+    let c = contact(1000, &me, &intruder, false);
+    // Behind it (a right turn, the first of the fan) is clear in the cone
+    // but not as flown: the heading lag eats the margin.
+    let behind = candidates(0.0, 0.0, &p)[0];
+    assert!(clear_for(&c, behind, 5.0, &p));
+    assert!(flown_margin(behind, &[c], &me, &p) < 0.0, "{}", flown_margin(behind, &[c], &me, &p));
+    // Each side's nearest clear heading, as flown: the fresh deviation takes the better by the margin.
+    let fan = candidates(0.0, 0.0, &p);
+    let side_best = |left: bool| {
+        nearest(fan.iter().copied().filter(|&h| (h > 0.0) == left && clear_for(&c, h, 5.0, &p)), 0.0).unwrap()
+    };
+    let (mr, ml) = (flown_margin(side_best(false), &[c], &me, &p), flown_margin(side_best(true), &[c], &me, &p));
+    let expected = if ml > mr + FLOWN_SIDE_MARGIN { Side::Left } else { Side::Right };
+    // The law, from a fresh memory, deviates to that side.
+    let mut m = Memory::default();
+    let params = Params { policy: PolicyName::Cone, ..Params::default() };
+    let n = [Neighbour::current(1000, intruder, false)];
+    let s = Situation { id: 0, own: me, target: Vec2::new(10.0, 0.0), neighbours: &n, obstacles: &[], params: &params };
+    let d = policy_for(PolicyName::Cone).decide(&s, &mut m);
+    assert_eq!(d.mode, Mode::Danger);
+    assert_eq!(m.cone.side, Some(expected), "{mr} {ml} {d:?}");
+}
+
+#[test]
+fn a_partners_pass_side_binds_the_rescue_until_it_is_broken() {
+    let p = Params::default();
+    let me = kin(0.0, 0.0, 0.0);
+    let port = BTreeMap::from([(Other::Vehicle(1), Conflict { pass: Pass::Port, entry_v: Vec2::new(-5.0, 0.0) })]);
+    // Head-on, offset to the left: passing port now. A left turn that would
+    // cross over to starboard is refused, a right turn kept.
+    let c = contact(1, &me, &kin(3.0, 0.5, PI), true);
+    assert!(passes_as(&c, Pass::Port, 0.0, 5.0, &p));
+    assert!(!keeps_partner_sides(0.5, &[c], &port, &me, &p));
+    assert!(keeps_partner_sides(-0.3, &[c], &port, &me, &p));
+    // Offset to the right, latched port but passing starboard at the present
+    // heading: the side is already broken and binds nothing.
+    let c = contact(1, &me, &kin(3.0, -0.5, PI), true);
+    assert!(!passes_as(&c, Pass::Port, 0.0, 5.0, &p));
+    assert!(candidates(0.0, 0.0, &p).iter().all(|&h| keeps_partner_sides(h, &[c], &port, &me, &p)));
+    // A lone latched partner is one; with a second contact, or unlatched, it is not.
+    assert!(lone_partner(&[c], &port));
+    assert!(!lone_partner(&[c, c], &port));
+    assert!(!lone_partner(&[c], &BTreeMap::new()));
+}
+
+#[test]
+fn the_rescue_turns_least_to_a_heading_clear_as_flown_and_mirrors() {
+    let p = Params::default();
+    let me = kin(0.0, 0.0, 0.0);
+    let still = |y: f64| contact(1000, &me, &Kinematics { x: 2.0, y, psi: 0.0, v: 0.0 }, false);
+    let fan = candidates(0.0, 0.0, &p);
+    let c = still(0.3);
+    let m0 = flown_margin(0.0, &[c], &me, &p);
+    assert!(m0 < 0.0, "{m0}");
+    let (h, m) = best_as_flown((0.0, m0), &fan, &[c], &me, &p);
+    let top = fan.iter().map(|&g| flown_margin(g, &[c], &me, &p)).fold(f64::NEG_INFINITY, f64::max);
+    let floor = (top - RESCUE_MARGIN).min(0.0);
+    assert!(m >= floor && m > m0 + RESCUE_MARGIN, "{h} {m} {top}");
+    // No heading at least as good as the floor turns less.
+    for &g in &fan {
+        if flown_margin(g, &[c], &me, &p) >= floor {
+            assert!(g.abs() >= h.abs(), "{g} turns less than {h}");
+        }
+    }
+    // The mirror image of the case gives the mirror image of the heading.
+    let (hm, mm) = best_as_flown((0.0, m0), &fan, &[still(-0.3)], &me, &p);
+    assert!((hm + h).abs() < 1e-12 && (mm - m).abs() < 1e-12, "{hm} {h}");
+    // A start within the margin of the best is kept.
+    let (h2, _) = best_as_flown((h, m), &fan, &[c], &me, &p);
+    assert_eq!(h2, h);
+}
+
+#[test]
+fn an_old_partner_state_is_credited_half_and_guards_the_turn_back() {
+    let p = Params::default();
+    let me = kin(0.0, 0.0, 0.3);
+    // Head-on at entry; since then the partner turned 1 rad (to its right): the
+    // mission's heading 0 is clear of it as it now flies, by Theorem 1's test.
+    let held = Conflict { pass: Pass::Port, entry_v: kin(3.0, 0.0, PI).velocity() };
+    let aged = |age: f64| Contact { age, ..contact(1, &me, &kin(3.0, 0.0, PI + 1.0), true) };
+    assert!(clear_for(&aged(0.1), 0.0, 5.0, &p));
+    // Young states are credited whole (up to 0.6 time constants of the heading law).
+    assert_eq!(credited(&aged(0.05), &held, &p).v, aged(0.05).v);
+    // At one time constant, half: the velocity halfway between entry and now.
+    let half = credited(&aged(0.1), &held, &p);
+    assert!((half.v.y.atan2(half.v.x) - wrap_angle(PI + 0.5)).abs() < 1e-12, "{:?}", half.v);
+    assert!((half.v.norm() - 5.0).abs() < 1e-12);
+    assert!(!clear_for(&half, 0.0, 5.0, &p));
+    // So turning back to 0 from 0.3 is refused against the half-credited partner;
+    // deviating further, or turning back against a young state, is not.
+    assert!(!turn_back_allowed(0.0, me.psi, 0.0, Some(&[half]), &p, 5.0));
+    assert!(turn_back_allowed(0.4, me.psi, 0.0, Some(&[half]), &p, 5.0));
+    assert!(turn_back_allowed(0.0, me.psi, 0.0, Some(&[credited(&aged(0.05), &held, &p)]), &p, 5.0));
+    // An intruder does no half of a pass: whatever it flies is what it flies.
+    let intruder = Contact { cooperative: false, ..aged(0.1) };
+    assert_eq!(credited(&intruder, &held, &p).v, intruder.v);
+}
+
+#[test]
+fn a_pair_leaves_its_conflict_only_clear_by_the_exit_margin() {
+    // Opposite tracks 1.25 m apart, passing port: the mission's heading is
+    // clear of the 1.2 m separation, but not by the exit margin.
+    let held = |y: f64| {
+        let mut m = Memory::default();
+        m.cone.conflicts.insert(Other::Vehicle(1), Conflict { pass: Pass::Port, entry_v: kin(2.5, y, PI).velocity() });
+        m.cone.side = Some(Side::Right);
+        let d = decide(kin(0.0, 0.0, 0.0), Vec2::new(10.0, 0.0), &[(1, kin(2.5, y, PI))], &mut m);
+        (d, m)
+    };
+    let (d, m) = held(1.25);
+    assert_eq!(d.mode, Mode::Danger);
+    assert!(d.events.is_empty(), "{d:?}");
+    assert_eq!(m.cone.conflicts.get(&Other::Vehicle(1)).map(|held| held.pass), Some(Pass::Port));
+    // The mission's heading flies (clear as flown), and a later deviation is fresh.
+    assert_eq!(d.command.omega, 0.0);
+    assert_eq!(m.cone.side, None);
+    // Clear by more than the margin: the pair leaves, the mission law flies.
+    let (d, m) = held(1.35);
+    assert_eq!(d.mode, Mode::Safe);
+    assert!(matches!(d.events[..], [PairEvent { kind: PairEventKind::ExitDanger { .. }, .. }]), "{d:?}");
+    assert!(m.cone.conflicts.is_empty());
+}

@@ -1,0 +1,72 @@
+//! The one loader: TOML text and overrides in, a validated scenario in
+//! canonical form out.
+
+use crate::model::scenario::overrides;
+use crate::model::scenario::schema::{Scenario, ScenarioError, ScenarioFile};
+use crate::model::scenario::validate::{self, Warning};
+
+/// A loaded scenario and the premise warnings it raised (docs/MODEL.md §4).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Loaded {
+    pub scenario: Scenario,
+    pub warnings: Vec<Warning>,
+}
+
+impl Scenario {
+    /// The one loader: parses TOML text, applies `KEY=VALUE` overrides,
+    /// validates, and returns the scenario in canonical form (exactly what
+    /// its `to_toml` reads back as, so the world and every agent fly the same).
+    pub fn load(text: &str, overrides: &[String]) -> Result<Loaded, ScenarioError> {
+        let (scenario, warnings) = Scenario::parse(text, overrides)?;
+        let (canonical, _) = Scenario::parse(&scenario.to_toml(), &[])?;
+        Ok(Loaded { scenario: canonical, warnings })
+    }
+
+    /// This scenario with more overrides, validated again (sweep cells, suite variants).
+    pub fn with(&self, overrides: &[String]) -> Result<Scenario, ScenarioError> {
+        Ok(Scenario::load(&self.to_toml(), overrides)?.scenario)
+    }
+
+    /// Parses TOML text, applies `KEY=VALUE` overrides, deserializes and
+    /// validates. Returns the scenario and the premise warnings (docs/MODEL.md §4).
+    pub fn parse(text: &str, overrides: &[String]) -> Result<(Scenario, Vec<Warning>), ScenarioError> {
+        let mut table: toml::Table =
+            toml::from_str(text).map_err(|e| ScenarioError::Syntax(one_line(&e.to_string())))?;
+        for o in overrides {
+            overrides::apply(&mut table, o)?;
+        }
+        let mut file: ScenarioFile =
+            serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(schema_error)?;
+        let warnings = validate::validate(&mut file)?;
+        Ok((validate::resolve(file), warnings))
+    }
+}
+
+/// toml's syntax errors draw the offending line over several lines; keep them on one.
+fn one_line(text: &str) -> String {
+    text.split('\n').map(str::trim).filter(|l| !l.is_empty() && *l != "|").collect::<Vec<_>>().join(" ")
+}
+
+fn schema_error(e: serde_path_to_error::Error<toml::de::Error>) -> ScenarioError {
+    let path = e.path().to_string();
+    // toml appends "in `key`" on a second line; the path already names the key.
+    let message = e.inner().to_string().lines().next().unwrap_or_default().trim().to_string();
+    // serde reports a missing key at its parent: name the key itself.
+    if let Some(rest) = message.strip_prefix("missing field `") {
+        let field = rest.split('`').next().unwrap_or(rest);
+        let key = if path == "." || path.is_empty() { field.to_string() } else { format!("{path}.{field}") };
+        return ScenarioError::Schema { key, message: "required key is missing".into() };
+    }
+    if let Some(rest) = message.strip_prefix("unknown field `") {
+        let field = rest.split('`').next().unwrap_or(rest);
+        let key = if path == "." || path.is_empty() {
+            field.to_string()
+        } else if path.ends_with(field) {
+            path
+        } else {
+            format!("{path}.{field}")
+        };
+        return ScenarioError::Schema { key, message: format!("unknown key ({message})") };
+    }
+    ScenarioError::Schema { key: path, message }
+}

@@ -1,0 +1,18 @@
+//! The scenario schema (docs/MODEL.md §8): parsed once, validated once, then trusted.
+//!
+//! A scenario file is TOML; unknown keys are refused, and every default lives
+//! in one place: the `Default` impls of [`schema`] and [`crate::model::params`].
+
+mod generate;
+mod load;
+mod overrides;
+mod schema;
+mod validate;
+
+pub use generate::{circle, random_crossings, CircleSpec, RandomSpec};
+pub use load::Loaded;
+pub use schema::*;
+pub use validate::Warning;
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,53 @@
+//! What an agent says to the world each tick (docs/MODEL.md §7), as plain data.
+//! The wire encoding of these lives in [`crate::proto::wire`].
+
+use crate::model::dynamics::Kinematics;
+use crate::model::modes::Mode;
+use crate::model::policy::Decision;
+use serde::{Deserialize, Serialize};
+
+/// `state/<id>`: a vehicle's state as it announces it; what neighbours receive.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct StateReport {
+    pub tick: u64,
+    /// Sim time the state is valid at [s]: what compensation extrapolates from.
+    pub t: f64,
+    pub id: u32,
+    pub kin: Kinematics,
+    /// The turn rate it is flying now (its last command) [rad/s].
+    pub omega: f64,
+    pub mode: Mode,
+}
+
+/// `cmd/<id>`: the agent's answer for tick `tick`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CommandReply {
+    pub tick: u64,
+    pub id: u32,
+    pub decision: Decision,
+}
+
+/// An agent's answer as the world's loop sees it, whatever carried it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum FromAgent {
+    State(StateReport),
+    Command(CommandReply),
+    /// The merged lockstep answer: the state and the command of one tick.
+    StepReply(StateReport, CommandReply),
+}
+
+impl FromAgent {
+    pub fn tick(&self) -> u64 {
+        match self {
+            FromAgent::State(s) => s.tick,
+            FromAgent::Command(c) | FromAgent::StepReply(_, c) => c.tick,
+        }
+    }
+
+    pub fn id(&self) -> u32 {
+        match self {
+            FromAgent::State(s) => s.id,
+            FromAgent::Command(c) | FromAgent::StepReply(_, c) => c.id,
+        }
+    }
+}

@@ -1,0 +1,47 @@
+//! The `bench` command's three forms: the whole bench, `--lockstep`, `--writing`.
+
+use crate::lab::bench::measure::{lockstep, machine, measure, write_time};
+use crate::lab::bench::render::{lockstep_table, render, write_section, write_table};
+use crate::lab::bench::rows::Plan;
+use anyhow::{Context, Result};
+use std::path::{Path, PathBuf};
+
+/// `bench --lockstep N,...`: the lockstep table alone, at these sizes.
+pub fn bench_lockstep(sizes: Vec<u32>, agent_bin: &Path) -> Result<()> {
+    if let Some(bad) = sizes.iter().find(|&&n| n == 0) {
+        anyhow::bail!("--lockstep: {bad} agents; expected at least 1 per size");
+    }
+    let plan = Plan { lockstep_sizes: sizes, ..Plan::new(false) };
+    let scratch = tempfile::Builder::new().prefix("uavca-bench-").tempdir().context("making a scratch folder")?;
+    println!("Machine: {}\n", machine());
+    print!("{}", lockstep_table(&lockstep(&plan, agent_bin, scratch.path())?)?);
+    Ok(())
+}
+
+/// `bench --writing`: the run folder's table alone.
+pub fn bench_writing() -> Result<()> {
+    let plan = Plan::new(false);
+    let scratch = tempfile::Builder::new().prefix("uavca-bench-").tempdir().context("making a scratch folder")?;
+    println!("Machine: {}\n", machine());
+    print!("{}", write_table(&write_time(&plan, scratch.path())?)?);
+    Ok(())
+}
+
+/// `bench [--quick] [--out FILE]`: measures, prints or writes the section into
+/// FILE (between its markers, or appended), then fails if a check failed.
+pub fn bench(quick: bool, agent_bin: &Path, out: Option<&PathBuf>) -> Result<()> {
+    let results = measure(&Plan::new(quick), agent_bin)?;
+    let (section, failed) = render(&results)?;
+    match out {
+        Some(path) => {
+            write_section(path, &section)?;
+            println!("wrote the bench section of {}", path.display());
+        }
+        None => print!("{section}"),
+    }
+    if failed.is_empty() {
+        Ok(())
+    } else {
+        anyhow::bail!("bench: {} check(s) failed: {}", failed.len(), failed.join("; "))
+    }
+}

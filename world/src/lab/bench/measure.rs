@@ -1,0 +1,237 @@
+//! `uavca-world bench`: every performance figure beside its anchor, measured
+//! in one run: lockstep ticks/s against the raw-Zenoh floor, realtime lateness
+//! and delivered age against the injected delay, agent memory and threads,
+//! the simulator's vehicle-ticks/s across sizes, and what writing the run
+//! folder adds to the loop. It renders its section of BENCHMARKS.md and
+//! fails when a figure falls below the documented thresholds ([`Checks`]).
+
+use crate::lab::bench::floor::{floor_rate, FloorSpec, Round};
+use crate::lab::bench::proc_sample::{sample_until, ProcSample};
+use crate::lab::bench::rows::{BenchResults, LockstepRow, Plan, RealtimeRow, WriteRow};
+use crate::lab::bench_sim::{crossings, loop_seconds, measure_sizes, SimSpeedSpec};
+use crate::runtime::distributed::{fly_distributed, RunSetup};
+use crate::runtime::net_world::{free_loopback_endpoint, Attach};
+use crate::runtime::security::Security;
+use anyhow::{Context, Result};
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+use uavca_common::model::dynamics::{Command, Kinematics};
+use uavca_common::model::modes::Mode;
+use uavca_common::model::policy::decision::Decision;
+use uavca_common::model::scenario::{circle, CircleSpec};
+use uavca_common::proto::to_agent::Truth;
+use uavca_common::proto::to_world::{CommandReply, StateReport};
+use uavca_common::proto::wire::{encode, Message};
+use uavca_common::score::summary::Summary;
+use uavca_common::Scenario;
+
+/// N vehicles on a circle wide enough that none arrives within `ticks` of
+/// `dt` (at 5 m/s), each to its antipode: they meet in the middle.
+fn circle_of(n: u32, ticks: u64, dt: f64, sets: &[String]) -> Result<Scenario> {
+    let radius = (0.5 * f64::from(n)).max(0.5 * 5.0 * ticks as f64 * dt + 1.0);
+    let spec = CircleSpec {
+        n,
+        radius,
+        dt,
+        duration: Some(ticks as f64 * dt),
+        seed: 1,
+        jitter: 0.0,
+        params: Default::default(),
+    };
+    let base = circle(&spec).with_context(|| format!("generating a circle of {n}"))?;
+    base.with(sets).with_context(|| format!("overriding {sets:?}"))
+}
+
+/// Flies `scenario` with one agent process per vehicle on a fresh loopback port.
+fn fly_agents(scenario: &Scenario, agent_bin: &Path, dir: &Path, tag: &str) -> Result<Summary> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let setup = RunSetup {
+        run: format!("bench{}{tag}", std::process::id()),
+        attach: Attach::Listen(free_loopback_endpoint("tcp")?),
+        spawn: Some(agent_bin),
+        join_timeout: Duration::from_secs(120),
+        tick_timeout: Duration::from_secs(2),
+        mcap: None,
+        security: Security::default(),
+    };
+    Ok(fly_distributed(scenario, dir, setup)?.summary)
+}
+
+/// The encoded sizes of a lockstep tick's messages, with `states` neighbour
+/// states in a picture: two rounds, or one merged.
+pub fn tick_rounds(states: usize, merged: bool) -> Vec<Round> {
+    let kin = Kinematics { x: 12.5, y: -3.25, psi: 0.3, v: 5.0 };
+    let truth = Truth { tick: 150, t: 1.5, id: 7, kin, waypoint: 0, omega: 0.5 };
+    let state = truth.report(Mode::Safe);
+    let picture: Vec<StateReport> = (0..states as u32).map(|i| StateReport { id: i + 8, ..state }).collect();
+    let decision = Decision { command: Command { omega: 0.5, v: 5.0 }, mode: Mode::Safe, events: Vec::new() };
+    let command = CommandReply { tick: 150, id: 7, decision };
+    let size = |m: Message| encode(&m).len();
+    let round = |out: Message, back: Message| Round { out_bytes: size(out), back_bytes: size(back) as u32 };
+    if merged {
+        vec![round(Message::Step { truth, picture }, Message::StepReply { state, command })]
+    } else {
+        vec![
+            round(Message::Truth(truth), Message::State(state)),
+            round(Message::Picture { tick: 150, states: picture }, Message::Command(command)),
+        ]
+    }
+}
+
+pub(crate) fn lockstep(plan: &Plan, agent_bin: &Path, scratch: &Path) -> Result<Vec<LockstepRow>> {
+    let security = Security::default();
+    let mut rows = Vec::new();
+    for &n in &plan.lockstep_sizes {
+        for merged in [false, true] {
+            // A delay of one tick merges the phases into one round trip.
+            let sets: Vec<String> = if merged { vec!["link.delay=0.01".into()] } else { vec![] };
+            let scenario = circle_of(n, plan.lockstep_ticks, 0.01, &sets)?;
+            let tag = format!("n{n}{}", if merged { "m" } else { "t" });
+            // Run and floor in turn, each `plan.repeats` times, the best of each
+            // kept: on a shared machine the best is the least disturbed.
+            let (mut run_rate, mut floor, mut tight, mut flown) = (0.0_f64, 0.0_f64, 0.0_f64, None);
+            for k in 0..plan.repeats {
+                let tag = format!("{tag}r{k}");
+                let s = fly_agents(&scenario, agent_bin, &scratch.join(&tag), &tag)?;
+                run_rate = run_rate.max(s.ticks as f64 / s.wall_seconds);
+                let spp = s.link.counts.delivered as f64 / (s.ticks.max(1) * u64::from(n)) as f64;
+                let rounds = tick_rounds(spp.round() as usize, merged);
+                let floor_of = |in_callback| {
+                    floor_rate(&FloorSpec {
+                        agent_bin,
+                        clients: n,
+                        rounds: rounds.clone(),
+                        warmup_ticks: 20,
+                        ticks: s.ticks,
+                        security: &security,
+                        in_callback,
+                    })
+                };
+                floor = floor.max(floor_of(false)?);
+                tight = tight.max(floor_of(true)?);
+                flown = Some((s.ticks, spp, rounds));
+            }
+            let Some((ticks, states_per_picture, rounds)) = flown else { continue };
+            let row = LockstepRow {
+                agents: n,
+                merged,
+                ticks,
+                states_per_picture,
+                rounds,
+                run_rate,
+                floor_rate: floor,
+                tight_floor_rate: tight,
+            };
+            eprintln!(
+                "bench: lockstep {n} agents, {}: {:.0} ticks/s, floor {:.0} ({:.2}×), tight floor {:.0} ({:.2}×)",
+                if merged { "merged" } else { "two-phase" },
+                row.run_rate,
+                row.floor_rate,
+                row.ratio(),
+                row.tight_floor_rate,
+                row.tight_ratio()
+            );
+            rows.push(row);
+        }
+    }
+    Ok(rows)
+}
+
+fn realtime(plan: &Plan, agent_bin: &Path, scratch: &Path) -> Result<RealtimeRow> {
+    let (dt, delay) = (0.02, 0.05);
+    let ticks = (plan.realtime_seconds / dt).round() as u64;
+    let n = plan.realtime_agents;
+    let sets = vec!["sim.clock=\"realtime\"".to_string(), format!("link.delay={delay}")];
+    let scenario = circle_of(n, ticks, dt, &sets)?;
+    let stop = AtomicBool::new(false);
+    let (flown, samples) = std::thread::scope(|scope| {
+        let sampler = scope.spawn(|| sample_until("uavca-agent", Duration::from_millis(500), &stop));
+        let flown = fly_agents(&scenario, agent_bin, &scratch.join("realtime"), "rt");
+        stop.store(true, Ordering::Relaxed);
+        (flown, sampler.join().unwrap_or_default())
+    });
+    let s = flown?;
+    let expected = (s.ticks * u64::from(n)).max(1) as f64;
+    let rss: Vec<f64> = samples.iter().map(|p: &ProcSample| p.rss_bytes as f64 / 1e6).collect();
+    let row = RealtimeRow {
+        agents: n,
+        dt,
+        delay,
+        ticks: s.ticks,
+        late_share: s.commands.late as f64 / expected,
+        missing_share: s.commands.missing as f64 / expected,
+        age_p50: s.link.age.p50,
+        age_p99: s.link.age.p99,
+        rss_mean: rss.iter().sum::<f64>() / rss.len().max(1) as f64,
+        rss_max: rss.iter().copied().fold(0.0, f64::max),
+        threads_max: samples.iter().map(|p| p.threads).max().unwrap_or(0),
+        samples: samples.len(),
+    };
+    eprintln!(
+        "bench: realtime {n} agents at {:.0} Hz: {:.2} % late, age p50 {:?} s",
+        1.0 / dt,
+        100.0 * row.late_share,
+        row.age_p50
+    );
+    Ok(row)
+}
+
+pub(crate) fn write_time(plan: &Plan, scratch: &Path) -> Result<WriteRow> {
+    let scenario = crossings(plan.write_n, plan.write_ticks, 1)?;
+    // Each `plan.repeats` times in turn, the fastest of each kept, as for lockstep.
+    let (mut loop_only, mut with_folder, mut finish) = (f64::INFINITY, f64::INFINITY, 0.0);
+    for k in 0..plan.repeats {
+        loop_only = loop_only.min(loop_seconds(&scenario)?);
+        let dir = scratch.join(format!("write-{k}"));
+        std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+        let started = Instant::now();
+        let out = crate::fly::sim::simulate(&scenario, &dir, None)?;
+        let total = started.elapsed().as_secs_f64();
+        if out.summary.wall_seconds < with_folder {
+            with_folder = out.summary.wall_seconds;
+            finish = total - with_folder;
+        }
+        // A 1000-vehicle folder is a few hundred MB: not kept for the next one.
+        std::fs::remove_dir_all(&dir).with_context(|| format!("removing {}", dir.display()))?;
+    }
+    let row =
+        WriteRow { n: plan.write_n, ticks: plan.write_ticks, repeats: plan.repeats, loop_only, with_folder, finish };
+    eprintln!("bench: writing the run folder of {} vehicles adds {:.0} % to the loop", row.n, 100.0 * row.share());
+    Ok(row)
+}
+
+/// The machine, as the section states it.
+pub(crate) fn machine() -> String {
+    let cores = std::thread::available_parallelism().map_or(0, |n| n.get());
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|c| {
+            c.lines()
+                .find_map(|l| l.strip_prefix("model name").map(|m| m.trim_start_matches([' ', '\t', ':']).to_string()))
+        })
+        .unwrap_or_else(|| "unknown CPU".into());
+    let load = std::fs::read_to_string("/proc/loadavg")
+        .ok()
+        .map(|l| l.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
+        .unwrap_or_else(|| "unknown".into());
+    let when = humantime::format_rfc3339_seconds(std::time::SystemTime::now());
+    format!("{when}, {cores} cores ({cpu}), load average {load} at the start")
+}
+
+/// Measures everything in `plan`.
+pub fn measure(plan: &Plan, agent_bin: &Path) -> Result<BenchResults> {
+    let scratch = tempfile::Builder::new().prefix("uavca-bench-").tempdir().context("making a scratch folder")?;
+    let machine = machine();
+    let lockstep = lockstep(plan, agent_bin, scratch.path())?;
+    let realtime = realtime(plan, agent_bin, scratch.path())?;
+    let sim = measure_sizes(&SimSpeedSpec {
+        sizes: plan.sim_sizes.clone(),
+        ticks: plan.sim_ticks,
+        seed: 1,
+        all_pairs_up_to: plan.all_pairs_up_to,
+        repeats: plan.repeats,
+    })?;
+    let write = write_time(plan, scratch.path())?;
+    Ok(BenchResults { plan: plan.clone(), machine, lockstep, realtime, sim, write })
+}

@@ -1,0 +1,9 @@
+//! `bench`: every performance figure beside its anchor, in one run, and its
+//! section of BENCHMARKS.md.
+
+pub mod command;
+pub mod floor;
+pub mod measure;
+pub mod proc_sample;
+pub mod render;
+pub mod rows;

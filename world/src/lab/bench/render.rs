@@ -1,0 +1,323 @@
+//! The bench's section of BENCHMARKS.md: its tables, and checks whose verdict
+//! is computed from the numbers in them (a sentence never states what a
+//! table does not show).
+
+use crate::lab::bench::rows::{BenchResults, Checks, LockstepRow, WriteRow};
+use anyhow::{Context, Result};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// The markers the section lives between in BENCHMARKS.md.
+pub const BEGIN: &str = "<!-- begin: written by `uavca-world bench` -->";
+pub const END: &str = "<!-- end: written by `uavca-world bench` -->";
+
+fn ms(x: Option<f64>) -> String {
+    x.map_or("—".into(), |s| format!("{:.1}", 1e3 * s))
+}
+
+/// The lockstep table: each size and tick shape, the run beside its floor.
+pub fn lockstep_table(rows: &[LockstepRow]) -> Result<String> {
+    let mut md = String::new();
+    writeln!(
+        md,
+        "| agents | tick | ticks | states per picture | bytes out / back per round | run ticks/s | floor ticks/s | run / floor | tight floor ticks/s | run / tight floor |"
+    )?;
+    writeln!(md, "| ---: | --- | ---: | ---: | --- | ---: | ---: | ---: | ---: | ---: |")?;
+    for row in rows {
+        let bytes: Vec<String> = row.rounds.iter().map(|x| format!("{} / {}", x.out_bytes, x.back_bytes)).collect();
+        writeln!(
+            md,
+            "| {} | {} | {} | {:.2} | {} | {:.0} | {:.0} | {:.2} | {:.0} | {:.2} |",
+            row.agents,
+            if row.merged { "merged" } else { "two-phase" },
+            row.ticks,
+            row.states_per_picture,
+            bytes.join(", "),
+            row.run_rate,
+            row.floor_rate,
+            row.ratio(),
+            row.tight_floor_rate,
+            row.tight_ratio()
+        )?;
+    }
+    Ok(md)
+}
+
+/// The agent counts the floor goal is stated for.
+const GOAL_SIZES: [u32; 2] = [30, 100];
+
+/// Whether the run reached its floor at [`GOAL_SIZES`], computed from the
+/// rows (empty when the bench flew neither size).
+fn floor_goal(rows: &[LockstepRow]) -> String {
+    let at: Vec<&LockstepRow> = rows.iter().filter(|r| GOAL_SIZES.contains(&r.agents)).collect();
+    let low = |ratio: fn(&LockstepRow) -> f64| at.iter().copied().min_by(|a, b| ratio(a).total_cmp(&ratio(b)));
+    let (Some(low), Some(tight)) = (low(LockstepRow::ratio), low(LockstepRow::tight_ratio)) else {
+        return String::new();
+    };
+    let shape = |r: &LockstepRow| format!("{} agents {}", r.agents, if r.merged { "merged" } else { "two-phase" });
+    let high_tight = at.iter().map(|r| r.tight_ratio()).fold(f64::MIN, f64::max);
+    format!(
+        "\nGoal, at least 1.0× the floor at {} and {} agents in both tick shapes: {} (lowest {:.2}×, {}). \
+         Against the tight floor the run reaches {:.2}× to {:.2}× there.\n",
+        GOAL_SIZES[0],
+        GOAL_SIZES[1],
+        if low.ratio() >= 1.0 { "met" } else { "not met" },
+        low.ratio(),
+        shape(low),
+        tight.tight_ratio(),
+        high_tight
+    )
+}
+
+/// The goal of writing the run folder: at most this share of the loop's time,
+/// at this many vehicles.
+const WRITE_GOAL: f64 = 0.5;
+const WRITE_GOAL_VEHICLES: u32 = 1000;
+
+/// The run folder's table and its goal's sentence, worked out from the row.
+pub fn write_table(w: &WriteRow) -> Result<String> {
+    let mut md = String::new();
+    writeln!(
+        md,
+        "`sim` of {} random crossings, {} ticks: the loop alone (each tick's records taken and dropped, as in the simulator table) against the loop streaming `trajectory.csv`, `metrics.csv`, `events.csv` and `run.mcap` to disk. Each {} times in turn, the fastest of each kept.\n",
+        w.n, w.ticks, w.repeats
+    )?;
+    writeln!(md, "| vehicles | ticks | loop alone [s] | loop writing the folder [s] | writing adds | summary and plots after the loop [s] |")?;
+    writeln!(md, "| ---: | ---: | ---: | ---: | ---: | ---: |")?;
+    writeln!(
+        md,
+        "| {} | {} | {:.3} | {:.3} | {:.0} % | {:.3} |",
+        w.n,
+        w.ticks,
+        w.loop_only,
+        w.with_folder,
+        100.0 * w.share(),
+        w.finish
+    )?;
+    // The goal is stated only where it was set (not for `--quick`'s smaller run).
+    if w.n == WRITE_GOAL_VEHICLES {
+        writeln!(
+            md,
+            "\nGoal, writing adds at most {:.0} % to the loop at {} vehicles: {} ({:.0} %).",
+            100.0 * WRITE_GOAL,
+            WRITE_GOAL_VEHICLES,
+            if w.share() <= WRITE_GOAL { "met" } else { "not met" },
+            100.0 * w.share()
+        )?;
+    }
+    Ok(md)
+}
+
+/// The section, and the checks that failed (empty: all held).
+pub fn render(r: &BenchResults) -> Result<(String, Vec<String>)> {
+    let mut md = String::new();
+    let mut failed = Vec::new();
+    let command = if r.plan.quick { "uavca-world bench --quick" } else { "uavca-world bench" };
+    writeln!(md, "{BEGIN}")?;
+    writeln!(md, "## Measured by `{command}`\n")?;
+    writeln!(md, "Reproduce with `cargo build --release && target/release/{command} --out BENCHMARKS.md`.")?;
+    writeln!(md, "Machine: {}. Every figure below comes from this one invocation.\n", r.machine)?;
+
+    writeln!(md, "### Lockstep against the raw-Zenoh floor\n")?;
+    writeln!(
+        md,
+        "Agents on a circle (`gen circle`, wide enough that nobody arrives), one `uavca-agent` process each, loopback TCP. \
+         The floor: the same number of bare Zenoh clients (`uavca-agent --floor-echo`, same session settings, thread layout and publishers), \
+         sent one message per client per round of the byte size the run's messages have (with the run's mean neighbour states per picture) \
+         and answering each with one of the size of the run's answer; nothing else. \
+         Its clients hand each message to their loop through a channel, as a plain Zenoh client does. \
+         The tight floor's clients (`--floor-in-callback`) echo inside Zenoh's callback, as the agents answer their ticks: \
+         that is Zenoh's own cost of one round trip, which a run, doing the same and more, stays below.\n"
+    )?;
+    writeln!(
+        md,
+        "Each run and its floors were measured {} times, in turn; the table keeps the best of each.\n",
+        r.plan.repeats
+    )?;
+    md.push_str(&lockstep_table(&r.lockstep)?);
+    md.push_str(&floor_goal(&r.lockstep));
+
+    let rt = &r.realtime;
+    writeln!(md, "\n### Realtime\n")?;
+    writeln!(
+        md,
+        "| agents | rate | injected delay | ticks | late commands | missing commands | delivered age p50 [ms] | p99 [ms] | p50 − injected [ms] | agent RSS mean / max [MB] | agent threads (max) |"
+    )?;
+    writeln!(md, "| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- | ---: |")?;
+    writeln!(
+        md,
+        "| {} | {:.0} Hz | {:.0} ms | {} | {:.2} % | {:.2} % | {} | {} | {} | {:.1} / {:.1} ({} samples) | {} |",
+        rt.agents,
+        1.0 / rt.dt,
+        1e3 * rt.delay,
+        rt.ticks,
+        100.0 * rt.late_share,
+        100.0 * rt.missing_share,
+        ms(rt.age_p50),
+        ms(rt.age_p99),
+        ms(rt.age_p50.map(|a| a - rt.delay)),
+        rt.rss_mean,
+        rt.rss_max,
+        rt.samples,
+        rt.threads_max
+    )?;
+
+    writeln!(md, "\n### Simulator: vehicle-ticks per second at equal density\n")?;
+    writeln!(
+        md,
+        "Seeded random crossings (`gen random -n N --size 8·√N`, `dt` 0.01, {} ticks), the in-process loop only, each tick's records taken away as the tick closes (as `sim` streams them), not kept; the all-pairs oracle beside the spatial index where flown. Each flown {} times, the fastest kept.\n",
+        r.plan.sim_ticks,
+        r.plan.repeats
+    )?;
+    md.push_str(&crate::lab::bench_sim::render(&r.sim)?);
+
+    writeln!(md, "\n### Writing the run folder\n")?;
+    md.push_str(&write_table(&r.write)?);
+
+    writeln!(md, "\n### Checks (the bench fails when one does not hold)\n")?;
+    let mut check = |md: &mut String, holds: bool, text: String| -> Result<()> {
+        writeln!(md, "- {}: {text}", if holds { "holds" } else { "FAILS" })?;
+        if !holds {
+            failed.push(text);
+        }
+        Ok(())
+    };
+    if let Some(low) = r.lockstep.iter().min_by(|a, b| a.ratio().total_cmp(&b.ratio())) {
+        check(
+            &mut md,
+            low.ratio() >= Checks::MIN_FLOOR_RATIO,
+            format!(
+                "lockstep at least {:.2}× its floor at every size (lowest {:.2}×, {} agent{} {})",
+                Checks::MIN_FLOOR_RATIO,
+                low.ratio(),
+                low.agents,
+                if low.agents == 1 { "" } else { "s" },
+                if low.merged { "merged" } else { "two-phase" }
+            ),
+        )?;
+    }
+    let late = rt.late_share + rt.missing_share;
+    check(
+        &mut md,
+        late <= Checks::MAX_LATE_SHARE,
+        format!(
+            "realtime: at most {:.0} % of commands late or missing ({:.2} %)",
+            100.0 * Checks::MAX_LATE_SHARE,
+            100.0 * late
+        ),
+    )?;
+    let error = rt.age_p50.map(|a| (a - rt.delay).abs());
+    check(
+        &mut md,
+        error.is_some_and(|e| e <= Checks::MAX_AGE_ERROR),
+        format!(
+            "realtime: median delivered age within {:.0} ms of the injected delay ({} ms off)",
+            1e3 * Checks::MAX_AGE_ERROR,
+            ms(error)
+        ),
+    )?;
+    if let (Some(first), Some(last)) = (crate::lab::bench_sim::anchor(&r.sim), r.sim.last()) {
+        let cost = first.rate() / last.rate();
+        check(
+            &mut md,
+            cost <= Checks::MAX_COST_RATIO,
+            format!(
+                "simulator: a vehicle-tick at N = {} costs at most {:.1}× one at N = {} ({cost:.2}×)",
+                last.n,
+                Checks::MAX_COST_RATIO,
+                first.n
+            ),
+        )?;
+    }
+    let w = &r.write;
+    check(
+        &mut md,
+        w.share() <= Checks::MAX_WRITE_SHARE,
+        format!(
+            "writing the run folder adds at most {:.0} % to the loop ({:.0} %)",
+            100.0 * Checks::MAX_WRITE_SHARE,
+            100.0 * w.share()
+        ),
+    )?;
+    writeln!(md, "{END}")?;
+    Ok((md, failed))
+}
+
+/// Puts `section` into the file at `path`: in place of the text between the
+/// markers if it has them, else appended (a new file holds just the section).
+pub fn write_section(path: &Path, section: &str) -> Result<()> {
+    let old = match std::fs::read_to_string(path) {
+        Ok(text) => text,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => String::new(),
+        Err(e) => return Err(e).with_context(|| format!("reading {}", path.display())),
+    };
+    let new = splice(&old, section);
+    std::fs::write(path, new).with_context(|| format!("writing {}", path.display()))
+}
+
+/// `old` with `section` in place of its marked part, or appended.
+fn splice(old: &str, section: &str) -> String {
+    match (old.find(BEGIN), old.find(END)) {
+        (Some(b), Some(e)) if b < e => {
+            let rest = old[e + END.len()..].trim_start_matches('\n');
+            let gap = if rest.is_empty() { "" } else { "\n" };
+            format!("{}{section}{gap}{rest}", &old[..b])
+        }
+        _ if old.is_empty() => section.to_string(),
+        _ => format!("{}\n\n{section}", old.trim_end()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_section_replaces_its_marked_part_and_nothing_else() {
+        let section = format!("{BEGIN}\nnew\n{END}\n");
+        let old = format!("# Benchmarks\nabove\n\n{BEGIN}\nold\n{END}\n\nbelow\n");
+        assert_eq!(splice(&old, &section), format!("# Benchmarks\nabove\n\n{BEGIN}\nnew\n{END}\n\nbelow\n"));
+        let again = splice(&splice(&old, &section), &section);
+        assert_eq!(again, splice(&old, &section), "stable when written again");
+        assert_eq!(splice("# Benchmarks\n", &section), format!("# Benchmarks\n\n{section}"));
+        assert_eq!(splice("", &section), section);
+    }
+
+    fn row(agents: u32, merged: bool, run_rate: f64, floor_rate: f64, tight_floor_rate: f64) -> LockstepRow {
+        LockstepRow {
+            agents,
+            merged,
+            ticks: 1000,
+            states_per_picture: 1.0,
+            rounds: Vec::new(),
+            run_rate,
+            floor_rate,
+            tight_floor_rate,
+        }
+    }
+
+    #[test]
+    fn the_floor_goal_is_stated_from_the_rows_at_30_and_100_agents() {
+        let mut rows = vec![row(3, true, 10.0, 100.0, 100.0), row(30, true, 120.0, 100.0, 150.0)];
+        rows.push(row(100, false, 110.0, 100.0, 125.0));
+        let text = floor_goal(&rows);
+        assert!(text.contains(": met (lowest 1.10×, 100 agents two-phase)"), "{text}");
+        assert!(text.contains("reaches 0.80× to 0.88×"), "{text}");
+        rows.push(row(100, true, 99.0, 100.0, 100.0));
+        let text = floor_goal(&rows);
+        assert!(text.contains(": not met (lowest 0.99×, 100 agents merged)"), "{text}");
+        assert_eq!(floor_goal(&rows[..1]), "", "no claim without the goal's sizes");
+    }
+
+    #[test]
+    fn the_write_goal_is_stated_from_the_row() {
+        let row = |n, with_folder| WriteRow { n, ticks: 500, repeats: 2, loop_only: 0.4, with_folder, finish: 1.0 };
+        let text = write_table(&row(1000, 0.56)).unwrap();
+        assert!(text.contains("| 1000 | 500 | 0.400 | 0.560 | 40 % | 1.000 |"), "{text}");
+        assert!(text.contains("at most 50 % to the loop at 1000 vehicles: met (40 %)"), "{text}");
+        let text = write_table(&row(1000, 0.64)).unwrap();
+        assert!(text.contains(": not met (60 %)"), "{text}");
+        let text = write_table(&row(300, 0.56)).unwrap();
+        assert!(!text.contains("Goal"), "no claim where the goal was not set: {text}");
+    }
+}

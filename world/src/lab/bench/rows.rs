@@ -1,0 +1,150 @@
+//! What `bench` measures and what it fails below: the plan, the checks, and
+//! one row type per table.
+
+use crate::lab::bench::floor::Round;
+use crate::lab::bench_sim::SpeedRow;
+
+/// What `bench` measures: the full set, or `--quick` (under 2 minutes, for CI).
+#[derive(Debug, Clone)]
+pub struct Plan {
+    pub quick: bool,
+    /// How many times each figure and its anchor are measured, in turn (the
+    /// best of each kept: on a shared machine the best is the least disturbed).
+    pub repeats: u32,
+    pub lockstep_sizes: Vec<u32>,
+    pub lockstep_ticks: u64,
+    pub realtime_agents: u32,
+    pub realtime_seconds: f64,
+    pub sim_sizes: Vec<u32>,
+    pub sim_ticks: u64,
+    pub all_pairs_up_to: u32,
+    pub write_n: u32,
+    pub write_ticks: u64,
+}
+
+impl Plan {
+    pub fn new(quick: bool) -> Plan {
+        if quick {
+            Plan {
+                quick,
+                repeats: 2,
+                lockstep_sizes: vec![1, 3, 10],
+                lockstep_ticks: 400,
+                realtime_agents: 10,
+                realtime_seconds: 3.0,
+                sim_sizes: vec![10, 100, 1000],
+                sim_ticks: 100,
+                all_pairs_up_to: 100,
+                write_n: 300,
+                write_ticks: 200,
+            }
+        } else {
+            Plan {
+                quick,
+                // Three: with two, the floor's best at 30 agents still moved by ±7 %
+                // between invocations.
+                repeats: 3,
+                lockstep_sizes: vec![1, 3, 10, 30, 100],
+                lockstep_ticks: 1000,
+                realtime_agents: 100,
+                realtime_seconds: 10.0,
+                sim_sizes: vec![10, 100, 1000, 10000],
+                sim_ticks: 500,
+                all_pairs_up_to: 1000,
+                write_n: 1000,
+                write_ticks: 500,
+            }
+        }
+    }
+}
+
+/// The thresholds a bench fails below: loose, for a noisy shared machine
+/// (the figures themselves are for BENCHMARKS.md).
+pub struct Checks;
+
+impl Checks {
+    /// Lockstep ticks/s at least this share of the floor's, at every size and both tick shapes.
+    pub const MIN_FLOOR_RATIO: f64 = 0.2;
+    /// Realtime: at most this share of commands late or missing.
+    pub const MAX_LATE_SHARE: f64 = 0.1;
+    /// Realtime: the median delivered age within this of the injected delay [s].
+    pub const MAX_AGE_ERROR: f64 = 0.03;
+    /// Simulator: cost per vehicle-tick at the largest size at most this many
+    /// times that at N = 100 (the smallest size if 100 is not flown).
+    pub const MAX_COST_RATIO: f64 = 3.0;
+    /// Writing the run folder adds at most this share of the loop's own time
+    /// (the goal is 0.5 at N = 1000 with a core free for the writer thread;
+    /// this bound catches a regression on a loaded machine).
+    pub const MAX_WRITE_SHARE: f64 = 2.5;
+}
+
+/// One lockstep size and tick shape: the run and its floor.
+#[derive(Debug, Clone)]
+pub struct LockstepRow {
+    pub agents: u32,
+    pub merged: bool,
+    pub ticks: u64,
+    /// Neighbour states in a picture, on average (sets the floor's message size).
+    pub states_per_picture: f64,
+    pub rounds: Vec<Round>,
+    pub run_rate: f64,
+    pub floor_rate: f64,
+    /// The tight floor: its clients echo inside Zenoh's callback, as agents answer.
+    pub tight_floor_rate: f64,
+}
+
+impl LockstepRow {
+    pub fn ratio(&self) -> f64 {
+        self.run_rate / self.floor_rate
+    }
+
+    pub fn tight_ratio(&self) -> f64 {
+        self.run_rate / self.tight_floor_rate
+    }
+}
+
+/// The realtime run's figures.
+#[derive(Debug, Clone)]
+pub struct RealtimeRow {
+    pub agents: u32,
+    pub dt: f64,
+    pub delay: f64,
+    pub ticks: u64,
+    pub late_share: f64,
+    pub missing_share: f64,
+    pub age_p50: Option<f64>,
+    pub age_p99: Option<f64>,
+    pub rss_mean: f64,
+    pub rss_max: f64,
+    pub threads_max: u32,
+    pub samples: usize,
+}
+
+/// What writing the run folder costs.
+#[derive(Debug, Clone)]
+pub struct WriteRow {
+    pub n: u32,
+    pub ticks: u64,
+    pub repeats: u32,
+    pub loop_only: f64,
+    pub with_folder: f64,
+    /// After the loop: summary, plots.
+    pub finish: f64,
+}
+
+impl WriteRow {
+    pub fn share(&self) -> f64 {
+        (self.with_folder - self.loop_only) / self.loop_only
+    }
+}
+
+/// Everything one bench measured.
+#[derive(Debug, Clone)]
+pub struct BenchResults {
+    pub plan: Plan,
+    pub machine: String,
+    pub lockstep: Vec<LockstepRow>,
+    pub realtime: RealtimeRow,
+    pub sim: Vec<SpeedRow>,
+    pub write: WriteRow,
+}

@@ -1,0 +1,92 @@
+//! RESULTS.md's section on the paper's (28): the turn of the relative
+//! velocity over every maneuver of the paper's law, on its two scenarios and
+//! the suite's head-on and crossings, next to what (28) says.
+
+use crate::lab::report::claims::Claims;
+use crate::lab::report::inputs::{f3, scenario};
+use anyhow::{Context, Result};
+use std::fmt::Write;
+use std::path::Path;
+use uavca_common::engine::virtual_fleet::fly_in_process;
+use uavca_common::score::rotation::{maneuvers, Maneuver};
+use uavca_common::Scenario;
+
+/// The cases measured: the paper's two scenarios, then the suite's head-on and crossings.
+fn cases(repo: &Path) -> Result<Vec<(String, Scenario)>> {
+    let mut out = vec![
+        ("paper-5.1".to_string(), scenario(repo, "paper-5.1", &[])?),
+        ("paper-5.2".to_string(), scenario(repo, "paper-5.2", &[])?),
+    ];
+    for c in crate::lab::bench_policies::suite::suite(repo, false)? {
+        if c.group == "head-on" || c.group == "crossing" {
+            out.push((c.name.clone(), c.scenario.with(&["params.policy=paper".into()])?));
+        }
+    }
+    Ok(out)
+}
+
+/// Every vehicle-pair maneuver of the paper's law on `cases`, by case.
+fn measure(cases: &[(String, Scenario)]) -> Result<Vec<(String, Maneuver)>> {
+    let mut out = Vec::new();
+    for (name, s) in cases {
+        let core = fly_in_process(s).with_context(|| format!("flying {name}"))?;
+        out.extend(maneuvers(core.rows(), core.events()).into_iter().map(|m| (name.clone(), m)));
+    }
+    Ok(out)
+}
+
+/// The section: a row per maneuver, then the reading, each figure computed from the rows.
+pub fn rotation(repo: &Path, md: &mut String, claims: &mut Claims) -> Result<()> {
+    let all = measure(&cases(repo)?)?;
+    let _ = writeln!(md, "## The paper's (28): how far the maneuver turns the relative velocity\n");
+    let _ = writeln!(md, "(28) says the maneuver turns the relative velocity `W = V_i - V_j` by `u_i + u_j = pi/2` (90 degrees). For equal speeds the direction of `W` is the mean heading plus 90 degrees, so headings turned by `u_i` and `u_j` turn `W` by `(u_i + u_j) / 2`: 45 degrees for the paper's `u = pi/4` each. Measured under the paper's law from the entry into danger to the exit (`common/src/rotation.rs`), per vehicle and the neighbour it maneuvers against:\n");
+    let _ = writeln!(md, "| case | vehicle | against | entry → exit [s] | turn of W [deg] | own turn u_i [deg] | other's turn u_j [deg] | (u_i + u_j) / 2 [deg] |\n| --- | --- | --- | --- | --- | --- | --- | --- |");
+    let deg = f64::to_degrees;
+    let mut worst_half_sum_gap: f64 = 0.0;
+    for (name, m) in &all {
+        let half = 0.5 * (m.turn_own + m.turn_other);
+        worst_half_sum_gap = worst_half_sum_gap.max(gap_mod_pi(m.rotation, half));
+        let _ = writeln!(
+            md,
+            "| {name} | {} | {} | {:.2} → {:.2} | {:.1} | {:.1} | {:.1} | {:.1} |",
+            m.id,
+            m.other,
+            m.from as f64 * 0.01,
+            m.to as f64 * 0.01,
+            deg(m.rotation),
+            deg(m.turn_own),
+            deg(m.turn_other),
+            deg(half)
+        );
+    }
+    if all.is_empty() {
+        let _ = writeln!(md, "\nNo maneuver against a vehicle was flown.\n");
+        return Ok(());
+    }
+    let n = all.len() as f64;
+    let mean_abs = all.iter().map(|(_, m)| m.rotation.abs()).sum::<f64>() / n;
+    let (lo, hi) = all
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(lo, hi), (_, m)| (lo.min(m.rotation.abs()), hi.max(m.rotation.abs())));
+    let near_90 = all.iter().filter(|(_, m)| (deg(m.rotation.abs()) - 90.0).abs() <= 5.0).count();
+    claims.say(
+        md,
+        format!(
+            "\nOver these {} maneuvers `W` turned by {} degrees on average (from {} to {}); {} of them within 5 degrees of (28)'s 90. The half-sum of the two heading turns matches the measured turn of `W` (modulo a half turn, the sign of `W` the half-sum cannot see) within {} degrees in every one.\n\n",
+            all.len(),
+            f3(deg(mean_abs)),
+            f3(deg(lo)),
+            f3(deg(hi)),
+            near_90,
+            f3(deg(worst_half_sum_gap))
+        ),
+        all.iter().all(|(_, m)| gap_mod_pi(m.rotation, 0.5 * (m.turn_own + m.turn_other)) <= worst_half_sum_gap + 1e-12),
+    );
+    Ok(())
+}
+
+/// `|a - b|` modulo a half turn: the half-sum fixes the direction of `W` only
+/// up to its sign (the mean of two headings is defined modulo pi).
+fn gap_mod_pi(a: f64, b: f64) -> f64 {
+    (0.5 * uavca_common::model::geometry::wrap_angle(2.0 * (a - b))).abs()
+}

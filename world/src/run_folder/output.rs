@@ -1,0 +1,148 @@
+//! The run folder (docs/MODEL.md §10), written as the run flies: the records
+//! of every tick are appended to `trajectory.csv`, `events.csv`,
+//! `metrics.csv` and `run.mcap` and reach the disk at least every
+//! [`FLUSH_EVERY`]; `summary.json` is written last, through a temporary file
+//! and a rename. An interrupted or failed run still gets its summary
+//! (`"completed": false`); a killed one keeps every flushed tick, and
+//! `uavca-world summarize DIR` rebuilds its summary from them.
+
+use crate::run_folder::writer::FolderWriter;
+use anyhow::{bail, Context, Result};
+use std::path::{Path, PathBuf};
+use uavca_common::engine::tick_loop::{FleetAbort, TickSink};
+use uavca_common::engine::world_core::WorldCore;
+use uavca_common::score::summary::Summary;
+use uavca_common::Scenario;
+
+pub use crate::run_folder::writer::FLUSH_EVERY;
+
+/// A new folder under `runs/` named after the scenario, or `out` as given.
+/// An existing `out` that is not empty is refused, unless `force` is set and
+/// it is a run folder (it holds a `scenario.toml`): then it is replaced.
+pub fn run_dir(out: Option<&Path>, scenario: &str, engine: &str, force: bool) -> Result<PathBuf> {
+    let dir = match out {
+        Some(d) => {
+            check_out(d, force)?;
+            d.to_path_buf()
+        }
+        None => {
+            let secs =
+                std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs()).unwrap_or(0);
+            let base = PathBuf::from("runs").join(format!("{scenario}-{engine}-{secs}"));
+            let mut dir = base.clone();
+            let mut n = 2;
+            while dir.exists() {
+                dir = PathBuf::from(format!("{}-{n}", base.display()));
+                n += 1;
+            }
+            dir
+        }
+    };
+    std::fs::create_dir_all(&dir).with_context(|| format!("creating run folder {}", dir.display()))?;
+    Ok(dir)
+}
+
+/// Refuses to mix a new run into a folder that holds something else.
+fn check_out(dir: &Path, force: bool) -> Result<()> {
+    let Ok(mut entries) = std::fs::read_dir(dir) else { return Ok(()) };
+    if entries.next().is_none() {
+        return Ok(());
+    }
+    if !force {
+        bail!(
+            "--out {}: the folder exists and is not empty; give a new folder, or --force to replace the run folder there",
+            dir.display()
+        );
+    }
+    if !dir.join("scenario.toml").is_file() {
+        bail!(
+            "--out {} --force: the folder holds no scenario.toml, so it is not a run folder; it is left alone",
+            dir.display()
+        );
+    }
+    std::fs::remove_dir_all(dir).with_context(|| format!("removing the old run folder {}", dir.display()))
+}
+
+/// Writes `text` to `dir/name` through a temporary file and a rename, so the
+/// file is either the old one or the whole new one.
+pub fn write_atomic(dir: &Path, name: &str, text: &str) -> Result<()> {
+    let path = dir.join(name);
+    let tmp = dir.join(format!(".{name}.tmp"));
+    std::fs::write(&tmp, text).with_context(|| format!("writing {}", tmp.display()))?;
+    std::fs::rename(&tmp, &path).with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
+}
+
+/// Writes `summary.json` atomically.
+pub fn write_summary(dir: &Path, summary: &Summary) -> Result<()> {
+    let json = serde_json::to_string_pretty(summary).context("encoding summary.json")?;
+    write_atomic(dir, "summary.json", &(json + "\n"))
+}
+
+/// Everything a finished (or stopped) run leaves behind.
+pub struct RunOutput {
+    pub dir: PathBuf,
+    pub summary: Summary,
+}
+
+/// The run folder of one run, open while it flies.
+pub struct RunFolder {
+    dir: PathBuf,
+    scenario: Scenario,
+    writer: FolderWriter,
+}
+
+impl RunFolder {
+    /// Opens the folder's files and writes `scenario.toml`, the run as it will fly;
+    /// the MCAP log goes to `mcap` if given, else to `run.mcap` in the folder.
+    pub fn create(dir: &Path, scenario: &Scenario, mcap: Option<&Path>) -> Result<Self> {
+        write_atomic(dir, "scenario.toml", &scenario.to_toml())?;
+        let mcap_path = mcap.map(Path::to_path_buf).unwrap_or_else(|| dir.join("run.mcap"));
+        Ok(RunFolder {
+            dir: dir.to_path_buf(),
+            scenario: scenario.clone(),
+            writer: FolderWriter::start(dir, scenario, &mcap_path)?,
+        })
+    }
+
+    /// Writes the rest, the plots and `summary.json` for a run that flew to its end.
+    pub fn finish(self, core: &mut WorldCore, engine: &str, wall_seconds: f64) -> Result<RunOutput> {
+        self.close(core, Summary::new(core, engine, wall_seconds))
+    }
+
+    /// Like [`RunFolder::finish`] for a run that stopped early: the summary
+    /// says `"completed": false` and why.
+    pub fn stop(self, core: &mut WorldCore, engine: &str, wall_seconds: f64, why: &str) -> Result<RunOutput> {
+        core.finish();
+        self.close(core, Summary::new(core, engine, wall_seconds).stopped(why))
+    }
+
+    /// After a flight that `abort`ed: keeps what was flown, with a summary
+    /// that says why, unless the records themselves could not be written
+    /// (then nothing more can be; the caller reports the first error).
+    pub fn abandon(self, core: &mut WorldCore, engine: &str, wall_seconds: f64, abort: &FleetAbort) {
+        if matches!(abort, FleetAbort::Record(_)) {
+            return;
+        }
+        if let Err(also) = self.stop(core, engine, wall_seconds, &abort.to_string()) {
+            tracing::warn!("the stopped run's folder is incomplete: {also:#}");
+        }
+    }
+
+    fn close(mut self, core: &mut WorldCore, summary: Summary) -> Result<RunOutput> {
+        self.writer.send(core.take_records())?;
+        let trace = self.writer.finish()?;
+        let stride = trace.stride();
+        let (rows, samples) = trace.finish();
+        let policy = self.scenario.params.policy.as_str();
+        uavca_plots::plot_run(&self.dir, &self.scenario, &rows, &samples, stride, policy)
+            .context("plotting the run")?;
+        write_summary(&self.dir, &summary)?;
+        Ok(RunOutput { dir: self.dir, summary })
+    }
+}
+
+impl TickSink for RunFolder {
+    fn tick_closed(&mut self, core: &mut WorldCore) -> Result<(), FleetAbort> {
+        self.writer.send(core.take_records()).map_err(|e| FleetAbort::Record(format!("{e:#}")))
+    }
+}

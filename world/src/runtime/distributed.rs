@@ -1,0 +1,82 @@
+//! `uavca-world run` and `serve`: the world with agent processes over Zenoh.
+
+use crate::run_folder::output::{RunFolder, RunOutput};
+use crate::runtime::net_world::{Attach, WorldNet};
+use crate::runtime::procs::Agents;
+use crate::runtime::security::Security;
+use crate::runtime::zenoh_transport::ZenohTransport;
+use anyhow::{anyhow, Result};
+use std::path::Path;
+use std::time::{Duration, Instant};
+use uavca_common::engine::link::nanos;
+use uavca_common::engine::tick_loop::{run_ticks_into, Pace};
+use uavca_common::engine::world_core::WorldCore;
+use uavca_common::model::scenario::LinkMode;
+use uavca_common::proto::acl::{access_control, WorldSeat};
+use uavca_common::proto::keys::Keys;
+use uavca_common::Scenario;
+use uavca_net::Who;
+
+/// How a distributed run is set up.
+pub struct RunSetup<'a> {
+    pub run: String,
+    pub attach: Attach,
+    /// `Some`: spawn one agent per vehicle from this binary (`run`); `None`: wait for agents started elsewhere (`serve`).
+    pub spawn: Option<&'a Path>,
+    pub join_timeout: Duration,
+    pub tick_timeout: Duration,
+    /// Where to write the MCAP log (default: `run.mcap` in the run folder).
+    pub mcap: Option<std::path::PathBuf>,
+    pub security: Security,
+}
+
+/// Flies the scenario with agent processes and writes the run folder into `dir`.
+pub fn fly_distributed(scenario: &Scenario, dir: &Path, setup: RunSetup<'_>) -> Result<RunOutput> {
+    let keys = Keys::new(&setup.run)?;
+    let direct = scenario.link.mode == LinkMode::Direct;
+    // The embedded router enforces the run's access control; someone else's router, its own.
+    let acl = match &setup.attach {
+        Attach::Listen(_) => Some(access_control(&keys, &scenario.vehicle_ids(), direct, WorldSeat::Embedded)),
+        Attach::Connect(_) => None,
+    };
+    let options = setup.security.options(Who::World, acl)?;
+    let mut net = WorldNet::open(scenario, &setup.run, setup.attach.clone(), &options)?;
+    let endpoint = setup.attach.agent_endpoint();
+    let mut agents = match setup.spawn {
+        Some(bin) => {
+            Some(Agents::spawn(bin, &scenario.vehicle_ids(), &endpoint, &setup.run, &setup.security.agent_args())?)
+        }
+        None => {
+            eprintln!(
+                "serving run {} at {endpoint}: waiting for vehicle(s) {:?} (uavca-agent --id N --connect {endpoint} --run {})",
+                setup.run,
+                scenario.vehicle_ids(),
+                setup.run
+            );
+            None
+        }
+    };
+    let pace = Pace::of(scenario, nanos(setup.tick_timeout.as_secs_f64()));
+    let mut core = WorldCore::new(scenario, pace.link_clock());
+    let deadline = Instant::now() + setup.join_timeout;
+    net.wait_roster(deadline, core.drops_mut(), || agents.as_mut().map_or(Ok(()), |a| a.check()))?;
+    tracing::info!(run = setup.run, "roster complete; starting");
+    let mut folder = RunFolder::create(dir, scenario, setup.mcap.as_deref())?;
+    let started = Instant::now();
+    let flown = run_ticks_into(&mut core, &mut ZenohTransport::new(&mut net), pace, &mut folder);
+    let wall = started.elapsed().as_secs_f64();
+    // Tell the agents, whatever happened; an aborted run still says goodbye.
+    let ended = net.end_run();
+    if let Err(e) = flown {
+        folder.abandon(&mut core, "run", wall, &e);
+        return Err(anyhow!("{e}"));
+    }
+    ended?;
+    if let Some(a) = agents.take() {
+        let failed = a.finish(Duration::from_secs(10));
+        if !failed.is_empty() {
+            tracing::warn!("agents of vehicles {failed:?} did not exit cleanly");
+        }
+    }
+    folder.finish(&mut core, "run", wall)
+}

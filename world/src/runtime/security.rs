@@ -1,0 +1,100 @@
+//! How a world, or a router, secures its Zenoh: mutual TLS from a
+//! `uavca-world certs` folder, a user's zenoh config as the base, and the
+//! refusal to listen on a network in plain TCP unless told `--insecure`.
+
+use anyhow::{bail, Context, Result};
+use std::ffi::OsString;
+use std::path::{Path, PathBuf};
+use uavca_net::{is_loopback, SessionOptions, TlsFiles, Who};
+
+/// The security flags of `run`, `serve` and `router`.
+#[derive(Debug, Clone, Default)]
+pub struct Security {
+    /// Mutual TLS with the certificates in this folder.
+    pub tls: Option<PathBuf>,
+    /// A user's zenoh config file as the base of the world's (or router's) session.
+    pub zenoh_config: Option<PathBuf>,
+    /// Listen beyond loopback without TLS anyway.
+    pub insecure: bool,
+    /// The zenoh lease of this process's links (and of the agents it spawns).
+    pub lease: Option<std::time::Duration>,
+}
+
+impl Security {
+    /// Refuses an endpoint that would open the run to a network unprotected,
+    /// and a plain endpoint when TLS is asked for.
+    pub fn check_listen(&self, endpoint: &str) -> Result<()> {
+        let tls_endpoint = endpoint.starts_with("tls/");
+        match &self.tls {
+            Some(dir) if !tls_endpoint => {
+                bail!("--listen {endpoint}: with --tls {} the endpoint is tls/HOST:PORT", dir.display())
+            }
+            None if !self.insecure && !is_loopback(endpoint) => bail!(
+                "--listen {endpoint}: plain TCP beyond loopback lets anyone who reaches it steer every vehicle; secure it: `uavca-world certs --out DIR --ids 0-N --host THIS_HOST`, then `--tls DIR` with a tls/HOST:PORT endpoint (agents: `uavca-agent --tls DIR`), or pass --insecure to accept the risk"
+            ),
+            _ => Ok(()),
+        }
+    }
+
+    /// The session options of `who` (the world, or a router using the world's
+    /// certificate), with `access_control` for a router that enforces it.
+    pub fn options(&self, who: Who, access_control: Option<String>) -> Result<SessionOptions> {
+        let tls = match &self.tls {
+            Some(dir) => {
+                let files = TlsFiles::in_dir(dir, who);
+                files.check().with_context(|| format!("--tls {}", dir.display()))?;
+                Some(files)
+            }
+            None => None,
+        };
+        let access_control = if tls.is_some() { access_control } else { None };
+        Ok(SessionOptions { base: self.zenoh_config.clone(), tls, access_control, lease: self.lease })
+    }
+
+    /// The flags a spawned agent needs to join this world.
+    pub fn agent_args(&self) -> Vec<OsString> {
+        let mut args = Vec::new();
+        if let Some(dir) = &self.tls {
+            args.extend(["--tls".into(), dir.clone().into_os_string()]);
+        }
+        if let Some(lease) = self.lease {
+            args.extend(["--lease".into(), lease.as_secs_f64().to_string().into()]);
+        }
+        args
+    }
+}
+
+/// A private folder of fresh certificates for one `run --secure`, removed when dropped.
+pub struct EphemeralCerts {
+    pub dir: PathBuf,
+}
+
+impl EphemeralCerts {
+    /// Writes a CA, the world and one certificate per id into a new folder only this user can read.
+    pub fn new(ids: &[u32]) -> Result<Self> {
+        use std::os::unix::fs::DirBuilderExt;
+        let dir = std::env::temp_dir().join(format!("uavca-secure-{}-{}", std::process::id(), nonce()));
+        std::fs::DirBuilder::new()
+            .mode(0o700)
+            .create(&dir)
+            .with_context(|| format!("creating the private certificate folder {}", dir.display()))?;
+        let certs = EphemeralCerts { dir };
+        crate::runtime::certs::write_certs(&certs.dir, ids, &[])?;
+        Ok(certs)
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.dir
+    }
+}
+
+impl Drop for EphemeralCerts {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.dir);
+    }
+}
+
+/// A number that differs between runs of one process (the folder must be new).
+fn nonce() -> u128 {
+    std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos())
+}
