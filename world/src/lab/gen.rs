@@ -1,10 +1,55 @@
 //! `uavca-world gen`: writes a generated scenario file.
 
-use crate::cli::{GenCommon, GenKind};
 use anyhow::{Context, Result};
+use clap::{Args, Subcommand};
+use std::path::PathBuf;
 use uavca_common::model::params::Params;
 use uavca_common::model::scenario::{circle, random_crossings, CircleSpec, RandomSpec};
 use uavca_common::Scenario;
+
+#[derive(Debug, Clone, Args)]
+pub struct GenCommon {
+    /// Number of vehicles.
+    #[arg(long, short)]
+    pub n: u32,
+    /// Seed (also the scenario's sim.seed).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    #[arg(long, default_value_t = 0.01)]
+    pub dt: f64,
+    /// Sim duration [s] (default: enough to cross the area twice).
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Policy to write into the scenario.
+    #[arg(long, default_value = "paper")]
+    pub policy: String,
+    /// Output file (default: stdout).
+    #[arg(long, short)]
+    pub out: Option<PathBuf>,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum GenKind {
+    /// N vehicles on a circle, each to its antipode.
+    Circle {
+        #[command(flatten)]
+        common: GenCommon,
+        /// Circle radius [m].
+        #[arg(long, default_value_t = 10.0)]
+        radius: f64,
+        /// Move each start along the circle by up to this much [m], seeded.
+        #[arg(long, default_value_t = 0.0)]
+        jitter: f64,
+    },
+    /// N random crossings in a square box, seeded.
+    Random {
+        #[command(flatten)]
+        common: GenCommon,
+        /// Side of the box [m].
+        #[arg(long, default_value_t = 20.0)]
+        size: f64,
+    },
+}
 
 fn params(common: &GenCommon) -> Result<Params> {
     // The policy name goes through the scenario validation, so a bad name is refused the same way.
