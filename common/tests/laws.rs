@@ -406,7 +406,7 @@ fn new_policies_and_params_parse_and_validate() {
         let s = Scenario::parse(base, &[format!("params.policy={name}")]).unwrap().0;
         assert_eq!(s.params.policy, want);
         assert_eq!(want.as_str(), name);
-        assert!(PolicyName::ALL.contains(&name));
+        assert!(PolicyName::NAMES.contains(&name));
     }
     for key in ["cone_lookahead", "cone_resolution", "orca_time_horizon", "cone_margin", "cone_switch_margin"] {
         let e = Scenario::parse(base, &[format!("params.{key}=-1")]).unwrap_err().to_string();

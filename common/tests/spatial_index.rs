@@ -16,7 +16,7 @@ fn outputs(core: &WorldCore) -> [String; 4] {
         trajectory_csv(core.rows()),
         metrics_csv(core.samples()),
         events_csv(core.events()),
-        format!("{:?} {:?}", Summary::new(core, "sim", 0.0), core.link().stats),
+        format!("{:?} {:?}", Summary::new(core, uavca_common::score::summary::Engine::Sim, 0.0), core.link().stats),
     ]
 }
 

@@ -130,8 +130,8 @@ pub enum Command {
         /// Each seed moves every vehicle's start by up to this much in x and y [m].
         #[arg(long, default_value_t = 0.0)]
         start_jitter: f64,
-        #[arg(long, value_enum, default_value_t = crate::lab::sweep::grid::Engine::Sim)]
-        engine: crate::lab::sweep::grid::Engine,
+        #[arg(long, value_enum, default_value_t = crate::lab::sweep::grid::SweepEngine::Sim)]
+        engine: crate::lab::sweep::grid::SweepEngine,
         /// Runs in parallel (default: the number of cores).
         #[arg(long)]
         jobs: Option<usize>,

@@ -12,6 +12,7 @@ use cli::{Cli, Command, NetArgs, ScenarioArgs};
 use std::path::Path;
 use std::time::Duration;
 use uavca_common::proto::keys::Keys;
+use uavca_common::score::summary::Engine;
 
 /// A `--NAME` flag in seconds, bounded (see `uavca_common::flags`).
 pub fn seconds(name: &str, s: f64) -> Result<Duration> {
@@ -51,7 +52,7 @@ fn fly_distributed(
         mcap: args.mcap.clone(),
         security,
     };
-    let dir = run_folder::output::run_dir(args.out.as_deref(), &scenario.name, "run", args.force)?;
+    let dir = run_folder::output::run_dir(args.out.as_deref(), &scenario.name, Engine::Run, args.force)?;
     let out = runtime::distributed::fly_distributed(&scenario, &dir, setup)?;
     print!("{}", lab::table::render(&out.summary));
     println!("run folder: {}", out.dir.display());
@@ -98,7 +99,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Sim(args) => {
             let scenario = fly::scenario_file::load(&args.scenario, &args.overrides)?;
             uavca_common::engine::virtual_fleet::check_flyable(&scenario)?;
-            let dir = run_folder::output::run_dir(args.out.as_deref(), &scenario.name, "sim", args.force)?;
+            let dir = run_folder::output::run_dir(args.out.as_deref(), &scenario.name, Engine::Sim, args.force)?;
             let out = fly::sim::simulate(&scenario, &dir, args.mcap.as_deref())?;
             print!("{}", lab::table::render(&out.summary));
             println!("run folder: {}", out.dir.display());

@@ -3,10 +3,11 @@
 //! turn rate reduces loss of separation.
 
 use std::path::PathBuf;
+use uavca_common::model::params::PolicyName;
 use uavca_common::score::classify::{classify, Recoverable};
 use uavca_world::lab::bench_policies::suite::{fly, suite};
 
-fn totals(policy: &str, compensate: bool) -> (u32, u32) {
+fn totals(policy: PolicyName, compensate: bool) -> (u32, u32) {
     let repo = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
     let cases = suite(&repo, false).unwrap();
     let mut los = 0;
@@ -30,12 +31,12 @@ fn compensation_reduces_loss_of_separation_at_50_ms() {
     // below the feasibility limit), so its LoS count cannot fall, but
     // compensation removes its collisions (3 -> 0). `cone` extrapolates the
     // stamped states itself, so it keeps R_s at 50 ms either way.
-    let (off, _) = totals("orca", false);
-    let (on, _) = totals("orca", true);
+    let (off, _) = totals(PolicyName::Orca, false);
+    let (on, _) = totals(PolicyName::Orca, true);
     assert!(on < off, "orca: LoS {off} without compensation, {on} with");
-    assert_eq!((totals("cone", false).0, totals("cone", true).0), (0, 0));
-    let (los_off, coll_off) = totals("paper", false);
-    let (los_on, coll_on) = totals("paper", true);
+    assert_eq!((totals(PolicyName::Cone, false).0, totals(PolicyName::Cone, true).0), (0, 0));
+    let (los_off, coll_off) = totals(PolicyName::Paper, false);
+    let (los_on, coll_on) = totals(PolicyName::Paper, true);
     assert!(los_on <= los_off, "paper LoS {los_off} -> {los_on}");
     assert!(coll_on < coll_off, "paper collisions {coll_off} -> {coll_on}");
 }

@@ -7,7 +7,7 @@ use crate::engine::link::{nanos, LinkClock, LinkModel, Pictures, Receivers, Rela
 use crate::engine::pilot::advance_waypoint;
 use crate::model::dynamics::{integrate, saturate, Command, Kinematics, Limits};
 use crate::model::geometry::Vec2;
-use crate::model::modes::Mode;
+use crate::model::modes::{Mode, Other};
 use crate::model::policy::decision::{PairEvent, PairEventKind};
 use crate::model::scenario::Scenario;
 use crate::model::spatial::PairSearch;
@@ -242,10 +242,10 @@ impl WorldCore {
 
     /// Records an event the transport saw (joins, leaves, refusals) at the current tick.
     pub fn record(&mut self, id: u32, kind: EventKind, detail: String) {
-        self.event(id, kind, String::new(), detail);
+        self.event(id, kind, None, detail);
     }
 
-    fn event(&mut self, id: u32, kind: EventKind, other: String, detail: String) {
+    fn event(&mut self, id: u32, kind: EventKind, other: Option<Other>, detail: String) {
         let (tick, t) = (self.tick, self.time());
         self.events.push(EventRow { tick, t, id, kind, other, detail });
     }
@@ -270,7 +270,7 @@ impl WorldCore {
         for id in arrived {
             let t = self.time();
             self.metrics.arrived(id, t);
-            self.event(id, EventKind::Arrived, String::new(), String::new());
+            self.event(id, EventKind::Arrived, None, String::new());
         }
         let (tick, t) = (self.tick, self.time());
         let truths: Vec<Truth> = self
@@ -318,12 +318,12 @@ impl WorldCore {
             Answer::Got(s) => {
                 self.commands.states_mismatched += 1;
                 let detail = format!("announced tick {} at ({}, {})", s.tick, s.kin.x, s.kin.y);
-                self.event(id, EventKind::StateMismatch, String::new(), detail);
+                self.event(id, EventKind::StateMismatch, None, detail);
                 Some(truth)
             }
             Answer::Missing => {
                 self.commands.states_missing += 1;
-                self.event(id, EventKind::StateMissing, String::new(), String::new());
+                self.event(id, EventKind::StateMissing, None, String::new());
                 Some(truth)
             }
             Answer::Absent => Some(truth),
@@ -361,7 +361,7 @@ impl WorldCore {
         }
         self.commands.late += 1;
         let detail = format!("command for tick {} arrived during tick {}", c.tick, self.tick);
-        self.event(c.id, EventKind::CommandLate, String::new(), detail);
+        self.event(c.id, EventKind::CommandLate, None, detail);
         true
     }
 
@@ -407,7 +407,7 @@ impl WorldCore {
                     Ok(c) => self.bodies[i].cmd = c,
                     Err(e) => {
                         self.commands.rejected += 1;
-                        self.event(id, EventKind::CommandRejected, String::new(), e.to_string());
+                        self.event(id, EventKind::CommandRejected, None, e.to_string());
                     }
                 }
                 self.bodies[i].mode = r.decision.mode;
@@ -417,7 +417,7 @@ impl WorldCore {
             }
             _ => {
                 self.commands.missing += 1;
-                self.event(id, EventKind::CommandMissing, String::new(), "last command held".into());
+                self.event(id, EventKind::CommandMissing, None, "last command held".into());
             }
         }
     }
@@ -433,7 +433,7 @@ impl WorldCore {
             PairEventKind::ExitDanger { distance } => (EventKind::DangerExit, format!("d={distance:.4}")),
             PairEventKind::Forgotten => (EventKind::NeighbourForgotten, String::new()),
         };
-        self.event(id, kind, ev.other.to_string(), detail);
+        self.event(id, kind, Some(ev.other), detail);
     }
 
     /// Records the state of this tick and scores it with (32)–(33).
@@ -452,7 +452,7 @@ impl WorldCore {
                 Crossing::LosEnd { pair, distance } => (EventKind::LosEnd, pair, distance),
                 Crossing::Collision { pair, distance } => (EventKind::Collision, pair, distance),
             };
-            self.event(pair.0, kind, pair.1.to_string(), format!("d={d:.4}"));
+            self.event(pair.0, kind, Some(pair.1), format!("d={d:.4}"));
         }
     }
 

@@ -5,7 +5,7 @@ pub mod dynamics;
 pub mod feasibility;
 pub mod geometry;
 pub mod modes;
-pub(crate) mod named;
+pub mod named;
 pub mod params;
 pub mod policy;
 pub mod rng;

@@ -2,6 +2,7 @@
 //!
 //! Every default of a scenario's `[params]` table is documented here, once.
 
+use crate::model::named::named_enum;
 use serde::{Deserialize, Serialize};
 
 /// Which vector (23)'s `gamma` is measured from (docs/MODEL.md §4).
@@ -26,33 +27,20 @@ pub enum Influence {
     Literal,
 }
 
-/// The avoidance law an agent runs (docs/MODEL.md §9).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum PolicyName {
-    /// Mission law only: the baseline.
-    None,
-    /// The paper's law, docs/MODEL.md §4–5.
-    Paper,
-    /// A signed collision-cone law: the reachable heading nearest the goal
-    /// for which Theorem 1's clear test holds against every contact (docs/MODEL.md §9).
-    Cone,
-    /// ORCA (reciprocal velocity obstacles, crate `dodgy_2d`) mapped to the
-    /// unicycle by heading (docs/MODEL.md §9).
-    Orca,
-}
-
-impl PolicyName {
-    /// Every accepted name, for error messages.
-    pub const ALL: &'static [&'static str] = &["none", "paper", "cone", "orca"];
-
-    pub fn as_str(self) -> &'static str {
-        match self {
-            PolicyName::None => "none",
-            PolicyName::Paper => "paper",
-            PolicyName::Cone => "cone",
-            PolicyName::Orca => "orca",
-        }
+named_enum! {
+    /// The avoidance law an agent runs (docs/MODEL.md §9): `params.policy`, and
+    /// the same spelling in `summary.json`, the suite's tables and every flag.
+    PolicyName {
+        /// Mission law only: the baseline.
+        None => "none",
+        /// The paper's law, docs/MODEL.md §4–5.
+        Paper => "paper",
+        /// A signed collision-cone law: the reachable heading nearest the goal
+        /// for which Theorem 1's clear test holds against every contact (docs/MODEL.md §9).
+        Cone => "cone",
+        /// ORCA (reciprocal velocity obstacles, crate `dodgy_2d`) mapped to the
+        /// unicycle by heading (docs/MODEL.md §9).
+        Orca => "orca",
     }
 }
 

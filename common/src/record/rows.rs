@@ -4,7 +4,7 @@
 //! run folder costs, so it goes through a fast formatter, not `Display`.
 
 use crate::model::dynamics::Kinematics;
-use crate::model::modes::Mode;
+use crate::model::modes::{Mode, Other};
 use crate::record::events::EventKind;
 use crate::record::metrics::Sample;
 use std::fmt::Write;
@@ -21,8 +21,9 @@ pub struct EventRow {
     pub t: f64,
     pub id: u32,
     pub kind: EventKind,
-    /// The other vehicle's id, `obstacle<k>`, or empty.
-    pub other: String,
+    /// The other party of a pair event (a vehicle, or obstacle `k`); `None`
+    /// for an event of the vehicle alone. Written as its id, `obstacle<k>`, or empty.
+    pub other: Option<Other>,
     pub detail: String,
 }
 
@@ -58,7 +59,12 @@ pub fn push_trajectory_row(out: &mut String, r: &TrajectoryRow) {
 
 /// Appends one `events.csv` line.
 pub fn push_event_row(out: &mut String, e: &EventRow) {
-    let _ = writeln!(out, "{},{},{},{},{},{}", e.tick, e.t, e.id, e.kind, csv_field(&e.other), csv_field(&e.detail));
+    let _ = write!(out, "{},{},{},{},", e.tick, e.t, e.id, e.kind);
+    if let Some(other) = e.other {
+        // An id or `obstacle<k>`: nothing a CSV field would need to quote.
+        let _ = write!(out, "{other}");
+    }
+    let _ = writeln!(out, ",{}", csv_field(&e.detail));
 }
 
 /// Appends one `metrics.csv` line.
@@ -220,8 +226,7 @@ mod tests {
         assert_eq!(f[8], "danger");
         let s = Sample { tick: 0, t: 0.0, id: 0, d_tsd: 2.0, eta_sf: f64::INFINITY, nearest: None };
         assert!(metrics_csv(&[s]).contains(",2.0,inf,"), "{}", metrics_csv(&[s]));
-        let e =
-            EventRow { tick: 0, t: 0.0, id: 0, kind: EventKind::Arrived, other: String::new(), detail: "a, b".into() };
+        let e = EventRow { tick: 0, t: 0.0, id: 0, kind: EventKind::Arrived, other: None, detail: "a, b".into() };
         assert!(events_csv(std::slice::from_ref(&e)).contains("\"a, b\""));
         assert_eq!(read_trajectory_csv(&text).unwrap(), vec![row]);
         assert_eq!(read_event_kinds(&events_csv(&[e])).unwrap(), vec![(0, 0.0, 0, EventKind::Arrived)]);

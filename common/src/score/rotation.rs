@@ -9,6 +9,7 @@
 //! (or the last tick both fly), and the signed angle between them.
 
 use crate::model::geometry::wrap_angle;
+use crate::model::modes::Other;
 use crate::proto::to_world::StateReport;
 use crate::record::events::EventKind;
 use crate::record::rows::EventRow;
@@ -39,7 +40,7 @@ pub fn maneuvers(rows: &[StateReport], events: &[EventRow]) -> Vec<Maneuver> {
     let mut open: BTreeMap<(u32, u32), u64> = BTreeMap::new();
     let mut windows = Vec::new();
     for e in events {
-        let Ok(other) = e.other.parse::<u32>() else { continue };
+        let Some(Other::Vehicle(other)) = e.other else { continue };
         match e.kind {
             EventKind::DangerEnter | EventKind::DangerEnterClose => {
                 open.entry((e.id, other)).or_insert(e.tick);
@@ -89,21 +90,27 @@ mod tests {
         StateReport { tick, t: 0.0, id, kin, omega: 0.0, mode: Mode::Danger }
     }
 
-    fn event(tick: u64, id: u32, kind: EventKind, other: &str) -> EventRow {
-        EventRow { tick, t: 0.0, id, kind, other: other.into(), detail: String::new() }
+    fn event(tick: u64, id: u32, kind: EventKind, other: Other) -> EventRow {
+        EventRow { tick, t: 0.0, id, kind, other: Some(other), detail: String::new() }
     }
 
     #[test]
     fn equal_speeds_turn_the_relative_velocity_by_half_the_sum() {
         // Head-on, both turn by pi/4 in one (world) sense: W turns by pi/4, not pi/2.
         let rows = [row(0, 0, 0.0), row(0, 1, PI), row(10, 0, -PI / 4.0), row(10, 1, PI - PI / 4.0)];
-        let events = [event(0, 0, EventKind::DangerEnter, "1"), event(10, 0, EventKind::DangerExit, "1")];
+        let events = [
+            event(0, 0, EventKind::DangerEnter, Other::Vehicle(1)),
+            event(10, 0, EventKind::DangerExit, Other::Vehicle(1)),
+        ];
         let m = maneuvers(&rows, &events);
         assert_eq!(m.len(), 1);
         assert!((m[0].rotation + PI / 4.0).abs() < 1e-12, "{m:?}");
         assert!((m[0].turn_own + PI / 4.0).abs() < 1e-12);
         // An obstacle is no vehicle pair; an unclosed window runs to the last tick.
-        let events = [event(0, 0, EventKind::DangerEnter, "obstacle0"), event(0, 1, EventKind::DangerEnter, "0")];
+        let events = [
+            event(0, 0, EventKind::DangerEnter, Other::Obstacle(0)),
+            event(0, 1, EventKind::DangerEnter, Other::Vehicle(0)),
+        ];
         let m = maneuvers(&rows, &events);
         assert_eq!(m.len(), 1);
         assert_eq!((m[0].id, m[0].to), (1, 10));

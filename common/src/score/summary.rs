@@ -2,10 +2,24 @@
 
 use crate::engine::link::{AgePercentiles, LinkStats};
 use crate::engine::world_core::{CommandStats, WorldCore};
+use crate::model::named::named_enum;
+use crate::model::params::PolicyName;
 use crate::model::scenario::{Clock, Scenario};
 use crate::proto::drops::DropCounts;
 use crate::record::metrics::{Metrics, VehicleStats};
 use serde::Serialize;
+
+named_enum! {
+    /// What flew a run: `summary.json`'s `engine`, the run folder's name, `sweep --engine`.
+    Engine {
+        /// The in-process reference on a virtual clock (`uavca-world sim`).
+        Sim => "sim",
+        /// Agent processes over Zenoh (`uavca-world run`, `serve`).
+        Run => "run",
+        /// Rebuilt from a run folder's rows (`uavca-world summarize`) after its world was killed.
+        Rebuilt => "rebuilt",
+    }
+}
 
 /// Link statistics with delivered-age percentiles [s].
 #[derive(Debug, Clone, Default, Serialize)]
@@ -19,9 +33,8 @@ pub struct LinkSummary {
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
     pub scenario: String,
-    pub policy: String,
-    /// `sim` (in-process reference) or `run` (agent processes).
-    pub engine: String,
+    pub policy: PolicyName,
+    pub engine: Engine,
     /// The clock that paced the run: `lockstep`, or `realtime` (on a virtual
     /// clock with engine `sim`, on the wall clock with `run`).
     pub clock: Clock,
@@ -67,7 +80,7 @@ pub struct Books<'a> {
 
 impl Summary {
     /// The summary of a world that flew to its end.
-    pub fn new(core: &WorldCore, engine: &str, wall_seconds: f64) -> Self {
+    pub fn new(core: &WorldCore, engine: Engine, wall_seconds: f64) -> Self {
         let link = core.link();
         let books = Books {
             scenario: core.scenario(),
@@ -80,15 +93,15 @@ impl Summary {
         Summary::from_books(books, engine, wall_seconds)
     }
 
-    pub fn from_books(books: Books<'_>, engine: &str, wall_seconds: f64) -> Self {
+    pub fn from_books(books: Books<'_>, engine: Engine, wall_seconds: f64) -> Self {
         let (scenario, m) = (books.scenario, books.metrics);
         let vehicles: Vec<VehicleStats> = m.vehicles.values().cloned().collect();
         let coop: Vec<&VehicleStats> = vehicles.iter().filter(|v| v.cooperative).collect();
         let arrived = coop.iter().filter(|v| v.arrived).count();
         Summary {
             scenario: scenario.name.clone(),
-            policy: scenario.params.policy.as_str().to_string(),
-            engine: engine.to_string(),
+            policy: scenario.params.policy,
+            engine,
             clock: scenario.sim.clock,
             completed: true,
             stopped: None,

@@ -6,6 +6,7 @@ use anyhow::{Context, Result};
 use std::path::Path;
 use uavca_common::engine::tick_loop::KeepInWorld;
 use uavca_common::engine::virtual_fleet::fly_in_process_into;
+use uavca_common::score::summary::Engine;
 use uavca_common::Scenario;
 
 /// Flies a scenario in process and writes its run folder into `dir` as it flies.
@@ -15,9 +16,9 @@ pub fn simulate(scenario: &Scenario, dir: &Path, mcap: Option<&Path>) -> Result<
     let (mut core, flown) = fly_in_process_into(scenario, &mut folder).context("flying in process")?;
     let wall = started.elapsed().as_secs_f64();
     match flown {
-        Ok(()) => folder.finish(&mut core, "sim", wall),
+        Ok(()) => folder.finish(&mut core, Engine::Sim, wall),
         Err(e) => {
-            folder.abandon(&mut core, "sim", wall, &e);
+            folder.abandon(&mut core, Engine::Sim, wall, &e);
             Err(e).context("flying in process")
         }
     }
@@ -29,7 +30,7 @@ pub fn simulate_quiet(scenario: &Scenario, dir: &Path) -> Result<uavca_common::s
     let started = std::time::Instant::now();
     let (core, flown) = fly_in_process_into(scenario, &mut KeepInWorld).context("flying in process")?;
     flown.context("flying in process")?;
-    let summary = uavca_common::score::summary::Summary::new(&core, "sim", started.elapsed().as_secs_f64());
+    let summary = uavca_common::score::summary::Summary::new(&core, Engine::Sim, started.elapsed().as_secs_f64());
     crate::run_folder::output::write_atomic(dir, "scenario.toml", &scenario.to_toml())?;
     write_summary(dir, &summary)?;
     Ok(summary)

@@ -7,6 +7,7 @@ use anyhow::{bail, Context, Result};
 use std::path::Path;
 use uavca_common::record::rows::{read_event_kinds, read_trajectory_csv};
 use uavca_common::score::rescore::rescore;
+use uavca_common::score::summary::Engine;
 use uavca_common::score::summary::{Books, LinkSummary, Summary};
 use uavca_common::Scenario;
 
@@ -38,7 +39,7 @@ pub fn summarize(dir: &Path) -> Result<Summary> {
         commands: r.commands,
         drops: Default::default(),
     };
-    let summary = Summary::from_books(books, "rebuilt", f64::NAN);
+    let summary = Summary::from_books(books, Engine::Rebuilt, f64::NAN);
     let ended = summary.all_arrived || r.ticks >= scenario.ticks();
     let summary = if ended {
         summary

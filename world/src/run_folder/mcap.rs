@@ -97,7 +97,7 @@ struct EventMsg<'a> {
     t: f64,
     id: u32,
     kind: &'a str,
-    other: &'a str,
+    other: String,
     detail: &'a str,
 }
 
@@ -220,8 +220,14 @@ impl McapLog {
     }
 
     fn put_event(&mut self, e: &EventRow) -> Result<()> {
-        let msg =
-            EventMsg { tick: e.tick, t: e.t, id: e.id, kind: e.kind.as_str(), other: &e.other, detail: &e.detail };
+        let msg = EventMsg {
+            tick: e.tick,
+            t: e.t,
+            id: e.id,
+            kind: e.kind.as_str(),
+            other: e.other.map(|o| o.to_string()).unwrap_or_default(),
+            detail: &e.detail,
+        };
         self.put(self.events, e.t, &msg)
     }
 

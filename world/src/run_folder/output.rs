@@ -11,6 +11,7 @@ use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
 use uavca_common::engine::tick_loop::{FleetAbort, TickSink};
 use uavca_common::engine::world_core::WorldCore;
+use uavca_common::score::summary::Engine;
 use uavca_common::score::summary::Summary;
 use uavca_common::Scenario;
 
@@ -19,7 +20,7 @@ pub use crate::run_folder::writer::FLUSH_EVERY;
 /// A new folder under `runs/` named after the scenario, or `out` as given.
 /// An existing `out` that is not empty is refused, unless `force` is set and
 /// it is a run folder (it holds a `scenario.toml`): then it is replaced.
-pub fn run_dir(out: Option<&Path>, scenario: &str, engine: &str, force: bool) -> Result<PathBuf> {
+pub fn run_dir(out: Option<&Path>, scenario: &str, engine: Engine, force: bool) -> Result<PathBuf> {
     let dir = match out {
         Some(d) => {
             check_out(d, force)?;
@@ -105,13 +106,13 @@ impl RunFolder {
     }
 
     /// Writes the rest, the plots and `summary.json` for a run that flew to its end.
-    pub fn finish(self, core: &mut WorldCore, engine: &str, wall_seconds: f64) -> Result<RunOutput> {
+    pub fn finish(self, core: &mut WorldCore, engine: Engine, wall_seconds: f64) -> Result<RunOutput> {
         self.close(core, Summary::new(core, engine, wall_seconds))
     }
 
     /// Like [`RunFolder::finish`] for a run that stopped early: the summary
     /// says `"completed": false` and why.
-    pub fn stop(self, core: &mut WorldCore, engine: &str, wall_seconds: f64, why: &str) -> Result<RunOutput> {
+    pub fn stop(self, core: &mut WorldCore, engine: Engine, wall_seconds: f64, why: &str) -> Result<RunOutput> {
         core.finish();
         self.close(core, Summary::new(core, engine, wall_seconds).stopped(why))
     }
@@ -119,7 +120,7 @@ impl RunFolder {
     /// After a flight that `abort`ed: keeps what was flown, with a summary
     /// that says why, unless the records themselves could not be written
     /// (then nothing more can be; the caller reports the first error).
-    pub fn abandon(self, core: &mut WorldCore, engine: &str, wall_seconds: f64, abort: &FleetAbort) {
+    pub fn abandon(self, core: &mut WorldCore, engine: Engine, wall_seconds: f64, abort: &FleetAbort) {
         if matches!(abort, FleetAbort::Record(_)) {
             return;
         }

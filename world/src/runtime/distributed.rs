@@ -14,6 +14,7 @@ use uavca_common::engine::world_core::WorldCore;
 use uavca_common::model::scenario::LinkMode;
 use uavca_common::proto::acl::{access_control, WorldSeat};
 use uavca_common::proto::keys::Keys;
+use uavca_common::score::summary::Engine;
 use uavca_common::Scenario;
 use uavca_net::Who;
 
@@ -68,7 +69,7 @@ pub fn fly_distributed(scenario: &Scenario, dir: &Path, setup: RunSetup<'_>) -> 
     // Tell the agents, whatever happened; an aborted run still says goodbye.
     let ended = net.end_run();
     if let Err(e) = flown {
-        folder.abandon(&mut core, "run", wall, &e);
+        folder.abandon(&mut core, Engine::Run, wall, &e);
         return Err(anyhow!("{e}"));
     }
     ended?;
@@ -78,5 +79,5 @@ pub fn fly_distributed(scenario: &Scenario, dir: &Path, setup: RunSetup<'_>) -> 
             tracing::warn!("agents of vehicles {failed:?} did not exit cleanly");
         }
     }
-    folder.finish(&mut core, "run", wall)
+    folder.finish(&mut core, Engine::Run, wall)
 }

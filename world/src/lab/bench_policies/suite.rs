@@ -10,13 +10,13 @@ use std::collections::BTreeMap;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 use uavca_common::engine::virtual_fleet::{fly_in_process, InProcessError};
-use uavca_common::model::params::Params;
+use uavca_common::model::params::{Params, PolicyName};
 use uavca_common::model::scenario::{circle, random_crossings, CircleSpec, RandomSpec, ScenarioError};
 use uavca_common::score::classify::{attributable_los, classify, ClassifyError, Recoverable};
+use uavca_common::score::summary::Engine;
 use uavca_common::score::summary::Summary;
 use uavca_common::Scenario;
 
-pub const POLICIES: &[&str] = &["none", "paper", "cone", "orca"];
 /// The link delays of the full suite [s]: whole ticks, through the head-on
 /// budget of the feasibility section (0.076 s at the paper's numbers) and past it.
 pub const DELAYS: &[f64] = &[0.0, 0.02, 0.04, 0.06, 0.08, 0.1];
@@ -115,7 +115,7 @@ pub fn suite(repo: &Path, quick: bool) -> Result<Vec<Case>> {
 /// One run of the suite.
 #[derive(Debug, Clone)]
 pub struct BenchRun {
-    pub policy: String,
+    pub policy: PolicyName,
     pub case: String,
     pub group: &'static str,
     pub delay: f64,
@@ -172,7 +172,7 @@ pub fn labels(cases: &[Case], jobs: usize) -> Result<Vec<Recoverable>> {
 }
 
 /// Flies one case in process with this policy, link delay and compensation setting.
-pub fn fly(case: &Case, policy: &str, delay: f64, compensate: bool) -> Result<Flown, FlyError> {
+pub fn fly(case: &Case, policy: PolicyName, delay: f64, compensate: bool) -> Result<Flown, FlyError> {
     let o = vec![
         format!("params.policy={policy}"),
         format!("link.delay={delay}"),
@@ -181,7 +181,7 @@ pub fn fly(case: &Case, policy: &str, delay: f64, compensate: bool) -> Result<Fl
     let s = case.scenario.with(&o)?;
     let started = std::time::Instant::now();
     let core = fly_in_process(&s)?;
-    let summary = Summary::new(&core, "sim", started.elapsed().as_secs_f64());
+    let summary = Summary::new(&core, Engine::Sim, started.elapsed().as_secs_f64());
     let switches = summary.vehicles.iter().filter(|v| v.cooperative).map(|v| v.mode_switches).sum();
     Ok(Flown { encounters: encounters(&s, core.rows()), switches, summary })
 }
@@ -344,16 +344,16 @@ pub fn bench(repo: &Path, out: &Path, quick: bool, jobs: usize) -> Result<BenchO
 }
 
 /// One run to fly: policy, case, its label, link delay [s], compensation.
-type Job<'a> = (&'static str, &'a Case, Recoverable, f64, bool);
+type Job<'a> = (PolicyName, &'a Case, Recoverable, f64, bool);
 
 /// Every policy × case × delay × compensation, in that nesting order.
 fn grid<'a>(cases: &'a [Case], labels: &[Recoverable], delays: &[f64]) -> Vec<Job<'a>> {
     let mut grid = Vec::new();
-    for policy in POLICIES {
+    for &policy in PolicyName::ALL {
         for (case, &label) in cases.iter().zip(labels) {
             for &delay in delays {
                 for compensate in [false, true] {
-                    grid.push((*policy, case, label, delay, compensate));
+                    grid.push((policy, case, label, delay, compensate));
                 }
             }
         }
@@ -368,7 +368,7 @@ fn fly_grid(grid: &[Job], jobs: usize) -> Vec<BenchRun> {
         jobs,
         |(policy, case, _, delay, compensate)| format!("{policy} {} delay {delay} compensate {compensate}", case.name),
         |&(policy, case, label, delay, compensate)| BenchRun {
-            policy: policy.into(),
+            policy,
             case: case.name.clone(),
             group: case.group,
             delay,
@@ -423,7 +423,7 @@ pub fn aggregate(runs: &[BenchRun]) -> (ByGroup, ByDelay) {
     let mut by_group = ByGroup::new();
     let mut by_delay = ByDelay::new();
     for r in runs {
-        let pi = POLICIES.iter().position(|p| *p == r.policy).unwrap_or(0);
+        let pi = PolicyName::ALL.iter().position(|p| *p == r.policy).unwrap_or(0);
         by_group.entry((pi, r.group)).or_default().add(r);
         by_group.entry((pi, "all")).or_default().add(r);
         by_delay.entry((pi, r.compensate, (r.delay * 1000.0).round() as u64)).or_default().add(r);
@@ -453,7 +453,7 @@ fn group_table(by_group: &ByGroup) -> String {
         let _ = writeln!(
             table,
             "| {} | {group} | {} | {:.0}% | {:.0}% of {} | {} / {} | {} | {:.3} | {:.0}% | {:.3} | {:.2} ({:.1}) | {:.2} | {:.2} |",
-            POLICIES[*pi],
+            PolicyName::ALL[*pi],
             a.runs,
             100.0 * a.los_share(),
             100.0 * a.attributable_share(),
@@ -480,7 +480,7 @@ fn delay_table(by_delay: &ByDelay) -> String {
         let _ = writeln!(
             table,
             "| {} | {comp} | {} | {:.0}% | {:.0}% | {} / {} | {} | {:.3} | {:.0}% | {:.3} | {:.2} ({:.1}) |",
-            POLICIES[*pi],
+            PolicyName::ALL[*pi],
             *ms as f64 / 1000.0,
             100.0 * a.los_share(),
             100.0 * a.attributable_share(),
@@ -506,7 +506,7 @@ pub type Critical = BTreeMap<(usize, bool, &'static str), Option<f64>>;
 /// The critical delay of every law per family and compensation setting.
 pub fn critical_delays(runs: &[BenchRun], delays: &[f64]) -> Critical {
     let mut out = Critical::new();
-    for (pi, policy) in POLICIES.iter().enumerate() {
+    for (pi, policy) in PolicyName::ALL.iter().enumerate() {
         for comp in [false, true] {
             for family in FAMILIES {
                 let cell: Vec<&BenchRun> =
@@ -536,7 +536,7 @@ fn critical_table(critical: &Critical, delays: &[f64]) -> String {
     }
     let _ = write!(table, "\n{rule}\n");
     let last = delays.last().copied().unwrap_or(0.0);
-    for (pi, policy) in POLICIES.iter().enumerate() {
+    for (pi, policy) in PolicyName::ALL.iter().enumerate() {
         for comp in [false, true] {
             let _ = write!(table, "| {policy} | {comp} |");
             for f in &families {
@@ -561,7 +561,7 @@ fn plot_critical(out: &Path, critical: &Critical, delays: &[f64], budget: f64) -
     let mut series: BTreeMap<String, Vec<(f64, f64, Option<f64>)>> = BTreeMap::new();
     for ((pi, comp, family), d) in critical {
         let x = FAMILIES.iter().position(|f| f == family).unwrap_or(0) as f64 + 1.0;
-        let name = format!("{}{}", POLICIES[*pi], if *comp { " + compensation" } else { "" });
+        let name = format!("{}{}", PolicyName::ALL[*pi], if *comp { " + compensation" } else { "" });
         series.entry(name).or_default().push((x, d.unwrap_or(last), None));
     }
     let mut series: Vec<uavca_plots::Series> =
@@ -599,7 +599,7 @@ fn plot_metrics(out: &Path, by_delay: &ByDelay) -> Result<()> {
     for (stem, label, f) in metrics {
         let mut series: BTreeMap<String, Vec<(f64, f64, Option<f64>)>> = BTreeMap::new();
         for ((pi, comp, ms), a) in by_delay {
-            let name = format!("{}{}", POLICIES[*pi], if *comp { " + compensation" } else { "" });
+            let name = format!("{}{}", PolicyName::ALL[*pi], if *comp { " + compensation" } else { "" });
             series.entry(name).or_default().push((*ms as f64 / 1000.0, f(a), None));
         }
         let series: Vec<uavca_plots::Series> =

@@ -4,13 +4,14 @@
 //! the budget, non-monotone delay effects, the paper law's losses checked case
 //! by case against the limit, and where ORCA's collisions are.
 
-use crate::lab::bench_policies::suite::{Aggregate, BenchOutput, BenchRun, POLICIES};
+use crate::lab::bench_policies::suite::{Aggregate, BenchOutput, BenchRun};
 use crate::lab::report::claims::{crossover, Claims};
 use crate::lab::report::inputs::{f3, scenario};
 use anyhow::Result;
 use std::collections::BTreeMap;
 use std::fmt::Write;
 use std::path::Path;
+use uavca_common::model::params::PolicyName;
 use uavca_common::score::classify::{classify_from, Recoverable};
 
 /// The physical limit and the policy suite, side by side.
@@ -47,7 +48,7 @@ pub fn beyond_the_paper(repo: &Path, out: &Path, quick: bool, md: &mut String, c
         md,
         "`uavca-world bench-policies{}`: {} runs per policy — the paper's scenarios, head-on (one started inside the limit), crossings, circles, seeded random crossings, an obstacle and three intruder cases (one through an obstacle) — each at link delays {} s, with and without compensation. Every run is in `results/bench/bench.csv`.\n",
         if quick { " --quick" } else { "" },
-        b.runs.len() / POLICIES.len(),
+        b.runs.len() / PolicyName::ALL.len(),
         delays.join(", ")
     );
     if quick {
@@ -77,7 +78,7 @@ pub fn beyond_the_paper(repo: &Path, out: &Path, quick: bool, md: &mut String, c
 }
 
 /// The aggregate of one policy's runs, optionally at one delay and compensation setting.
-fn agg(b: &BenchOutput, policy: &str, delay: Option<f64>, comp: Option<bool>) -> Aggregate {
+fn agg(b: &BenchOutput, policy: PolicyName, delay: Option<f64>, comp: Option<bool>) -> Aggregate {
     let mut a = Aggregate::default();
     for r in b
         .runs
@@ -99,7 +100,7 @@ fn headline(b: &BenchOutput, md: &mut String, claims: &mut Claims) {
     let _ = writeln!(md, "### Headline\n");
     let within = within_budget(b);
     let within_text: Vec<String> = within.iter().map(|d| d.to_string()).collect();
-    for policy in POLICIES {
+    for &policy in PolicyName::ALL {
         let all = agg(b, policy, None, None);
         let budget_losses: u64 = within.iter().map(|&d| agg(b, policy, Some(d), None).attributable_los_events).sum();
         let line = format!(
@@ -115,12 +116,12 @@ fn headline(b: &BenchOutput, md: &mut String, claims: &mut Claims) {
         claims.say(md, line, all.attributable_los_events <= all.los_events);
     }
     // The goals of `cone`, each stated as met or missed from the data.
-    let cone = agg(b, "cone", None, None);
+    let cone = agg(b, PolicyName::Cone, None, None);
     let losses: Vec<String> = within
         .iter()
         .flat_map(|&d| [false, true].map(move |c| (d, c)))
         .filter_map(|(d, c)| {
-            let n = agg(b, "cone", Some(d), Some(c)).attributable_los_events;
+            let n = agg(b, PolicyName::Cone, Some(d), Some(c)).attributable_los_events;
             (n > 0).then(|| format!("{n} at {d} s{}", if c { " compensated" } else { "" }))
         })
         .collect();
@@ -155,7 +156,7 @@ fn headline(b: &BenchOutput, md: &mut String, claims: &mut Claims) {
 /// Names every law and setting whose attributable losses fall as the delay grows.
 fn non_monotone(b: &BenchOutput, md: &mut String, claims: &mut Claims) {
     let mut found = Vec::new();
-    for policy in POLICIES {
+    for &policy in PolicyName::ALL {
         for comp in [false, true] {
             let series: Vec<(f64, u64)> =
                 b.delays.iter().map(|&d| (d, agg(b, policy, Some(d), Some(comp)).attributable_los_events)).collect();
@@ -185,7 +186,7 @@ fn paper_losses(b: &BenchOutput, repo: &Path, quick: bool, md: &mut String, clai
     let lost: Vec<&BenchRun> = b
         .runs
         .iter()
-        .filter(|r| r.policy == "paper" && r.delay == 0.0 && !r.compensate)
+        .filter(|r| r.policy == PolicyName::Paper && r.delay == 0.0 && !r.compensate)
         .filter(|r| r.result.as_ref().is_ok_and(|f| f.summary.cooperative_los_events > 0))
         .collect();
     let cases = crate::lab::bench_policies::suite::suite(repo, quick)?;
@@ -215,7 +216,7 @@ fn paper_losses(b: &BenchOutput, repo: &Path, quick: bool, md: &mut String, clai
 /// Where ORCA's collisions are, uncompensated, at each delay: by family.
 fn orca_circles(b: &BenchOutput, md: &mut String, claims: &mut Claims) {
     let mut by: BTreeMap<(u64, &str), u64> = BTreeMap::new();
-    for r in b.runs.iter().filter(|r| r.policy == "orca" && !r.compensate) {
+    for r in b.runs.iter().filter(|r| r.policy == PolicyName::Orca && !r.compensate) {
         if let Ok(f) = &r.result {
             *by.entry(((r.delay * 1000.0).round() as u64, r.group)).or_default() += f.summary.collisions as u64;
         }
@@ -233,12 +234,12 @@ fn orca_circles(b: &BenchOutput, md: &mut String, claims: &mut Claims) {
     let cone_circle_losses: u64 = b
         .runs
         .iter()
-        .filter(|r| r.policy == "cone" && r.group == "circle")
+        .filter(|r| r.policy == PolicyName::Cone && r.group == "circle")
         .filter(|r| within_budget(b).contains(&r.delay))
         .filter_map(|r| r.attributable())
         .map(u64::from)
         .sum();
-    let _ = writeln!(md, "What happens there (`common/src/policy/orca.rs`, test `on_a_converging_circle_orca_asks_for_speed_alone`): on a circle every vehicle flies at the centre, and each pair of neighbours converges symmetrically. ORCA answers such a pair with a change of speed along the track, which a fixed-wing at v_min = v_max cannot fly, so the mapping to a heading leaves the heading unchanged; without delay, rounding asymmetries grow into a late turn. With the neighbours' states two ticks old and uncompensated, each neighbour appears to pass behind and ORCA asks for nothing at all, so the vehicles fly straight to the centre. Compensation restores the present geometry, and with it the late turn. It is a defect of the mapping (velocity obstacles answered in speed, which the unicycle lacks), not of physics.");
+    let _ = writeln!(md, "What happens there (`common/src/model/policy/orca.rs`, test `on_a_converging_circle_orca_asks_for_speed_alone`): on a circle every vehicle flies at the centre, and each pair of neighbours converges symmetrically. ORCA answers such a pair with a change of speed along the track, which a fixed-wing at v_min = v_max cannot fly, so the mapping to a heading leaves the heading unchanged; without delay, rounding asymmetries grow into a late turn. With the neighbours' states two ticks old and uncompensated, each neighbour appears to pass behind and ORCA asks for nothing at all, so the vehicles fly straight to the centre. Compensation restores the present geometry, and with it the late turn. It is a defect of the mapping (velocity obstacles answered in speed, which the unicycle lacks), not of physics.");
     let verdict = match (circles_recoverable, cone_circle_losses) {
         (true, 0) => "The limit labels every circle recoverable from detection, and `cone` has no attributable loss on them at any delay within the budget.\n\n".to_string(),
         (true, n) => format!("The limit labels every circle recoverable from detection; `cone` has {n} attributable losses on them within the budget.\n\n"),

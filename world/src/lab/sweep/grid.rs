@@ -9,15 +9,26 @@ use std::path::{Path, PathBuf};
 use uavca_common::model::rng::{draw_unit, Stream};
 use uavca_common::model::scenario::ScenarioError;
 use uavca_common::record::rows::csv_field;
+use uavca_common::score::summary::Engine;
 use uavca_common::Scenario;
 
-/// Which engine flies each run of a sweep.
+/// Which engine flies each run of a sweep (`--engine`): the engines that fly, not a rebuilt summary.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum Engine {
+pub enum SweepEngine {
     /// In-process reference, on worker threads.
     Sim,
     /// `uavca-world run` subprocesses: agents as processes.
     Run,
+}
+
+impl SweepEngine {
+    /// The engine as every output spells it.
+    pub fn engine(self) -> Engine {
+        match self {
+            SweepEngine::Sim => Engine::Sim,
+            SweepEngine::Run => Engine::Run,
+        }
+    }
 }
 
 /// One varied key and its values, from `--vary K=V1,V2,...`.
@@ -63,7 +74,7 @@ pub struct SweepSpec {
     pub seeds: u64,
     /// Each seed moves every vehicle's start by up to this much in x and y [m] (0: starts unchanged).
     pub start_jitter: f64,
-    pub engine: Engine,
+    pub engine: SweepEngine,
     pub jobs: usize,
     pub out: PathBuf,
     pub metric: String,
@@ -159,8 +170,8 @@ fn fly_cell(spec: &SweepSpec, text: &str, base: &Scenario, cell: &Cell) -> Outco
     let scenario = Scenario::load(text, &overrides)?.scenario;
     let dir = spec.out.join("runs").join(format!("{:04}", cell.index));
     match spec.engine {
-        Engine::Sim => fly_sim(&scenario, &dir),
-        Engine::Run => fly_run(spec, cell, &overrides, &dir),
+        SweepEngine::Sim => fly_sim(&scenario, &dir),
+        SweepEngine::Run => fly_run(spec, cell, &overrides, &dir),
     }
 }
 
@@ -277,7 +288,7 @@ fn manifest(spec: &SweepSpec, text: &str) -> Manifest {
         vary: spec.vary.iter().map(|v| (v.key.clone(), v.values.clone())).collect(),
         seeds: spec.seeds,
         start_jitter: spec.start_jitter,
-        engine: format!("{:?}", spec.engine).to_lowercase(),
+        engine: spec.engine.engine(),
         metric: spec.metric.clone(),
         cells: cells(spec).len(),
         shard: spec.shard,

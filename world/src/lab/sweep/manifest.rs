@@ -4,6 +4,7 @@
 use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
+use uavca_common::score::summary::Engine;
 
 /// One slice of a sweep's grid: the cells whose index is `index - 1` modulo `count`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -50,7 +51,7 @@ pub struct Manifest {
     pub vary: Vec<(String, Vec<String>)>,
     pub seeds: u64,
     pub start_jitter: f64,
-    pub engine: String,
+    pub engine: Engine,
     pub metric: String,
     /// Cells of the whole grid.
     pub cells: usize,
@@ -101,7 +102,7 @@ impl Manifest {
             ("--vary", show(&self.vary), show(&other.vary)),
             ("--seeds", self.seeds.to_string(), other.seeds.to_string()),
             ("--start-jitter", show(&self.start_jitter), show(&other.start_jitter)),
-            ("--engine", self.engine.clone(), other.engine.clone()),
+            ("--engine", self.engine.to_string(), other.engine.to_string()),
             ("--metric", self.metric.clone(), other.metric.clone()),
             ("shard count", show(&self.shard.map(|s| s.count)), show(&other.shard.map(|s| s.count))),
         ];
