@@ -11,6 +11,7 @@ use uavca_common::engine::world_core::WorldCore;
 use uavca_common::model::feasibility::{max_recoverable_delay, min_start_distance, table};
 use uavca_common::model::modes::Mode;
 use uavca_common::model::params::{Params, PolicyName};
+use uavca_common::model::scenario::Override;
 use uavca_common::model::scenario::{circle, CircleSpec};
 use uavca_common::proto::drops::DropCounts;
 use uavca_common::proto::to_world::{FromAgent, StateReport};
@@ -31,7 +32,7 @@ fn scenario(name: &str, policy: &str, duration: f64, vehicles: &[V], extra: &[&s
         );
     }
     let overrides: Vec<String> = extra.iter().map(|s| s.to_string()).collect();
-    Scenario::parse(&t, &overrides).unwrap().0
+    Scenario::parse(&t, &Override::all(&overrides).unwrap()).unwrap().0
 }
 
 /// Two vehicles whose straight tracks cross at the origin at encounter angle
@@ -176,7 +177,9 @@ fn cone_on_the_papers_own_scenarios() {
         std::fs::read_to_string(path).unwrap()
     };
     for policy in ["cone", "orca"] {
-        let s = Scenario::parse(&read("paper-5.2"), &[format!("params.policy={policy}")]).unwrap().0;
+        let s = Scenario::parse(&read("paper-5.2"), &Override::all(&[format!("params.policy={policy}")]).unwrap())
+            .unwrap()
+            .0;
         let f = fly(&s);
         report(policy, "paper-5.2", &f);
         if policy == "cone" {
@@ -185,7 +188,7 @@ fn cone_on_the_papers_own_scenarios() {
     }
     let text = read("paper-5.1");
     for policy in ["cone", "orca"] {
-        let s = Scenario::parse(&text, &[format!("params.policy={policy}")]).unwrap().0;
+        let s = Scenario::parse(&text, &Override::all(&[format!("params.policy={policy}")]).unwrap()).unwrap().0;
         let f = fly(&s);
         // The UAV's own record, to obstacles and intruders (the scripted
         // intruders' distances to the obstacles are not the law's business).
@@ -403,22 +406,26 @@ fn new_policies_and_params_parse_and_validate() {
     let base =
         "name = \"t\"\n[sim]\ndt = 0.01\nduration = 1.0\n[[vehicles]]\nid = 0\nstart = [0.0, 0.0]\ngoal = [5.0, 0.0]\n";
     for (name, want) in [("cone", PolicyName::Cone), ("orca", PolicyName::Orca)] {
-        let s = Scenario::parse(base, &[format!("params.policy={name}")]).unwrap().0;
+        let s = Scenario::parse(base, &Override::all(&[format!("params.policy={name}")]).unwrap()).unwrap().0;
         assert_eq!(s.params.policy, want);
         assert_eq!(want.as_str(), name);
         assert!(PolicyName::NAMES.contains(&name));
     }
     for key in ["cone_lookahead", "cone_resolution", "orca_time_horizon", "cone_margin", "cone_switch_margin"] {
-        let e = Scenario::parse(base, &[format!("params.{key}=-1")]).unwrap_err().to_string();
+        let e = Scenario::parse(base, &Override::all(&[format!("params.{key}=-1")]).unwrap()).unwrap_err().to_string();
         assert!(e.contains(&format!("params.{key}")), "{e}");
     }
     for key in ["cone_lookahead", "cone_resolution", "orca_time_horizon"] {
-        assert!(Scenario::parse(base, &[format!("params.{key}=0")]).is_err(), "{key}=0 accepted");
+        assert!(
+            Scenario::parse(base, &Override::all(&[format!("params.{key}=0")]).unwrap()).is_err(),
+            "{key}=0 accepted"
+        );
     }
-    let e = Scenario::parse(base, &["params.cone_resolution=1e-9".into()]).unwrap_err().to_string();
+    let e = Scenario::parse(base, &Override::all(&["params.cone_resolution=1e-9"]).unwrap()).unwrap_err().to_string();
     assert!(e.contains("params.cone_resolution"), "{e}");
     // Margins may be 0: Theorem 1's bare test, no hysteresis.
-    assert!(Scenario::parse(base, &["params.cone_margin=0".into(), "params.cone_switch_margin=0".into()]).is_ok());
+    assert!(Scenario::parse(base, &Override::all(&["params.cone_margin=0", "params.cone_switch_margin=0"]).unwrap())
+        .is_ok());
 }
 
 /// The delays of the lockstep suite up to the feasibility budget for a
@@ -451,7 +458,7 @@ fn cone_has_no_attributable_loss_through_the_delay_budget() {
         for &delay in &delays {
             for compensate in [false, true] {
                 let o = [format!("link.delay={delay}"), format!("params.compensate={compensate}")];
-                let f = fly(&s.with(&o).unwrap());
+                let f = fly(&s.with(&Override::all(&o).unwrap()).unwrap());
                 report("cone", &format!("{name} delay={delay} compensate={compensate}"), &f);
                 let m = f.core.metrics();
                 worst = worst.min(m.min_vehicle_separation);
@@ -506,7 +513,7 @@ fn cone_does_not_chatter_beyond_the_delay_budget() {
         for delay in [0.08, 0.1] {
             for compensate in [false, true] {
                 let o = [format!("link.delay={delay}"), format!("params.compensate={compensate}")];
-                let f = fly(&s.with(&o).unwrap());
+                let f = fly(&s.with(&Override::all(&o).unwrap()).unwrap());
                 for (id, v) in &f.core.metrics().vehicles {
                     worst = worst.max(v.mode_switches);
                     assert!(
@@ -537,7 +544,7 @@ fn cone_has_no_attributable_loss_on_the_random_cases_it_used_to_lose() {
         for delay in [0.0, 0.02, 0.04, 0.06] {
             for compensate in [false, true] {
                 let o = [format!("link.delay={delay}"), format!("params.compensate={compensate}")];
-                let f = fly(&s.with(&o).unwrap());
+                let f = fly(&s.with(&Override::all(&o).unwrap()).unwrap());
                 let name = format!("random-{n}-seed{seed} delay={delay} compensate={compensate}");
                 report("cone", &name, &f);
                 assert_eq!(attributable_los(label, f.core.metrics().cooperative_los_events), 0, "{name}");

@@ -7,6 +7,7 @@ use uavca_common::engine::link::nanos;
 use uavca_common::engine::tick_loop::{FleetAbort, Transport};
 use uavca_common::engine::virtual_fleet::{fly_in_process, fly_with, VirtualFleet};
 use uavca_common::engine::world_core::WorldCore;
+use uavca_common::model::scenario::Override;
 use uavca_common::proto::drops::DropCounts;
 use uavca_common::proto::to_world::{FromAgent, StateReport};
 use uavca_common::proto::wire::Message;
@@ -18,7 +19,7 @@ fn scenario(file: &str, sets: &[&str]) -> Scenario {
     let path = format!("{}/../scenarios/{file}", env!("CARGO_MANIFEST_DIR"));
     let text = std::fs::read_to_string(&path).unwrap();
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    Scenario::parse(&text, &sets).unwrap().0
+    Scenario::parse(&text, &Override::all(&sets).unwrap()).unwrap().0
 }
 
 /// The vehicle whose agent misbehaves.

@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 use uavca_common::engine::world_core::WorldCore;
+use uavca_common::model::scenario::Override;
 use uavca_common::record::rows::trajectory_csv;
 use uavca_common::Scenario;
 
@@ -9,7 +10,7 @@ fn scenario(name: &str, overrides: &[&str]) -> Scenario {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenarios").join(format!("{name}.toml"));
     let text = std::fs::read_to_string(&path).unwrap();
     let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-    Scenario::parse(&text, &o).unwrap().0
+    Scenario::parse(&text, &Override::all(&o).unwrap()).unwrap().0
 }
 
 fn fly(s: &Scenario) -> WorldCore {

@@ -4,6 +4,7 @@
 
 use uavca_common::engine::virtual_fleet::fly_in_process_searching;
 use uavca_common::engine::world_core::WorldCore;
+use uavca_common::model::scenario::Override;
 use uavca_common::model::scenario::{random_crossings, RandomSpec};
 use uavca_common::model::spatial::PairSearch;
 use uavca_common::record::rows::{events_csv, metrics_csv, trajectory_csv};
@@ -50,7 +51,7 @@ fn shipped_scenarios_fly_the_same_under_both_clocks_and_link_faults() {
     for (path, text) in &shipped {
         for sets in variants {
             let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-            let s = Scenario::load(text, &sets).unwrap().scenario;
+            let s = Scenario::load(text, &Override::all(&sets).unwrap()).unwrap().scenario;
             same_both_ways(&s, &format!("{path} {sets:?}"));
         }
     }

@@ -3,6 +3,7 @@
 use crate::lab::gen::GenKind;
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
+use uavca_common::model::scenario::Override;
 
 #[derive(Debug, Parser)]
 #[command(
@@ -22,7 +23,7 @@ pub struct ScenarioArgs {
     pub scenario: PathBuf,
     /// Override a scenario key, e.g. `--set params.policy=none --set link.delay=0.05`.
     #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub overrides: Vec<String>,
+    pub overrides: Vec<Override>,
     /// Run folder to write (default: a new folder under runs/). An existing non-empty folder is refused.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -123,7 +124,7 @@ pub enum Command {
         vary: Vec<crate::lab::sweep::grid::Vary>,
         /// Override a scenario key for every run.
         #[arg(long = "set", value_name = "KEY=VALUE")]
-        overrides: Vec<String>,
+        overrides: Vec<Override>,
         /// Seeds per cell (sim.seed = 1..=N).
         #[arg(long, default_value_t = 1)]
         seeds: u64,
@@ -159,7 +160,7 @@ pub enum Command {
         /// Scenario file (its speed, omega_max, R_s, R_c_in and R_d are used).
         scenario: PathBuf,
         #[arg(long = "set", value_name = "KEY=VALUE")]
-        overrides: Vec<String>,
+        overrides: Vec<Override>,
         /// Folder for feasibility.png / .svg.
         #[arg(long, default_value = "runs/feasibility")]
         out: PathBuf,
@@ -249,7 +250,7 @@ pub enum Command {
         /// Scenario file (its roster and link mode decide the rules).
         scenario: PathBuf,
         #[arg(long = "set", value_name = "KEY=VALUE")]
-        overrides: Vec<String>,
+        overrides: Vec<Override>,
         /// The certificate folder (`uavca-world certs`); the router uses world.pem/world.key.
         #[arg(long, value_name = "DIR")]
         tls: PathBuf,

@@ -18,7 +18,7 @@
 use crate::engine::virtual_fleet::{fly_in_process, InProcessError};
 use crate::model::dynamics::Kinematics;
 use crate::model::feasibility::{keeps_separation, Turn};
-use crate::model::scenario::Scenario;
+use crate::model::scenario::{Override, Scenario};
 use crate::proto::to_world::StateReport;
 use std::collections::BTreeMap;
 
@@ -160,7 +160,7 @@ pub fn classify(scenario: &Scenario) -> Result<Recoverable, ClassifyError> {
 
 /// The label of a case for a law that first acts at distance `r_act`.
 pub fn classify_from(scenario: &Scenario, r_act: f64) -> Result<Recoverable, ClassifyError> {
-    let nominal = scenario.with(&["params.policy=none".into(), "link.delay=0".into()])?;
+    let nominal = scenario.with(&[Override::set("params.policy", "none"), Override::set("link.delay", 0.0)])?;
     let core = fly_in_process(&nominal)?;
     Ok(label_pairs(&nominal, core.rows(), r_act).into_values().max().unwrap_or(Recoverable::FromDetection))
 }
@@ -209,7 +209,8 @@ mod tests {
         // Started far out, it is first heard at R_d = 3 > 2.236: recoverable from detection.
         assert_eq!(classify(&head_on(10.0)).unwrap(), Recoverable::FromDetection);
         // With R_d below the limit it is recoverable only from farther out.
-        let s = head_on(10.0).with(&["params.r_detect=2.1".into(), "params.r_conflict_out=2.0".into()]).unwrap();
+        let s =
+            head_on(10.0).with(&Override::all(&["params.r_detect=2.1", "params.r_conflict_out=2.0"]).unwrap()).unwrap();
         assert_eq!(classify(&s).unwrap(), Recoverable::OnlyFromFarther);
         // Acting only at the paper's R_c^i = 1.5 m, below the limit, it is not recoverable from there.
         assert_eq!(classify_from(&head_on(10.0), 1.5).unwrap(), Recoverable::OnlyFromFarther);
@@ -219,7 +220,7 @@ mod tests {
     fn an_intruder_meeting_an_obstacle_is_not_labelled_and_not_attributed() {
         // The cooperative vehicle far from both; the intruder flies straight through the obstacle.
         let text = "name = \"io\"\n[sim]\ndt = 0.01\nduration = 3.0\n[[vehicles]]\nid = 0\nstart = [0.0, 20.0]\ngoal = [10.0, 20.0]\n[[obstacles]]\ncenter = [5.0, 0.0]\nradius = 0.5\n[[intruders]]\nstart = [0.0, 0.0]\ngoal = [10.0, 0.0]\n";
-        let s = Scenario::parse(text, &["params.policy=cone".into()]).unwrap().0;
+        let s = Scenario::parse(text, &Override::all(&["params.policy=cone"]).unwrap()).unwrap().0;
         let core = fly_in_process(&s).unwrap();
         let m = core.metrics();
         assert!(m.los_events >= 1, "the intruder meets the obstacle");
@@ -228,7 +229,7 @@ mod tests {
         assert_eq!(label, Recoverable::FromDetection);
         assert_eq!(attributable_los(label, m.cooperative_los_events), 0);
         // The labelled pairs are those of the cooperative vehicle only.
-        let nominal = s.with(&["params.policy=none".into()]).unwrap();
+        let nominal = s.with(&[Override::set("params.policy", "none")]).unwrap();
         let pairs = label_pairs(&nominal, fly_in_process(&nominal).unwrap().rows(), 3.0);
         assert!(pairs.keys().all(|k| k.starts_with("0-")), "{pairs:?}");
     }

@@ -3,8 +3,8 @@
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
 use std::path::PathBuf;
-use uavca_common::model::params::Params;
-use uavca_common::model::scenario::{circle, random_crossings, CircleSpec, RandomSpec};
+use uavca_common::model::params::{Params, PolicyName};
+use uavca_common::model::scenario::{circle, random_crossings, CircleSpec, Override, RandomSpec};
 use uavca_common::Scenario;
 
 #[derive(Debug, Clone, Args)]
@@ -22,7 +22,7 @@ pub struct GenCommon {
     pub duration: Option<f64>,
     /// Policy to write into the scenario.
     #[arg(long, default_value = "paper")]
-    pub policy: String,
+    pub policy: PolicyName,
     /// Output file (default: stdout).
     #[arg(long, short)]
     pub out: Option<PathBuf>,
@@ -55,7 +55,7 @@ fn params(common: &GenCommon) -> Result<Params> {
     // The policy name goes through the scenario validation, so a bad name is refused the same way.
     let text =
         "name = \"x\"\n[sim]\ndt = 0.01\nduration = 1.0\n[[vehicles]]\nid = 0\nstart = [0.0, 0.0]\ngoal = [1.0, 1.0]\n";
-    let loaded = Scenario::load(text, &[format!("params.policy={}", common.policy)]).context("--policy")?;
+    let loaded = Scenario::load(text, &[Override::set("params.policy", common.policy.as_str())]).context("--policy")?;
     Ok(loaded.scenario.params)
 }
 

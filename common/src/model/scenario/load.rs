@@ -1,7 +1,7 @@
 //! The one loader: TOML text and overrides in, a validated scenario in
 //! canonical form out.
 
-use crate::model::scenario::overrides;
+use crate::model::scenario::overrides::Override;
 use crate::model::scenario::schema::{Scenario, ScenarioError, ScenarioFile};
 use crate::model::scenario::validate::{self, Warning};
 
@@ -16,24 +16,35 @@ impl Scenario {
     /// The one loader: parses TOML text, applies `KEY=VALUE` overrides,
     /// validates, and returns the scenario in canonical form (exactly what
     /// its `to_toml` reads back as, so the world and every agent fly the same).
-    pub fn load(text: &str, overrides: &[String]) -> Result<Loaded, ScenarioError> {
+    pub fn load(text: &str, overrides: &[Override]) -> Result<Loaded, ScenarioError> {
         let (scenario, warnings) = Scenario::parse(text, overrides)?;
         let (canonical, _) = Scenario::parse(&scenario.to_toml(), &[])?;
         Ok(Loaded { scenario: canonical, warnings })
     }
 
-    /// This scenario with more overrides, validated again (sweep cells, suite variants).
-    pub fn with(&self, overrides: &[String]) -> Result<Scenario, ScenarioError> {
-        Ok(Scenario::load(&self.to_toml(), overrides)?.scenario)
+    /// This scenario with more overrides, validated again (sweep cells, suite
+    /// variants): the same as loading its `scenario.toml` with them, without the text.
+    pub fn with(&self, overrides: &[Override]) -> Result<Scenario, ScenarioError> {
+        let (scenario, _) = Scenario::from_table(self.to_table(), overrides)?;
+        Ok(Scenario::from_table(scenario.to_table(), &[])?.0)
     }
 
     /// Parses TOML text, applies `KEY=VALUE` overrides, deserializes and
     /// validates. Returns the scenario and the premise warnings (docs/MODEL.md §4).
-    pub fn parse(text: &str, overrides: &[String]) -> Result<(Scenario, Vec<Warning>), ScenarioError> {
-        let mut table: toml::Table =
-            toml::from_str(text).map_err(|e| ScenarioError::Syntax(one_line(&e.to_string())))?;
+    pub fn parse(text: &str, overrides: &[Override]) -> Result<(Scenario, Vec<Warning>), ScenarioError> {
+        let table: toml::Table = toml::from_str(text).map_err(|e| ScenarioError::Syntax(one_line(&e.to_string())))?;
+        Scenario::from_table(table, overrides)
+    }
+
+    /// The scenario as a TOML table with every default written out (what `to_toml` prints).
+    fn to_table(&self) -> toml::Table {
+        toml::Table::try_from(self.to_file()).expect("a scenario file is a TOML table")
+    }
+
+    /// Applies the overrides to a scenario's table, then deserializes and validates it.
+    fn from_table(mut table: toml::Table, overrides: &[Override]) -> Result<(Scenario, Vec<Warning>), ScenarioError> {
         for o in overrides {
-            overrides::apply(&mut table, o)?;
+            o.apply(&mut table)?;
         }
         let mut file: ScenarioFile =
             serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(schema_error)?;

@@ -5,12 +5,13 @@
 
 mod generate;
 mod load;
-mod overrides;
+pub mod overrides;
 mod schema;
 mod validate;
 
 pub use generate::{circle, random_crossings, CircleSpec, RandomSpec};
 pub use load::Loaded;
+pub use overrides::Override;
 pub use schema::*;
 pub use validate::Warning;
 

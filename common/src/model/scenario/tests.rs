@@ -20,8 +20,7 @@ goal = [0.0, 10.0]
 "#;
 
 fn err(text: &str, overrides: &[&str]) -> String {
-    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-    match Scenario::parse(text, &o) {
+    match Override::all(overrides).and_then(|o| Scenario::parse(text, &o)) {
         Ok(_) => panic!("accepted: {text} {overrides:?}"),
         Err(e) => e.to_string(),
     }
@@ -71,7 +70,7 @@ fn messages_say_value_and_expectation() {
     let m = err(BASE, &["params.r_conflict_out=1.0"]);
     assert!(m.contains("1") && m.contains("at least params.r_conflict_in (1.5)"), "{m}");
     // Equal radii are the degenerate buffer of width zero, allowed.
-    assert!(Scenario::parse(BASE, &["params.r_conflict_out=1.5".into()]).is_ok());
+    assert!(Scenario::parse(BASE, &Override::all(&["params.r_conflict_out=1.5"]).unwrap()).is_ok());
     let m = err(BASE, &["params.policy=warp"]);
     assert!(m.contains("warp") && m.contains("paper"), "{m}");
 }
@@ -101,7 +100,7 @@ fn unknown_keys_in_the_file_are_refused() {
 #[test]
 fn overrides_apply_and_validate() {
     let o = vec!["params.policy=none".to_string(), "link.delay=0.05".into(), "vehicles.1.start=[9.0, 1.0]".into()];
-    let (s, _) = Scenario::parse(BASE, &o).unwrap();
+    let (s, _) = Scenario::parse(BASE, &Override::all(&o).unwrap()).unwrap();
     assert_eq!(s.params.policy, crate::model::params::PolicyName::None);
     assert_eq!(s.link.delay, 0.05);
     assert_eq!(s.vehicles[1].start, Vec2::new(9.0, 1.0));
@@ -110,7 +109,7 @@ fn overrides_apply_and_validate() {
 
 #[test]
 fn premise_warning_names_the_numbers() {
-    let (_, w) = Scenario::parse(BASE, &["params.omega_max=2".to_string()]).unwrap();
+    let (_, w) = Scenario::parse(BASE, &Override::all(&["params.omega_max=2"]).unwrap()).unwrap();
     assert_eq!(w.len(), 1);
     assert!(w[0].0.contains("r_safe = 1") && w[0].0.contains("2.5"), "{}", w[0]);
 }
@@ -119,7 +118,8 @@ fn premise_warning_names_the_numbers() {
 fn written_scenario_reads_back_identical() {
     let text =
         format!("{BASE}\n[[obstacles]]\ncenter = [2.0, 3.0]\n[[intruders]]\nstart = [12.0, 0.1]\ngoal = [0.0, 12.0]\n");
-    let (s, _) = Scenario::parse(&text, &["params.speed=5.000000000000001".into(), "params.v_max=6".into()]).unwrap();
+    let (s, _) =
+        Scenario::parse(&text, &Override::all(&["params.speed=5.000000000000001", "params.v_max=6"]).unwrap()).unwrap();
     assert_eq!(s.intruders[0].id, 1000);
     let (back, _) = Scenario::parse(&s.to_toml(), &[]).unwrap();
     assert_eq!(back, s);
@@ -172,7 +172,7 @@ mod fuzz {
         /// what is accepted writes out and reads back to the same scenario.
         #[test]
         fn any_override_is_applied_or_refused(key in "[a-z_.0-9]{0,24}", value in "\\PC{0,24}") {
-            if let Ok(loaded) = Scenario::load(BASE, &[format!("{key}={value}")]) {
+            if let Ok(loaded) = Scenario::load(BASE, &Override::all(&[format!("{key}={value}")]).unwrap()) {
                 let again = Scenario::load(&loaded.scenario.to_toml(), &[]).unwrap();
                 prop_assert_eq!(again.scenario, loaded.scenario);
             }
@@ -184,7 +184,7 @@ mod fuzz {
             key in prop::sample::select(vec!["sim.dt", "sim.duration", "sim.turnaround", "params.speed", "params.omega_max", "params.r_safe", "params.r_detect", "link.delay", "link.jitter", "link.loss", "params.stale_after"]),
             value in prop::sample::select(vec!["1e308", "-1e308", "1e-308", "0", "-0.0", "nan", "inf", "-inf", "1e20", "3"]),
         ) {
-            let _ = Scenario::load(BASE, &[format!("{key}={value}")]);
+            let _ = Scenario::load(BASE, &Override::all(&[format!("{key}={value}")]).unwrap());
         }
     }
 }

@@ -19,7 +19,7 @@ use std::time::{Duration, Instant};
 use uavca_common::model::dynamics::{Command, Kinematics};
 use uavca_common::model::modes::Mode;
 use uavca_common::model::policy::decision::Decision;
-use uavca_common::model::scenario::{circle, CircleSpec};
+use uavca_common::model::scenario::{circle, CircleSpec, Override};
 use uavca_common::proto::to_agent::Truth;
 use uavca_common::proto::to_world::{CommandReply, StateReport};
 use uavca_common::proto::wire::{encode, Message};
@@ -40,7 +40,7 @@ fn circle_of(n: u32, ticks: u64, dt: f64, sets: &[String]) -> Result<Scenario> {
         params: Default::default(),
     };
     let base = circle(&spec).with_context(|| format!("generating a circle of {n}"))?;
-    base.with(sets).with_context(|| format!("overriding {sets:?}"))
+    base.with(&Override::all(sets)?).with_context(|| format!("overriding {sets:?}"))
 }
 
 /// Flies `scenario` with one agent process per vehicle on a fresh loopback port.

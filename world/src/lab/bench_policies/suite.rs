@@ -11,7 +11,7 @@ use std::fmt::Write;
 use std::path::{Path, PathBuf};
 use uavca_common::engine::virtual_fleet::{fly_in_process, InProcessError};
 use uavca_common::model::params::{Params, PolicyName};
-use uavca_common::model::scenario::{circle, random_crossings, CircleSpec, RandomSpec, ScenarioError};
+use uavca_common::model::scenario::{circle, random_crossings, CircleSpec, Override, RandomSpec, ScenarioError};
 use uavca_common::score::classify::{attributable_los, classify, ClassifyError, Recoverable};
 use uavca_common::score::summary::Engine;
 use uavca_common::score::summary::Summary;
@@ -173,10 +173,10 @@ pub fn labels(cases: &[Case], jobs: usize) -> Result<Vec<Recoverable>> {
 
 /// Flies one case in process with this policy, link delay and compensation setting.
 pub fn fly(case: &Case, policy: PolicyName, delay: f64, compensate: bool) -> Result<Flown, FlyError> {
-    let o = vec![
-        format!("params.policy={policy}"),
-        format!("link.delay={delay}"),
-        format!("params.compensate={compensate}"),
+    let o = [
+        Override::set("params.policy", policy.as_str()),
+        Override::set("link.delay", delay),
+        Override::set("params.compensate", compensate),
     ];
     let s = case.scenario.with(&o)?;
     let started = std::time::Instant::now();

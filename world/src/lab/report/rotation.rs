@@ -8,6 +8,7 @@ use anyhow::{Context, Result};
 use std::fmt::Write;
 use std::path::Path;
 use uavca_common::engine::virtual_fleet::fly_in_process;
+use uavca_common::model::scenario::Override;
 use uavca_common::score::rotation::{maneuvers, Maneuver};
 use uavca_common::Scenario;
 
@@ -19,7 +20,7 @@ fn cases(repo: &Path) -> Result<Vec<(String, Scenario)>> {
     ];
     for c in crate::lab::bench_policies::suite::suite(repo, false)? {
         if c.group == "head-on" || c.group == "crossing" {
-            out.push((c.name.clone(), c.scenario.with(&["params.policy=paper".into()])?));
+            out.push((c.name.clone(), c.scenario.with(&[Override::set("params.policy", "paper")])?));
         }
     }
     Ok(out)
@@ -39,7 +40,7 @@ fn measure(cases: &[(String, Scenario)]) -> Result<Vec<(String, Maneuver)>> {
 pub fn rotation(repo: &Path, md: &mut String, claims: &mut Claims) -> Result<()> {
     let all = measure(&cases(repo)?)?;
     let _ = writeln!(md, "## The paper's (28): how far the maneuver turns the relative velocity\n");
-    let _ = writeln!(md, "(28) says the maneuver turns the relative velocity `W = V_i - V_j` by `u_i + u_j = pi/2` (90 degrees). For equal speeds the direction of `W` is the mean heading plus 90 degrees, so headings turned by `u_i` and `u_j` turn `W` by `(u_i + u_j) / 2`: 45 degrees for the paper's `u = pi/4` each. Measured under the paper's law from the entry into danger to the exit (`common/src/rotation.rs`), per vehicle and the neighbour it maneuvers against:\n");
+    let _ = writeln!(md, "(28) says the maneuver turns the relative velocity `W = V_i - V_j` by `u_i + u_j = pi/2` (90 degrees). For equal speeds the direction of `W` is the mean heading plus 90 degrees, so headings turned by `u_i` and `u_j` turn `W` by `(u_i + u_j) / 2`: 45 degrees for the paper's `u = pi/4` each. Measured under the paper's law from the entry into danger to the exit (`common/src/score/rotation.rs`), per vehicle and the neighbour it maneuvers against:\n");
     let _ = writeln!(md, "| case | vehicle | against | entry → exit [s] | turn of W [deg] | own turn u_i [deg] | other's turn u_j [deg] | (u_i + u_j) / 2 [deg] |\n| --- | --- | --- | --- | --- | --- | --- | --- |");
     let deg = f64::to_degrees;
     let mut worst_half_sum_gap: f64 = 0.0;

@@ -19,7 +19,7 @@ pub fn beyond_the_paper(repo: &Path, out: &Path, quick: bool, md: &mut String, c
     let base = scenario(repo, "paper-5.2", &[])?;
     let p = &base.params;
     let _ = writeln!(md, "## Beyond the paper: what is physically possible\n");
-    let _ = writeln!(md, "`uavca-world feasibility scenarios/paper-5.2.toml`: the minimum start distance from which two vehicles on a collision course can still keep R_s by turning at full rate at once (method in `common/src/feasibility.rs`: closed forms where they exist, else a bisection over exact arcs and every turn sense).\n");
+    let _ = writeln!(md, "`uavca-world feasibility scenarios/paper-5.2.toml`: the minimum start distance from which two vehicles on a collision course can still keep R_s by turning at full rate at once (method in `common/src/model/feasibility.rs`: closed forms where they exist, else a bisection over exact arcs and every turn sense).\n");
     let (text, rows) = crate::lab::feasibility::feasibility_rows(&base, &out.join("feasibility"))?;
     let _ = writeln!(md, "```text\n{}```\n", text);
     let _ = writeln!(md, "![feasibility](results/feasibility/feasibility.png)\n");

@@ -7,7 +7,7 @@ use anyhow::{bail, Context, Result};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use uavca_common::model::rng::{draw_unit, Stream};
-use uavca_common::model::scenario::ScenarioError;
+use uavca_common::model::scenario::{Override, ScenarioError};
 use uavca_common::record::rows::csv_field;
 use uavca_common::score::summary::Engine;
 use uavca_common::Scenario;
@@ -69,7 +69,7 @@ impl std::str::FromStr for Vary {
 /// A sweep as asked for.
 pub struct SweepSpec {
     pub scenario: PathBuf,
-    pub overrides: Vec<String>,
+    pub overrides: Vec<Override>,
     pub vary: Vec<Vary>,
     pub seeds: u64,
     /// Each seed moves every vehicle's start by up to this much in x and y [m] (0: starts unchanged).
@@ -144,18 +144,20 @@ fn cells(spec: &SweepSpec) -> Vec<Cell> {
 
 /// The overrides of one cell: the sweep's own, the varied values, the seed,
 /// and (with `start_jitter`) seeded moves of every vehicle's start.
-fn cell_overrides(spec: &SweepSpec, base: &Scenario, cell: &Cell) -> Vec<String> {
+fn cell_overrides(spec: &SweepSpec, base: &Scenario, cell: &Cell) -> Result<Vec<Override>, ScenarioError> {
     let mut o = spec.overrides.clone();
-    o.extend(spec.vary.iter().zip(&cell.values).map(|(v, x)| format!("{}={x}", v.key)));
-    o.push(format!("sim.seed={}", cell.seed));
+    for (v, x) in spec.vary.iter().zip(&cell.values) {
+        o.push(Override::parse(&format!("{}={x}", v.key))?);
+    }
+    o.push(Override::parse(&format!("sim.seed={}", cell.seed))?);
     if spec.start_jitter > 0.0 {
         for (i, v) in base.vehicles.iter().enumerate() {
             let d =
                 |axis| (2.0 * draw_unit(cell.seed, Stream::StartJitter, i as u64, axis, 1) - 1.0) * spec.start_jitter;
-            o.push(format!("vehicles.{i}.start=[{:?}, {:?}]", v.start[0] + d(0), v.start[1] + d(1)));
+            o.push(Override::parse(&format!("vehicles.{i}.start=[{:?}, {:?}]", v.start[0] + d(0), v.start[1] + d(1)))?);
         }
     }
-    o
+    Ok(o)
 }
 
 fn headline(summary: &serde_json::Value) -> BTreeMap<String, serde_json::Value> {
@@ -163,7 +165,7 @@ fn headline(summary: &serde_json::Value) -> BTreeMap<String, serde_json::Value> 
 }
 
 fn fly_cell(spec: &SweepSpec, text: &str, base: &Scenario, cell: &Cell) -> Outcome {
-    let overrides = cell_overrides(spec, base, cell);
+    let overrides = cell_overrides(spec, base, cell)?;
     // Validated first, so a bad cell is reported without starting anything. From the
     // file's text, as `run` reads it: derived defaults (headings, intruder speeds)
     // follow the cell's overrides, which `base.with` would keep at the base's values.
@@ -183,7 +185,7 @@ fn fly_sim(scenario: &Scenario, dir: &Path) -> Outcome {
 }
 
 /// One cell as a `uavca-world run` subprocess, agents as processes.
-fn fly_run(spec: &SweepSpec, cell: &Cell, overrides: &[String], dir: &Path) -> Outcome {
+fn fly_run(spec: &SweepSpec, cell: &Cell, overrides: &[Override], dir: &Path) -> Outcome {
     let exe = std::env::current_exe().map_err(CellError::CurrentExe)?;
     let mut cmd = std::process::Command::new(exe);
     cmd.arg("run").arg(&spec.scenario).arg("--out").arg(dir).arg("--run").arg(format!(
@@ -192,7 +194,7 @@ fn fly_run(spec: &SweepSpec, cell: &Cell, overrides: &[String], dir: &Path) -> O
         cell.index
     ));
     for o in overrides {
-        cmd.arg("--set").arg(o);
+        cmd.arg("--set").arg(o.to_string());
     }
     // A killed sweep takes its runs (and through them their agents) with it.
     // The wait itself is bounded by the run: its join wait, its tick timeouts
@@ -284,7 +286,7 @@ fn manifest(spec: &SweepSpec, text: &str) -> Manifest {
     Manifest {
         scenario: spec.scenario.display().to_string(),
         scenario_hash: crate::lab::sweep::manifest::text_hash(text),
-        overrides: spec.overrides.clone(),
+        overrides: spec.overrides.iter().map(|o| o.to_string()).collect(),
         vary: spec.vary.iter().map(|v| (v.key.clone(), v.values.clone())).collect(),
         seeds: spec.seeds,
         start_jitter: spec.start_jitter,
