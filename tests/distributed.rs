@@ -27,21 +27,17 @@ fn serve(scenario: &std::path::Path, endpoint: &str, run: &str, extra: &[&str], 
 
 /// `uavca-world run` of circle-8 on the realtime clock for `duration` s: a run that stays live.
 fn realtime_circle8(run: &str, duration: f64, out: &std::path::Path) -> Proc {
-    Proc::start(
-        world()
-            .arg("run")
-            .arg(repo("scenarios/circle-8.toml"))
-            .args([
-                "--set",
-                "sim.clock=\"realtime\"",
-                "--set",
-                &format!("sim.duration={duration:?}"),
-                "--run",
-                run,
-                "--out",
-            ])
-            .arg(out),
-    )
+    circle8(run, duration, out, &["sim.clock=\"realtime\""])
+}
+
+fn circle8(run: &str, duration: f64, out: &std::path::Path, sets: &[&str]) -> Proc {
+    let mut cmd = world();
+    cmd.arg("run").arg(repo("scenarios/circle-8.toml"));
+    for s in sets {
+        cmd.args(["--set", s]);
+    }
+    cmd.args(["--set", &format!("sim.duration={duration:?}"), "--run", run, "--out"]).arg(out);
+    Proc::start(&mut cmd)
 }
 
 fn agent(id: u32, endpoint: &str, run: &str) -> Proc {
@@ -315,20 +311,28 @@ fn ctrl_c_stops_the_run_and_leaves_no_agent_behind() {
 }
 
 #[test]
-fn a_killed_world_leaves_no_agent_behind() {
-    let dir = tmp("sigkill");
-    let run = format!("sigkill{}", std::process::id());
-    let mut w = realtime_circle8(&run, 30.0, &dir);
-    w.wait_line("tick 50", T);
-    let needles = ["uavca-agent", "--run", run.as_str()];
-    assert_eq!(count_processes(&needles), 8);
-    // SIGKILL: no handler runs, no goodbye is sent; only the parent-death signal is left.
-    let killed = std::time::Instant::now();
-    w.kill();
-    assert!(eventually(Duration::from_secs(10), || count_processes(&needles) == 0), "agents outlived their world");
-    let gone = killed.elapsed();
-    eprintln!("RESULT agents gone {:.0} ms after SIGKILL of their world", gone.as_secs_f64() * 1e3);
-    assert!(gone < Duration::from_secs(1), "agents took {gone:?} to leave");
+fn a_killed_world_leaves_no_agent_behind_within_a_second_under_every_clock() {
+    let configs: [(&str, &[&str]); 3] = [
+        ("realtime", &["sim.clock=\"realtime\""]),
+        ("realtime-5ms", &["sim.clock=\"realtime\"", "sim.dt=0.005"]),
+        ("lockstep", &[]),
+    ];
+    for (name, sets) in configs {
+        let dir = tmp(&format!("sigkill-{name}"));
+        let run = format!("sigkill{name}{}", std::process::id()).replace('-', "");
+        let mut w = circle8(&run, 30.0, &dir, sets);
+        w.wait_line("tick 50", T);
+        let needles = ["uavca-agent", "--run", run.as_str()];
+        assert_eq!(count_processes(&needles), 8, "{name}");
+        // SIGKILL: no handler runs, no goodbye is sent; only the parent-death signal is left.
+        let killed = std::time::Instant::now();
+        w.kill();
+        let all_gone = eventually(Duration::from_secs(10), || count_processes(&needles) == 0);
+        assert!(all_gone, "{name}: agents outlived their world");
+        let gone = killed.elapsed();
+        eprintln!("RESULT {name}: agents gone {:.0} ms after SIGKILL of their world", gone.as_secs_f64() * 1e3);
+        assert!(gone < Duration::from_secs(1), "{name}: agents took {gone:?} to leave");
+    }
 }
 
 #[test]

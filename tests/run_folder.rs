@@ -118,29 +118,52 @@ fn ctrl_c_leaves_the_flown_ticks_and_a_summary_that_says_the_run_did_not_complet
 fn an_existing_out_folder_is_refused_unless_forced() {
     let dir = tmp("folder-force");
     let out = dir.join("run");
-    let sim = |extra: &[&str]| {
-        output_within(world().arg("sim").arg(repo("scenarios/paper-5.2.toml")).arg("--out").arg(&out).args(extra), T)
+    let sim_in = |out: &Path, extra: &[&str]| {
+        output_within(world().arg("sim").arg(repo("scenarios/paper-5.2.toml")).arg("--out").arg(out).args(extra), T)
     };
+    let sim = |extra: &[&str]| sim_in(&out, extra);
     assert!(sim(&[]).status.success());
-    std::fs::write(out.join("stale.txt"), "from before").unwrap();
     let o = sim(&[]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && err.contains("--out") && err.contains("not empty"), "{err}");
-    assert!(out.join("stale.txt").exists(), "a refused run touches nothing");
+    // Every file a run writes is one `--force` may replace: a second forced run over the first succeeds.
+    std::fs::write(out.join("trajectory.csv"), "from before").unwrap();
     assert!(sim(&["--force"]).status.success());
-    assert!(!out.join("stale.txt").exists(), "--force replaces the run folder: nothing stale is left");
-    assert!(out.join("summary.json").is_file());
-    // --force replaces only a run folder.
+    let flown = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    assert!(flown.starts_with("tick,"), "--force replaced the old run's files");
+    // A file no run writes makes `--force` refuse, naming it, and nothing is removed.
+    std::fs::write(out.join("thesis.tex"), "mine").unwrap();
+    std::fs::create_dir_all(out.join("sub")).unwrap();
+    std::fs::write(out.join("sub").join("data.bin"), "mine").unwrap();
+    let o = sim(&["--force"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("\"sub\"") && err.contains("which no run writes"), "{err}");
+    assert!(out.join("thesis.tex").exists() && out.join("sub").join("data.bin").exists());
+    assert!(out.join("summary.json").exists(), "a refused --force removes nothing");
+    // Without a scenario.toml the folder is no run folder.
     let other = dir.join("notes");
     std::fs::create_dir_all(&other).unwrap();
-    std::fs::write(other.join("mine.txt"), "keep").unwrap();
-    let o = output_within(
-        world().arg("sim").arg(repo("scenarios/paper-5.2.toml")).arg("--out").arg(&other).arg("--force"),
-        T,
-    );
+    std::fs::write(other.join("metrics.csv"), "keep").unwrap();
+    let o = sim_in(&other, &["--force"]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && err.contains("not a run folder"), "{err}");
-    assert!(other.join("mine.txt").exists());
+    assert!(other.join("metrics.csv").exists());
+    // The working folder, or one above it, is never cleared, run folder or not.
+    std::fs::remove_file(out.join("thesis.tex")).unwrap();
+    std::fs::remove_dir_all(out.join("sub")).unwrap();
+    for target in [".", ".."] {
+        let o = output_within(
+            world()
+                .current_dir(&out)
+                .arg("sim")
+                .arg(repo("scenarios/paper-5.2.toml"))
+                .args(["--out", target, "--force"]),
+            T,
+        );
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && err.contains("working folder"), "--out {target}: {err}");
+    }
+    assert!(out.join("summary.json").exists());
 }
 
 /// Root and `unshare` are needed for a private tmpfs; without them, say so loudly.

@@ -1,5 +1,6 @@
 //! Why an agent stopped: every way its flight can end other than the world's `End`.
 
+use uavca_common::engine::pilot::PilotError;
 use uavca_common::model::scenario::ScenarioError;
 use uavca_common::proto::keys::BadRunName;
 use uavca_net::NetError;
@@ -12,18 +13,21 @@ pub enum AgentError {
     RunName(#[from] BadRunName),
     #[error("no world found for {at} within {seconds:.0} s")]
     NoWorld { at: String, seconds: f64 },
-    #[error("querying {key}: {reason}")]
-    Query { key: String, reason: String },
-    #[error("several runs at {at}: {runs}; choose one with --run")]
-    SeveralRuns { at: String, runs: String },
+    #[error("querying {key}: {source}")]
+    Query { key: String, source: zenoh::Error },
+    #[error("several runs at {at}: {}; choose one with --run", runs.join(", "))]
+    SeveralRuns { at: String, runs: Vec<String> },
     #[error("the world's manifest is not a valid scenario: {0}")]
     Manifest(ScenarioError),
-    #[error("joining run {run}: {reason}")]
-    Join { run: String, reason: String },
-    #[error("declaring liveliness {key}: {reason}")]
-    Declare { key: String, reason: String },
+    #[error("joining run {run}: {source}")]
+    Join { run: String, source: PilotError },
+    #[error("--floor-echo needs --run")]
+    FloorNeedsRun,
+    #[error("declaring liveliness {key}: {source}")]
+    Declare { key: String, source: zenoh::Error },
     #[error("the world of run {run} did not admit vehicle {id} within {seconds:.0} s")]
     NotAdmitted { run: String, id: u32, seconds: f64 },
+    /// The world's own words, from its admission message.
     #[error("vehicle {id} refused by run {run}: {reason}")]
     Refused { run: String, id: u32, reason: String },
     #[error("no word from the world of run {run} for {seconds:.1} s, and it does not answer")]

@@ -13,7 +13,7 @@ use uavca_common::engine::agent_core::{AgentAction, AgentCore};
 use uavca_common::engine::pilot::RosterChange;
 use uavca_common::proto::drops::DropReason;
 use uavca_common::proto::keys::Keys;
-use uavca_common::proto::wire::{decode, encode, fits, Message};
+use uavca_common::proto::wire::{decode_on, encode, fits, Message};
 use uavca_net::{self as net, Inbound, Inflow};
 use zenoh::pubsub::Publisher;
 
@@ -183,21 +183,15 @@ fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
 /// `payload` decoded, if it is a valid message that belongs on `key`;
 /// otherwise counted in the core's drops.
 fn checked(keys: &Keys, core: &mut AgentCore, key: &str, payload: &[u8]) -> Option<Message> {
-    match decode(payload) {
-        // A valid message on a key it does not belong on is a forgery (a neighbour's
-        // `state/j` carrying a truth or an End): dropped, whoever may publish there.
-        Ok(m) if !fits(keys.topic(key), &m) => {
-            core.dropped(DropReason::UnexpectedMessage);
-            None
-        }
-        Ok(m) => Some(m),
-        Err(e) => {
+    // A valid message on a key it does not belong on is a forgery (a neighbour's
+    // `state/j` carrying a truth or an End): dropped, whoever may publish there.
+    decode_on(keys.topic(key), payload)
+        .map_err(|e| {
             // Debug, not warn: a flood of junk must not become a flood of log lines.
-            tracing::debug!("dropping a payload: {e}");
+            tracing::debug!("dropping a payload on {key}: {e}");
             core.dropped(e.counter());
-            None
-        }
-    }
+        })
+        .ok()
 }
 
 /// Logs the neighbours this agent forgot or heard again since the last

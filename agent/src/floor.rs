@@ -20,10 +20,7 @@ const MAX_ECHO: usize = net::MAX_PAYLOAD;
 /// Echoes probes until the bench says `control` or `cfg.idle` passes in silence;
 /// in Zenoh's callback if `in_callback`, else from the loop.
 pub fn echo_probes(cfg: &AgentConfig, in_callback: bool) -> Result<(), AgentError> {
-    let run = cfg
-        .run
-        .clone()
-        .ok_or_else(|| AgentError::Join { run: "(none)".into(), reason: "--floor-echo needs --run".into() })?;
+    let run = cfg.run.clone().ok_or(AgentError::FloorNeedsRun)?;
     let keys = Keys::new(&run)?;
     let session = net::open_within(net::client_config(&cfg.connect, &cfg.session)?, cfg.wait, &cfg.connect)?;
     let (tx, rx) = net::inflow();

@@ -55,7 +55,7 @@ fn fetch_manifest(session: &Session, cfg: &AgentConfig, deadline: Instant) -> Re
             // Long enough for a world busy admitting a swarm; the loop asks again anyway.
             .timeout(remaining.min(Duration::from_secs(3)))
             .wait()
-            .map_err(|e| AgentError::Query { key: selector.clone(), reason: e.to_string() })?;
+            .map_err(|source| AgentError::Query { key: selector.clone(), source })?;
         let mut found = Vec::new();
         while let Ok(reply) = replies.recv() {
             if let Ok(sample) = reply.result() {
@@ -74,7 +74,7 @@ fn fetch_manifest(session: &Session, cfg: &AgentConfig, deadline: Instant) -> Re
                 return Ok((keys, scenario));
             }
             _ => {
-                let runs = found.iter().map(|m| m.run.as_str()).collect::<Vec<_>>().join(", ");
+                let runs = found.into_iter().map(|m| m.run).collect();
                 return Err(AgentError::SeveralRuns { at: cfg.connect.clone(), runs });
             }
         }
@@ -136,11 +136,8 @@ fn claim(
 ) -> Result<zenoh::liveliness::LivelinessToken> {
     let zid = session.zid().to_string();
     let key = keys.alive(cfg.id, &zid);
-    let token = session
-        .liveliness()
-        .declare_token(key.clone())
-        .wait()
-        .map_err(|e| AgentError::Declare { key, reason: e.to_string() })?;
+    let token =
+        session.liveliness().declare_token(key.clone()).wait().map_err(|source| AgentError::Declare { key, source })?;
     let waited = cfg.wait.max(Duration::from_secs(5));
     let deadline = Instant::now() + waited;
     let run = keys.run().to_string();
@@ -224,8 +221,8 @@ pub fn fly(cfg: AgentConfig) -> Result<()> {
     let deadline = Instant::now() + cfg.wait;
     let session = net::open_within(net::client_config(&cfg.connect, &cfg.session)?, cfg.wait, &cfg.where_())?;
     let (keys, scenario) = fetch_manifest(&session, &cfg, deadline)?;
-    let core = AgentCore::new(&scenario, cfg.id)
-        .map_err(|e| AgentError::Join { run: keys.run().to_string(), reason: e.to_string() })?;
+    let core =
+        AgentCore::new(&scenario, cfg.id).map_err(|source| AgentError::Join { run: keys.run().to_string(), source })?;
     let wiring = wire_up(&session, &keys, &scenario, core)?;
     let token = claim(&session, &keys, &cfg, &wiring)?;
     tracing::info!(id = cfg.id, run = keys.run(), "admitted");

@@ -4,53 +4,14 @@ use clap::Parser;
 use std::process::ExitCode;
 use uavca_common::flags;
 
-#[derive(Debug, Parser)]
-#[command(name = "uavca-agent", version, about = "One UAV of a uavca run, as its own process.")]
-struct Args {
-    /// The vehicle id to fly (from the scenario's [[vehicles]]).
-    #[arg(long)]
-    id: u32,
-    /// Zenoh endpoint of the world's router (or any router that reaches it), e.g. tcp/127.0.0.1:7447.
-    #[arg(long)]
-    connect: String,
-    /// Run name; default: the only run the router knows.
-    #[arg(long)]
-    run: Option<String>,
-    /// Give up if no world is found within this many seconds.
-    #[arg(long, default_value_t = 30.0)]
-    wait: f64,
-    /// After this many seconds without a message, check that the world is still there (and give up if not).
-    #[arg(long, default_value_t = 60.0)]
-    idle: f64,
-    /// Mutual TLS with the certificates in DIR (`uavca-world certs`): ca.pem and agent-<id>.pem/.key.
-    /// The endpoint is then `tls/HOST:PORT`.
-    #[arg(long, value_name = "DIR")]
-    tls: Option<std::path::PathBuf>,
-    /// A zenoh config file (json5) as the base; uavca's settings go on top (see the README).
-    #[arg(long, value_name = "FILE")]
-    zenoh_config: Option<std::path::PathBuf>,
-    /// Seconds a silent link lives before the world counts as gone (zenoh's lease; default 2, at least 0.2).
-    #[arg(long, value_name = "SECONDS")]
-    lease: Option<f64>,
-    /// Bench only: echo the floor's probes instead of flying (`uavca-world bench`).
-    #[arg(long, hide = true)]
-    floor_echo: bool,
-    /// Bench only, with --floor-echo: echo inside Zenoh's callback (the tight floor).
-    #[arg(long, hide = true, requires = "floor_echo")]
-    floor_in_callback: bool,
-}
-
 fn main() -> ExitCode {
     // First: zenoh reads its thread layout once, and no other thread may exist yet.
     uavca_net::use_agent_runtime();
-    tracing_subscriber::fmt()
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| uavca_net::DEFAULT_LOG_FILTER.into()),
-        )
-        .with_writer(std::io::stderr)
-        .init();
-    let a = Args::parse();
+    uavca_net::init_logging();
+    // Interrupted (or its world died: the parent-death signal), an agent is gone
+    // within this, even if a publish waits on a link that will never answer.
+    uavca_net::exit_after_interrupt(std::time::Duration::from_millis(300));
+    let a = uavca_net::AgentArgs::parse();
     let (wait, idle) = match (flags::seconds("wait", a.wait), flags::seconds("idle", a.idle)) {
         (Ok(w), Ok(i)) => (w, i),
         (Err(e), _) | (_, Err(e)) => {

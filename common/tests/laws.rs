@@ -5,8 +5,9 @@
 //! so it can be reported; only what the law promises is asserted.
 
 use std::f64::consts::PI;
+use uavca_common::engine::flight::Flight;
 use uavca_common::engine::tick_loop::{FleetAbort, Transport};
-use uavca_common::engine::virtual_fleet::{fly_with, VirtualFleet};
+use uavca_common::engine::virtual_fleet::VirtualFleet;
 use uavca_common::engine::world_core::WorldCore;
 use uavca_common::model::feasibility::{max_recoverable_delay, min_start_distance, table};
 use uavca_common::model::modes::Mode;
@@ -125,7 +126,7 @@ struct Flown {
 
 fn fly(s: &Scenario) -> Flown {
     let mut fleet = Checked { inner: VirtualFleet::new(s).unwrap(), max_omega: 0.0, danger_decisions: 0 };
-    let core = fly_with(s, &mut fleet).unwrap();
+    let core = Flight::new(s).over(&mut fleet).unwrap();
     Flown { core, max_omega: fleet.max_omega, danger_decisions: fleet.danger_decisions }
 }
 

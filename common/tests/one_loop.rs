@@ -3,9 +3,10 @@
 //! about delays, strict about deadlines, and equal to lockstep where it must be.
 
 use std::collections::BTreeMap;
+use uavca_common::engine::flight::Flight;
 use uavca_common::engine::link::nanos;
 use uavca_common::engine::tick_loop::{FleetAbort, Transport};
-use uavca_common::engine::virtual_fleet::{fly_in_process, fly_with, VirtualFleet};
+use uavca_common::engine::virtual_fleet::VirtualFleet;
 use uavca_common::engine::world_core::WorldCore;
 use uavca_common::model::scenario::Override;
 use uavca_common::proto::drops::DropCounts;
@@ -123,7 +124,7 @@ fn faults_are_handled_the_same_way_under_both_clocks() {
     ] {
         let s = scenario("circle-8.toml", &sets);
         let mut fleet = Faulty::new(&s);
-        let core = fly_with(&s, &mut fleet).unwrap();
+        let core = Flight::new(&s).over(&mut fleet).unwrap();
         let c = core.commands();
         assert!(fleet.forged > 10 && fleet.swallowed_commands.len() > 5, "{sets:?}: the faults happened");
         // A state that disagrees with the truth is replaced and counted.
@@ -151,7 +152,7 @@ fn faults_are_handled_the_same_way_under_both_clocks() {
 fn virtual_realtime_holds_and_counts_a_command_that_misses_its_deadline() {
     // Agents take 1.5 ticks to answer: every command lands in the next tick.
     let s = scenario("paper-5.2.toml", &["sim.clock=\"realtime\"", "sim.turnaround=0.015", "sim.duration=1.0"]);
-    let core = fly_in_process(&s).unwrap();
+    let core = Flight::new(&s).in_process().unwrap();
     let c = core.commands();
     let vehicle_ticks = core.rows().iter().filter(|r| !s.is_intruder(r.id)).count() as u64;
     assert_eq!(c.missing, vehicle_ticks, "no command was in time");
@@ -165,7 +166,7 @@ fn virtual_realtime_holds_and_counts_a_command_that_misses_its_deadline() {
 
     // Half a tick of turnaround is in time.
     let s = scenario("paper-5.2.toml", &["sim.clock=\"realtime\"", "sim.turnaround=0.005"]);
-    let c = fly_in_process(&s).unwrap().commands().clone();
+    let c = Flight::new(&s).in_process().unwrap().commands().clone();
     assert_eq!((c.missing, c.late, c.states_missing), (0, 0, 0));
 }
 
@@ -178,7 +179,7 @@ fn virtual_realtime_delivers_after_exactly_the_injected_delay_plus_turnaround() 
             format!("sim.turnaround={turnaround}"),
         ];
         let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
-        let core = fly_in_process(&scenario("circle-8.toml", &sets)).unwrap();
+        let core = Flight::new(&scenario("circle-8.toml", &sets)).in_process().unwrap();
         let ages = &core.link().stats.ages;
         let expected = (nanos(delay) + nanos(turnaround)) as f64 / 1e9;
         assert!(ages.len() > 1000, "{delay} {turnaround}: {} deliveries", ages.len());
@@ -196,8 +197,8 @@ fn virtual_realtime_is_byte_identical_run_to_run() {
     let sets =
         ["sim.clock=\"realtime\"", "link.delay=0.013", "link.jitter=0.02", "link.loss=0.2", "sim.turnaround=0.002"];
     let s = scenario("circle-8.toml", &sets);
-    let a = fly_in_process(&s).unwrap();
-    let b = fly_in_process(&s).unwrap();
+    let a = Flight::new(&s).in_process().unwrap();
+    let b = Flight::new(&s).in_process().unwrap();
     assert!(a.link().stats.dropped > 0);
     assert!(outputs(&a) == outputs(&b));
 }
@@ -206,10 +207,10 @@ fn virtual_realtime_is_byte_identical_run_to_run() {
 fn virtual_realtime_equals_lockstep_at_whole_tick_delays() {
     for file in ["paper-5.1.toml", "paper-5.2.toml", "circle-8.toml"] {
         for link in [["link.delay=0.01", "link.loss=0.0"], ["link.delay=0.03", "link.loss=0.2"]] {
-            let lockstep = fly_in_process(&scenario(file, &link)).unwrap();
+            let lockstep = Flight::new(&scenario(file, &link)).in_process().unwrap();
             let mut sets = link.to_vec();
             sets.push("sim.clock=\"realtime\"");
-            let realtime = fly_in_process(&scenario(file, &sets)).unwrap();
+            let realtime = Flight::new(&scenario(file, &sets)).in_process().unwrap();
             assert!(trajectory_csv(lockstep.rows()) == trajectory_csv(realtime.rows()), "{file} {link:?}");
             assert!(metrics_csv(lockstep.samples()) == metrics_csv(realtime.samples()), "{file} {link:?}");
             assert_eq!(lockstep.link().stats.delivered, realtime.link().stats.delivered, "{file} {link:?}");
@@ -218,7 +219,7 @@ fn virtual_realtime_equals_lockstep_at_whole_tick_delays() {
     // At zero delay a realtime agent answers its truth before its neighbours'
     // states of the same tick exist, so it hears them one tick later than
     // lockstep's two phases let it: the flights differ (docs/MODEL.md §7).
-    let lockstep = fly_in_process(&scenario("circle-8.toml", &[])).unwrap();
-    let realtime = fly_in_process(&scenario("circle-8.toml", &["sim.clock=\"realtime\""])).unwrap();
+    let lockstep = Flight::new(&scenario("circle-8.toml", &[])).in_process().unwrap();
+    let realtime = Flight::new(&scenario("circle-8.toml", &["sim.clock=\"realtime\""])).in_process().unwrap();
     assert!(trajectory_csv(lockstep.rows()) != trajectory_csv(realtime.rows()));
 }

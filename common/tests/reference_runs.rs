@@ -1,6 +1,7 @@
 //! The reference simulator on the shipped scenarios: the paper's results, determinism.
 
 use std::path::PathBuf;
+use uavca_common::engine::flight::Flight;
 use uavca_common::engine::world_core::WorldCore;
 use uavca_common::model::scenario::Override;
 use uavca_common::record::rows::trajectory_csv;
@@ -14,7 +15,7 @@ fn scenario(name: &str, overrides: &[&str]) -> Scenario {
 }
 
 fn fly(s: &Scenario) -> WorldCore {
-    uavca_common::engine::virtual_fleet::fly_in_process(s).unwrap()
+    Flight::new(s).in_process().unwrap()
 }
 
 #[test]

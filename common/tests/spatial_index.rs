@@ -2,7 +2,7 @@
 //! metrics, events, link counts and summary, bit for bit, on every shipped
 //! scenario and on seeded ones with vehicles exactly at `R_d` and on cell corners.
 
-use uavca_common::engine::virtual_fleet::fly_in_process_searching;
+use uavca_common::engine::flight::Flight;
 use uavca_common::engine::world_core::WorldCore;
 use uavca_common::model::scenario::Override;
 use uavca_common::model::scenario::{random_crossings, RandomSpec};
@@ -23,8 +23,8 @@ fn outputs(core: &WorldCore) -> [String; 4] {
 
 /// Flies `s` both ways and asserts the outputs equal; returns the grid's run.
 fn same_both_ways(s: &Scenario, what: &str) -> WorldCore {
-    let grid = fly_in_process_searching(s, PairSearch::Grid).unwrap();
-    let oracle = fly_in_process_searching(s, PairSearch::AllPairs).unwrap();
+    let grid = Flight::new(s).searching(PairSearch::Grid).in_process().unwrap();
+    let oracle = Flight::new(s).searching(PairSearch::AllPairs).in_process().unwrap();
     let names = ["trajectory", "metrics", "events", "summary"];
     for ((a, b), name) in outputs(&grid).iter().zip(outputs(&oracle).iter()).zip(names) {
         assert!(a == b, "{what}: {name} differs between the grid and all pairs");

@@ -98,6 +98,8 @@ fn base(options: &SessionOptions) -> Result<Config> {
 /// endpoints given; the lease decides how soon a silent peer is gone.
 fn common(c: &mut Config, options: &SessionOptions) -> Result<()> {
     insert(c, "scouting/multicast/enabled", "false")?;
+    // No plugin (a REST server, say) opens a port of its own.
+    insert(c, "plugins_loading/enabled", "false")?;
     insert(c, "scouting/gossip/enabled", "false")?;
     let lease = options.lease.unwrap_or(DEFAULT_LEASE);
     insert(c, "transport/link/tx/lease", &lease.as_millis().to_string())?;
@@ -125,10 +127,14 @@ pub fn client_config(endpoint: &str, options: &SessionOptions) -> Result<Config>
     insert(&mut c, "connect/endpoints", &format!("[{}]", quoted(endpoint)))?;
     insert(&mut c, "connect/timeout_ms", "-1")?;
     insert(&mut c, "connect/retry", "{ period_init_ms: 50, period_max_ms: 500, period_increase_factor: 2 }")?;
+    // A client never listens, whatever the user's config asks (the listen guard
+    // of `--listen` must not be bypassed through `--zenoh-config`).
+    insert(&mut c, "listen/endpoints", "[]")?;
     common(&mut c, options)?;
     if let Some(files) = &options.tls {
         tls(&mut c, files, false)?;
     }
+    listens_only_on(&c, &[])?;
     Ok(c)
 }
 
@@ -148,12 +154,43 @@ pub fn router_config(endpoint: &str, options: &SessionOptions) -> Result<Config>
     if let Some(acl) = &options.access_control {
         insert(&mut c, "access_control", acl)?;
     }
+    listens_only_on(&c, &[endpoint])?;
     Ok(c)
+}
+
+/// The endpoints the session of config `c` listens on, as its effective
+/// config says (after the user's base config and uavca's settings).
+pub fn listen_endpoints(c: &Config) -> Vec<String> {
+    let json = c.get_json("listen/endpoints").unwrap_or_default();
+    json.trim_matches(|ch| ch == '[' || ch == ']')
+        .split(',')
+        .map(|e| e.trim().trim_matches('"').to_string())
+        .filter(|e| !e.is_empty())
+        .collect()
+}
+
+/// The listen guard on the effective config: the session listens on exactly
+/// `allowed` (the endpoint `--listen` checked, or none for a client).
+fn listens_only_on(c: &Config, allowed: &[&str]) -> Result<()> {
+    let listens = listen_endpoints(c);
+    if listens.iter().map(String::as_str).eq(allowed.iter().copied()) {
+        Ok(())
+    } else {
+        Err(NetError::Config {
+            key: "listen/endpoints".into(),
+            value: format!("{listens:?}"),
+            reason: format!("expected exactly {allowed:?}, what the listen guard checked"),
+        })
+    }
 }
 
 /// Does `endpoint` (`tcp/HOST:PORT`, `tls/HOST:PORT`) only listen on or
 /// reach this machine? `127.0.0.0/8`, `::1` and `localhost`; not `0.0.0.0`.
 pub fn is_loopback(endpoint: &str) -> bool {
+    // A unix socket is reached only on this machine, through its folder's permissions.
+    if endpoint.starts_with("unixsock-stream/") {
+        return true;
+    }
     let address = endpoint.split_once('/').map_or(endpoint, |(_, rest)| rest);
     let address = address.split('#').next().unwrap_or(address);
     let host = match address.rsplit_once(':') {
@@ -169,7 +206,13 @@ mod tests {
 
     #[test]
     fn loopback_endpoints_are_told_apart_from_network_ones() {
-        for ep in ["tcp/127.0.0.1:7447", "tls/localhost:7447", "tcp/[::1]:7447", "tcp/127.1.2.3:1"] {
+        for ep in [
+            "tcp/127.0.0.1:7447",
+            "tls/localhost:7447",
+            "tcp/[::1]:7447",
+            "tcp/127.1.2.3:1",
+            "unixsock-stream//tmp/x/world.sock",
+        ] {
             assert!(is_loopback(ep), "{ep}");
         }
         for ep in ["tcp/0.0.0.0:7447", "tcp/[::]:7447", "tls/10.0.0.1:7447", "tcp/example.org:7447"] {
@@ -194,6 +237,17 @@ mod tests {
         assert_eq!(json("mode"), "\"client\"");
         assert_eq!(json("scouting/multicast/enabled"), "false");
         let bad = SessionOptions { base: Some(dir.join("missing.json5")), ..Default::default() };
+        let listening = dir.join("listening.json5");
+        std::fs::write(
+            &listening,
+            r#"{ listen: { endpoints: { client: ["tcp/0.0.0.0:0"], peer: ["tcp/0.0.0.0:0"], router: ["tcp/0.0.0.0:7448", "tcp/[::]:7449"] } } }"#,
+        )
+        .unwrap();
+        let open = SessionOptions { base: Some(listening), ..Default::default() };
+        assert_eq!(listen_endpoints(&client_config("tcp/127.0.0.1:7447", &open).unwrap()), Vec::<String>::new());
+        let router = router_config("tcp/127.0.0.1:7447", &open).unwrap();
+        assert_eq!(listen_endpoints(&router), vec!["tcp/127.0.0.1:7447"], "only what --listen checked");
+        assert_eq!(router.get_json("plugins_loading/enabled").unwrap(), "false");
         assert!(matches!(client_config("tcp/127.0.0.1:1", &bad), Err(NetError::ConfigFile { .. })));
     }
 }

@@ -52,16 +52,16 @@ pub enum NetError {
 
 pub type Result<T> = std::result::Result<T, NetError>;
 
+mod agent_args;
 mod config;
 mod inflow;
-pub use config::{client_config, is_loopback, router_config, SessionOptions, TlsFiles, Who, DEFAULT_LEASE};
+mod logging;
+pub use agent_args::AgentArgs;
+pub use config::{
+    client_config, is_loopback, listen_endpoints, router_config, SessionOptions, TlsFiles, Who, DEFAULT_LEASE,
+};
 pub use inflow::{inflow, Inflow, Outflow, Refused, MAX_PAYLOAD, QUEUE_BYTES};
-
-/// The log filter of both binaries when `RUST_LOG` is not set: warnings,
-/// except zenoh's per-query timeout notices, which a swarm of agents asking
-/// for the manifest at once on a loaded machine produces by the hundred while
-/// every agent simply asks again.
-pub const DEFAULT_LOG_FILTER: &str = "warn,zenoh::net::routing::dispatcher::queries=error";
+pub use logging::{init_logging, DEFAULT_LOG_FILTER};
 
 /// Zenoh's thread layout for an agent (its `ZENOH_RUNTIME`): every zenoh
 /// runtime handed over to one pool of two threads. By default zenoh reads a
@@ -187,6 +187,15 @@ pub fn forward_liveliness(session: &Session, key: &str, tx: &Inflow) -> Result<z
 
 static INTERRUPT_TARGETS: std::sync::Mutex<Vec<Inflow>> = std::sync::Mutex::new(Vec::new());
 static INTERRUPT_HANDLER: std::sync::OnceLock<std::result::Result<(), String>> = std::sync::OnceLock::new();
+static EXIT_AFTER_INTERRUPT: std::sync::OnceLock<Duration> = std::sync::OnceLock::new();
+
+/// After SIGINT/SIGTERM, let the loops this long to end on their own, then
+/// end the process. For an agent: its world died (the parent-death signal) and
+/// a publish may be waiting on a link that will never answer (set it once,
+/// before [`interrupt_into`]; the world, which writes its run folder first, does not).
+pub fn exit_after_interrupt(grace: Duration) {
+    let _ = EXIT_AFTER_INTERRUPT.set(grace);
+}
 
 /// Routes SIGINT/SIGTERM into a loop's channel, so every wait ends on it.
 /// The process-wide handler is installed once; each call adds a channel.
@@ -203,6 +212,12 @@ pub fn interrupt_into(tx: &Inflow) -> Result<()> {
                     for t in targets.iter() {
                         t.control(Inbound::Interrupted);
                     }
+                }
+                // This handler runs on ctrlc's own thread: waiting here holds up nothing else.
+                if let Some(grace) = EXIT_AFTER_INTERRUPT.get() {
+                    std::thread::sleep(*grace);
+                    eprintln!("interrupted: leaving without waiting for the network");
+                    std::process::exit(130);
                 }
             })
             .map_err(|e| e.to_string())

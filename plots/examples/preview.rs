@@ -4,7 +4,7 @@
 //! `cargo run -p uavca-plots --example preview -- [OUT] [SCENARIO.toml ...]`
 
 use std::path::PathBuf;
-use uavca_common::engine::virtual_fleet::fly_in_process;
+use uavca_common::engine::flight::Flight;
 use uavca_common::Scenario;
 use uavca_plots::{line_chart, plot_run, Series};
 
@@ -18,7 +18,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     for f in &files {
         let (s, _) = Scenario::parse(&std::fs::read_to_string(f)?, &[])?;
-        let core = fly_in_process(&s)?;
+        let core = Flight::new(&s).in_process()?;
         let policy = s.params.policy.as_str();
         for p in plot_run(&out.join(&s.name), &s, core.rows(), core.samples(), 1, policy)? {
             println!("{}", p.display());

@@ -1,7 +1,7 @@
 //! The plots of real runs of the reference simulator, checked as files.
 
 use std::path::{Path, PathBuf};
-use uavca_common::engine::virtual_fleet::fly_in_process;
+use uavca_common::engine::flight::Flight;
 use uavca_common::record::metrics::Sample;
 use uavca_common::record::rows::TrajectoryRow;
 use uavca_common::Scenario;
@@ -11,7 +11,7 @@ fn run(name: &str) -> (Scenario, Vec<TrajectoryRow>, Vec<Sample>) {
     let path = format!("{}/../scenarios/{name}.toml", env!("CARGO_MANIFEST_DIR"));
     let text = std::fs::read_to_string(&path).unwrap();
     let (s, _) = Scenario::parse(&text, &[]).unwrap();
-    let core = fly_in_process(&s).unwrap();
+    let core = Flight::new(&s).in_process().unwrap();
     (s, core.rows().to_vec(), core.samples().to_vec())
 }
 

@@ -272,6 +272,12 @@ pub enum Command {
         /// Another name the world's host is reached by (DNS name or IP address); repeat for several.
         #[arg(long = "host", value_name = "NAME")]
         hosts: Vec<String>,
+        /// Days the new certificates are valid (there is no revocation: keep it short).
+        #[arg(long, default_value_t = crate::runtime::certs::DEFAULT_DAYS)]
+        days: u32,
+        /// Sign new agents with the CA already in --out (ca.pem and ca.key), so a fleet can grow.
+        #[arg(long)]
+        reuse_ca: bool,
     },
     /// Write a generated scenario file.
     Gen {

@@ -32,6 +32,8 @@ fn fly_distributed(
         None => Keys::sanitize(&scenario.name),
     };
     let scheme = if security.tls.is_some() { "tls" } else { "tcp" };
+    // Lives as long as the run: removed with its folder when the run ends.
+    let mut private_socket = None;
     let attach = match (&net.listen, &net.connect) {
         (_, Some(c)) => runtime::net_world::Attach::Connect(c.clone()),
         (Some(l), None) => {
@@ -41,7 +43,15 @@ fn fly_distributed(
         (None, None) if spawn.is_none() => {
             bail!("serve needs --listen ENDPOINT (e.g. tls/0.0.0.0:7447 with --tls DIR) or --connect ENDPOINT")
         }
-        (None, None) => runtime::net_world::Attach::Listen(runtime::net_world::free_loopback_endpoint(scheme)?),
+        // Secured: TLS on a free loopback port, with the run's own certificates.
+        (None, None) if security.tls.is_some() => {
+            runtime::net_world::Attach::Listen(runtime::net_world::free_loopback_endpoint(scheme)?)
+        }
+        // Otherwise a unix socket only this user can reach (plain loopback TCP only when asked with --listen).
+        (None, None) => {
+            let s = private_socket.insert(runtime::private::PrivateSocket::new()?);
+            runtime::net_world::Attach::Listen(s.endpoint())
+        }
     };
     let setup = runtime::distributed::RunSetup {
         run,
@@ -52,7 +62,13 @@ fn fly_distributed(
         mcap: args.mcap.clone(),
         security,
     };
-    let dir = run_folder::output::run_dir(args.out.as_deref(), &scenario.name, Engine::Run, args.force)?;
+    let dir = run_folder::output::run_dir(
+        args.out.as_deref(),
+        &scenario.name,
+        Engine::Run,
+        args.force,
+        args.mcap.as_deref(),
+    )?;
     let out = runtime::distributed::fly_distributed(&scenario, &dir, setup)?;
     print!("{}", lab::table::render(&out.summary));
     println!("run folder: {}", out.dir.display());
@@ -96,18 +112,19 @@ fn run_router(
 /// Runs one command of the CLI.
 pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        Command::Sim(args) => {
-            let scenario = fly::scenario_file::load(&args.scenario, &args.overrides)?;
-            uavca_common::engine::virtual_fleet::check_flyable(&scenario)?;
-            let dir = run_folder::output::run_dir(args.out.as_deref(), &scenario.name, Engine::Sim, args.force)?;
-            let out = fly::sim::simulate(&scenario, &dir, args.mcap.as_deref())?;
-            print!("{}", lab::table::render(&out.summary));
-            println!("run folder: {}", out.dir.display());
-            Ok(())
-        }
+        Command::Sim(args) => sim(&args),
         Command::Gen { kind } => lab::gen::generate(&kind),
-        Command::Certs { out, ids, hosts } => {
-            runtime::certs::write_certs(&out, &ids.0, &hosts)?;
+        Command::Certs { out, ids, hosts, days, reuse_ca } => {
+            if days == 0 {
+                bail!("certs --days 0: expected at least 1");
+            }
+            runtime::certs::write_certs(&runtime::certs::CertSpec {
+                out: &out,
+                ids: &ids.0,
+                hosts: &hosts,
+                days,
+                reuse_ca,
+            })?;
             println!("certificates for the world and vehicle(s) {:?} in {}", ids.0, out.display());
             Ok(())
         }
@@ -123,12 +140,44 @@ pub fn run(cli: Cli) -> Result<()> {
             println!("{}", runtime::acl::zenohd_config(&s, run.as_deref(), &tls, &listen)?);
             Ok(())
         }
+        Command::Router { listen, seconds, security, scenario, run } => {
+            run_router(&listen, seconds, &security, scenario.as_deref(), run.as_deref())
+        }
+        lab => run_lab(lab),
+    }
+}
+
+/// `sim`: the in-process reference, its run folder written as it flies.
+fn sim(args: &ScenarioArgs) -> Result<()> {
+    let scenario = fly::scenario_file::load(&args.scenario, &args.overrides)?;
+    uavca_common::engine::virtual_fleet::check_flyable(&scenario)?;
+    let dir = run_folder::output::run_dir(
+        args.out.as_deref(),
+        &scenario.name,
+        Engine::Sim,
+        args.force,
+        args.mcap.as_deref(),
+    )?;
+    let out = fly::sim::simulate(&scenario, &dir, args.mcap.as_deref())?;
+    print!("{}", lab::table::render(&out.summary));
+    println!("run folder: {}", out.dir.display());
+    Ok(())
+}
+
+/// The worker threads of a command that flies many runs: `--jobs`, else one per core.
+fn jobs_or_cores(jobs: Option<usize>) -> usize {
+    jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+}
+
+/// The lab's commands: they fly many runs, measure, or write documents.
+fn run_lab(command: Command) -> Result<()> {
+    match command {
         Command::Sweep { scenario, vary, overrides, seeds, start_jitter, engine, jobs, out, metric, shard } => {
             if !lab::sweep::grid::HEADLINE.contains(&metric.as_str()) {
                 bail!("--metric {metric}: expected one of {}", lab::sweep::grid::HEADLINE.join(", "));
             }
             let start_jitter = uavca_common::flags::metres("start-jitter", start_jitter)?;
-            let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+            let jobs = jobs_or_cores(jobs);
             let spec = lab::sweep::grid::SweepSpec {
                 scenario,
                 overrides,
@@ -156,8 +205,7 @@ pub fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
         Command::BenchPolicies { quick, out, repo, jobs } => {
-            let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-            let b = lab::bench_policies::suite::bench(&repo, &out, quick, jobs)?;
+            let b = lab::bench_policies::suite::bench(&repo, &out, quick, jobs_or_cores(jobs))?;
             println!("{}", b.table);
             println!("runs: {}", b.csv.display());
             Ok(())
@@ -168,9 +216,20 @@ pub fn run(cli: Cli) -> Result<()> {
             println!("rebuilt {}", dir.join("summary.json").display());
             Ok(())
         }
+        other => run_measure(other),
+    }
+}
+
+/// The lab's measurements: `bench-sim`, `bench`, and `report`, which measures every figure it writes.
+fn run_measure(command: Command) -> Result<()> {
+    match command {
         Command::BenchSim { n, ticks, seed, all_pairs_up_to, repeats } => {
             if ticks == 0 || n.contains(&0) || repeats == 0 {
                 bail!("bench-sim: --ticks {ticks}, --n {n:?} and --repeats {repeats}: expected positive numbers");
+            }
+            let limit = uavca_common::model::scenario::MAX_VEHICLE_TICKS;
+            if let Some(&big) = n.iter().find(|&&v| u64::from(v).saturating_mul(ticks) > limit) {
+                bail!("bench-sim: --n {big} × --ticks {ticks}: expected at most {limit:e} vehicle-ticks a size");
             }
             let spec = lab::bench_sim::SimSpeedSpec { sizes: n, ticks, seed, all_pairs_up_to, repeats };
             print!("{}", lab::bench_sim::sim_speed(&spec)?);
@@ -189,8 +248,6 @@ pub fn run(cli: Cli) -> Result<()> {
             println!("wrote {}", path.display());
             Ok(())
         }
-        Command::Router { listen, seconds, security, scenario, run } => {
-            run_router(&listen, seconds, &security, scenario.as_deref(), run.as_deref())
-        }
+        other => unreachable!("`run` and `run_lab` dispatch every other command: {other:?}"),
     }
 }

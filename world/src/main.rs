@@ -4,14 +4,16 @@ use clap::Parser;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    tracing_subscriber::fmt()
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| uavca_net::DEFAULT_LOG_FILTER.into()),
-        )
-        .with_writer(std::io::stderr)
-        .init();
-    let cli = uavca_world::cli::Cli::parse();
+    uavca_net::init_logging();
+    let cli = match uavca_world::cli::Cli::try_parse() {
+        Ok(cli) => cli,
+        // A bad value (`--set nonsense`, `--policy warp`) is one line, as every other refusal.
+        Err(e) if e.kind() == clap::error::ErrorKind::ValueValidation => {
+            eprintln!("{}", e.to_string().lines().next().unwrap_or_default());
+            return ExitCode::from(2);
+        }
+        Err(e) => e.exit(),
+    };
     match uavca_world::run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

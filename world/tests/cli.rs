@@ -63,6 +63,9 @@ fn bad_input_is_refused_with_one_clear_line() {
         (vec!["--set", "sim.dt=0"], "sim.dt"),
         (vec!["--set", "params.policy=warp"], "params.policy"),
         (vec!["--set", "nonsense"], "KEY=VALUE"),
+        // Unbounded work from one value is refused before anything starts.
+        (vec!["--set", "sim.dt=1e-300"], "at most 1e7 ticks a run"),
+        (vec!["--set", "sim.duration=1e9"], "at most 1e7 ticks a run"),
     ] {
         let o = sim(&repo("scenarios/paper-5.2.toml"), &out, &args);
         assert!(!o.status.success());
@@ -74,6 +77,51 @@ fn bad_input_is_refused_with_one_clear_line() {
     let o = sim(Path::new("/nonexistent/x.toml"), &out, &[]);
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("/nonexistent/x.toml"));
+}
+
+#[test]
+fn work_beyond_its_bounds_is_refused_before_it_starts() {
+    let dir = tmp("bounds");
+    std::fs::create_dir_all(&dir).unwrap();
+    let refused = |args: &[&std::ffi::OsStr], says: &str| {
+        let o = world().args(args).run();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && err.contains(says), "{args:?}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+    };
+    let os = |s: &'static str| std::ffi::OsStr::new(s);
+    // A device and a FIFO are not read (one would never end, the other never begin).
+    let fifo = dir.join("fifo.toml");
+    let made = Command::new("mkfifo").arg(&fifo).status().is_ok_and(|s| s.success());
+    assert!(made, "mkfifo");
+    for path in [std::ffi::OsStr::new("/dev/zero"), fifo.as_os_str()] {
+        refused(&[os("sim"), path], "not a regular file");
+    }
+    let big = dir.join("big.toml");
+    std::fs::write(&big, vec![b'#'; 17 << 20]).unwrap();
+    refused(&[os("sim"), big.as_os_str()], "expected at most 16777216");
+    // A fleet and a duration whose product is beyond the bound, however generated.
+    let fleet = dir.join("fleet.toml");
+    let o = world()
+        .args(["gen", "random", "-n", "20000", "--size", "4000", "--duration", "600", "--out"])
+        .arg(&fleet)
+        .run();
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("vehicle-ticks"));
+    refused(
+        &[
+            os("sweep"),
+            repo("scenarios/head-on.toml").as_os_str(),
+            os("--vary"),
+            os("params.r_safe=0.5,1"),
+            os("--seeds"),
+            os("1000000000000000000"),
+            os("--out"),
+            dir.join("sw").as_os_str(),
+        ],
+        "at most 1000000 a sweep",
+    );
+    assert!(!dir.join("sw").exists(), "a refused sweep makes no folder");
+    refused(&[os("bench-sim"), os("--n"), os("4294967295")], "vehicle-ticks a size");
 }
 
 #[test]
@@ -329,4 +377,28 @@ fn huge_or_nonsense_durations_are_refused_naming_the_flag() {
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(err.contains(flag) && err.trim().lines().count() == 1, "{args:?}: {err}");
     }
+}
+
+#[test]
+fn an_mcap_path_is_checked_before_the_run_folder_is_made() {
+    let dir = tmp("mcap-paths");
+    std::fs::create_dir_all(&dir).unwrap();
+    let scenario = repo("scenarios/head-on.toml");
+    let fly = |out: &str, mcap: &Path, extra: &[&str]| {
+        world().arg("sim").arg(&scenario).arg("--out").arg(dir.join(out)).arg("--mcap").arg(mcap).args(extra).run()
+    };
+    let o = fly("a", Path::new("/nonexistent/x.mcap"), &[]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("/nonexistent") && err.contains("does not exist"), "{err}");
+    assert!(!dir.join("a").exists(), "no run folder is made for a run that cannot write its log");
+    let log = dir.join("log.mcap");
+    std::fs::write(&log, "someone's file").unwrap();
+    let o = fly("b", &log, &[]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("the file exists") && err.contains("--force"), "{err}");
+    assert_eq!(std::fs::read(&log).unwrap(), b"someone's file", "an existing file is never replaced unasked");
+    assert!(!dir.join("b").exists());
+    let o = fly("c", &log, &["--force"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(std::fs::read(&log).unwrap().ends_with(b"\x89MCAP0\r\n"), "--force replaces it with the run's log");
 }

@@ -5,7 +5,8 @@
 use std::path::PathBuf;
 use uavca_common::model::params::PolicyName;
 use uavca_common::score::classify::{classify, Recoverable};
-use uavca_world::lab::bench_policies::suite::{fly, suite};
+use uavca_world::lab::bench_policies::cases::{suite, Case};
+use uavca_world::lab::bench_policies::runs::fly;
 
 fn totals(policy: PolicyName, compensate: bool) -> (u32, u32) {
     let repo = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
@@ -13,9 +14,7 @@ fn totals(policy: PolicyName, compensate: bool) -> (u32, u32) {
     let mut los = 0;
     let mut collisions = 0;
     // The cases a law can answer for: recoverable from detection (not the head-on started inside the limit).
-    let recoverable = |c: &&uavca_world::lab::bench_policies::suite::Case| {
-        classify(&c.scenario).unwrap() == Recoverable::FromDetection
-    };
+    let recoverable = |c: &&Case| classify(&c.scenario).unwrap() == Recoverable::FromDetection;
     for c in cases.iter().filter(|c| c.group == "head-on" || c.group == "crossing").filter(recoverable) {
         let s = fly(c, policy, 0.05, compensate).unwrap().summary;
         los += s.los_events;

@@ -4,6 +4,7 @@
 
 pub mod agent_core;
 pub mod by_id;
+pub mod flight;
 pub mod link;
 pub mod pilot;
 pub mod tick_loop;

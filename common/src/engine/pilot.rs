@@ -51,6 +51,12 @@ struct Airspace {
     intruders: BTreeSet<u32>,
 }
 
+/// Is a state stamped at `t` still fresh at `now`? Neighbours not heard
+/// from for `stale_after` are forgotten (docs/MODEL.md §5).
+fn fresh(now: f64, t: f64, stale_after: f64) -> bool {
+    now - t <= stale_after + 1e-9
+}
+
 /// One vehicle's avoidance brain.
 pub struct Pilot {
     id: u32,
@@ -193,58 +199,82 @@ impl Pilot {
     pub fn on_picture(&mut self, states: &[StateReport]) -> Option<CommandReply> {
         self.roster.clear();
         let own = self.own?;
-        // Forget neighbours not heard from for `stale_after` (docs/MODEL.md §5).
-        let stale_after = self.airspace.params.stale_after;
-        let fresh = |s: &StateReport| own.t - s.t <= stale_after + 1e-9;
         for s in states {
-            // Our own echo: nothing to learn. A state from beyond the next tick,
-            // or stamped with another time than its tick's (it would never go
-            // stale): dropped and counted. One tick ahead is normal in
-            // realtime, where a neighbour's state can beat our own truth.
-            if s.id == self.id {
-                continue;
+            self.hear(s, &own);
+        }
+        self.forget_stale(&own);
+        let neighbours = self.neighbours(&own);
+        let situation = Situation {
+            id: self.id,
+            own: own.kin,
+            target: self.route[(own.waypoint as usize).min(self.route.len() - 1)],
+            neighbours: &neighbours,
+            obstacles: &self.airspace.obstacles,
+            params: &self.airspace.params,
+        };
+        let decision = self.policy.decide(&situation, &mut self.memory);
+        self.mode = decision.mode;
+        Some(CommandReply { tick: own.tick, id: self.id, decision })
+    }
+
+    /// Adopts one delivered state if it is a neighbour's, plausible and newer
+    /// than what we heard from it, noting a neighbour heard for the first time or again.
+    fn hear(&mut self, s: &StateReport, own: &Truth) {
+        // Our own echo: nothing to learn. A state from beyond the next tick,
+        // or stamped with another time than its tick's (it would never go
+        // stale): dropped and counted. One tick ahead is normal in
+        // realtime, where a neighbour's state can beat our own truth.
+        if s.id == self.id {
+            return;
+        }
+        if s.tick > own.tick + 1 {
+            self.drops.count(DropReason::FutureTick);
+            return;
+        }
+        if s.t != self.time_of(s.tick) {
+            self.drops.count(DropReason::InconsistentTime);
+            return;
+        }
+        // Too old to use (a backlog after a partition): it would be
+        // forgotten below before anyone used it, so it is never adopted.
+        if !fresh(own.t, s.t, self.airspace.params.stale_after) {
+            return;
+        }
+        match self.heard.get(&s.id) {
+            Some(old) if old.tick >= s.tick => {}
+            Some(_) => {
+                self.heard.insert(s.id, *s);
             }
-            if s.tick > own.tick + 1 {
-                self.drops.count(DropReason::FutureTick);
-                continue;
-            }
-            if s.t != self.time_of(s.tick) {
-                self.drops.count(DropReason::InconsistentTime);
-                continue;
-            }
-            // Too old to use (a backlog after a partition): it would be
-            // forgotten below before anyone used it, so it is never adopted.
-            if !fresh(s) {
-                continue;
-            }
-            match self.heard.get(&s.id) {
-                Some(old) if old.tick >= s.tick => {}
-                Some(_) => {
-                    self.heard.insert(s.id, *s);
-                }
-                None => {
-                    self.heard.insert(s.id, *s);
-                    let id = s.id;
-                    self.roster.push(if self.known.insert(id) {
-                        RosterChange::Heard { id }
-                    } else {
-                        RosterChange::HeardAgain { id, at: own.t }
-                    });
-                }
+            None => {
+                self.heard.insert(s.id, *s);
+                let id = s.id;
+                self.roster.push(if self.known.insert(id) {
+                    RosterChange::Heard { id }
+                } else {
+                    RosterChange::HeardAgain { id, at: own.t }
+                });
             }
         }
-        let p = &self.airspace.params;
+    }
+
+    /// Forgets the neighbours gone stale, noting each.
+    fn forget_stale(&mut self, own: &Truth) {
+        let stale_after = self.airspace.params.stale_after;
         let roster = &mut self.roster;
         self.heard.retain(|&id, s| {
-            let keep = fresh(s);
+            let keep = fresh(own.t, s.t, stale_after);
             if !keep {
-                let silent = own.t - s.t;
-                roster.push(RosterChange::Forgotten { id, silent, at: own.t });
+                roster.push(RosterChange::Forgotten { id, silent: own.t - s.t, at: own.t });
             }
             keep
         });
-        let neighbours: Vec<Neighbour> = self
-            .heard
+    }
+
+    /// The neighbours within `R_d` as the policy sees them (extrapolated to
+    /// now when `params.compensate` is set).
+    fn neighbours(&self, own: &Truth) -> Vec<Neighbour> {
+        let p = &self.airspace.params;
+        self.heard
             .values()
             .map(|s| Neighbour {
                 id: s.id,
@@ -255,18 +285,6 @@ impl Pilot {
                 age: (own.t - s.t).max(0.0),
             })
             .filter(|n| (n.kin.position() - own.kin.position()).norm() < p.r_detect)
-            .collect();
-        let obstacles: &[Obstacle] = &self.airspace.obstacles;
-        let situation = Situation {
-            id: self.id,
-            own: own.kin,
-            target: self.route[(own.waypoint as usize).min(self.route.len() - 1)],
-            neighbours: &neighbours,
-            obstacles,
-            params: p,
-        };
-        let decision = self.policy.decide(&situation, &mut self.memory);
-        self.mode = decision.mode;
-        Some(CommandReply { tick: own.tick, id: self.id, decision })
+            .collect()
     }
 }

@@ -18,18 +18,37 @@ use crate::record::events::EventKind;
 use std::cmp::Ordering;
 use std::collections::{BTreeMap, BTreeSet};
 
+/// What made a transport or a sink give up, kept whole: the error and its causes.
+pub type Cause = std::sync::Arc<dyn std::error::Error + Send + Sync>;
+
 /// The transport gave up (interrupted, or it could not send): the run stops.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[derive(Debug, Clone, thiserror::Error)]
 pub enum FleetAbort {
     #[error("interrupted")]
     Interrupted,
-    #[error("publishing {what}: {reason}")]
-    Publish { what: String, reason: String },
+    /// The transport could not send a tick's messages.
+    #[error("{}", Chain(&**.0))]
+    Transport(Cause),
     #[error("{0}")]
     Unsupported(&'static str),
     /// The records of a tick could not be kept (e.g. the disk is full).
-    #[error("{0}")]
-    Record(String),
+    #[error("{}", Chain(&**.0))]
+    Record(Cause),
+}
+
+/// An error and each of its causes, joined by `: ` (as `anyhow` prints `{:#}`).
+struct Chain<'a>(&'a (dyn std::error::Error + 'static));
+
+impl std::fmt::Display for Chain<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}", self.0)?;
+        let mut cause = self.0.source();
+        while let Some(c) = cause {
+            write!(f, ": {c}")?;
+            cause = c.source();
+        }
+        Ok(())
+    }
 }
 
 /// Sees the world after each tick closes: the run folder takes the tick's

@@ -9,10 +9,8 @@
 use crate::engine::agent_core::{AgentAction, AgentCore};
 use crate::engine::link::nanos;
 use crate::engine::pilot::PilotError;
-use crate::engine::tick_loop::{run_ticks, run_ticks_into, FleetAbort, Pace, TickSink, Transport};
-use crate::engine::world_core::WorldCore;
+use crate::engine::tick_loop::{FleetAbort, Transport};
 use crate::model::scenario::{LinkMode, Scenario};
-use crate::model::spatial::PairSearch;
 use crate::proto::drops::DropCounts;
 use crate::proto::to_world::{FromAgent, StateReport};
 use crate::proto::wire::{from_agent, Message};
@@ -97,12 +95,8 @@ impl Transport for VirtualFleet {
     }
 }
 
-/// Lockstep's phase timeout in process: answers come at once, or after the
-/// turnaround; this only bounds a phase whose agent has nothing to say.
-const IN_PROCESS_TIMEOUT_NS: u64 = 10_000_000_000;
-
 /// Why the in-process simulator cannot fly a scenario.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[derive(Debug, Clone, thiserror::Error)]
 pub enum InProcessError {
     #[error(transparent)]
     Pilot(#[from] PilotError),
@@ -120,57 +114,4 @@ pub fn check_flyable(scenario: &Scenario) -> Result<(), InProcessError> {
         LinkMode::Direct => Err(InProcessError::DirectLink),
         LinkMode::Relay => Ok(()),
     }
-}
-
-/// Flies a scenario in process under its own clock: the reference simulator, start to end.
-pub fn fly_in_process(scenario: &Scenario) -> Result<WorldCore, InProcessError> {
-    fly_in_process_searching(scenario, PairSearch::default())
-}
-
-/// Flies a scenario in process, its pairs found with `search` (the grid, or
-/// every pair: the oracle the grid is tested and measured against).
-pub fn fly_in_process_searching(scenario: &Scenario, search: PairSearch) -> Result<WorldCore, InProcessError> {
-    check_flyable(scenario)?;
-    let mut fleet = VirtualFleet::new(scenario)?;
-    fly_searching(scenario, &mut fleet, search)
-}
-
-/// Flies a scenario in process, handing the world to `sink` after every tick
-/// (the run folder streams the records). The world comes back beside the
-/// flight's outcome: on an abort it holds what was flown until then.
-pub fn fly_in_process_into(
-    scenario: &Scenario,
-    sink: &mut dyn TickSink,
-) -> Result<(WorldCore, Result<(), FleetAbort>), InProcessError> {
-    fly_in_process_searching_into(scenario, PairSearch::default(), sink)
-}
-
-/// [`fly_in_process_into`] with the pairs found by `search` (the bench flies both).
-pub fn fly_in_process_searching_into(
-    scenario: &Scenario,
-    search: PairSearch,
-    sink: &mut dyn TickSink,
-) -> Result<(WorldCore, Result<(), FleetAbort>), InProcessError> {
-    check_flyable(scenario)?;
-    let mut fleet = VirtualFleet::new(scenario)?;
-    let pace = Pace::of(scenario, IN_PROCESS_TIMEOUT_NS);
-    let mut core = WorldCore::searching(scenario, pace.link_clock(), search);
-    let flown = run_ticks_into(&mut core, &mut fleet, pace, sink);
-    Ok((core, flown))
-}
-
-/// Flies a scenario against any in-process transport (tests wrap the fleet to watch it).
-pub fn fly_with(scenario: &Scenario, transport: &mut dyn Transport) -> Result<WorldCore, InProcessError> {
-    fly_searching(scenario, transport, PairSearch::default())
-}
-
-fn fly_searching(
-    scenario: &Scenario,
-    transport: &mut dyn Transport,
-    search: PairSearch,
-) -> Result<WorldCore, InProcessError> {
-    let pace = Pace::of(scenario, IN_PROCESS_TIMEOUT_NS);
-    let mut core = WorldCore::searching(scenario, pace.link_clock(), search);
-    run_ticks(&mut core, transport, pace)?;
-    Ok(core)
 }

@@ -112,6 +112,59 @@ pub fn fits(topic: Topic, m: &Message) -> bool {
     }
 }
 
+/// A payload refused on the key it came on.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Refused {
+    #[error(transparent)]
+    Wire(#[from] WireError),
+    /// A message of the key's kind whose id is not the key's (or, on an
+    /// answer key, an answer for another vehicle or of the other answer kind).
+    #[error("a message for another id than its key's")]
+    IdMismatch,
+    /// A message of a kind that has no business on its key.
+    #[error("a message of a kind that does not belong on its key")]
+    Unexpected,
+}
+
+impl Refused {
+    /// The drop counter this refusal counts under.
+    pub fn counter(&self) -> DropReason {
+        match self {
+            Refused::Wire(e) => e.counter(),
+            Refused::IdMismatch => DropReason::IdMismatch,
+            Refused::Unexpected => DropReason::UnexpectedMessage,
+        }
+    }
+}
+
+/// The one check of a payload from the network, in world and agent alike:
+/// decoded in its canonical form, and a message that belongs on the key it
+/// came on ([`fits`]).
+pub fn decode_on(topic: Topic, payload: &[u8]) -> Result<Message, Refused> {
+    let message = decode(payload)?;
+    if fits(topic, &message) {
+        Ok(message)
+    } else if of_the_key_kind(topic, &message) {
+        Err(Refused::IdMismatch)
+    } else {
+        Err(Refused::Unexpected)
+    }
+}
+
+/// Is `m` of a kind that travels on keys like `topic` (whatever its id)? An
+/// agent's two keys take each other's answers as the same kind: both are answers.
+fn of_the_key_kind(topic: Topic, m: &Message) -> bool {
+    let answer = matches!(m, Message::State(_) | Message::Command(_) | Message::StepReply { .. });
+    match topic {
+        Topic::Truth(_) => matches!(m, Message::Truth(_) | Message::Step { .. }),
+        Topic::State(_) | Topic::Cmd(_) => answer,
+        Topic::Picture(_) => matches!(m, Message::Picture { .. }),
+        Topic::Admission(_) => matches!(m, Message::Admission(_)),
+        Topic::Control => matches!(m, Message::Control(_)),
+        Topic::Other => false,
+    }
+}
+
 /// An agent's answer as the world's loop takes it (`None` for what agents do not send).
 pub fn from_agent(m: Message) -> Option<FromAgent> {
     match m {

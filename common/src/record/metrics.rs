@@ -225,6 +225,17 @@ impl Metrics {
         let mut nearest_vehicle = Vec::with_capacity(present.len());
         let samples = samples_with(tick, t, present, obstacles, grid.as_ref(), &mut nearest_vehicle);
         self.min_vehicle_separation = nearest_vehicle.iter().fold(self.min_vehicle_separation, |m, &d| m.min(d));
+        self.score_samples(&samples, modes);
+        let distances = match &grid {
+            Some(g) => self.near_distances(present, obstacles, g, &nearest_vehicle),
+            None => self.all_distances(present, obstacles),
+        };
+        let crossings = self.cross(distances);
+        (samples, crossings)
+    }
+
+    /// Each vehicle's minima of (32) and (33) and its mode switches, from this tick's samples.
+    fn score_samples(&mut self, samples: &[Sample], modes: &[Mode]) {
         for (s, mode) in samples.iter().zip(modes) {
             let v = self.vehicles.get_mut(&s.id).expect("every present vehicle is registered");
             v.min_d_tsd = v.min_d_tsd.min(s.d_tsd);
@@ -235,10 +246,11 @@ impl Metrics {
             v.last_mode = Some(*mode);
             self.min_separation = self.min_separation.min(s.d_tsd);
         }
-        let distances = match &grid {
-            Some(g) => self.near_distances(present, obstacles, g, &nearest_vehicle),
-            None => self.all_distances(present, obstacles),
-        };
+    }
+
+    /// The pairs' entries into and exits from `d < R_s` and collisions this
+    /// tick, counted, from the distances of the pairs near enough to matter.
+    fn cross(&mut self, distances: impl IntoIterator<Item = (Pair, f64)>) -> Vec<Crossing> {
         let mut crossings = Vec::new();
         let mut now_los = BTreeSet::new();
         let mut now_collision = BTreeSet::new();
@@ -267,7 +279,7 @@ impl Metrics {
         }
         self.in_los = now_los;
         self.in_collision = now_collision;
-        (samples, crossings)
+        crossings
     }
 
     /// Does the pair include a cooperative vehicle (one flying an avoidance law)?

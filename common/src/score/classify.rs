@@ -15,7 +15,9 @@
 //! recoverable when not even that. A case takes its worst pair. The label is
 //! pairwise: it does not see a third vehicle that blocks the escape.
 
-use crate::engine::virtual_fleet::{fly_in_process, InProcessError};
+use crate::engine::flight::Flight;
+
+use crate::engine::virtual_fleet::InProcessError;
 use crate::model::dynamics::Kinematics;
 use crate::model::feasibility::{keeps_separation, Turn};
 use crate::model::scenario::{Override, Scenario};
@@ -145,7 +147,7 @@ pub fn label_pairs(scenario: &Scenario, rows: &[StateReport], r_act: f64) -> BTr
 }
 
 /// Why a case could not be labelled.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[derive(Debug, Clone, thiserror::Error)]
 pub enum ClassifyError {
     #[error("flying the case without avoidance: {0}")]
     Fly(#[from] InProcessError),
@@ -161,7 +163,7 @@ pub fn classify(scenario: &Scenario) -> Result<Recoverable, ClassifyError> {
 /// The label of a case for a law that first acts at distance `r_act`.
 pub fn classify_from(scenario: &Scenario, r_act: f64) -> Result<Recoverable, ClassifyError> {
     let nominal = scenario.with(&[Override::set("params.policy", "none"), Override::set("link.delay", 0.0)])?;
-    let core = fly_in_process(&nominal)?;
+    let core = Flight::new(&nominal).in_process()?;
     Ok(label_pairs(&nominal, core.rows(), r_act).into_values().max().unwrap_or(Recoverable::FromDetection))
 }
 
@@ -221,7 +223,7 @@ mod tests {
         // The cooperative vehicle far from both; the intruder flies straight through the obstacle.
         let text = "name = \"io\"\n[sim]\ndt = 0.01\nduration = 3.0\n[[vehicles]]\nid = 0\nstart = [0.0, 20.0]\ngoal = [10.0, 20.0]\n[[obstacles]]\ncenter = [5.0, 0.0]\nradius = 0.5\n[[intruders]]\nstart = [0.0, 0.0]\ngoal = [10.0, 0.0]\n";
         let s = Scenario::parse(text, &Override::all(&["params.policy=cone"]).unwrap()).unwrap().0;
-        let core = fly_in_process(&s).unwrap();
+        let core = Flight::new(&s).in_process().unwrap();
         let m = core.metrics();
         assert!(m.los_events >= 1, "the intruder meets the obstacle");
         assert_eq!(m.cooperative_los_events, 0);
@@ -230,7 +232,7 @@ mod tests {
         assert_eq!(attributable_los(label, m.cooperative_los_events), 0);
         // The labelled pairs are those of the cooperative vehicle only.
         let nominal = s.with(&[Override::set("params.policy", "none")]).unwrap();
-        let pairs = label_pairs(&nominal, fly_in_process(&nominal).unwrap().rows(), 3.0);
+        let pairs = label_pairs(&nominal, Flight::new(&nominal).in_process().unwrap().rows(), 3.0);
         assert!(pairs.keys().all(|k| k.starts_with("0-")), "{pairs:?}");
     }
 }

@@ -68,7 +68,7 @@ impl PlotTrace {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::engine::virtual_fleet::fly_in_process;
+    use crate::engine::flight::Flight;
 
     fn paper_5_2() -> Scenario {
         let path = format!("{}/../scenarios/paper-5.2.toml", env!("CARGO_MANIFEST_DIR"));
@@ -78,7 +78,7 @@ mod tests {
     #[test]
     fn a_small_run_is_kept_whole() {
         let s = paper_5_2();
-        let mut core = fly_in_process(&s).unwrap();
+        let mut core = Flight::new(&s).in_process().unwrap();
         let mut trace = PlotTrace::for_scenario(&s);
         assert_eq!(trace.stride(), 1);
         let all = core.take_records();
@@ -93,7 +93,7 @@ mod tests {
         let mut trace = PlotTrace::for_scenario(&s);
         assert!(trace.stride() > 1);
         s.sim.duration = paper_5_2().sim.duration;
-        let mut core = fly_in_process(&s).unwrap();
+        let mut core = Flight::new(&s).in_process().unwrap();
         let all = core.take_records();
         // Fed tick by tick, as the run folder does.
         for tick in all.rows.chunk_by(|a, b| a.tick == b.tick) {

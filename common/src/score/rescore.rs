@@ -75,7 +75,7 @@ pub fn rescore(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::engine::virtual_fleet::fly_in_process;
+    use crate::engine::flight::Flight;
     use crate::model::scenario::Scenario;
     use crate::record::rows::read_event_kinds;
     use crate::record::rows::{events_csv, read_trajectory_csv, trajectory_csv};
@@ -89,7 +89,7 @@ mod tests {
     fn the_books_rebuilt_from_the_records_are_the_books_of_the_flight() {
         for name in ["paper-5.1.toml", "paper-5.2.toml", "crossing-90.toml"] {
             let s = paper(name);
-            let core = fly_in_process(&s).unwrap();
+            let core = Flight::new(&s).in_process().unwrap();
             let rows = read_trajectory_csv(&trajectory_csv(core.rows())).unwrap();
             let events = read_event_kinds(&events_csv(core.events())).unwrap();
             let r = rescore(&s, &rows, &events).unwrap();
@@ -118,7 +118,7 @@ mod tests {
     #[test]
     fn a_prefix_of_the_rows_scores_as_a_shorter_run() {
         let s = paper("paper-5.2.toml");
-        let core = fly_in_process(&s).unwrap();
+        let core = Flight::new(&s).in_process().unwrap();
         let half: Vec<TrajectoryRow> = core.rows().iter().filter(|r| r.tick < 100).copied().collect();
         let r = rescore(&s, &half, &[]).unwrap();
         assert_eq!(r.ticks, 100);
@@ -129,7 +129,7 @@ mod tests {
     #[test]
     fn a_row_of_a_vehicle_the_scenario_does_not_have_is_refused() {
         let s = paper("paper-5.2.toml");
-        let core = fly_in_process(&s).unwrap();
+        let core = Flight::new(&s).in_process().unwrap();
         let mut rows: Vec<TrajectoryRow> = core.rows().iter().filter(|r| r.tick < 3).copied().collect();
         assert!(rescore(&s, &rows, &[]).is_ok());
         rows[4].id = 777;

@@ -4,8 +4,8 @@
 use crate::run_folder::output::{write_summary, RunFolder, RunOutput};
 use anyhow::{Context, Result};
 use std::path::Path;
+use uavca_common::engine::flight::Flight;
 use uavca_common::engine::tick_loop::KeepInWorld;
-use uavca_common::engine::virtual_fleet::fly_in_process_into;
 use uavca_common::score::summary::Engine;
 use uavca_common::Scenario;
 
@@ -13,7 +13,7 @@ use uavca_common::Scenario;
 pub fn simulate(scenario: &Scenario, dir: &Path, mcap: Option<&Path>) -> Result<RunOutput> {
     let started = std::time::Instant::now();
     let mut folder = RunFolder::create(dir, scenario, mcap)?;
-    let (mut core, flown) = fly_in_process_into(scenario, &mut folder).context("flying in process")?;
+    let (mut core, flown) = Flight::new(scenario).in_process_into(&mut folder).context("flying in process")?;
     let wall = started.elapsed().as_secs_f64();
     match flown {
         Ok(()) => folder.finish(&mut core, Engine::Sim, wall),
@@ -28,7 +28,7 @@ pub fn simulate(scenario: &Scenario, dir: &Path, mcap: Option<&Path>) -> Result<
 /// `summary.json` (for sweeps: no trajectory, plots or log). Returns the summary.
 pub fn simulate_quiet(scenario: &Scenario, dir: &Path) -> Result<uavca_common::score::summary::Summary> {
     let started = std::time::Instant::now();
-    let (core, flown) = fly_in_process_into(scenario, &mut KeepInWorld).context("flying in process")?;
+    let (core, flown) = Flight::new(scenario).in_process_into(&mut KeepInWorld).context("flying in process")?;
     flown.context("flying in process")?;
     let summary = uavca_common::score::summary::Summary::new(&core, Engine::Sim, started.elapsed().as_secs_f64());
     crate::run_folder::output::write_atomic(dir, "scenario.toml", &scenario.to_toml())?;

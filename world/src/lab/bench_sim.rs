@@ -2,11 +2,11 @@
 //! equal density (`gen random -n N --size 8·√N`), with the spatial index and,
 //! up to a size, with the all-pairs oracle beside it: both in one run.
 
+use crate::lab::markdown::Table;
 use anyhow::{Context, Result};
-use std::fmt::Write as _;
 use std::time::Instant;
+use uavca_common::engine::flight::Flight;
 use uavca_common::engine::tick_loop::{FleetAbort, TickSink};
-use uavca_common::engine::virtual_fleet::fly_in_process_searching_into;
 use uavca_common::engine::world_core::WorldCore;
 use uavca_common::model::scenario::{random_crossings, RandomSpec};
 use uavca_common::model::spatial::PairSearch;
@@ -72,7 +72,7 @@ impl TickSink for CountRows {
 fn measure(scenario: &Scenario, search: PairSearch) -> Result<(u64, f64)> {
     let mut rows = CountRows::default();
     let started = Instant::now();
-    let (_, flown) = fly_in_process_searching_into(scenario, search, &mut rows).context("flying in process")?;
+    let (_, flown) = Flight::new(scenario).searching(search).in_process_into(&mut rows).context("flying in process")?;
     let seconds = started.elapsed().as_secs_f64();
     flown.context("flying in process")?;
     Ok((rows.0, seconds))
@@ -123,27 +123,36 @@ pub fn anchor(rows: &[SpeedRow]) -> Option<&SpeedRow> {
 /// The rows as a Markdown table; costs relative to [`anchor`].
 pub fn render(rows: &[SpeedRow]) -> Result<String> {
     let anchor_n = anchor(rows).map_or(0, |r| r.n);
-    let mut md = format!(
-        "| N | vehicle-ticks | loop [s] | vehicle-ticks/s | µs per vehicle-tick | cost vs N = {anchor_n} | all pairs, vehicle-ticks/s | speed-up |\n| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n",
-    );
+    let mut table = Table::new([
+        "N".to_string(),
+        "vehicle-ticks".into(),
+        "loop [s]".into(),
+        "vehicle-ticks/s".into(),
+        "µs per vehicle-tick".into(),
+        format!("cost vs N = {anchor_n}"),
+        "all pairs, vehicle-ticks/s".into(),
+        "speed-up".into(),
+    ])
+    .right_aligned();
     let base = anchor(rows).map_or(1.0, |r| 1e6 / r.rate());
     for r in rows {
         let cost = 1e6 / r.rate();
-        let oracle = match r.all_pairs_rate {
-            Some(o) => format!("{o:.0} | {:.1}×", r.rate() / o),
-            None => "— | —".into(),
+        let (oracle, speed_up) = match r.all_pairs_rate {
+            Some(o) => (format!("{o:.0}"), format!("{:.1}×", r.rate() / o)),
+            None => ("—".into(), "—".into()),
         };
-        writeln!(
-            md,
-            "| {} | {} | {:.3} | {:.0} | {cost:.3} | {:.2}× | {oracle} |",
-            r.n,
-            r.vehicle_ticks,
-            r.seconds,
-            r.rate(),
-            cost / base
-        )?;
+        table.row([
+            r.n.to_string(),
+            r.vehicle_ticks.to_string(),
+            format!("{:.3}", r.seconds),
+            format!("{:.0}", r.rate()),
+            format!("{cost:.3}"),
+            format!("{:.2}×", cost / base),
+            oracle,
+            speed_up,
+        ]);
     }
-    Ok(md)
+    Ok(table.render())
 }
 
 /// `bench-sim`: measures and renders.

@@ -6,6 +6,7 @@ pub mod bench_policies;
 pub mod bench_sim;
 pub mod feasibility;
 pub mod gen;
+pub mod markdown;
 pub mod pool;
 pub mod report;
 pub mod summarize;

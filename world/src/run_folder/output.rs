@@ -19,8 +19,20 @@ pub use crate::run_folder::writer::FLUSH_EVERY;
 
 /// A new folder under `runs/` named after the scenario, or `out` as given.
 /// An existing `out` that is not empty is refused, unless `force` is set and
-/// it is a run folder (it holds a `scenario.toml`): then it is replaced.
-pub fn run_dir(out: Option<&Path>, scenario: &str, engine: Engine, force: bool) -> Result<PathBuf> {
+/// it holds an old run's files and nothing else: then those are removed.
+///
+/// Every output path is checked before the folder is made: an `--mcap FILE`
+/// elsewhere must have an existing folder and, unless `force`, not exist yet.
+pub fn run_dir(
+    out: Option<&Path>,
+    scenario: &str,
+    engine: Engine,
+    force: bool,
+    mcap: Option<&Path>,
+) -> Result<PathBuf> {
+    if let Some(path) = mcap {
+        check_mcap(path, force)?;
+    }
     let dir = match out {
         Some(d) => {
             check_out(d, force)?;
@@ -43,10 +55,50 @@ pub fn run_dir(out: Option<&Path>, scenario: &str, engine: Engine, force: bool) 
     Ok(dir)
 }
 
-/// Refuses to mix a new run into a folder that holds something else.
+/// Refuses an `--mcap` path that cannot be written, or would replace a file unasked.
+fn check_mcap(path: &Path, force: bool) -> Result<()> {
+    let parent = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    if !parent.is_dir() {
+        bail!("--mcap {}: the folder {} does not exist", path.display(), parent.display());
+    }
+    match std::fs::symlink_metadata(path) {
+        Err(_) => Ok(()),
+        Ok(m) if !m.is_file() => bail!("--mcap {}: exists and is not a regular file; give a new file", path.display()),
+        Ok(_) if !force => {
+            bail!("--mcap {}: the file exists; give a new file, or --force to replace it", path.display())
+        }
+        Ok(_) => Ok(()),
+    }
+}
+
+/// Every file a run writes into its folder (and the temporary names of the
+/// two written by rename): all that `--force` may remove.
+pub const RUN_FILES: &[&str] = &[
+    "scenario.toml",
+    ".scenario.toml.tmp",
+    "trajectory.csv",
+    "events.csv",
+    "metrics.csv",
+    "summary.json",
+    ".summary.json.tmp",
+    "run.mcap",
+    "trajectories.png",
+    "trajectories.svg",
+    "distance.png",
+    "distance.svg",
+    "safety.png",
+    "safety.svg",
+];
+
+/// Refuses to mix a new run into a folder that holds something else. With
+/// `force`, an old run folder's own files are removed, and nothing else is:
+/// a folder holding anything a run does not write is refused, as is the
+/// working folder or any folder above it.
 fn check_out(dir: &Path, force: bool) -> Result<()> {
-    let Ok(mut entries) = std::fs::read_dir(dir) else { return Ok(()) };
-    if entries.next().is_none() {
+    let Ok(entries) = std::fs::read_dir(dir) else { return Ok(()) };
+    let mut names: Vec<std::fs::DirEntry> =
+        entries.collect::<std::io::Result<_>>().with_context(|| format!("reading --out {}", dir.display()))?;
+    if names.is_empty() {
         return Ok(());
     }
     if !force {
@@ -55,13 +107,45 @@ fn check_out(dir: &Path, force: bool) -> Result<()> {
             dir.display()
         );
     }
+    refuse_working_folder(dir)?;
+    names.sort_by_key(|e| e.file_name());
+    if let Some(stranger) = names.iter().find(|e| !is_run_file(e)) {
+        bail!(
+            "--out {} --force: the folder holds {:?}, which no run writes; nothing was removed",
+            dir.display(),
+            stranger.file_name()
+        );
+    }
     if !dir.join("scenario.toml").is_file() {
         bail!(
             "--out {} --force: the folder holds no scenario.toml, so it is not a run folder; it is left alone",
             dir.display()
         );
     }
-    std::fs::remove_dir_all(dir).with_context(|| format!("removing the old run folder {}", dir.display()))
+    for e in &names {
+        std::fs::remove_file(e.path()).with_context(|| format!("removing the old run's {}", e.path().display()))?;
+    }
+    Ok(())
+}
+
+/// A regular file (not a link, not a folder) of a name in [`RUN_FILES`].
+fn is_run_file(e: &std::fs::DirEntry) -> bool {
+    let regular = e.file_type().is_ok_and(|t| t.is_file());
+    regular && e.file_name().to_str().is_some_and(|n| RUN_FILES.contains(&n))
+}
+
+/// `--force` never clears the working folder or a folder above it.
+fn refuse_working_folder(dir: &Path) -> Result<()> {
+    let here = std::env::current_dir().context("reading the working folder")?;
+    let target = dir.canonicalize().with_context(|| format!("resolving --out {}", dir.display()))?;
+    let here = here.canonicalize().unwrap_or(here);
+    if here.starts_with(&target) {
+        bail!(
+            "--out {} --force: that is the working folder or a folder above it; give the run its own folder",
+            dir.display()
+        );
+    }
+    Ok(())
 }
 
 /// Writes `text` to `dir/name` through a temporary file and a rename, so the
@@ -144,6 +228,8 @@ impl RunFolder {
 
 impl TickSink for RunFolder {
     fn tick_closed(&mut self, core: &mut WorldCore) -> Result<(), FleetAbort> {
-        self.writer.send(core.take_records()).map_err(|e| FleetAbort::Record(format!("{e:#}")))
+        self.writer
+            .send(core.take_records())
+            .map_err(|e| FleetAbort::Record(Box::<dyn std::error::Error + Send + Sync>::from(e).into()))
     }
 }

@@ -8,9 +8,8 @@ use crate::runtime::zenoh_transport::ZenohTransport;
 use anyhow::{anyhow, Result};
 use std::path::Path;
 use std::time::{Duration, Instant};
+use uavca_common::engine::flight::Flight;
 use uavca_common::engine::link::nanos;
-use uavca_common::engine::tick_loop::{run_ticks_into, Pace};
-use uavca_common::engine::world_core::WorldCore;
 use uavca_common::model::scenario::LinkMode;
 use uavca_common::proto::acl::{access_control, WorldSeat};
 use uavca_common::proto::keys::Keys;
@@ -45,7 +44,7 @@ pub fn fly_distributed(scenario: &Scenario, dir: &Path, setup: RunSetup<'_>) -> 
     let endpoint = setup.attach.agent_endpoint();
     let mut agents = match setup.spawn {
         Some(bin) => {
-            Some(Agents::spawn(bin, &scenario.vehicle_ids(), &endpoint, &setup.run, &setup.security.agent_args())?)
+            Some(Agents::spawn(bin, &scenario.vehicle_ids(), &setup.security.agent_args(&endpoint, &setup.run))?)
         }
         None => {
             eprintln!(
@@ -57,14 +56,14 @@ pub fn fly_distributed(scenario: &Scenario, dir: &Path, setup: RunSetup<'_>) -> 
             None
         }
     };
-    let pace = Pace::of(scenario, nanos(setup.tick_timeout.as_secs_f64()));
-    let mut core = WorldCore::new(scenario, pace.link_clock());
+    let flight = Flight::new(scenario).phase_timeout(nanos(setup.tick_timeout.as_secs_f64()));
+    let mut core = flight.world();
     let deadline = Instant::now() + setup.join_timeout;
     net.wait_roster(deadline, core.drops_mut(), || agents.as_mut().map_or(Ok(()), |a| a.check()))?;
     tracing::info!(run = setup.run, "roster complete; starting");
     let mut folder = RunFolder::create(dir, scenario, setup.mcap.as_deref())?;
     let started = Instant::now();
-    let flown = run_ticks_into(&mut core, &mut ZenohTransport::new(&mut net), pace, &mut folder);
+    let flown = flight.run(&mut core, &mut ZenohTransport::new(&mut net), &mut folder);
     let wall = started.elapsed().as_secs_f64();
     // Tell the agents, whatever happened; an aborted run still says goodbye.
     let ended = net.end_run();

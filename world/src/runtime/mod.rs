@@ -7,6 +7,7 @@ pub mod certs;
 pub mod distributed;
 pub mod net_world;
 pub mod presence;
+pub mod private;
 pub mod procs;
 pub mod router;
 pub mod security;

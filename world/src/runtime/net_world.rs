@@ -11,7 +11,7 @@ use uavca_common::proto::drops::{DropCounts, DropReason};
 use uavca_common::proto::keys::Keys;
 use uavca_common::proto::keys::Topic;
 use uavca_common::proto::to_world::{FromAgent, StateReport};
-use uavca_common::proto::wire::{decode, encode, fits, from_agent, Admission, Control, Manifest, Message};
+use uavca_common::proto::wire::{decode_on, encode, from_agent, Admission, Control, Manifest, Message};
 use uavca_common::record::events::EventKind;
 use uavca_common::Scenario;
 use uavca_net::{self as net, Inbound};
@@ -44,6 +44,12 @@ pub fn free_loopback_endpoint(scheme: &str) -> Result<String> {
     Ok(format!("{scheme}/127.0.0.1:{}", l.local_addr().context("reading the bound port")?.port()))
 }
 
+/// A vehicle's keys the world publishes on each tick.
+struct TickKeys {
+    truth: Publisher<'static>,
+    picture: Publisher<'static>,
+}
+
 pub struct WorldNet {
     pub session: Session,
     pub keys: Keys,
@@ -52,9 +58,10 @@ pub struct WorldNet {
     _subs: Vec<Subscriber<()>>,
     _queryable: zenoh::query::Queryable<()>,
     _token: zenoh::liveliness::LivelinessToken,
-    truth: BTreeMap<u32, Publisher<'static>>,
-    picture: BTreeMap<u32, Publisher<'static>>,
-    state: BTreeMap<u32, Publisher<'static>>,
+    /// Each cooperative vehicle's two tick keys, by id: the roster.
+    vehicles: BTreeMap<u32, TickKeys>,
+    /// Intruders' `state/<id>` (the world announces them), by id.
+    intruders: BTreeMap<u32, Publisher<'static>>,
     pub presence: Presence,
     /// Presence changes not yet written to `events.csv`.
     changes: Vec<PresenceChange>,
@@ -92,15 +99,15 @@ impl WorldNet {
             .declare_token(keys.world())
             .wait()
             .map_err(|e| anyhow!("declaring liveliness {}: {e}", keys.world()))?;
-        let mut truth = BTreeMap::new();
-        let mut picture = BTreeMap::new();
+        let mut vehicles = BTreeMap::new();
         for id in scenario.vehicle_ids() {
-            truth.insert(id, net::tick_publisher(&session, keys.truth(id), true)?);
-            picture.insert(id, net::tick_publisher(&session, keys.picture(id), true)?);
+            let truth = net::tick_publisher(&session, keys.truth(id), true)?;
+            let picture = net::tick_publisher(&session, keys.picture(id), true)?;
+            vehicles.insert(id, TickKeys { truth, picture });
         }
-        let mut state = BTreeMap::new();
+        let mut intruders = BTreeMap::new();
         for t in &scenario.intruders {
-            state.insert(t.id, net::tick_publisher(&session, keys.state(t.id), false)?);
+            intruders.insert(t.id, net::tick_publisher(&session, keys.state(t.id), false)?);
         }
         Ok(WorldNet {
             presence: Presence::new(scenario.vehicle_ids()),
@@ -111,9 +118,8 @@ impl WorldNet {
             _subs: subs,
             _queryable: queryable,
             _token: token,
-            truth,
-            picture,
-            state,
+            vehicles,
+            intruders,
             changes: Vec::new(),
             manifest,
         })
@@ -122,8 +128,9 @@ impl WorldNet {
     /// Sends vehicle `id`'s agent a tick message: a truth or merged step on
     /// `truth/<id>`, a picture on `picture/<id>`.
     pub fn send_to(&self, id: u32, m: &Message) -> Result<(), FleetAbort> {
-        let map = if matches!(m, Message::Picture { .. }) { &self.picture } else { &self.truth };
-        let publisher = map.get(&id).ok_or(FleetAbort::Unsupported("a message for a vehicle outside the roster"))?;
+        let keys =
+            self.vehicles.get(&id).ok_or(FleetAbort::Unsupported("a message for a vehicle outside the roster"))?;
+        let publisher = if matches!(m, Message::Picture { .. }) { &keys.picture } else { &keys.truth };
         net::publish(publisher, encode(m)).map_err(abort)
     }
 
@@ -131,7 +138,7 @@ impl WorldNet {
     /// vehicles without an agent itself.
     pub fn announce(&self, s: &StateReport) -> Result<(), FleetAbort> {
         let payload = encode(&Message::State(*s));
-        match self.state.get(&s.id) {
+        match self.intruders.get(&s.id) {
             Some(p) => net::publish(p, payload),
             None => net::put(&self.session, &self.keys.state(s.id), payload),
         }
@@ -184,17 +191,15 @@ impl WorldNet {
     /// An agent's message, checked against the key it came on and the roster.
     fn check(&self, key: &str, payload: &[u8]) -> Result<Option<FromAgent>, DropReason> {
         let (key_id, _) = self.keys.id_of(key).ok_or(DropReason::BadKey)?;
-        let message = decode(payload).map_err(|e| {
+        let topic = self.keys.topic(key);
+        let message = decode_on(topic, payload).map_err(|e| {
             tracing::debug!("dropping a payload on {key}: {e}");
             e.counter()
         })?;
-        let topic = self.keys.topic(key);
-        let answer_key = matches!(topic, Topic::State(_) | Topic::Cmd(_));
-        if !answer_key || !fits(topic, &message) {
-            let answer = matches!(message, Message::State(_) | Message::Command(_) | Message::StepReply { .. });
-            return Err(if answer_key && answer { DropReason::IdMismatch } else { DropReason::UnexpectedMessage });
+        if !matches!(topic, Topic::State(_) | Topic::Cmd(_)) {
+            return Err(DropReason::UnexpectedMessage);
         }
-        if !self.truth.contains_key(&key_id) {
+        if !self.vehicles.contains_key(&key_id) {
             return Err(DropReason::UnknownId);
         }
         if !self.presence.is_live(key_id) {
@@ -282,10 +287,7 @@ impl WorldNet {
 }
 
 fn abort(e: net::NetError) -> FleetAbort {
-    match e {
-        net::NetError::Publish { key, reason } => FleetAbort::Publish { what: key, reason },
-        other => FleetAbort::Publish { what: "a tick message".into(), reason: other.to_string() },
-    }
+    FleetAbort::Transport(std::sync::Arc::new(e))
 }
 
 /// Counts what the bounded channel refused as the world's drops.

@@ -5,6 +5,7 @@ use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
+use uavca_net::AgentArgs;
 
 /// Linux: the child gets SIGTERM when this process dies, however it dies
 /// (SIGKILL included), so a spawned agent never outlives its world; its
@@ -56,12 +57,12 @@ pub struct Agents {
 }
 
 impl Agents {
-    /// Starts one agent per id, each with `extra` flags (e.g. `--tls DIR`).
-    pub fn spawn(bin: &Path, ids: &[u32], endpoint: &str, run: &str, extra: &[std::ffi::OsString]) -> Result<Self> {
+    /// Starts one agent per id, each with the flags of `template` (its id replaced).
+    pub fn spawn(bin: &Path, ids: &[u32], template: &AgentArgs) -> Result<Self> {
         let mut agents = Agents { children: Vec::new() };
         for &id in ids {
             let mut cmd = Command::new(bin);
-            cmd.args(["--id", &id.to_string(), "--connect", endpoint, "--run", run]).args(extra);
+            cmd.args(AgentArgs { id, ..template.clone() }.to_args());
             die_with_parent(&mut cmd);
             let child = cmd
                 .stdin(Stdio::null())

@@ -2,10 +2,11 @@
 //! `uavca-world certs` folder, a user's zenoh config as the base, and the
 //! refusal to listen on a network in plain TCP unless told `--insecure`.
 
+use crate::runtime::certs::{CertSpec, DEFAULT_DAYS};
+use crate::runtime::private::PrivateFolder;
 use anyhow::{bail, Context, Result};
-use std::ffi::OsString;
 use std::path::{Path, PathBuf};
-use uavca_net::{is_loopback, SessionOptions, TlsFiles, Who};
+use uavca_net::{is_loopback, AgentArgs, SessionOptions, TlsFiles, Who};
 
 /// The security flags of `run`, `serve` and `router`.
 #[derive(Debug, Clone, Default)]
@@ -51,50 +52,32 @@ impl Security {
         Ok(SessionOptions { base: self.zenoh_config.clone(), tls, access_control, lease: self.lease })
     }
 
-    /// The flags a spawned agent needs to join this world.
-    pub fn agent_args(&self) -> Vec<OsString> {
-        let mut args = Vec::new();
-        if let Some(dir) = &self.tls {
-            args.extend(["--tls".into(), dir.clone().into_os_string()]);
+    /// The flags of a spawned agent of vehicle 0 of `run`, joining this world at `endpoint`.
+    pub fn agent_args(&self, endpoint: &str, run: &str) -> AgentArgs {
+        AgentArgs {
+            tls: self.tls.clone(),
+            lease: self.lease.map(|l| l.as_secs_f64()),
+            ..AgentArgs::new(0, endpoint, run)
         }
-        if let Some(lease) = self.lease {
-            args.extend(["--lease".into(), lease.as_secs_f64().to_string().into()]);
-        }
-        args
     }
 }
 
 /// A private folder of fresh certificates for one `run --secure`, removed when dropped.
 pub struct EphemeralCerts {
-    pub dir: PathBuf,
+    folder: PrivateFolder,
 }
 
 impl EphemeralCerts {
-    /// Writes a CA, the world and one certificate per id into a new folder only this user can read.
+    /// Writes a CA, the world and one certificate per id into a new folder
+    /// only this user can read (after removing such folders of dead runs).
     pub fn new(ids: &[u32]) -> Result<Self> {
-        use std::os::unix::fs::DirBuilderExt;
-        let dir = std::env::temp_dir().join(format!("uavca-secure-{}-{}", std::process::id(), nonce()));
-        std::fs::DirBuilder::new()
-            .mode(0o700)
-            .create(&dir)
-            .with_context(|| format!("creating the private certificate folder {}", dir.display()))?;
-        let certs = EphemeralCerts { dir };
-        crate::runtime::certs::write_certs(&certs.dir, ids, &[])?;
-        Ok(certs)
+        let folder = PrivateFolder::new("uavca-secure-")?;
+        let spec = CertSpec { out: folder.path(), ids, hosts: &[], days: DEFAULT_DAYS, reuse_ca: false };
+        crate::runtime::certs::write_certs(&spec)?;
+        Ok(EphemeralCerts { folder })
     }
 
     pub fn path(&self) -> &Path {
-        &self.dir
+        self.folder.path()
     }
-}
-
-impl Drop for EphemeralCerts {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.dir);
-    }
-}
-
-/// A number that differs between runs of one process (the folder must be new).
-fn nonce() -> u128 {
-    std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos())
 }

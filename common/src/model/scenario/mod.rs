@@ -13,7 +13,7 @@ pub use generate::{circle, random_crossings, CircleSpec, RandomSpec};
 pub use load::Loaded;
 pub use overrides::Override;
 pub use schema::*;
-pub use validate::Warning;
+pub use validate::{Warning, MAX_TICKS, MAX_VEHICLE_TICKS};
 
 #[cfg(test)]
 mod tests;

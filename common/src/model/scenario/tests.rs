@@ -172,7 +172,7 @@ mod fuzz {
         /// what is accepted writes out and reads back to the same scenario.
         #[test]
         fn any_override_is_applied_or_refused(key in "[a-z_.0-9]{0,24}", value in "\\PC{0,24}") {
-            if let Ok(loaded) = Scenario::load(BASE, &Override::all(&[format!("{key}={value}")]).unwrap()) {
+            if let Ok(loaded) = Override::parse(&format!("{key}={value}")).and_then(|o| Scenario::load(BASE, &[o])) {
                 let again = Scenario::load(&loaded.scenario.to_toml(), &[]).unwrap();
                 prop_assert_eq!(again.scenario, loaded.scenario);
             }
@@ -184,7 +184,7 @@ mod fuzz {
             key in prop::sample::select(vec!["sim.dt", "sim.duration", "sim.turnaround", "params.speed", "params.omega_max", "params.r_safe", "params.r_detect", "link.delay", "link.jitter", "link.loss", "params.stale_after"]),
             value in prop::sample::select(vec!["1e308", "-1e308", "1e-308", "0", "-0.0", "nan", "inf", "-inf", "1e20", "3"]),
         ) {
-            let _ = Scenario::load(BASE, &Override::all(&[format!("{key}={value}")]).unwrap());
+            let _ = Scenario::load(BASE, &[Override::parse(&format!("{key}={value}")).unwrap()]);
         }
     }
 }
@@ -221,4 +221,25 @@ fn vehicle_ids_from_1000_fly_and_intruders_number_on_after_them() {
     assert!(e.contains("intruders[0].id") && e.contains("give one"), "{e}");
     // And an explicit clash with a vehicle is still refused.
     assert!(err(&with_vehicle_id(2999, Some(2999)), &[]).contains("intruders[1].id"));
+}
+
+#[test]
+fn a_run_beyond_the_work_bounds_is_refused_at_either_bound_and_not_below() {
+    refused_naming(&["sim.dt=1e-300"], "sim.duration / sim.dt");
+    // 2 s at 2e-7 s: exactly the tick bound is accepted, one more tick is not.
+    let at = format!("sim.dt={:?}", 2.0 / MAX_TICKS as f64);
+    assert!(Scenario::parse(BASE, &Override::all(&[at.as_str()]).unwrap()).is_ok(), "{at}");
+    refused_naming(&[&format!("sim.dt={:?}", 2.0 / (MAX_TICKS + 1) as f64)], "at most 1e7 ticks");
+    // At the tick bound, 100 vehicles are exactly the vehicle-tick bound; 101 are beyond it.
+    let fleet = |n: u32| {
+        let mut text = String::from("name = \"fleet\"\n[sim]\ndt = 0.01\nduration = 100000.0\n");
+        for id in 0..n {
+            text += &format!("[[vehicles]]\nid = {id}\nstart = [{}.0, 0.0]\ngoal = [{}.0, 50.0]\n", 3 * id, 3 * id);
+        }
+        text
+    };
+    assert_eq!(MAX_TICKS * 100, MAX_VEHICLE_TICKS);
+    assert!(Scenario::parse(&fleet(100), &[]).is_ok());
+    let e = err(&fleet(101), &[]);
+    assert!(e.contains("vehicle-ticks") && e.contains("at most 1e9"), "{e}");
 }

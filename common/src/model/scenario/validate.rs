@@ -60,6 +60,7 @@ pub(super) fn validate(s: &mut ScenarioFile) -> Result<Vec<Warning>, ScenarioErr
     check_obstacles(&s.obstacles)?;
     let base = intruder_id_base(s.vehicles.iter().map(|v| v.id));
     resolve_intruders(&mut s.intruders, &s.params, base, &mut ids)?;
+    check_work(s)?;
     Ok(premise_warnings(&s.params))
 }
 
@@ -90,9 +91,40 @@ fn check_sim(sim: &Sim) -> Result<(), ScenarioError> {
     if sim.seed > i64::MAX as u64 {
         return Err(invalid("sim.seed", sim.seed, "must fit a TOML integer (at most 2^63 - 1)"));
     }
+    // As `Scenario::ticks` counts them.
+    let ticks = (sim.duration / sim.dt - 1e-9).ceil();
+    if ticks > MAX_TICKS as f64 {
+        return Err(invalid(
+            "sim.duration / sim.dt",
+            format!("{:?} / {:?} = {ticks:e} ticks", sim.duration, sim.dt),
+            format!("at most {MAX_TICKS:e} ticks a run; shorten sim.duration or raise sim.dt"),
+        ));
+    }
     non_negative("sim.turnaround", sim.turnaround)?;
     if sim.turnaround > MAX_TURNAROUND {
         return Err(invalid("sim.turnaround", sim.turnaround, format!("must be at most {MAX_TURNAROUND} s")));
+    }
+    Ok(())
+}
+
+/// The most ticks a run may fly: at `dt = 0.01` s, almost 28 hours of flight.
+/// Beyond it one mistyped value (`sim.dt = 1e-300`) would write without end.
+pub const MAX_TICKS: u64 = 10_000_000;
+
+/// The most vehicle-ticks a run may fly (ticks × vehicles and intruders): about
+/// 60 GB of `trajectory.csv`, half an hour of the simulator at its speed here.
+pub const MAX_VEHICLE_TICKS: u64 = 1_000_000_000;
+
+/// The work of a run, refused beyond [`MAX_VEHICLE_TICKS`].
+fn check_work(s: &ScenarioFile) -> Result<(), ScenarioError> {
+    let ticks = (s.sim.duration / s.sim.dt - 1e-9).ceil();
+    let bodies = (s.vehicles.len() + s.intruders.len()) as f64;
+    if ticks * bodies > MAX_VEHICLE_TICKS as f64 {
+        return Err(invalid(
+            "sim.duration / sim.dt × (vehicles + intruders)",
+            format!("{ticks} ticks × {bodies} = {:e} vehicle-ticks", ticks * bodies),
+            format!("at most {MAX_VEHICLE_TICKS:e} a run; shorten sim.duration, raise sim.dt or split the fleet"),
+        ));
     }
     Ok(())
 }

@@ -13,7 +13,9 @@ use std::path::Path;
 use std::time::{Duration, Instant};
 use uavca_common::proto::floor::{probe, read_echo};
 use uavca_common::proto::keys::Keys;
+use uavca_net::AgentArgs;
 use uavca_net::{self as net, Inbound, Who};
+use zenoh::pubsub::Publisher;
 
 /// One round trip of a tick: a probe of `out_bytes` to every client, an echo of `back_bytes` from each.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -54,21 +56,38 @@ pub fn floor_rate(spec: &FloorSpec<'_>) -> Result<f64> {
     let ids: Vec<u32> = (0..spec.clients).collect();
     let publishers =
         ids.iter().map(|&i| net::tick_publisher(&session, keys.truth(i), true)).collect::<Result<Vec<_>, _>>()?;
-    let mut extra = vec!["--floor-echo".into()];
-    if spec.in_callback {
-        extra.push("--floor-in-callback".into());
+    let echo = AgentArgs {
+        floor_echo: true,
+        floor_in_callback: spec.in_callback,
+        ..spec.security.agent_args(&endpoint, keys.run())
+    };
+    let mut clients = Agents::spawn(spec.agent_bin, &ids, &echo)?;
+    await_ready(&ids, &mut clients, &publishers, &rx, &keys)?;
+    let seconds = measured_seconds(spec, &publishers, &rx)?;
+    net::put(&session, &keys.control(), vec![0]).context("ending the floor's clients")?;
+    let failed = clients.finish(Duration::from_secs(10));
+    if !failed.is_empty() {
+        tracing::warn!("floor clients {failed:?} did not exit cleanly");
     }
-    extra.extend(spec.security.agent_args());
-    let mut clients = Agents::spawn(spec.agent_bin, &ids, &endpoint, keys.run(), &extra)?;
-    // Until every client has echoed once: its subscription has reached the router.
+    Ok(spec.ticks as f64 / seconds)
+}
+
+/// Pings every client until each has echoed once: its subscription has reached the router.
+fn await_ready(
+    ids: &[u32],
+    clients: &mut Agents,
+    publishers: &[Publisher<'static>],
+    rx: &net::Outflow,
+    keys: &Keys,
+) -> Result<()> {
     let ready_by = Instant::now() + READY_TIMEOUT;
     let mut ready = BTreeSet::new();
     while ready.len() < ids.len() {
         if Instant::now() > ready_by {
-            bail!("floor: clients {:?} did not answer within {} s", missing(&ids, &ready), READY_TIMEOUT.as_secs());
+            bail!("floor: clients {:?} did not answer within {} s", missing(ids, &ready), READY_TIMEOUT.as_secs());
         }
         clients.check()?;
-        for &i in &ids {
+        for &i in ids {
             if !ready.contains(&i) {
                 net::publish(&publishers[i as usize], probe(PING, 0, 0))?;
             }
@@ -86,6 +105,12 @@ pub fn floor_rate(spec: &FloorSpec<'_>) -> Result<f64> {
             }
         }
     }
+    Ok(())
+}
+
+/// The seconds of the measured ticks (after `warmup_ticks` unmeasured ones):
+/// each round of a tick probes every client and gathers its echoes.
+fn measured_seconds(spec: &FloorSpec<'_>, publishers: &[Publisher<'static>], rx: &net::Outflow) -> Result<f64> {
     let mut started = Instant::now();
     for tick in 0..spec.warmup_ticks + spec.ticks {
         if tick == spec.warmup_ticks {
@@ -94,19 +119,13 @@ pub fn floor_rate(spec: &FloorSpec<'_>) -> Result<f64> {
         for (r, round) in spec.rounds.iter().enumerate() {
             let tag = tick * spec.rounds.len() as u64 + r as u64;
             let payload = probe(tag, round.back_bytes, round.out_bytes);
-            for p in &publishers {
+            for p in publishers {
                 net::publish(p, payload.clone())?;
             }
-            gather(&rx, tag, ids.len())?;
+            gather(rx, tag, publishers.len())?;
         }
     }
-    let seconds = started.elapsed().as_secs_f64();
-    net::put(&session, &keys.control(), vec![0]).context("ending the floor's clients")?;
-    let failed = clients.finish(Duration::from_secs(10));
-    if !failed.is_empty() {
-        tracing::warn!("floor clients {failed:?} did not exit cleanly");
-    }
-    Ok(spec.ticks as f64 / seconds)
+    Ok(started.elapsed().as_secs_f64())
 }
 
 /// Waits for `n` echoes tagged `tag` (others, late ones from a round before, are ignored).

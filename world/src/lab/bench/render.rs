@@ -2,7 +2,9 @@
 //! is computed from the numbers in them (a sentence never states what a
 //! table does not show).
 
-use crate::lab::bench::rows::{BenchResults, Checks, LockstepRow, WriteRow};
+use crate::lab::bench::rows::{BenchResults, Checks, LockstepRow, RealtimeRow, WriteRow};
+use crate::lab::bench_sim::SpeedRow;
+use crate::lab::markdown::{Align, Table};
 use anyhow::{Context, Result};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -17,30 +19,45 @@ fn ms(x: Option<f64>) -> String {
 
 /// The lockstep table: each size and tick shape, the run beside its floor.
 pub fn lockstep_table(rows: &[LockstepRow]) -> Result<String> {
-    let mut md = String::new();
-    writeln!(
-        md,
-        "| agents | tick | ticks | states per picture | bytes out / back per round | run ticks/s | floor ticks/s | run / floor | tight floor ticks/s | run / tight floor |"
-    )?;
-    writeln!(md, "| ---: | --- | ---: | ---: | --- | ---: | ---: | ---: | ---: | ---: |")?;
+    use Align::{Default as L, Right as R};
+    let mut table = Table::new([
+        "agents",
+        "tick",
+        "ticks",
+        "states per picture",
+        "bytes out / back per round",
+        "run ticks/s",
+        "floor ticks/s",
+        "run / floor",
+        "tight floor ticks/s",
+        "run / tight floor",
+    ])
+    .align(&[R, L, R, R, L, R, R, R, R, R]);
     for row in rows {
         let bytes: Vec<String> = row.rounds.iter().map(|x| format!("{} / {}", x.out_bytes, x.back_bytes)).collect();
-        writeln!(
-            md,
-            "| {} | {} | {} | {:.2} | {} | {:.0} | {:.0} | {:.2} | {:.0} | {:.2} |",
-            row.agents,
-            if row.merged { "merged" } else { "two-phase" },
-            row.ticks,
-            row.states_per_picture,
+        table.row([
+            row.agents.to_string(),
+            shape_name(row.merged).to_string(),
+            row.ticks.to_string(),
+            format!("{:.2}", row.states_per_picture),
             bytes.join(", "),
-            row.run_rate,
-            row.floor_rate,
-            row.ratio(),
-            row.tight_floor_rate,
-            row.tight_ratio()
-        )?;
+            format!("{:.0}", row.run_rate),
+            format!("{:.0}", row.floor_rate),
+            format!("{:.2}", row.ratio()),
+            format!("{:.0}", row.tight_floor_rate),
+            format!("{:.2}", row.tight_ratio()),
+        ]);
     }
-    Ok(md)
+    Ok(table.render())
+}
+
+/// A tick shape's name: one merged round or two phases.
+fn shape_name(merged: bool) -> &'static str {
+    if merged {
+        "merged"
+    } else {
+        "two-phase"
+    }
 }
 
 /// The agent counts the floor goal is stated for.
@@ -54,7 +71,7 @@ fn floor_goal(rows: &[LockstepRow]) -> String {
     let (Some(low), Some(tight)) = (low(LockstepRow::ratio), low(LockstepRow::tight_ratio)) else {
         return String::new();
     };
-    let shape = |r: &LockstepRow| format!("{} agents {}", r.agents, if r.merged { "merged" } else { "two-phase" });
+    let shape = |r: &LockstepRow| format!("{} agents {}", r.agents, shape_name(r.merged));
     let high_tight = at.iter().map(|r| r.tight_ratio()).fold(f64::MIN, f64::max);
     format!(
         "\nGoal, at least 1.0× the floor at {} and {} agents in both tick shapes: {} (lowest {:.2}×, {}). \
@@ -82,18 +99,24 @@ pub fn write_table(w: &WriteRow) -> Result<String> {
         "`sim` of {} random crossings, {} ticks: the loop alone (each tick's records taken and dropped, as in the simulator table) against the loop streaming `trajectory.csv`, `metrics.csv`, `events.csv` and `run.mcap` to disk. Each {} times in turn, the fastest of each kept.\n",
         w.n, w.ticks, w.repeats
     )?;
-    writeln!(md, "| vehicles | ticks | loop alone [s] | loop writing the folder [s] | writing adds | summary and plots after the loop [s] |")?;
-    writeln!(md, "| ---: | ---: | ---: | ---: | ---: | ---: |")?;
-    writeln!(
-        md,
-        "| {} | {} | {:.3} | {:.3} | {:.0} % | {:.3} |",
-        w.n,
-        w.ticks,
-        w.loop_only,
-        w.with_folder,
-        100.0 * w.share(),
-        w.finish
-    )?;
+    let mut table = Table::new([
+        "vehicles",
+        "ticks",
+        "loop alone [s]",
+        "loop writing the folder [s]",
+        "writing adds",
+        "summary and plots after the loop [s]",
+    ])
+    .right_aligned();
+    table.row([
+        w.n.to_string(),
+        w.ticks.to_string(),
+        format!("{:.3}", w.loop_only),
+        format!("{:.3}", w.with_folder),
+        format!("{:.0} %", 100.0 * w.share()),
+        format!("{:.3}", w.finish),
+    ]);
+    md.push_str(&table.render());
     // The goal is stated only where it was set (not for `--quick`'s smaller run).
     if w.n == WRITE_GOAL_VEHICLES {
         writeln!(
@@ -111,13 +134,37 @@ pub fn write_table(w: &WriteRow) -> Result<String> {
 /// The section, and the checks that failed (empty: all held).
 pub fn render(r: &BenchResults) -> Result<(String, Vec<String>)> {
     let mut md = String::new();
+    opening(&mut md, r)?;
+    lockstep_part(&mut md, r)?;
+    writeln!(md, "\n### Realtime\n")?;
+    md.push_str(&realtime_table(&r.realtime));
+    simulator_part(&mut md, r)?;
+    writeln!(md, "\n### Writing the run folder\n")?;
+    md.push_str(&write_table(&r.write)?);
+    writeln!(md, "\n### Checks (the bench fails when one does not hold)\n")?;
     let mut failed = Vec::new();
+    for (holds, text) in checks(r) {
+        writeln!(md, "- {}: {text}", if holds { "holds" } else { "FAILS" })?;
+        if !holds {
+            failed.push(text);
+        }
+    }
+    writeln!(md, "{END}")?;
+    Ok((md, failed))
+}
+
+/// The opening marker, the title, how to reproduce the section and the machine.
+fn opening(md: &mut String, r: &BenchResults) -> Result<()> {
     let command = if r.plan.quick { "uavca-world bench --quick" } else { "uavca-world bench" };
     writeln!(md, "{BEGIN}")?;
     writeln!(md, "## Measured by `{command}`\n")?;
     writeln!(md, "Reproduce with `cargo build --release && target/release/{command} --out BENCHMARKS.md`.")?;
     writeln!(md, "Machine: {}. Every figure below comes from this one invocation.\n", r.machine)?;
+    Ok(())
+}
 
+/// The lockstep part: what the floors are, the table and the floor goal.
+fn lockstep_part(md: &mut String, r: &BenchResults) -> Result<()> {
     writeln!(md, "### Lockstep against the raw-Zenoh floor\n")?;
     writeln!(
         md,
@@ -136,32 +183,44 @@ pub fn render(r: &BenchResults) -> Result<(String, Vec<String>)> {
     )?;
     md.push_str(&lockstep_table(&r.lockstep)?);
     md.push_str(&floor_goal(&r.lockstep));
+    Ok(())
+}
 
-    let rt = &r.realtime;
-    writeln!(md, "\n### Realtime\n")?;
-    writeln!(
-        md,
-        "| agents | rate | injected delay | ticks | late commands | missing commands | delivered age p50 [ms] | p99 [ms] | p50 − injected [ms] | agent RSS mean / max [MB] | agent threads (max) |"
-    )?;
-    writeln!(md, "| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- | ---: |")?;
-    writeln!(
-        md,
-        "| {} | {:.0} Hz | {:.0} ms | {} | {:.2} % | {:.2} % | {} | {} | {} | {:.1} / {:.1} ({} samples) | {} |",
-        rt.agents,
-        1.0 / rt.dt,
-        1e3 * rt.delay,
-        rt.ticks,
-        100.0 * rt.late_share,
-        100.0 * rt.missing_share,
+/// The realtime run's table: lateness, delivered age, the agents' memory and threads.
+fn realtime_table(rt: &RealtimeRow) -> String {
+    use Align::{Default as L, Right as R};
+    let mut table = Table::new([
+        "agents",
+        "rate",
+        "injected delay",
+        "ticks",
+        "late commands",
+        "missing commands",
+        "delivered age p50 [ms]",
+        "p99 [ms]",
+        "p50 − injected [ms]",
+        "agent RSS mean / max [MB]",
+        "agent threads (max)",
+    ])
+    .align(&[R, R, R, R, R, R, R, R, R, L, R]);
+    table.row([
+        rt.agents.to_string(),
+        format!("{:.0} Hz", 1.0 / rt.dt),
+        format!("{:.0} ms", 1e3 * rt.delay),
+        rt.ticks.to_string(),
+        format!("{:.2} %", 100.0 * rt.late_share),
+        format!("{:.2} %", 100.0 * rt.missing_share),
         ms(rt.age_p50),
         ms(rt.age_p99),
         ms(rt.age_p50.map(|a| a - rt.delay)),
-        rt.rss_mean,
-        rt.rss_max,
-        rt.samples,
-        rt.threads_max
-    )?;
+        format!("{:.1} / {:.1} ({} samples)", rt.rss_mean, rt.rss_max, rt.samples),
+        rt.threads_max.to_string(),
+    ]);
+    table.render()
+}
 
+/// The simulator part: how it is flown, and its table.
+fn simulator_part(md: &mut String, r: &BenchResults) -> Result<()> {
     writeln!(md, "\n### Simulator: vehicle-ticks per second at equal density\n")?;
     writeln!(
         md,
@@ -170,77 +229,77 @@ pub fn render(r: &BenchResults) -> Result<(String, Vec<String>)> {
         r.plan.repeats
     )?;
     md.push_str(&crate::lab::bench_sim::render(&r.sim)?);
+    Ok(())
+}
 
-    writeln!(md, "\n### Writing the run folder\n")?;
-    md.push_str(&write_table(&r.write)?);
+/// Every check of the bench, in the section's order: whether it holds, and its text.
+fn checks(r: &BenchResults) -> Vec<(bool, String)> {
+    let mut out: Vec<(bool, String)> = lockstep_check(&r.lockstep).into_iter().collect();
+    out.extend(realtime_checks(&r.realtime));
+    out.extend(simulator_check(&r.sim));
+    out.push(write_check(&r.write));
+    out
+}
 
-    writeln!(md, "\n### Checks (the bench fails when one does not hold)\n")?;
-    let mut check = |md: &mut String, holds: bool, text: String| -> Result<()> {
-        writeln!(md, "- {}: {text}", if holds { "holds" } else { "FAILS" })?;
-        if !holds {
-            failed.push(text);
-        }
-        Ok(())
-    };
-    if let Some(low) = r.lockstep.iter().min_by(|a, b| a.ratio().total_cmp(&b.ratio())) {
-        check(
-            &mut md,
-            low.ratio() >= Checks::MIN_FLOOR_RATIO,
-            format!(
-                "lockstep at least {:.2}× its floor at every size (lowest {:.2}×, {} agent{} {})",
-                Checks::MIN_FLOOR_RATIO,
-                low.ratio(),
-                low.agents,
-                if low.agents == 1 { "" } else { "s" },
-                if low.merged { "merged" } else { "two-phase" }
-            ),
-        )?;
-    }
+/// Lockstep at least [`Checks::MIN_FLOOR_RATIO`] of its floor at its lowest row (none without rows).
+fn lockstep_check(rows: &[LockstepRow]) -> Option<(bool, String)> {
+    let low = rows.iter().min_by(|a, b| a.ratio().total_cmp(&b.ratio()))?;
+    let text = format!(
+        "lockstep at least {:.2}× its floor at every size (lowest {:.2}×, {} agent{} {})",
+        Checks::MIN_FLOOR_RATIO,
+        low.ratio(),
+        low.agents,
+        if low.agents == 1 { "" } else { "s" },
+        shape_name(low.merged)
+    );
+    Some((low.ratio() >= Checks::MIN_FLOOR_RATIO, text))
+}
+
+/// Realtime: few commands late or missing, and the delivered age near the injected delay.
+fn realtime_checks(rt: &RealtimeRow) -> [(bool, String); 2] {
     let late = rt.late_share + rt.missing_share;
-    check(
-        &mut md,
-        late <= Checks::MAX_LATE_SHARE,
-        format!(
-            "realtime: at most {:.0} % of commands late or missing ({:.2} %)",
-            100.0 * Checks::MAX_LATE_SHARE,
-            100.0 * late
-        ),
-    )?;
     let error = rt.age_p50.map(|a| (a - rt.delay).abs());
-    check(
-        &mut md,
-        error.is_some_and(|e| e <= Checks::MAX_AGE_ERROR),
-        format!(
-            "realtime: median delivered age within {:.0} ms of the injected delay ({} ms off)",
-            1e3 * Checks::MAX_AGE_ERROR,
-            ms(error)
-        ),
-    )?;
-    if let (Some(first), Some(last)) = (crate::lab::bench_sim::anchor(&r.sim), r.sim.last()) {
-        let cost = first.rate() / last.rate();
-        check(
-            &mut md,
-            cost <= Checks::MAX_COST_RATIO,
+    [
+        (
+            late <= Checks::MAX_LATE_SHARE,
             format!(
-                "simulator: a vehicle-tick at N = {} costs at most {:.1}× one at N = {} ({cost:.2}×)",
-                last.n,
-                Checks::MAX_COST_RATIO,
-                first.n
+                "realtime: at most {:.0} % of commands late or missing ({:.2} %)",
+                100.0 * Checks::MAX_LATE_SHARE,
+                100.0 * late
             ),
-        )?;
-    }
-    let w = &r.write;
-    check(
-        &mut md,
-        w.share() <= Checks::MAX_WRITE_SHARE,
-        format!(
-            "writing the run folder adds at most {:.0} % to the loop ({:.0} %)",
-            100.0 * Checks::MAX_WRITE_SHARE,
-            100.0 * w.share()
         ),
-    )?;
-    writeln!(md, "{END}")?;
-    Ok((md, failed))
+        (
+            error.is_some_and(|e| e <= Checks::MAX_AGE_ERROR),
+            format!(
+                "realtime: median delivered age within {:.0} ms of the injected delay ({} ms off)",
+                1e3 * Checks::MAX_AGE_ERROR,
+                ms(error)
+            ),
+        ),
+    ]
+}
+
+/// The simulator's cost per vehicle-tick at its largest size against its anchor (none without rows).
+fn simulator_check(rows: &[SpeedRow]) -> Option<(bool, String)> {
+    let (first, last) = (crate::lab::bench_sim::anchor(rows)?, rows.last()?);
+    let cost = first.rate() / last.rate();
+    let text = format!(
+        "simulator: a vehicle-tick at N = {} costs at most {:.1}× one at N = {} ({cost:.2}×)",
+        last.n,
+        Checks::MAX_COST_RATIO,
+        first.n
+    );
+    Some((cost <= Checks::MAX_COST_RATIO, text))
+}
+
+/// Writing the run folder adds at most [`Checks::MAX_WRITE_SHARE`] to the loop.
+fn write_check(w: &WriteRow) -> (bool, String) {
+    let text = format!(
+        "writing the run folder adds at most {:.0} % to the loop ({:.0} %)",
+        100.0 * Checks::MAX_WRITE_SHARE,
+        100.0 * w.share()
+    );
+    (w.share() <= Checks::MAX_WRITE_SHARE, text)
 }
 
 /// Puts `section` into the file at `path`: in place of the text between the

@@ -3,6 +3,7 @@
 //! table above it (first loss, recoveries at larger delays, non-monotone steps,
 //! and whether the limit predicts a loss without delay).
 
+use crate::lab::markdown::Table;
 use crate::lab::report::claims::{improvements, Claims};
 use crate::lab::report::inputs::{f3, quiet, scenario};
 use anyhow::Result;
@@ -40,27 +41,23 @@ fn delay_case(repo: &Path, name: &str, scratch: &Path) -> Result<DelayCase> {
     Ok(DelayCase { name: name.into(), rows, obstacle_bound, at_conflict_radius })
 }
 
+/// A table of the delay study: a row per case, a column per delay, each cell `cell` of its row.
+fn delay_table(cases: &[DelayCase], cell: fn(&(f64, f64, u32)) -> String) -> String {
+    let mut table = Table::new(std::iter::once("scenario".to_string()).chain(DELAYS.iter().map(|d| d.to_string())));
+    for c in cases {
+        table.row(std::iter::once(c.name.clone()).chain(c.rows.iter().map(cell)));
+    }
+    table.render()
+}
+
 /// 3. The delay study: minimum separation and LoS events against a constant link delay.
 pub fn delay_study(repo: &Path, out: &Path, scratch: &Path, md: &mut String, claims: &mut Claims) -> Result<()> {
     let _ = writeln!(md, "## Delay study: what Remark 1's no-delay assumption hides\n");
     let _ = writeln!(md, "Policy `paper`, relay link with a constant delay (lockstep: whole ticks of 0.01 s).\n");
-    let mut header = String::from("| scenario |");
-    let mut rule = String::from("| --- |");
-    for d in DELAYS {
-        let _ = write!(header, " {d} |");
-        rule.push_str(" --- |");
-    }
     let cases = DELAY_CASES.iter().map(|&name| delay_case(repo, name, scratch)).collect::<Result<Vec<_>>>()?;
-    let _ = writeln!(md, "Minimum separation:\n\n{header}\n{rule}");
-    for c in &cases {
-        let cells: Vec<String> = c.rows.iter().map(|r| f3(r.1)).collect();
-        let _ = writeln!(md, "| {} | {} |", c.name, cells.join(" | "));
-    }
-    let _ = writeln!(md, "\nLoS events:\n\n{header}\n{rule}");
-    for c in &cases {
-        let cells: Vec<String> = c.rows.iter().map(|r| r.2.to_string()).collect();
-        let _ = writeln!(md, "| {} | {} |", c.name, cells.join(" | "));
-    }
+    let separation = delay_table(&cases, |r| f3(r.1));
+    let los = delay_table(&cases, |r| r.2.to_string());
+    let _ = write!(md, "Minimum separation:\n\n{separation}\nLoS events:\n\n{los}");
     let sep_series: Vec<uavca_plots::Series> = cases
         .iter()
         .map(|c| uavca_plots::Series {

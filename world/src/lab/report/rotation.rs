@@ -2,12 +2,13 @@
 //! velocity over every maneuver of the paper's law, on its two scenarios and
 //! the suite's head-on and crossings, next to what (28) says.
 
+use crate::lab::markdown::Table;
 use crate::lab::report::claims::Claims;
 use crate::lab::report::inputs::{f3, scenario};
 use anyhow::{Context, Result};
 use std::fmt::Write;
 use std::path::Path;
-use uavca_common::engine::virtual_fleet::fly_in_process;
+use uavca_common::engine::flight::Flight;
 use uavca_common::model::scenario::Override;
 use uavca_common::score::rotation::{maneuvers, Maneuver};
 use uavca_common::Scenario;
@@ -18,7 +19,7 @@ fn cases(repo: &Path) -> Result<Vec<(String, Scenario)>> {
         ("paper-5.1".to_string(), scenario(repo, "paper-5.1", &[])?),
         ("paper-5.2".to_string(), scenario(repo, "paper-5.2", &[])?),
     ];
-    for c in crate::lab::bench_policies::suite::suite(repo, false)? {
+    for c in crate::lab::bench_policies::cases::suite(repo, false)? {
         if c.group == "head-on" || c.group == "crossing" {
             out.push((c.name.clone(), c.scenario.with(&[Override::set("params.policy", "paper")])?));
         }
@@ -30,7 +31,7 @@ fn cases(repo: &Path) -> Result<Vec<(String, Scenario)>> {
 fn measure(cases: &[(String, Scenario)]) -> Result<Vec<(String, Maneuver)>> {
     let mut out = Vec::new();
     for (name, s) in cases {
-        let core = fly_in_process(s).with_context(|| format!("flying {name}"))?;
+        let core = Flight::new(s).in_process().with_context(|| format!("flying {name}"))?;
         out.extend(maneuvers(core.rows(), core.events()).into_iter().map(|m| (name.clone(), m)));
     }
     Ok(out)
@@ -41,25 +42,33 @@ pub fn rotation(repo: &Path, md: &mut String, claims: &mut Claims) -> Result<()>
     let all = measure(&cases(repo)?)?;
     let _ = writeln!(md, "## The paper's (28): how far the maneuver turns the relative velocity\n");
     let _ = writeln!(md, "(28) says the maneuver turns the relative velocity `W = V_i - V_j` by `u_i + u_j = pi/2` (90 degrees). For equal speeds the direction of `W` is the mean heading plus 90 degrees, so headings turned by `u_i` and `u_j` turn `W` by `(u_i + u_j) / 2`: 45 degrees for the paper's `u = pi/4` each. Measured under the paper's law from the entry into danger to the exit (`common/src/score/rotation.rs`), per vehicle and the neighbour it maneuvers against:\n");
-    let _ = writeln!(md, "| case | vehicle | against | entry → exit [s] | turn of W [deg] | own turn u_i [deg] | other's turn u_j [deg] | (u_i + u_j) / 2 [deg] |\n| --- | --- | --- | --- | --- | --- | --- | --- |");
     let deg = f64::to_degrees;
+    let mut table = Table::new([
+        "case",
+        "vehicle",
+        "against",
+        "entry → exit [s]",
+        "turn of W [deg]",
+        "own turn u_i [deg]",
+        "other's turn u_j [deg]",
+        "(u_i + u_j) / 2 [deg]",
+    ]);
     let mut worst_half_sum_gap: f64 = 0.0;
     for (name, m) in &all {
         let half = 0.5 * (m.turn_own + m.turn_other);
         worst_half_sum_gap = worst_half_sum_gap.max(gap_mod_pi(m.rotation, half));
-        let _ = writeln!(
-            md,
-            "| {name} | {} | {} | {:.2} → {:.2} | {:.1} | {:.1} | {:.1} | {:.1} |",
-            m.id,
-            m.other,
-            m.from as f64 * 0.01,
-            m.to as f64 * 0.01,
-            deg(m.rotation),
-            deg(m.turn_own),
-            deg(m.turn_other),
-            deg(half)
-        );
+        table.row([
+            name.clone(),
+            m.id.to_string(),
+            m.other.to_string(),
+            format!("{:.2} → {:.2}", m.from as f64 * 0.01, m.to as f64 * 0.01),
+            format!("{:.1}", deg(m.rotation)),
+            format!("{:.1}", deg(m.turn_own)),
+            format!("{:.1}", deg(m.turn_other)),
+            format!("{:.1}", deg(half)),
+        ]);
     }
+    md.push_str(&table.render());
     if all.is_empty() {
         let _ = writeln!(md, "\nNo maneuver against a vehicle was flown.\n");
         return Ok(());

@@ -4,7 +4,9 @@
 //! the budget, non-monotone delay effects, the paper law's losses checked case
 //! by case against the limit, and where ORCA's collisions are.
 
-use crate::lab::bench_policies::suite::{Aggregate, BenchOutput, BenchRun};
+use crate::lab::bench_policies::aggregate::Aggregate;
+use crate::lab::bench_policies::runs::BenchRun;
+use crate::lab::bench_policies::suite::BenchOutput;
 use crate::lab::report::claims::{crossover, Claims};
 use crate::lab::report::inputs::{f3, scenario};
 use anyhow::Result;
@@ -16,6 +18,19 @@ use uavca_common::score::classify::{classify_from, Recoverable};
 
 /// The physical limit and the policy suite, side by side.
 pub fn beyond_the_paper(repo: &Path, out: &Path, quick: bool, md: &mut String, claims: &mut Claims) -> Result<()> {
+    physical_limit(repo, out, md, claims)?;
+    let jobs = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let b = crate::lab::bench_policies::suite::bench(repo, &out.join("bench"), quick, jobs)?;
+    ranking(&b, quick, md);
+    headline(&b, md, claims);
+    paper_losses(&b, repo, quick, md, claims)?;
+    orca_circles(&b, md, claims);
+    Ok(())
+}
+
+/// The feasibility table and figure, where the paper's law first acts against
+/// the limit, and the delay budget of a law acting from detection.
+fn physical_limit(repo: &Path, out: &Path, md: &mut String, claims: &mut Claims) -> Result<()> {
     let base = scenario(repo, "paper-5.2", &[])?;
     let p = &base.params;
     let _ = writeln!(md, "## Beyond the paper: what is physically possible\n");
@@ -39,9 +54,11 @@ pub fn beyond_the_paper(repo: &Path, out: &Path, quick: bool, md: &mut String, c
         ),
         ((p.r_detect - head_on) / (2.0 * p.speed) - budget).abs() < 1e-9,
     );
+    Ok(())
+}
 
-    let jobs = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let b = crate::lab::bench_policies::suite::bench(repo, &out.join("bench"), quick, jobs)?;
+/// What the suite flies and counts, its tables and its figures.
+fn ranking(b: &BenchOutput, quick: bool, md: &mut String) {
     let _ = writeln!(md, "## Ranking the laws: one suite for every policy\n");
     let delays: Vec<String> = b.delays.iter().map(|d| d.to_string()).collect();
     let _ = writeln!(
@@ -71,10 +88,6 @@ pub fn beyond_the_paper(repo: &Path, out: &Path, quick: bool, md: &mut String, c
         let _ = writeln!(md, "![{m}](results/bench/bench-{m}.png)");
     }
     md.push('\n');
-    headline(&b, md, claims);
-    paper_losses(&b, repo, quick, md, claims)?;
-    orca_circles(&b, md, claims);
-    Ok(())
 }
 
 /// The aggregate of one policy's runs, optionally at one delay and compensation setting.
@@ -189,7 +202,7 @@ fn paper_losses(b: &BenchOutput, repo: &Path, quick: bool, md: &mut String, clai
         .filter(|r| r.policy == PolicyName::Paper && r.delay == 0.0 && !r.compensate)
         .filter(|r| r.result.as_ref().is_ok_and(|f| f.summary.cooperative_los_events > 0))
         .collect();
-    let cases = crate::lab::bench_policies::suite::suite(repo, quick)?;
+    let cases = crate::lab::bench_policies::cases::suite(repo, quick)?;
     let mut predicted = Vec::new();
     let mut not_predicted = Vec::new();
     for r in &lost {

@@ -6,6 +6,7 @@
 //! goes through [`Claims`], and the file is not written when one fails.
 
 use crate::fly::sim::simulate;
+use crate::lab::markdown::Table;
 use crate::lab::report::claims::Claims;
 use crate::lab::report::inputs::{f3, quiet, scenario};
 use anyhow::{Context, Result};
@@ -51,22 +52,24 @@ fn preamble(md: &mut String) {
 /// 1. The paper's scenarios, each policy and gamma reference, and their figures.
 fn paper_scenarios(repo: &Path, out: &Path, scratch: &Path, md: &mut String) -> Result<()> {
     let _ = writeln!(md, "## The paper's scenarios rerun\n");
-    let _ = writeln!(md, "| scenario | policy | gamma reference | min separation | LoS events | collisions | arrived |\n| --- | --- | --- | --- | --- | --- | --- |");
+    let mut table =
+        Table::new(["scenario", "policy", "gamma reference", "min separation", "LoS events", "collisions", "arrived"]);
     for name in ["paper-5.1", "paper-5.2"] {
         for (policy, gamma) in [("none", "line_of_sight"), ("paper", "line_of_sight"), ("paper", "literal")] {
             let o = vec![format!("params.policy={policy}"), format!("params.gamma_reference={gamma}")];
             let s = quiet(repo, name, &o, scratch)?;
-            let _ = writeln!(
-                md,
-                "| {name} | {policy} | {gamma} | {} | {} | {} | {}/{} |",
+            table.row([
+                name.to_string(),
+                policy.to_string(),
+                gamma.to_string(),
                 f3(s.min_separation),
-                s.los_events,
-                s.collisions,
-                s.arrived,
-                s.vehicles.iter().filter(|v| v.cooperative).count()
-            );
+                s.los_events.to_string(),
+                s.collisions.to_string(),
+                format!("{}/{}", s.arrived, s.vehicles.iter().filter(|v| v.cooperative).count()),
+            ]);
         }
     }
+    md.push_str(&table.render());
     md.push('\n');
     for name in ["paper-5.1", "paper-5.2"] {
         let dir = out.join(name);
@@ -82,7 +85,7 @@ fn paper_scenarios(repo: &Path, out: &Path, scratch: &Path, md: &mut String) -> 
 fn fig6_sweep(repo: &Path, out: &Path, scratch: &Path, md: &mut String, claims: &mut Claims) -> Result<()> {
     let _ = writeln!(md, "## Fig. 6: the conflict radius, with and without the buffer\n");
     let _ = writeln!(md, "`r_conflict_in` swept; with the buffer `r_conflict_out = r_conflict_in + 0.5` (the paper's 1.5/2.0), without it `r_conflict_out = r_conflict_in` (a buffer of width zero: a pair leaves danger as soon as it is beyond the radius it entered at). Minimum separation (32), LoS events and total mode switches (chattering).\n");
-    let _ = writeln!(md, "| scenario | r_conflict_in | min sep, buffer | min sep, no buffer | LoS, buffer | LoS, no buffer | switches, buffer | switches, no buffer |\n| --- | --- | --- | --- | --- | --- | --- | --- |");
+    let mut table = fig6_table();
     let mut fig6 = Vec::new();
     let (mut switches_with, mut switches_without) = (0, 0);
     let mut best_lines = Vec::new();
@@ -90,24 +93,17 @@ fn fig6_sweep(repo: &Path, out: &Path, scratch: &Path, md: &mut String, claims: 
         let mut with = Vec::new();
         let mut without = Vec::new();
         for &r in R_IN {
-            let base = vec![format!("params.r_conflict_in={r}"), "params.r_detect=3.5".to_string()];
-            let b = quiet(
-                repo,
-                name,
-                &[base.clone(), vec![format!("params.r_conflict_out={}", r + 0.5)]].concat(),
-                scratch,
-            )?;
-            let n = quiet(repo, name, &[base, vec![format!("params.r_conflict_out={r}")]].concat(), scratch)?;
-            let _ = writeln!(
-                md,
-                "| {name} | {r} | {} | {} | {} | {} | {} | {} |",
+            let (b, n) = with_and_without_buffer(repo, name, r, scratch)?;
+            table.row([
+                name.to_string(),
+                r.to_string(),
                 f3(b.min_separation),
                 f3(n.min_separation),
-                b.los_events,
-                n.los_events,
-                total_switches(&b),
-                total_switches(&n)
-            );
+                b.los_events.to_string(),
+                n.los_events.to_string(),
+                total_switches(&b).to_string(),
+                total_switches(&n).to_string(),
+            ]);
             switches_with += total_switches(&b);
             switches_without += total_switches(&n);
             with.push((r, b.min_separation, None, b.los_events));
@@ -120,6 +116,7 @@ fn fig6_sweep(repo: &Path, out: &Path, scratch: &Path, md: &mut String, claims: 
         });
         fig6.push(uavca_plots::Series { label: format!("{name}, no buffer"), points: without });
     }
+    md.push_str(&table.render());
     uavca_plots::line_chart(
         &out.join("fig6-conflict-radius"),
         "Fig. 6 rerun · min separation against R_c^i",
@@ -138,6 +135,28 @@ fn fig6_sweep(repo: &Path, out: &Path, scratch: &Path, md: &mut String, claims: 
     }
     let _ = writeln!(md, "\nR_d is raised to 3.5 m in this sweep so that `r_conflict_out` up to 2.9 m stays within detection.\n\n![Fig. 6 rerun](results/fig6-conflict-radius.png)\n");
     Ok(())
+}
+
+/// The Fig. 6 table's columns: per scenario and radius, each figure with the buffer and without.
+fn fig6_table() -> Table {
+    Table::new([
+        "scenario",
+        "r_conflict_in",
+        "min sep, buffer",
+        "min sep, no buffer",
+        "LoS, buffer",
+        "LoS, no buffer",
+        "switches, buffer",
+        "switches, no buffer",
+    ])
+}
+
+/// `name` flown at `r_conflict_in = r` (and `R_d` 3.5 m) with the paper's 0.5 m buffer, then without any.
+fn with_and_without_buffer(repo: &Path, name: &str, r: f64, scratch: &Path) -> Result<(Summary, Summary)> {
+    let base = vec![format!("params.r_conflict_in={r}"), "params.r_detect=3.5".to_string()];
+    let b = quiet(repo, name, &[base.clone(), vec![format!("params.r_conflict_out={}", r + 0.5)]].concat(), scratch)?;
+    let n = quiet(repo, name, &[base, vec![format!("params.r_conflict_out={r}")]].concat(), scratch)?;
+    Ok((b, n))
 }
 
 /// Whether the paper's `r_conflict_in = 1.5` (with its 0.5 m buffer) is the best

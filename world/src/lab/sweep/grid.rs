@@ -125,6 +125,10 @@ pub type Headline = BTreeMap<String, serde_json::Value>;
 /// The result of a cell: the headline numbers, or the error.
 type Outcome = Result<Headline, CellError>;
 
+/// The most runs one sweep (or one shard's whole grid) may hold; every cell is
+/// listed before the first flies.
+pub const MAX_RUNS: u64 = 1_000_000;
+
 fn cells(spec: &SweepSpec) -> Vec<Cell> {
     let mut grid: Vec<Vec<String>> = vec![Vec::new()];
     for v in &spec.vary {
@@ -214,6 +218,15 @@ fn fly_run(spec: &SweepSpec, cell: &Cell, overrides: &[Override], dir: &Path) ->
 pub fn sweep(spec: &SweepSpec) -> Result<PathBuf> {
     if spec.seeds == 0 {
         bail!("--seeds 0: expected at least 1");
+    }
+    let runs = spec.vary.iter().map(|v| v.values.len() as u64).try_fold(spec.seeds, u64::checked_mul);
+    if runs.is_none_or(|n| n > MAX_RUNS) {
+        let values: Vec<usize> = spec.vary.iter().map(|v| v.values.len()).collect();
+        bail!(
+            "--seeds {} × --vary values {values:?}: {} runs, expected at most {MAX_RUNS} a sweep; split it with --shard or fewer values",
+            spec.seeds,
+            runs.map_or("more than 2^64".to_string(), |n| n.to_string())
+        );
     }
     let text = crate::fly::scenario_file::read(&spec.scenario)?;
     // The base scenario must be valid on its own; single cells may still fail.
