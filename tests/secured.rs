@@ -107,6 +107,48 @@ fn without_a_certificate_of_the_run_there_is_no_session() {
     assert!(tcp.is_err(), "plain TCP reached the secured router");
 }
 
+#[test]
+fn a_router_presenting_an_agents_certificate_is_refused_by_the_agents() {
+    let dir = tmp("secured-agent-as-server");
+    let set = certs(&dir.join("certs"));
+    // An impostor world: the run's CA and agent 1's key and certificate as its own.
+    let impostor = dir.join("impostor");
+    std::fs::create_dir_all(&impostor).unwrap();
+    std::fs::copy(set.join("ca.pem"), impostor.join("ca.pem")).unwrap();
+    std::fs::copy(set.join("agent-1.pem"), impostor.join("world.pem")).unwrap();
+    std::fs::copy(set.join("agent-1.key"), impostor.join("world.key")).unwrap();
+    // On `localhost`, a name every certificate of the set carries: only the purpose tells them apart.
+    let ep = free_endpoint().replace("tcp/127.0.0.1", "tls/localhost");
+    let mut w = Proc::start(
+        world()
+            .arg("serve")
+            .arg(repo("scenarios/paper-5.2.toml"))
+            .args(["--tls", impostor.to_str().unwrap(), "--listen", &ep, "--join-timeout", "30", "--out"])
+            .arg(dir.join("run")),
+    );
+    w.wait_line("serving run", T);
+    // Agent 0 with the genuine set: an agent's certificate is for clients only
+    // (no serverAuth purpose), so its TLS handshake with the impostor fails.
+    let joined = client(&ep, Some(TlsFiles::in_dir(&set, Who::Agent(0))), Duration::from_secs(3));
+    assert!(joined.is_err(), "an agent opened a session with a router presenting an agent's certificate");
+    // The positive control: the genuine world's certificate serves.
+    let genuine = dir.join("genuine");
+    std::fs::create_dir_all(&genuine).unwrap();
+    for f in ["ca.pem", "world.pem", "world.key"] {
+        std::fs::copy(set.join(f), genuine.join(f)).unwrap();
+    }
+    let ep2 = free_endpoint().replace("tcp/127.0.0.1", "tls/localhost");
+    let mut w2 = Proc::start(
+        world()
+            .arg("serve")
+            .arg(repo("scenarios/paper-5.2.toml"))
+            .args(["--tls", genuine.to_str().unwrap(), "--listen", &ep2, "--join-timeout", "30", "--out"])
+            .arg(dir.join("run2")),
+    );
+    w2.wait_line("serving run", T);
+    assert!(client(&ep2, Some(TlsFiles::in_dir(&set, Who::Agent(0))), T).is_ok());
+}
+
 /// The attack: holding agent 1's certificate, on every truth of vehicle 1,
 /// publish valid messages built with the project's own encoder on every key
 /// that is not agent 1's: vehicle 2's command, state, truth, merged step,

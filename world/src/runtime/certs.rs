@@ -133,3 +133,75 @@ pub fn write_certs(spec: &CertSpec<'_>) -> Result<()> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::os::unix::fs::PermissionsExt;
+
+    /// The DER of an extended key usage OID: serverAuth `...3.1`, clientAuth `...3.2`.
+    fn eku(last: u8) -> [u8; 10] {
+        [0x06, 0x08, 0x2b, 0x06, 0x01, 0x05, 0x05, 0x07, 0x03, last]
+    }
+
+    fn der(path: &Path) -> Vec<u8> {
+        let text = std::fs::read_to_string(path).unwrap();
+        pem::parse(text).unwrap().into_contents()
+    }
+
+    fn has(haystack: &[u8], needle: &[u8]) -> bool {
+        haystack.windows(needle.len()).any(|w| w == needle)
+    }
+
+    fn spec(out: &Path, ids: &'static [u32], reuse_ca: bool) -> CertSpec<'static> {
+        let out: &'static Path = Box::leak(out.to_path_buf().into_boxed_path());
+        CertSpec { out, ids, hosts: &[], days: 30, reuse_ca }
+    }
+
+    #[test]
+    fn agents_may_only_be_clients_and_the_world_both() {
+        let dir = tempfile::tempdir().unwrap();
+        write_certs(&spec(dir.path(), &[0], false)).unwrap();
+        let world = der(&dir.path().join("world.pem"));
+        let agent = der(&dir.path().join("agent-0.pem"));
+        assert!(has(&world, &eku(1)) && has(&world, &eku(2)), "the world serves and is a client");
+        assert!(has(&agent, &eku(2)) && !has(&agent, &eku(1)), "an agent is a client only");
+        // Valid for the days asked (UTCTime `YYMMDD...Z` of now + 30 days), not to 4096.
+        let end = time::OffsetDateTime::now_utc() + time::Duration::days(30);
+        let yymmdd = format!("{:02}{:02}{:02}", end.year() % 100, u8::from(end.month()), end.day());
+        assert!(has(&agent, yymmdd.as_bytes()), "no end of validity on {yymmdd}");
+        assert!(!has(&agent, b"4096"), "validity runs to 4096");
+        for key in ["ca.key", "world.key", "agent-0.key"] {
+            let mode = std::fs::metadata(dir.path().join(key)).unwrap().permissions().mode() & 0o777;
+            assert_eq!(mode, 0o600, "{key}");
+        }
+    }
+
+    #[test]
+    fn a_ca_is_never_replaced_and_a_fleet_grows_under_it() {
+        let dir = tempfile::tempdir().unwrap();
+        write_certs(&spec(dir.path(), &[0, 1], false)).unwrap();
+        let ca = std::fs::read(dir.path().join("ca.pem")).unwrap();
+        let e = write_certs(&spec(dir.path(), &[2], false)).unwrap_err().to_string();
+        assert!(e.contains("a CA is there already") && e.contains("--reuse-ca"), "{e}");
+        write_certs(&spec(dir.path(), &[2], true)).unwrap();
+        assert!(dir.path().join("agent-2.pem").is_file());
+        assert_eq!(std::fs::read(dir.path().join("ca.pem")).unwrap(), ca, "the CA on disk is the one reused");
+        // An agent's files are never written again.
+        let e = format!("{:#}", write_certs(&spec(dir.path(), &[1], true)).unwrap_err());
+        assert!(e.contains("agent-1.key") && e.contains("must not exist yet"), "{e}");
+        let empty = tempfile::tempdir().unwrap();
+        assert!(write_certs(&spec(empty.path(), &[0], true)).is_err(), "nothing to reuse");
+    }
+
+    #[test]
+    fn a_key_is_never_written_through_a_symlink() {
+        let dir = tempfile::tempdir().unwrap();
+        write_certs(&spec(dir.path(), &[0], false)).unwrap();
+        let target = dir.path().join("elsewhere.txt");
+        std::fs::write(&target, "untouched").unwrap();
+        std::os::unix::fs::symlink(&target, dir.path().join("agent-3.key")).unwrap();
+        assert!(write_certs(&spec(dir.path(), &[3], true)).is_err());
+        assert_eq!(std::fs::read_to_string(&target).unwrap(), "untouched");
+    }
+}
