@@ -177,12 +177,14 @@ fn attack(
         let _ = session.put(key, encode(m)).wait();
     };
     let (mut bursts, mut overheard) = (0, 0);
+    // Our own forgeries of vehicle 2 come back to us locally: told apart by their exact bits.
+    let mut forged_states = std::collections::HashSet::new();
     while !stop.load(std::sync::atomic::Ordering::Relaxed) {
         let Some(net::Inbound::Data { payload, .. }) = rx.recv_timeout(Duration::from_millis(200)) else { continue };
         let t = match decode(&payload) {
             Ok(Message::Truth(t)) => t,
-            // Another agent's state (not our own forgeries of vehicle 2, which come back to us locally).
-            Ok(Message::State(s)) if s.id != 1 && s.id != 2 => {
+            // Another agent's state, vehicle 2's genuine ones included.
+            Ok(Message::State(s)) if s.id != 1 && !forged_states.contains(&(s.tick, s.kin.x.to_bits())) => {
                 overheard += 1;
                 continue;
             }
@@ -193,6 +195,7 @@ fn attack(
         truth.kin.x += 3.0;
         let mut state = truth.report(Mode::Danger);
         state.kin.y -= 3.0;
+        forged_states.insert((state.tick, state.kin.x.to_bits()));
         let mut next = truth;
         next.tick += 1;
         next.t = next.tick as f64 * 0.01;
@@ -298,6 +301,14 @@ fn forged_messages_from_agent_1_change_nothing_when_secured() {
     assert!(bursts > 50, "the attack ran throughout: {bursts} bursts");
     assert!(secured.as_ref() == Some(&reference), "a forged message changed the secured flight");
     assert_eq!(overheard, 0, "agent 1's certificate overheard other agents' raw states");
+    // Nothing forged even reached the world: no state replaced by the truth
+    // (which the trajectory alone would not show), no message dropped for its key.
+    let books = summary(&dir.join("secured"));
+    assert_eq!(books["commands"]["states_mismatched"], 0, "{books}");
+    assert_eq!(books["commands"]["missing"], 0, "a forged admission or End silenced an agent: {books}");
+    for reason in ["id_mismatch", "unexpected_message", "not_admitted", "unknown_id"] {
+        assert!(books["wire_dropped"].get(reason).is_none(), "a forgery reached the world ({reason}): {books}");
+    }
     // The same attack on a plain run is real: it changes the flight, or stops it.
     // (Its claim of vehicle 2 comes first and is admitted; that "agent" never
     // answers, so each phase waits out its timeout: keep that short here.)
@@ -307,7 +318,11 @@ fn forged_messages_from_agent_1_change_nothing_when_secured() {
         if plain.is_some() { "completed" } else { "failed" }
     );
     assert!(overheard > 0, "without TLS anyone hears the raw states");
-    assert!(plain.as_ref() != Some(&reference), "the attack did nothing even without TLS: the test proves nothing");
+    // The control must show the attack itself at work, not merely a failed run.
+    let plain = plain.expect("the plain run flies to its end under attack (its agents leave on the forged End)");
+    assert!(plain != reference, "the attack did nothing even without TLS: the test proves nothing");
+    let books = summary(&dir.join("plain"));
+    assert!(books["commands"]["missing"].as_u64().unwrap() > 0, "the forged End silenced no agent: {books}");
 }
 
 #[test]
@@ -347,15 +362,25 @@ fn an_agent_with_another_vehicles_certificate_is_refused() {
 #[test]
 fn plain_tcp_beyond_loopback_is_refused_with_the_way_to_secure_it() {
     let port = free_endpoint().rsplit(':').next().unwrap().to_string();
-    for cmd in [
-        world().arg("serve").arg(repo("scenarios/paper-5.2.toml")).args(["--listen", &format!("tcp/0.0.0.0:{port}")]),
-        world().args(["router", "--listen", &format!("tcp/0.0.0.0:{port}")]),
-    ] {
-        let o = output_within(cmd, T);
-        assert!(!o.status.success());
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(err.trim().lines().count(), 1, "{err}");
-        assert!(err.contains("--tls") && err.contains("uavca-world certs") && err.contains("--insecure"), "{err}");
+    // Every spelling of "beyond loopback": the unspecified addresses of both
+    // families, documentation-range addresses (refused before any bind, so
+    // nothing is ever sent there), a host name, an interface suffix.
+    let hosts = ["0.0.0.0", "[::]", "192.0.2.7", "[2001:db8::7]", "example.invalid", "[::ffff:0.0.0.0]"];
+    let mut listens: Vec<String> = hosts.iter().map(|h| format!("tcp/{h}:{port}")).collect();
+    listens.push(format!("tcp/0.0.0.0:{port}#iface=lo"));
+    for listen in listens {
+        let scenario = repo("scenarios/paper-5.2.toml");
+        for cmd in [
+            world().arg("serve").arg(&scenario).args(["--listen", &listen]),
+            world().arg("run").arg(&scenario).args(["--listen", &listen]),
+            world().args(["router", "--listen", &listen]),
+        ] {
+            let o = output_within(cmd, T);
+            assert!(!o.status.success(), "--listen {listen} accepted");
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert_eq!(err.trim().lines().count(), 1, "{err}");
+            assert!(err.contains("--tls") && err.contains("uavca-world certs") && err.contains("--insecure"), "{err}");
+        }
     }
     // --insecure is accepted (the refusal is a default, not a wall); the
     // namespace test flies a run that way on an address of its own network.

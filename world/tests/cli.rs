@@ -146,7 +146,21 @@ fn generated_scenarios_fly() {
     let o = sim(&big, &dir.join("big"), &[]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let csv = std::fs::read_to_string(dir.join("big/trajectory.csv")).unwrap();
-    assert!(csv.lines().any(|l| l.starts_with("0,0.0,1199,")), "vehicle 1199 flies");
+    let mut ids: Vec<u32> = csv
+        .lines()
+        .skip(1)
+        .filter(|l| l.starts_with("0,"))
+        .map(|l| l.split(',').nth(2).unwrap().parse().unwrap())
+        .collect();
+    ids.sort();
+    assert_eq!(ids, (0..1200).collect::<Vec<u32>>(), "every id 0..=1199 flies from tick 0");
+    // A pilot flies each: every one is cooperative and answered every tick.
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("big/summary.json")).unwrap()).unwrap();
+    let vehicles = summary["vehicles"].as_array().unwrap();
+    assert_eq!(vehicles.len(), 1200);
+    assert!(vehicles.iter().all(|v| v["cooperative"] == true), "no id past 1000 is taken for an intruder");
+    assert_eq!(summary["commands"]["missing"].as_u64().unwrap_or(0), 0, "every vehicle's pilot answered every tick");
 }
 
 #[test]

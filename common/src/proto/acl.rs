@@ -144,4 +144,61 @@ mod tests {
         assert!(direct.contains(r#""key_exprs": ["uavca/r/truth/0", "uavca/r/picture/0", "uavca/r/admission/0", "uavca/r/control", "uavca/r/state/*"]"#));
         assert!(direct.contains(r#"{ "id": "world", "cert_common_names": ["uavca-world"] }"#));
     }
+
+    /// What the rules let `subject` do with `message` in `flow`: every key
+    /// expression of every rule of every policy whose subjects include it.
+    fn allowed(
+        acl: &serde_json::Value,
+        subject: &str,
+        flow: &str,
+        message: &str,
+    ) -> std::collections::BTreeSet<String> {
+        let rules: std::collections::BTreeMap<&str, &serde_json::Value> =
+            acl["rules"].as_array().unwrap().iter().map(|r| (r["id"].as_str().unwrap(), r)).collect();
+        let mut out = std::collections::BTreeSet::new();
+        for p in acl["policies"].as_array().unwrap() {
+            if !p["subjects"].as_array().unwrap().iter().any(|s| s == subject) {
+                continue;
+            }
+            for id in p["rules"].as_array().unwrap() {
+                let r = rules[id.as_str().unwrap()];
+                assert_eq!(r["permission"], "allow", "only allow rules over a default deny");
+                let has = |field: &str, v: &str| r[field].as_array().unwrap().iter().any(|x| x == v);
+                if has("flows", flow) && has("messages", message) {
+                    out.extend(r["key_exprs"].as_array().unwrap().iter().map(|k| k.as_str().unwrap().to_string()));
+                }
+            }
+        }
+        out
+    }
+
+    fn set(keys: &[String]) -> std::collections::BTreeSet<String> {
+        keys.iter().cloned().collect()
+    }
+
+    #[test]
+    fn what_each_identity_may_do_is_exactly_its_own_part() {
+        let k = Keys::new("r").unwrap();
+        for direct in [false, true] {
+            let acl: serde_json::Value =
+                serde_json::from_str(&access_control(&k, &[0, 1, 7], direct, WorldSeat::Remote)).unwrap();
+            assert_eq!(acl["default_permission"], "deny");
+            for id in [0u32, 1, 7] {
+                let who = format!("agent-{id}");
+                let puts = allowed(&acl, &who, "ingress", "put");
+                assert_eq!(puts, set(&[k.state(id), k.cmd(id)]), "{who} may publish only its own state and command");
+                let subs = allowed(&acl, &who, "ingress", "declare_subscriber");
+                let others_states =
+                    subs.iter().any(|e| e == &k.state_all() || (e.contains("/state/") && e != &k.state(id)));
+                assert_eq!(others_states, direct, "{who} hears the others' states only on a direct link: {subs:?}");
+                for other in [0u32, 1, 7].into_iter().filter(|&o| o != id) {
+                    assert!(!subs.contains(&k.truth(other)) && !subs.contains(&k.picture(other)), "{who}: {subs:?}");
+                    assert!(!puts.contains(&k.truth(other)) && !puts.contains(&k.cmd(other)));
+                }
+                assert!(!puts.contains(&k.control()), "{who} may not end the run");
+            }
+            let world = allowed(&acl, "world", "ingress", "put");
+            assert!(world.contains(&k.control()), "the world ends the run: {world:?}");
+        }
+    }
 }
