@@ -11,6 +11,7 @@ use crate::lab::bench::rows::{BenchResults, LockstepRow, Plan, RealtimeRow, Writ
 use crate::lab::bench_sim::{crossings, loop_seconds, measure_sizes, SimSpeedSpec};
 use crate::runtime::distributed::{fly_distributed, RunSetup};
 use crate::runtime::net_world::{free_loopback_endpoint, Attach};
+use crate::runtime::private::PrivateSocket;
 use crate::runtime::security::Security;
 use anyhow::{Context, Result};
 use std::path::Path;
@@ -44,11 +45,11 @@ fn circle_of(n: u32, ticks: u64, dt: f64, sets: &[String]) -> Result<Scenario> {
 }
 
 /// Flies `scenario` with one agent process per vehicle on a fresh loopback port.
-fn fly_agents(scenario: &Scenario, agent_bin: &Path, dir: &Path, tag: &str) -> Result<Summary> {
+fn fly_agents(scenario: &Scenario, agent_bin: &Path, dir: &Path, tag: &str, endpoint: &str) -> Result<Summary> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let setup = RunSetup {
         run: format!("bench{}{tag}", std::process::id()),
-        attach: Attach::Listen(free_loopback_endpoint("tcp")?),
+        attach: Attach::Listen(endpoint.to_string()),
         spawn: Some(agent_bin),
         join_timeout: Duration::from_secs(120),
         tick_timeout: Duration::from_secs(2),
@@ -80,62 +81,73 @@ pub fn tick_rounds(states: usize, merged: bool) -> Vec<Round> {
 }
 
 pub(crate) fn lockstep(plan: &Plan, agent_bin: &Path, scratch: &Path) -> Result<Vec<LockstepRow>> {
-    let security = Security::default();
     let mut rows = Vec::new();
     for &n in &plan.lockstep_sizes {
         for merged in [false, true] {
-            // A delay of one tick merges the phases into one round trip.
-            let sets: Vec<String> = if merged { vec!["link.delay=0.01".into()] } else { vec![] };
-            let scenario = circle_of(n, plan.lockstep_ticks, 0.01, &sets)?;
-            let tag = format!("n{n}{}", if merged { "m" } else { "t" });
-            // Run and floor in turn, each `plan.repeats` times, the best of each
-            // kept: on a shared machine the best is the least disturbed.
-            let (mut run_rate, mut floor, mut tight, mut flown) = (0.0_f64, 0.0_f64, 0.0_f64, None);
-            for k in 0..plan.repeats {
-                let tag = format!("{tag}r{k}");
-                let s = fly_agents(&scenario, agent_bin, &scratch.join(&tag), &tag)?;
-                run_rate = run_rate.max(s.ticks as f64 / s.wall_seconds);
-                let spp = s.link.counts.delivered as f64 / (s.ticks.max(1) * u64::from(n)) as f64;
-                let rounds = tick_rounds(spp.round() as usize, merged);
-                let floor_of = |in_callback| {
-                    floor_rate(&FloorSpec {
-                        agent_bin,
-                        clients: n,
-                        rounds: rounds.clone(),
-                        warmup_ticks: 20,
-                        ticks: s.ticks,
-                        security: &security,
-                        in_callback,
-                    })
-                };
-                floor = floor.max(floor_of(false)?);
-                tight = tight.max(floor_of(true)?);
-                flown = Some((s.ticks, spp, rounds));
-            }
-            let Some((ticks, states_per_picture, rounds)) = flown else { continue };
-            let row = LockstepRow {
-                agents: n,
-                merged,
-                ticks,
-                states_per_picture,
-                rounds,
-                run_rate,
-                floor_rate: floor,
-                tight_floor_rate: tight,
-            };
+            let Some(row) = lockstep_row(plan, agent_bin, scratch, n, merged)? else { continue };
             eprintln!(
-                "bench: lockstep {n} agents, {}: {:.0} ticks/s, floor {:.0} ({:.2}×), tight floor {:.0} ({:.2}×)",
+                "bench: lockstep {n} agents, {}: {:.0} ticks/s, floor {:.0} ({:.2}×), tight floor {:.0} ({:.2}×), unix socket {:.0} ({:.2}×)",
                 if merged { "merged" } else { "two-phase" },
                 row.run_rate,
                 row.floor_rate,
                 row.ratio(),
                 row.tight_floor_rate,
-                row.tight_ratio()
+                row.tight_ratio(),
+                row.unix_rate,
+                row.unix_ratio()
             );
             rows.push(row);
         }
     }
     Ok(rows)
+}
+
+/// One size and tick shape: the run over loopback TCP and over the private
+/// unix socket, and the floor and tight floor, each `plan.repeats` times in
+/// turn, the best of each kept (on a shared machine the best is the least disturbed).
+fn lockstep_row(plan: &Plan, agent_bin: &Path, scratch: &Path, n: u32, merged: bool) -> Result<Option<LockstepRow>> {
+    // A delay of one tick merges the phases into one round trip.
+    let sets: Vec<String> = if merged { vec!["link.delay=0.01".into()] } else { vec![] };
+    let scenario = circle_of(n, plan.lockstep_ticks, 0.01, &sets)?;
+    let tag = format!("n{n}{}", if merged { "m" } else { "t" });
+    let security = Security::default();
+    let (mut run_rate, mut unix_rate, mut floor, mut tight, mut flown) = (0.0_f64, 0.0_f64, 0.0_f64, 0.0_f64, None);
+    for k in 0..plan.repeats {
+        let tag = format!("{tag}r{k}");
+        let s = fly_agents(&scenario, agent_bin, &scratch.join(&tag), &tag, &free_loopback_endpoint("tcp")?)?;
+        run_rate = run_rate.max(s.ticks as f64 / s.wall_seconds);
+        let socket = PrivateSocket::new()?;
+        let unix_tag = format!("{tag}u");
+        let u = fly_agents(&scenario, agent_bin, &scratch.join(&unix_tag), &unix_tag, &socket.endpoint())?;
+        unix_rate = unix_rate.max(u.ticks as f64 / u.wall_seconds);
+        let spp = s.link.counts.delivered as f64 / (s.ticks.max(1) * u64::from(n)) as f64;
+        let rounds = tick_rounds(spp.round() as usize, merged);
+        let floor_of = |in_callback| {
+            floor_rate(&FloorSpec {
+                agent_bin,
+                clients: n,
+                rounds: rounds.clone(),
+                warmup_ticks: 20,
+                ticks: s.ticks,
+                security: &security,
+                in_callback,
+            })
+        };
+        floor = floor.max(floor_of(false)?);
+        tight = tight.max(floor_of(true)?);
+        flown = Some((s.ticks, spp, rounds));
+    }
+    Ok(flown.map(|(ticks, states_per_picture, rounds)| LockstepRow {
+        agents: n,
+        merged,
+        ticks,
+        states_per_picture,
+        rounds,
+        run_rate,
+        floor_rate: floor,
+        tight_floor_rate: tight,
+        unix_rate,
+    }))
 }
 
 fn realtime(plan: &Plan, agent_bin: &Path, scratch: &Path) -> Result<RealtimeRow> {
@@ -145,9 +157,10 @@ fn realtime(plan: &Plan, agent_bin: &Path, scratch: &Path) -> Result<RealtimeRow
     let sets = vec!["sim.clock=\"realtime\"".to_string(), format!("link.delay={delay}")];
     let scenario = circle_of(n, ticks, dt, &sets)?;
     let stop = AtomicBool::new(false);
+    let endpoint = free_loopback_endpoint("tcp")?;
     let (flown, samples) = std::thread::scope(|scope| {
         let sampler = scope.spawn(|| sample_until("uavca-agent", Duration::from_millis(500), &stop));
-        let flown = fly_agents(&scenario, agent_bin, &scratch.join("realtime"), "rt");
+        let flown = fly_agents(&scenario, agent_bin, &scratch.join("realtime"), "rt", &endpoint);
         stop.store(true, Ordering::Relaxed);
         (flown, sampler.join().unwrap_or_default())
     });

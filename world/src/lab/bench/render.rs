@@ -31,8 +31,10 @@ pub fn lockstep_table(rows: &[LockstepRow]) -> Result<String> {
         "run / floor",
         "tight floor ticks/s",
         "run / tight floor",
+        "private unix socket ticks/s",
+        "socket / TCP run",
     ])
-    .align(&[R, L, R, R, L, R, R, R, R, R]);
+    .align(&[R, L, R, R, L, R, R, R, R, R, R, R]);
     for row in rows {
         let bytes: Vec<String> = row.rounds.iter().map(|x| format!("{} / {}", x.out_bytes, x.back_bytes)).collect();
         table.row([
@@ -46,6 +48,8 @@ pub fn lockstep_table(rows: &[LockstepRow]) -> Result<String> {
             format!("{:.2}", row.ratio()),
             format!("{:.0}", row.tight_floor_rate),
             format!("{:.2}", row.tight_ratio()),
+            format!("{:.0}", row.unix_rate),
+            format!("{:.2}", row.unix_ratio()),
         ]);
     }
     Ok(table.render())
@@ -183,7 +187,29 @@ fn lockstep_part(md: &mut String, r: &BenchResults) -> Result<()> {
     )?;
     md.push_str(&lockstep_table(&r.lockstep)?);
     md.push_str(&floor_goal(&r.lockstep));
+    md.push_str(&socket_cost(&r.lockstep));
     Ok(())
+}
+
+/// What a default local run's private unix socket costs against loopback
+/// TCP, from the rows: the range of `socket / TCP run` and whether it is a cost.
+fn socket_cost(rows: &[LockstepRow]) -> String {
+    let ratios: Vec<f64> = rows.iter().map(LockstepRow::unix_ratio).filter(|r| r.is_finite()).collect();
+    let (Some(low), Some(high)) = (ratios.iter().copied().reduce(f64::min), ratios.iter().copied().reduce(f64::max))
+    else {
+        return String::new();
+    };
+    let verdict = if low >= 1.0 {
+        "no cost: it is at least as fast as TCP at every size"
+    } else if high < 1.0 {
+        "a cost at every size"
+    } else {
+        "faster at some sizes, slower at others"
+    };
+    format!(
+        "\nA default local `run` meets its agents on Zenoh's unix socket in a private folder (no other local user can reach it): \
+         {low:.2}× to {high:.2}× the loopback TCP run's ticks/s over these rows, {verdict}.\n"
+    )
 }
 
 /// The realtime run's table: lateness, delivered age, the agents' memory and threads.
@@ -332,6 +358,22 @@ mod tests {
     use super::*;
 
     #[test]
+    fn the_socket_sentence_is_computed_from_the_rows() {
+        let mut rows = vec![row(30, false, 100.0, 90.0, 120.0), row(100, true, 50.0, 40.0, 60.0)];
+        let no_cost = socket_cost(&rows);
+        assert!(no_cost.contains("1.10× to 1.10×") && no_cost.contains("no cost"), "{no_cost}");
+        rows[1].unix_rate = 45.0;
+        let mixed = socket_cost(&rows);
+        assert!(
+            mixed.contains("0.90× to 1.10×") && mixed.contains("faster at some sizes, slower at others"),
+            "{mixed}"
+        );
+        rows[0].unix_rate = 99.0;
+        assert!(socket_cost(&rows).contains("a cost at every size"));
+        assert_eq!(socket_cost(&[]), "");
+    }
+
+    #[test]
     fn the_section_replaces_its_marked_part_and_nothing_else() {
         let section = format!("{BEGIN}\nnew\n{END}\n");
         let old = format!("# Benchmarks\nabove\n\n{BEGIN}\nold\n{END}\n\nbelow\n");
@@ -344,6 +386,7 @@ mod tests {
 
     fn row(agents: u32, merged: bool, run_rate: f64, floor_rate: f64, tight_floor_rate: f64) -> LockstepRow {
         LockstepRow {
+            unix_rate: run_rate * 1.1,
             agents,
             merged,
             ticks: 1000,

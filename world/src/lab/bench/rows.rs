@@ -91,6 +91,9 @@ pub struct LockstepRow {
     pub floor_rate: f64,
     /// The tight floor: its clients echo inside Zenoh's callback, as agents answer.
     pub tight_floor_rate: f64,
+    /// The same run over a default local run's transport: Zenoh's unix socket
+    /// in a private folder (the run above is over loopback TCP).
+    pub unix_rate: f64,
 }
 
 impl LockstepRow {
@@ -100,6 +103,11 @@ impl LockstepRow {
 
     pub fn tight_ratio(&self) -> f64 {
         self.run_rate / self.tight_floor_rate
+    }
+
+    /// The private unix socket's run against the TCP run.
+    pub fn unix_ratio(&self) -> f64 {
+        self.unix_rate / self.run_rate
     }
 }
 
