@@ -1,8 +1,9 @@
 //! A hostile client floods every key of a lockstep run with junk (empty,
 //! random, truncated, 1 MiB, wrong version, trailing bytes) and replays of
 //! valid messages from earlier ticks, for the whole run. The world and every
-//! agent stay under 64 MB resident, count what they dropped, and the flight
-//! equals the clean reference byte for byte. Loopback, a free port, multicast
+//! agent stay under 64 MB resident, each counts what it dropped (the world in
+//! its summary, every agent in its closing log line), and the flight equals
+//! the clean reference byte for byte. Loopback, a free port, multicast
 //! scouting off, every process reaped by its guard.
 
 use std::process::Command;
@@ -75,6 +76,8 @@ fn a_flood_of_junk_and_replays_on_every_key_changes_nothing_and_costs_bounded_me
     let ep = free_endpoint();
     let run = format!("flood{}", std::process::id());
     let out = dir.join("run");
+    // Each agent's closing line says what it dropped, by reason (at info,
+    // which `Proc` asks of the world and, by inheritance, of its agents).
     let mut world = Proc::start(
         Command::new(bin("uavca-world"))
             .arg("run")
@@ -98,9 +101,12 @@ fn a_flood_of_junk_and_replays_on_every_key_changes_nothing_and_costs_bounded_me
         targets.extend([keys.truth(id), keys.picture(id), keys.admission(id), keys.state(id), keys.cmd(id)]);
     }
     let stop = Arc::new(AtomicBool::new(false));
-    let sent = Arc::new(AtomicU64::new(0));
+    // Payloads handed to zenoh: with congestion control `Drop` some never leave
+    // the flooder, so this is what was attempted, not what arrived (the
+    // receivers' own counts below say what arrived).
+    let put = Arc::new(AtomicU64::new(0));
     let flooder = {
-        let (stop, sent, session) = (stop.clone(), sent.clone(), session.clone());
+        let (stop, put, session) = (stop.clone(), put.clone(), session.clone());
         std::thread::spawn(move || {
             let mut junk = Junk(0x9E37_79B9_7F4A_7C15);
             let mut valid: Vec<(String, Vec<u8>)> = Vec::new();
@@ -119,7 +125,7 @@ fn a_flood_of_junk_and_replays_on_every_key_changes_nothing_and_costs_bounded_me
                 let key = if k % 7 == 6 { base.0.clone() } else { targets[(k as usize) % targets.len()].clone() };
                 let payload = junk.payload(k, &base.1);
                 if session.put(&key, payload).congestion_control(CongestionControl::Drop).wait().is_ok() {
-                    sent.fetch_add(1, Ordering::Relaxed);
+                    put.fetch_add(1, Ordering::Relaxed);
                 }
                 k += 1;
             }
@@ -149,19 +155,45 @@ fn a_flood_of_junk_and_replays_on_every_key_changes_nothing_and_costs_bounded_me
     let (status, output) = world.wait_exit(T);
     assert!(status.success(), "the flooded run failed:\n{output}");
 
-    let sent = sent.load(Ordering::Relaxed);
+    let put = put.load(Ordering::Relaxed);
     let s = summary(&out);
     let max = peak.values().copied().max().unwrap_or(0);
+    let world_dropped: u64 = s["wire_dropped"].as_object().map_or(0, |d| d.values().filter_map(|n| n.as_u64()).sum());
+    let agents_dropped = agent_drops(&output);
     eprintln!(
-        "RESULT flood: {sent} hostile payloads in {:.1} s; world dropped {}; peak RSS world {:.1} MB, largest agent {:.1} MB",
+        "RESULT flood: {put} hostile payloads put in {:.1} s; the world dropped {world_dropped} ({}); the agents dropped {agents_dropped:?}; peak RSS world {:.1} MB, largest agent {:.1} MB",
         started.elapsed().as_secs_f64(),
         s["wire_dropped"],
         peak.get("world").copied().unwrap_or(0) as f64 / 1e6,
         peak.iter().filter(|(w, _)| w.starts_with("agent")).map(|(_, r)| *r).max().unwrap_or(0) as f64 / 1e6,
     );
-    assert!(sent > 10_000, "the flood was too thin to mean anything: {sent} payloads");
+    assert!(put > 10_000, "the flood was too thin to mean anything: {put} payloads");
     assert!(peak.len() as u32 > VEHICLES, "RSS was sampled for the world and every agent: {peak:?}");
     assert!(max < RSS_LIMIT, "a process grew to {max} bytes under the flood: {peak:?}");
-    assert!(s["wire_dropped"].as_object().is_some_and(|d| !d.is_empty()), "the world counted nothing: {s}");
+    // The flood arrived: junk on the world's keys (states, commands) is dropped
+    // and counted there, junk on each agent's keys (truth, picture, admission)
+    // by that agent, each about alike (the junk goes round the keys). A
+    // receiver that counts nothing either never got the junk or let it through.
+    // (Of the payloads put, zenoh drops many under congestion before they leave:
+    // about 8 % reached the world and 2 % each agent when measured.)
+    assert!(world_dropped >= 1000, "the world counted {world_dropped} drops of {put} payloads: {s}");
+    assert_eq!(agents_dropped.len() as u32, VEHICLES, "every agent says what it dropped:\n{output}");
+    let mean = agents_dropped.values().sum::<u64>() / VEHICLES as u64;
+    for (id, n) in &agents_dropped {
+        assert!(*n >= 200 && n * 3 >= mean, "agent {id} counted {n} drops (mean {mean}) of {put} payloads put");
+    }
     assert!(read(&out, "trajectory.csv") == read(&sim, "trajectory.csv"), "the flood changed the flight");
+}
+
+/// Each agent's total of dropped payloads, from its closing line
+/// (`run over; dropped: reason=n, ... id=k`).
+fn agent_drops(log: &str) -> std::collections::BTreeMap<u32, u64> {
+    log.lines()
+        .filter_map(|line| {
+            let (_, rest) = line.split_once("run over; dropped: ")?;
+            let id = rest.split("id=").nth(1)?.split(|c: char| !c.is_ascii_digit()).next()?.parse().ok()?;
+            let total = rest.split([',', ' ']).filter_map(|kv| kv.split_once('=')).filter(|(k, _)| *k != "id");
+            Some((id, total.filter_map(|(_, n)| n.parse::<u64>().ok()).sum()))
+        })
+        .collect()
 }

@@ -559,7 +559,38 @@ fn a_cut_longer_than_the_lease_ends_the_agent_with_one_line_and_its_vehicle_flie
     let (status, out) = w.wait_exit(T);
     assert!(status.success(), "the world flies on without it:\n{out}");
     let run_dir = dir.join("run");
-    assert_eq!(event_ticks(&run_dir, 3, "agent_left").len(), 1, "the world records the loss");
+    let left = event_ticks(&run_dir, 3, "agent_left");
+    assert_eq!(left.len(), 1, "the world records the loss");
     let s = summary(&run_dir);
     assert_eq!(s["completed"], true, "{s}");
+    // Its vehicle flies on the last command it had: from the first tick the
+    // command went missing to its last row (arrival or the end), one (v, ω),
+    // and it moves.
+    let held = event_ticks(&run_dir, 3, "command_missing");
+    // The cut: the last run of consecutive held ticks before the loss (a
+    // loaded machine may miss a few others earlier).
+    let first = held
+        .chunk_by(|a, b| b == &(a + 1))
+        .rfind(|run| run[0] < left[0])
+        .map(|run| run[0])
+        .expect("the cut shows as held commands before the loss");
+    let rows: Vec<(u64, [f64; 4])> = read(&run_dir, "trajectory.csv")
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .filter(|f| f[2] == "3")
+        .map(|f| (f[0].parse().unwrap(), [3, 4, 6, 7].map(|i| f[i].parse::<f64>().unwrap())))
+        .filter(|(k, _)| *k >= first)
+        .collect();
+    let (last_tick, last) = *rows.last().unwrap();
+    let [x0, y0, v, omega] = rows[0].1;
+    eprintln!(
+        "RESULT after the loss: vehicle 3 flew ticks {first}..={last_tick} on (v, ω) = ({v}, {omega}), {:.2} m",
+        (last[0] - x0).hypot(last[1] - y0)
+    );
+    assert!(last_tick > left[0], "vehicle 3 flies on after its agent left at tick {}", left[0]);
+    for (k, r) in &rows[1..] {
+        assert_eq!([r[2], r[3]], [v, omega], "tick {k}: vehicle 3 does not fly its last command");
+    }
+    assert!((last[0] - x0).hypot(last[1] - y0) > 1.0, "vehicle 3 stood still on its held command");
 }

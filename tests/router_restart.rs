@@ -1,5 +1,5 @@
 //! A standalone router killed and restarted in the middle of a realtime run:
-//! the run never hangs. Its own test binary, so no other process test runs
+//! the run never hangs, and the restarted router carries the next run. Its own test binary, so no other process test runs
 //! beside it and loads the machine. Loopback, a free port, multicast off.
 
 use std::process::Command;
@@ -40,6 +40,7 @@ fn a_restarted_router_never_hangs_the_run() {
     assert!(eventually(Duration::from_secs(10), || count_processes(&needles) == 0), "agents left behind");
     let agents_done = killed.elapsed();
     let _second = router();
+    let second_up = std::time::Instant::now();
     let (status, out) = w.wait_exit(T);
     let world_done = killed.elapsed();
     let s = summary(&dir);
@@ -58,4 +59,31 @@ fn a_restarted_router_never_hangs_the_run() {
     assert_eq!(s["completed"], true);
     // The gap is on record: every agent's loss of its world shows as agent_left.
     assert_eq!(left, 8, "{}", read(&dir, "events.csv"));
+    // The restarted router is a working router on the same endpoint: a new
+    // lockstep run through it flies exactly as the simulator does.
+    let sets = ["--set", "sim.duration=1.0"];
+    let o = output_within(
+        world().arg("sim").arg(repo("scenarios/circle-8.toml")).args(sets).arg("--out").arg(dir.join("sim")),
+        T,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let next = dir.join("next");
+    let o = output_within(
+        world()
+            .arg("run")
+            .arg(repo("scenarios/circle-8.toml"))
+            .args(sets)
+            .args(["--connect", &ep, "--run", &format!("{run}b"), "--out"])
+            .arg(&next),
+        T,
+    );
+    assert!(o.status.success(), "a run through the restarted router failed:\n{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        read(&next, "trajectory.csv") == read(&dir.join("sim"), "trajectory.csv"),
+        "the run through the restarted router differs from sim"
+    );
+    eprintln!(
+        "RESULT the restarted router ({:.1} s old) carried a second run equal to sim",
+        second_up.elapsed().as_secs_f64()
+    );
 }

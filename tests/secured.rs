@@ -28,6 +28,16 @@ fn certs(dir: &Path) -> PathBuf {
     dir.to_path_buf()
 }
 
+/// A folder `to` with the set's `ca.pem` and, of the set's files, each `from` under the name `as_`.
+fn copied(set: &Path, to: &Path, files: &[(&str, &str)]) -> PathBuf {
+    std::fs::create_dir_all(to).unwrap();
+    std::fs::copy(set.join("ca.pem"), to.join("ca.pem")).unwrap();
+    for (from, as_) in files {
+        std::fs::copy(set.join(from), to.join(as_)).unwrap();
+    }
+    to.to_path_buf()
+}
+
 fn sim(scenario: &str, sets: &[&str], out: &Path) -> String {
     let mut cmd = world();
     cmd.arg("sim").arg(repo(scenario)).arg("--out").arg(out).arg("--force");
@@ -112,11 +122,7 @@ fn a_router_presenting_an_agents_certificate_is_refused_by_the_agents() {
     let dir = tmp("secured-agent-as-server");
     let set = certs(&dir.join("certs"));
     // An impostor world: the run's CA and agent 1's key and certificate as its own.
-    let impostor = dir.join("impostor");
-    std::fs::create_dir_all(&impostor).unwrap();
-    std::fs::copy(set.join("ca.pem"), impostor.join("ca.pem")).unwrap();
-    std::fs::copy(set.join("agent-1.pem"), impostor.join("world.pem")).unwrap();
-    std::fs::copy(set.join("agent-1.key"), impostor.join("world.key")).unwrap();
+    let impostor = copied(&set, &dir.join("impostor"), &[("agent-1.pem", "world.pem"), ("agent-1.key", "world.key")]);
     // On `localhost`, a name every certificate of the set carries: only the purpose tells them apart.
     let ep = free_endpoint().replace("tcp/127.0.0.1", "tls/localhost");
     let mut w = Proc::start(
@@ -132,11 +138,7 @@ fn a_router_presenting_an_agents_certificate_is_refused_by_the_agents() {
     let joined = client(&ep, Some(TlsFiles::in_dir(&set, Who::Agent(0))), Duration::from_secs(3));
     assert!(joined.is_err(), "an agent opened a session with a router presenting an agent's certificate");
     // The positive control: the genuine world's certificate serves.
-    let genuine = dir.join("genuine");
-    std::fs::create_dir_all(&genuine).unwrap();
-    for f in ["ca.pem", "world.pem", "world.key"] {
-        std::fs::copy(set.join(f), genuine.join(f)).unwrap();
-    }
+    let genuine = copied(&set, &dir.join("genuine"), &[("world.pem", "world.pem"), ("world.key", "world.key")]);
     let ep2 = free_endpoint().replace("tcp/127.0.0.1", "tls/localhost");
     let mut w2 = Proc::start(
         world()
@@ -248,20 +250,41 @@ impl Drop for StopOnDrop<'_> {
     }
 }
 
-/// Serves circle-8 in lockstep; the attacker is connected and listening
-/// before the agents start. Returns the trajectory (`None` if the world
-/// failed) and what the attacker did: bursts sent, states overheard.
+/// Where an attacked run's sessions meet: the world's own router, or a
+/// separate `uavca-world router` (started with these extra flags) that the
+/// world joins as a client.
+enum Via<'a> {
+    Embedded,
+    Router(&'a [String]),
+}
+
+/// Serves circle-8 (1 s) in lockstep as run `run_name`; the attacker is
+/// connected and listening before the agents start. Returns the trajectory
+/// (`None` if the world failed) and what the attacker did: bursts sent,
+/// states overheard.
 fn attacked_run(
     dir: &Path,
     certs: Option<&Path>,
     attacker_tls: Option<TlsFiles>,
     tick_timeout: &str,
+    (run_name, via): (&str, Via),
 ) -> (Option<String>, (u64, u64)) {
     let scheme = if certs.is_some() { "tls/" } else { "tcp/" };
     let ep = free_endpoint().replace("tcp/", scheme);
-    let run_name = format!("attacked{}", std::process::id());
     let mut serve = world();
-    serve.arg("serve").arg(repo("scenarios/circle-8.toml")).args(["--listen", &ep, "--run", &run_name]);
+    serve.arg("serve").arg(repo("scenarios/circle-8.toml")).args(["--run", run_name]);
+    let _router = match via {
+        Via::Embedded => {
+            serve.args(["--listen", &ep]);
+            None
+        }
+        Via::Router(extra) => {
+            let mut router = Proc::start(world().args(["router", "--listen", &ep, "--for", "120"]).args(extra));
+            router.wait_line("zenoh router listening", T);
+            serve.args(["--connect", &ep]);
+            Some(router)
+        }
+    };
     serve.args(["--set", "sim.duration=1.0", "--join-timeout", "10", "--tick-timeout", tick_timeout, "--out"]).arg(dir);
     if let Some(c) = certs {
         serve.arg("--tls").arg(c);
@@ -271,10 +294,10 @@ fn attacked_run(
     let stop = std::sync::atomic::AtomicBool::new(false);
     let (ready_tx, ready_rx) = flume::bounded(1);
     std::thread::scope(|s| {
-        let attacker = s.spawn(|| attack(&ep, attacker_tls, &run_name, &stop, ready_tx));
+        let attacker = s.spawn(|| attack(&ep, attacker_tls, run_name, &stop, ready_tx));
         let stopper = StopOnDrop(&stop);
         ready_rx.recv_timeout(T).expect("the attacker is connected and subscribed");
-        let mut fleet = agents(&ep, &run_name, 0..8, certs, "30");
+        let mut fleet = agents(&ep, run_name, 0..8, certs, "30");
         let (status, output) = w.wait_exit(T);
         drop(stopper);
         for a in &mut fleet {
@@ -289,30 +312,37 @@ fn attacked_run(
     })
 }
 
+/// A secured run attacked by agent 1's certificate flew as the reference and
+/// its books show nothing forged got through: no state replaced by the truth
+/// (which the trajectory alone would not show), no message dropped for its
+/// key, no agent silenced, no raw state overheard.
+fn assert_untouched(dir: &Path, reference: &str, (flown, (bursts, overheard)): (Option<String>, (u64, u64))) {
+    assert!(bursts > 50, "the attack ran throughout: {bursts} bursts");
+    assert!(flown.as_deref() == Some(reference), "a forged message changed the secured flight");
+    assert_eq!(overheard, 0, "agent 1's certificate overheard other agents' raw states");
+    let books = summary(dir);
+    assert_eq!(books["commands"]["states_mismatched"], 0, "{books}");
+    assert_eq!(books["commands"]["missing"], 0, "a forged admission or End silenced an agent: {books}");
+    for reason in ["id_mismatch", "unexpected_message", "not_admitted", "unknown_id"] {
+        assert!(books["wire_dropped"].get(reason).is_none(), "a forgery reached the world ({reason}): {books}");
+    }
+}
+
 #[test]
 fn forged_messages_from_agent_1_change_nothing_when_secured() {
     let dir = tmp("secured-attack");
     let set = certs(&dir.join("certs"));
     let reference = sim("scenarios/circle-8.toml", &["sim.duration=1.0"], &dir.join("sim"));
     let started = Instant::now();
-    let (secured, (bursts, overheard)) =
-        attacked_run(&dir.join("secured"), Some(&set), Some(TlsFiles::in_dir(&set, Who::Agent(1))), "2");
-    eprintln!("secured: {bursts} bursts of 8 forged messages in {:.1} s", started.elapsed().as_secs_f64());
-    assert!(bursts > 50, "the attack ran throughout: {bursts} bursts");
-    assert!(secured.as_ref() == Some(&reference), "a forged message changed the secured flight");
-    assert_eq!(overheard, 0, "agent 1's certificate overheard other agents' raw states");
-    // Nothing forged even reached the world: no state replaced by the truth
-    // (which the trajectory alone would not show), no message dropped for its key.
-    let books = summary(&dir.join("secured"));
-    assert_eq!(books["commands"]["states_mismatched"], 0, "{books}");
-    assert_eq!(books["commands"]["missing"], 0, "a forged admission or End silenced an agent: {books}");
-    for reason in ["id_mismatch", "unexpected_message", "not_admitted", "unknown_id"] {
-        assert!(books["wire_dropped"].get(reason).is_none(), "a forgery reached the world ({reason}): {books}");
-    }
+    let run_name = format!("attacked{}", std::process::id());
+    let attacker = || Some(TlsFiles::in_dir(&set, Who::Agent(1)));
+    let secured = attacked_run(&dir.join("secured"), Some(&set), attacker(), "2", (&run_name, Via::Embedded));
+    eprintln!("secured: {} bursts of 8 forged messages in {:.1} s", secured.1 .0, started.elapsed().as_secs_f64());
+    assert_untouched(&dir.join("secured"), &reference, secured);
     // The same attack on a plain run is real: it changes the flight, or stops it.
     // (Its claim of vehicle 2 comes first and is admitted; that "agent" never
     // answers, so each phase waits out its timeout: keep that short here.)
-    let (plain, (bursts, overheard)) = attacked_run(&dir.join("plain"), None, None, "0.05");
+    let (plain, (bursts, overheard)) = attacked_run(&dir.join("plain"), None, None, "0.05", (&run_name, Via::Embedded));
     eprintln!(
         "plain: {bursts} bursts, {overheard} states overheard, run {}",
         if plain.is_some() { "completed" } else { "failed" }
@@ -330,11 +360,7 @@ fn an_agent_with_another_vehicles_certificate_is_refused() {
     let dir = tmp("secured-imposter");
     let set = certs(&dir.join("certs"));
     // A folder where "agent 2" holds agent 1's certificate and key.
-    let fake = dir.join("fake");
-    std::fs::create_dir_all(&fake).unwrap();
-    std::fs::copy(set.join("ca.pem"), fake.join("ca.pem")).unwrap();
-    std::fs::copy(set.join("agent-1.pem"), fake.join("agent-2.pem")).unwrap();
-    std::fs::copy(set.join("agent-1.key"), fake.join("agent-2.key")).unwrap();
+    let fake = copied(&set, &dir.join("fake"), &[("agent-1.pem", "agent-2.pem"), ("agent-1.key", "agent-2.key")]);
     let ep = free_endpoint().replace("tcp/", "tls/");
     let tls = set.to_str().unwrap();
     let mut w = Proc::start(
@@ -422,37 +448,28 @@ fn the_direct_link_flows_agent_to_agent_under_access_control() {
 
 /// A router the world joins as a client, enforcing the run's rules with the
 /// world as a remote subject: `uavca-world router --tls --scenario`, or
-/// zenohd-style from the config `uavca-world acl` prints.
+/// zenohd-style from the config `uavca-world acl` prints. The same attack as
+/// on the embedded router, through each: nothing forged gets through.
 #[test]
 fn a_separate_router_enforces_the_rules_with_the_world_as_a_client() {
     let dir = tmp("secured-router");
     let set = certs(&dir.join("certs"));
     let tls = set.to_str().unwrap();
-    let reference = sim("scenarios/paper-5.2.toml", &["link.delay=0.03"], &dir.join("sim"));
-    let acl = output_within(
-        world().arg("acl").arg(repo("scenarios/paper-5.2.toml")).args(["--tls", tls, "--run", "joined"]),
-        T,
-    );
+    let scenario = repo("scenarios/circle-8.toml");
+    let reference = sim("scenarios/circle-8.toml", &["sim.duration=1.0"], &dir.join("sim"));
+    let acl = output_within(world().arg("acl").arg(&scenario).args(["--tls", tls, "--run", "joined"]), T);
     assert!(acl.status.success(), "{}", String::from_utf8_lossy(&acl.stderr));
     let config = dir.join("zenohd.json5");
     std::fs::write(&config, &acl.stdout).unwrap();
     let routers: [Vec<String>; 2] = [
-        ["--tls", tls, "--scenario", repo("scenarios/paper-5.2.toml").to_str().unwrap(), "--run", "joined"]
-            .map(String::from)
-            .to_vec(),
+        ["--tls", tls, "--scenario", scenario.to_str().unwrap(), "--run", "joined"].map(String::from).to_vec(),
         vec!["--zenoh-config".into(), config.to_str().unwrap().into()],
     ];
     for (i, extra) in routers.iter().enumerate() {
-        let ep = free_endpoint().replace("tcp/", "tls/");
-        let mut router = Proc::start(world().args(["router", "--listen", &ep, "--for", "60"]).args(extra));
-        router.wait_line("zenoh router listening", T);
         let out = dir.join(format!("run{i}"));
-        let flown = run(
-            "scenarios/paper-5.2.toml",
-            &["link.delay=0.03"],
-            &["--connect", &ep, "--tls", tls, "--run", "joined"],
-            &out,
-        );
-        assert!(flown == reference, "router {extra:?}: the joined run differs from sim");
+        let attacker = Some(TlsFiles::in_dir(&set, Who::Agent(1)));
+        let flown = attacked_run(&out, Some(&set), attacker, "2", ("joined", Via::Router(extra)));
+        eprintln!("router {extra:?}: {} bursts", flown.1 .0);
+        assert_untouched(&out, &reference, flown);
     }
 }

@@ -4,12 +4,17 @@
 /// The log filter of both binaries when `RUST_LOG` is not set: warnings,
 /// except zenoh's per-query timeout notices, which a swarm of agents asking
 /// for the manifest at once on a loaded machine produces by the hundred while
-/// every agent simply asks again.
-pub const DEFAULT_LOG_FILTER: &str = "warn,zenoh::net::routing::dispatcher::queries=error";
+/// every agent simply asks again, and the unix socket link's notice of each
+/// failed connect, which agents retrying a world that just ended print as it goes.
+pub const DEFAULT_LOG_FILTER: &str =
+    "warn,zenoh::net::routing::dispatcher::queries=error,zenoh_link_unixsock_stream::unicast=error";
 
 /// Installs the process's log subscriber (call once, early in `main`).
+/// Colours only on a terminal: a log piped to a file or a test stays plain text.
 pub fn init_logging() {
+    use std::io::IsTerminal;
     tracing_subscriber::fmt()
+        .with_ansi(std::io::stderr().is_terminal())
         .with_env_filter(
             tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| DEFAULT_LOG_FILTER.into()),
         )

@@ -13,6 +13,7 @@ use std::path::Path;
 use std::time::Duration;
 use uavca_common::proto::keys::Keys;
 use uavca_common::score::summary::Engine;
+use uavca_common::Scenario;
 
 /// A `--NAME` flag in seconds, bounded (see `uavca_common::flags`).
 pub fn seconds(name: &str, s: f64) -> Result<Duration> {
@@ -62,16 +63,9 @@ fn fly_distributed(
         mcap: args.mcap.clone(),
         security,
     };
-    let dir = run_folder::output::run_dir(
-        args.out.as_deref(),
-        &scenario.name,
-        Engine::Run,
-        args.force,
-        args.mcap.as_deref(),
-    )?;
+    let dir = run_folder_for(args, &scenario, Engine::Run)?;
     let out = runtime::distributed::fly_distributed(&scenario, &dir, setup)?;
-    print!("{}", lab::table::render(&out.summary));
-    println!("run folder: {}", out.dir.display());
+    print_run(&out);
     Ok(())
 }
 
@@ -151,17 +145,21 @@ pub fn run(cli: Cli) -> Result<()> {
 fn sim(args: &ScenarioArgs) -> Result<()> {
     let scenario = fly::scenario_file::load(&args.scenario, &args.overrides)?;
     uavca_common::engine::virtual_fleet::check_flyable(&scenario)?;
-    let dir = run_folder::output::run_dir(
-        args.out.as_deref(),
-        &scenario.name,
-        Engine::Sim,
-        args.force,
-        args.mcap.as_deref(),
-    )?;
+    let dir = run_folder_for(args, &scenario, Engine::Sim)?;
     let out = fly::sim::simulate(&scenario, &dir, args.mcap.as_deref())?;
+    print_run(&out);
+    Ok(())
+}
+
+/// The run folder of a flight's `--out`, `--force` and `--mcap`, every path checked first.
+fn run_folder_for(args: &ScenarioArgs, scenario: &Scenario, engine: Engine) -> Result<std::path::PathBuf> {
+    run_folder::output::run_dir(args.out.as_deref(), &scenario.name, engine, args.force, args.mcap.as_deref())
+}
+
+/// A flown run's table and where its folder is.
+fn print_run(out: &run_folder::output::RunOutput) {
     print!("{}", lab::table::render(&out.summary));
     println!("run folder: {}", out.dir.display());
-    Ok(())
 }
 
 /// The worker threads of a command that flies many runs: `--jobs`, else one per core.
