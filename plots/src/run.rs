@@ -99,13 +99,24 @@ fn samples_by_id(samples: &[Sample]) -> BTreeMap<u32, Vec<&Sample>> {
     by
 }
 
-/// Where a vehicle was when its `d_tsd` was smallest (the first such tick), and that `d_tsd`.
-fn closest_approach(id: u32, rows: &[TrajectoryRow], samples: &[Sample]) -> Option<((f64, f64), f64)> {
-    let best = samples
-        .iter()
-        .filter(|s| s.id == id && s.d_tsd.is_finite())
-        .min_by(|a, b| a.d_tsd.total_cmp(&b.d_tsd).then(a.tick.cmp(&b.tick)))?;
-    rows.iter().find(|r| r.id == id && r.tick == best.tick).map(|r| ((r.kin.x, r.kin.y), best.d_tsd))
+/// Each vehicle's sample of smallest `d_tsd` (the first such tick), in one
+/// pass over the samples: a search per vehicle would cost N × samples.
+fn least_d_tsd(samples: &[Sample]) -> BTreeMap<u32, &Sample> {
+    let mut best: BTreeMap<u32, &Sample> = BTreeMap::new();
+    for s in samples.iter().filter(|s| s.d_tsd.is_finite()) {
+        let e = best.entry(s.id).or_insert(s);
+        if s.d_tsd.total_cmp(&e.d_tsd).then(s.tick.cmp(&e.tick)).is_lt() {
+            *e = s;
+        }
+    }
+    best
+}
+
+/// Where a vehicle was at its sample `best` (its rows `own` sorted by tick), and that `d_tsd`.
+fn closest_approach(own: &[&TrajectoryRow], best: Option<&&Sample>) -> Option<((f64, f64), f64)> {
+    let best = best?;
+    let i = own.partition_point(|r| r.tick < best.tick);
+    own.get(i).filter(|r| r.tick == best.tick).map(|r| ((r.kin.x, r.kin.y), best.d_tsd))
 }
 
 fn time_range(samples: &[Sample], scenario_duration: f64) -> (f64, f64) {
@@ -261,6 +272,7 @@ fn trajectories(
     for r in rows {
         by.entry(r.id).or_default().push(r);
     }
+    let least = least_d_tsd(samples);
     let tracks = vehicles
         .list
         .iter()
@@ -283,7 +295,7 @@ fn trajectories(
                 points,
                 start,
                 route,
-                closest: closest_approach(v.id, rows, samples),
+                closest: closest_approach(&own, least.get(&v.id)),
             }
         })
         .collect();

@@ -15,13 +15,33 @@ pub fn wrap_angle(a: f64) -> f64 {
     if !a.is_finite() {
         return a;
     }
-    let mut r = a % (2.0 * PI); // in (-2pi, 2pi)
+    let mut r = remainder_2pi(a); // in (-2pi, 2pi)
     if r <= -PI {
         r += 2.0 * PI;
     } else if r > PI {
         r -= 2.0 * PI;
     }
     r
+}
+
+/// `a % 2pi`, bit for bit, without the cost of `fmod` on the angles a
+/// controller sees (within two turns): below `2pi` the remainder is `a`; up
+/// to `4pi` it is `a - 2pi`, which is exact (Sterbenz), as `fmod` is, and
+/// keeps `fmod`'s sign of zero.
+fn remainder_2pi(a: f64) -> f64 {
+    const TAU: f64 = 2.0 * PI;
+    if a.abs() < TAU {
+        a
+    } else if a.abs() < 2.0 * TAU {
+        let r = if a > 0.0 { a - TAU } else { a + TAU };
+        if r == 0.0 {
+            0.0f64.copysign(a)
+        } else {
+            r
+        }
+    } else {
+        a % TAU
+    }
 }
 
 /// Velocity vector `V = v (cos psi, sin psi)`.
@@ -123,6 +143,14 @@ mod tests {
     }
 
     proptest! {
+        #[test]
+        fn the_fast_remainder_is_fmod_bit_for_bit(a in -30.0..30.0f64, k in -3i32..=3) {
+            // Near and on the multiples of 2pi too, where the fast path's edges are.
+            for x in [a, f64::from(k) * 2.0 * PI, f64::from(k) * 2.0 * PI + a * 1e-15, -a] {
+                prop_assert_eq!(remainder_2pi(x).to_bits(), (x % (2.0 * PI)).to_bits(), "{}", x);
+            }
+        }
+
         #[test]
         fn wrap_is_idempotent_and_in_range(a in -1e6..1e6f64) {
             let w = wrap_angle(a);

@@ -1,12 +1,14 @@
 //! Headings judged as flown: the flown margin, the rescue (step 6), deadlock.
 
-use crate::model::dynamics::{integrate, Command, Kinematics};
+use crate::model::dynamics::Kinematics;
 use crate::model::geometry::{closest_approach, wrap_angle};
 use crate::model::modes::Other;
 use crate::model::params::Params;
+use crate::model::policy::cone::arc::Arc;
 use crate::model::policy::cone::contacts::separation;
 use crate::model::policy::cone::memory::{Conflict, Pass, Side};
 use crate::model::policy::cone::passing::passes_as;
+use crate::model::policy::cone::search::FlownFan;
 use crate::model::policy::mission::steer_to;
 use crate::model::policy::situation::Contact;
 use std::collections::BTreeMap;
@@ -30,6 +32,14 @@ pub(super) const FLOWN_STEPS: u32 = 30;
 /// distance less the separation kept from it, then the straight tail's miss
 /// distance (19) less the separation (none beyond the horizon). Larger is better.
 pub(super) fn flown_margin(h: f64, contacts: &[Contact], own: &Kinematics, p: &Params) -> f64 {
+    flown_margin_below(h, contacts, own, p, f64::NEG_INFINITY)
+}
+
+/// [`flown_margin`], given up as soon as the path's margin so far falls
+/// below `give_up`: then the margin so far, itself below `give_up` and no
+/// smaller than the whole path's (a search that needs only headings at or
+/// above `give_up` loses nothing by it).
+pub(super) fn flown_margin_below(h: f64, contacts: &[Contact], own: &Kinematics, p: &Params, give_up: f64) -> f64 {
     let at = |k: &Kinematics, t: f64| -> f64 {
         contacts
             .iter()
@@ -39,9 +49,13 @@ pub(super) fn flown_margin(h: f64, contacts: &[Contact], own: &Kinematics, p: &P
     };
     let mut k = *own;
     let mut worst = at(&k, 0.0);
+    let mut arc = Arc::new(&k);
     for i in 1..=FLOWN_STEPS {
-        k = integrate(&k, &Command { omega: steer_to(h, k.psi, p), v: own.v }, FLOWN_DT);
+        k = arc.step(&k, steer_to(h, k.psi, p), FLOWN_DT);
         worst = worst.min(at(&k, FLOWN_DT * f64::from(i)));
+        if worst < give_up {
+            return worst;
+        }
     }
     let t0 = FLOWN_DT * f64::from(FLOWN_STEPS);
     let tail = contacts
@@ -90,13 +104,18 @@ pub(super) fn rescue(
     if margin >= 0.0 {
         return chosen;
     }
-    let kept: Vec<f64> =
-        cands.iter().copied().filter(|&h| keeps_partner_sides(h, contacts, conflicts, own, p)).collect();
-    let best = best_as_flown((chosen, margin), &kept, contacts, own, p);
+    let mut fan = FlownFan::new(cands, contacts, own, p);
+    let best = fan.best((chosen, margin), &|h| keeps_partner_sides(h, contacts, conflicts, own, p));
     if best.1 >= 0.0 || lone_partner(contacts, conflicts) {
         return best.0;
     }
-    best_as_flown(best, cands, contacts, own, p).0
+    fan.best(best, &|_| true).0
+}
+
+/// Each heading of `pool` with its [`flown_margin`].
+#[cfg(test)]
+pub(super) fn scored(pool: &[f64], contacts: &[Contact], own: &Kinematics, p: &Params) -> Vec<(f64, f64)> {
+    pool.iter().map(|&h| (h, flown_margin(h, contacts, own, p))).collect()
 }
 
 /// Does heading `h` pass every cooperative partner in conflict on its latched
@@ -126,20 +145,13 @@ pub(super) fn lone_partner(contacts: &[Contact], conflicts: &BTreeMap<Other, Con
     }
 }
 
-/// The heading of `pool` that replaces `start` (heading, flown margin): none
+/// The heading of `scored` (headings with their flown margins) that replaces `start` (heading, flown margin): none
 /// unless the pool's best flown margin beats `start`'s by [`RESCUE_MARGIN`];
 /// then, of the headings clear as flown (or, if none, within the margin of the
 /// best), the nearest to `start`: the least departure from the law's choice.
 /// Every test is even under a mirror image; an exact tie goes to the first in
 /// fan order (the right).
-pub(super) fn best_as_flown(
-    start: (f64, f64),
-    pool: &[f64],
-    contacts: &[Contact],
-    own: &Kinematics,
-    p: &Params,
-) -> (f64, f64) {
-    let scored: Vec<(f64, f64)> = pool.iter().map(|&h| (h, flown_margin(h, contacts, own, p))).collect();
+pub(super) fn best_as_flown(start: (f64, f64), scored: &[(f64, f64)]) -> (f64, f64) {
     let top = scored.iter().map(|s| s.1).fold(f64::NEG_INFINITY, f64::max);
     if top <= start.1 + RESCUE_MARGIN {
         return start;
@@ -148,7 +160,7 @@ pub(super) fn best_as_flown(
     let turn = |h: f64| wrap_angle(h - start.0).abs();
     let mut best = start;
     let mut found = false;
-    for &(h, m) in &scored {
+    for &(h, m) in scored {
         if m >= floor && (!found || turn(h) < turn(best.0)) {
             best = (h, m);
             found = true;
@@ -176,7 +188,8 @@ pub(super) fn deadlock_heading(
             if s != want {
                 continue;
             }
-            let m = flown_margin(h, contacts, own, p);
+            // A heading below the side's best so far cannot win: cut its flight short.
+            let m = flown_margin_below(h, contacts, own, p, best.map_or(f64::NEG_INFINITY, |b| b.1));
             // Strictly greater: the outermost heading of the side (first in fan order on the right) wins a tie.
             let outer_first =
                 if want == Side::Right { best.is_none_or(|b| m > b.1) } else { best.is_none_or(|b| m >= b.1) };

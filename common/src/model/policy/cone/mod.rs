@@ -74,6 +74,7 @@
 //! `cone_right_bias = 0` and a case whose pairs never latch a pass side (so
 //! without cooperative conflicts) the law is exactly mirror-symmetric.
 
+mod arc;
 mod conflicts;
 mod contacts;
 mod fan;
@@ -81,6 +82,7 @@ mod flown;
 mod headings;
 pub mod memory;
 mod passing;
+mod search;
 
 pub use memory::{ConeMemory, Pass, Side};
 
@@ -104,6 +106,16 @@ impl Policy for ConePolicy {
         let to_goal = s.target - s.own.position();
         let bearing = to_goal.y.atan2(to_goal.x);
         let contacts = cone_contacts(s);
+        if contacts.is_empty() && memory.cone.conflicts.is_empty() {
+            // Nothing within R_d and no pair to forget: what steps 2–5 come to
+            // (every candidate admissible, the mission flies), without the fan.
+            memory.cone.side = None;
+            return Decision {
+                command: Command { omega: mission_omega(s), v: p.speed },
+                mode: Mode::Safe,
+                events: vec![],
+            };
+        }
         let cands = candidates(s.own.psi, bearing, p);
         let unconstrained = nearest(cands.iter().copied(), bearing).expect("the fan is never empty");
         let events = update_conflicts(&mut memory.cone.conflicts, &contacts, unconstrained, &s.own, p);

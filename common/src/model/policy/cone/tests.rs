@@ -214,7 +214,7 @@ fn the_rescue_turns_least_to_a_heading_clear_as_flown_and_mirrors() {
     let c = still(0.3);
     let m0 = flown_margin(0.0, &[c], &me, &p);
     assert!(m0 < 0.0, "{m0}");
-    let (h, m) = best_as_flown((0.0, m0), &fan, &[c], &me, &p);
+    let (h, m) = best_as_flown((0.0, m0), &scored(&fan, &[c], &me, &p));
     let top = fan.iter().map(|&g| flown_margin(g, &[c], &me, &p)).fold(f64::NEG_INFINITY, f64::max);
     let floor = (top - RESCUE_MARGIN).min(0.0);
     assert!(m >= floor && m > m0 + RESCUE_MARGIN, "{h} {m} {top}");
@@ -225,10 +225,10 @@ fn the_rescue_turns_least_to_a_heading_clear_as_flown_and_mirrors() {
         }
     }
     // The mirror image of the case gives the mirror image of the heading.
-    let (hm, mm) = best_as_flown((0.0, m0), &fan, &[still(-0.3)], &me, &p);
+    let (hm, mm) = best_as_flown((0.0, m0), &scored(&fan, &[still(-0.3)], &me, &p));
     assert!((hm + h).abs() < 1e-12 && (mm - m).abs() < 1e-12, "{hm} {h}");
     // A start within the margin of the best is kept.
-    let (h2, _) = best_as_flown((h, m), &fan, &[c], &me, &p);
+    let (h2, _) = best_as_flown((h, m), &scored(&fan, &[c], &me, &p));
     assert_eq!(h2, h);
 }
 
