@@ -68,7 +68,8 @@ pub struct SecurityArgs {
     #[arg(long, value_name = "FILE")]
     pub zenoh_config: Option<PathBuf>,
     /// Seconds a silent link lives before its peer counts as gone (zenoh's lease;
-    /// default 2, at least 0.2); spawned agents get the same.
+    /// default 2, and 10 for `run`, whose agents share its host; at least 0.2);
+    /// spawned agents get the same.
     #[arg(long, value_name = "SECONDS")]
     pub lease: Option<f64>,
 }
@@ -184,8 +185,11 @@ pub enum Command {
         /// The run folder (scenario.toml, trajectory.csv, events.csv).
         dir: PathBuf,
     },
-    /// The in-process loop's vehicle-ticks/s at equal density (random crossings, 8·√N m box), grid and all pairs.
+    /// The in-process loop's vehicle-ticks/s at equal density (random crossings, 8·√N m box), per law, grid and all pairs.
     BenchSim {
+        /// The laws to fly, comma-separated (default: every law).
+        #[arg(long, value_delimiter = ',')]
+        policy: Vec<uavca_common::model::params::PolicyName>,
         /// Fleet sizes, comma-separated.
         #[arg(long, value_delimiter = ',', default_value = "100,1000,10000")]
         n: Vec<u32>,

@@ -11,6 +11,7 @@ use anyhow::{bail, Result};
 use cli::{Cli, Command, NetArgs, ScenarioArgs};
 use std::path::Path;
 use std::time::Duration;
+use uavca_common::model::params::PolicyName;
 use uavca_common::proto::keys::Keys;
 use uavca_common::score::summary::Engine;
 use uavca_common::Scenario;
@@ -28,6 +29,7 @@ fn fly_distributed(
     security: runtime::security::Security,
 ) -> Result<()> {
     let scenario = fly::scenario_file::load(&args.scenario, &args.overrides)?;
+    let security = security.for_own_agents(spawn.is_some());
     let run = match &net.run {
         Some(r) => Keys::new(r)?.run().to_string(),
         None => Keys::sanitize(&scenario.name),
@@ -221,7 +223,7 @@ fn run_lab(command: Command) -> Result<()> {
 /// The lab's measurements: `bench-sim`, `bench`, and `report`, which measures every figure it writes.
 fn run_measure(command: Command) -> Result<()> {
     match command {
-        Command::BenchSim { n, ticks, seed, all_pairs_up_to, repeats } => {
+        Command::BenchSim { policy, n, ticks, seed, all_pairs_up_to, repeats } => {
             if ticks == 0 || n.contains(&0) || repeats == 0 {
                 bail!("bench-sim: --ticks {ticks}, --n {n:?} and --repeats {repeats}: expected positive numbers");
             }
@@ -229,7 +231,8 @@ fn run_measure(command: Command) -> Result<()> {
             if let Some(&big) = n.iter().find(|&&v| u64::from(v).saturating_mul(ticks) > limit) {
                 bail!("bench-sim: --n {big} × --ticks {ticks}: expected at most {limit:e} vehicle-ticks a size");
             }
-            let spec = lab::bench_sim::SimSpeedSpec { sizes: n, ticks, seed, all_pairs_up_to, repeats };
+            let policies = if policy.is_empty() { PolicyName::ALL.to_vec() } else { policy };
+            let spec = lab::bench_sim::SimSpeedSpec { policies, sizes: n, ticks, seed, all_pairs_up_to, repeats };
             print!("{}", lab::bench_sim::sim_speed(&spec)?);
             Ok(())
         }

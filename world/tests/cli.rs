@@ -416,3 +416,20 @@ fn an_mcap_path_is_checked_before_the_run_folder_is_made() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(std::fs::read(&log).unwrap().ends_with(b"\x89MCAP0\r\n"), "--force replaces it with the run's log");
 }
+
+#[test]
+fn bench_sim_flies_each_law_asked_and_refuses_an_unknown_one() {
+    let o = world()
+        .args(["bench-sim", "--policy", "cone,orca", "--n", "10,40", "--ticks", "20", "--all-pairs-up-to", "0"])
+        .run();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let table = String::from_utf8_lossy(&o.stdout);
+    let rows: Vec<&str> = table.lines().filter(|l| l.starts_with("| `")).collect();
+    // One row per law and size, law by law, each law's cost against its own first size.
+    let laws: Vec<&str> = rows.iter().map(|r| r.split('|').nth(1).unwrap().trim()).collect();
+    assert_eq!(laws, ["`cone`", "`cone`", "`orca`", "`orca`"], "{table}");
+    assert!(rows[0].contains("| 1.00× |") && rows[2].contains("| 1.00× |"), "{table}");
+    let o = world().args(["bench-sim", "--policy", "warp", "--n", "10"]).run();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("--policy") && err.contains("warp"), "{err}");
+}

@@ -1,6 +1,6 @@
 //! `uavca-world bench-sim`: the in-process loop's vehicle-ticks per second at
-//! equal density (`gen random -n N --size 8·√N`), with the spatial index and,
-//! up to a size, with the all-pairs oracle beside it: both in one run.
+//! equal density (`gen random -n N --size 8·√N`), per law, with the spatial
+//! index and, up to a size, with the all-pairs oracle beside it: all in one run.
 
 use crate::lab::markdown::Table;
 use anyhow::{Context, Result};
@@ -8,12 +8,15 @@ use std::time::Instant;
 use uavca_common::engine::flight::Flight;
 use uavca_common::engine::tick_loop::{FleetAbort, TickSink};
 use uavca_common::engine::world_core::WorldCore;
+use uavca_common::model::params::PolicyName;
 use uavca_common::model::scenario::{random_crossings, RandomSpec};
 use uavca_common::model::spatial::PairSearch;
 use uavca_common::Scenario;
 
 /// What to measure.
 pub struct SimSpeedSpec {
+    /// The laws flown, each at every size.
+    pub policies: Vec<PolicyName>,
     pub sizes: Vec<u32>,
     pub ticks: u64,
     pub seed: u64,
@@ -26,6 +29,7 @@ pub struct SimSpeedSpec {
 /// One fleet size's figures.
 #[derive(Debug, Clone, Copy)]
 pub struct SpeedRow {
+    pub policy: PolicyName,
     pub n: u32,
     pub vehicle_ticks: u64,
     pub seconds: f64,
@@ -96,34 +100,39 @@ fn fastest(scenario: &Scenario, search: PairSearch, repeats: u32) -> Result<(u64
     Ok(best)
 }
 
-/// Runs the measurements, one row per size.
+/// Runs the measurements, one row per law and size (law by law).
 pub fn measure_sizes(spec: &SimSpeedSpec) -> Result<Vec<SpeedRow>> {
     let mut rows = Vec::new();
-    for &n in &spec.sizes {
-        let scenario = crossings(n, spec.ticks, spec.seed)?;
-        let (vehicle_ticks, seconds) = fastest(&scenario, PairSearch::Grid, spec.repeats)?;
-        let all_pairs_rate = if n <= spec.all_pairs_up_to {
-            let (vt, s) = fastest(&scenario, PairSearch::AllPairs, spec.repeats)?;
-            Some(vt as f64 / s)
-        } else {
-            None
-        };
-        let row = SpeedRow { n, vehicle_ticks, seconds, all_pairs_rate };
-        eprintln!("N = {n}: {:.0} vehicle-ticks/s", row.rate());
-        rows.push(row);
+    for &policy in &spec.policies {
+        for &n in &spec.sizes {
+            let mut scenario = crossings(n, spec.ticks, spec.seed)?;
+            scenario.params.policy = policy;
+            let (vehicle_ticks, seconds) = fastest(&scenario, PairSearch::Grid, spec.repeats)?;
+            let all_pairs_rate = if n <= spec.all_pairs_up_to {
+                let (vt, s) = fastest(&scenario, PairSearch::AllPairs, spec.repeats)?;
+                Some(vt as f64 / s)
+            } else {
+                None
+            };
+            let row = SpeedRow { policy, n, vehicle_ticks, seconds, all_pairs_rate };
+            eprintln!("{policy}, N = {n}: {:.0} vehicle-ticks/s", row.rate());
+            rows.push(row);
+        }
     }
     Ok(rows)
 }
 
-/// The row costs are compared with: N = 100 (the anchor), else the first.
-pub fn anchor(rows: &[SpeedRow]) -> Option<&SpeedRow> {
-    rows.iter().find(|r| r.n == 100).or(rows.first())
+/// The row a law's costs are compared with: its N = 100 (the anchor), else its first.
+pub fn anchor(rows: &[SpeedRow], policy: PolicyName) -> Option<&SpeedRow> {
+    let own = || rows.iter().filter(move |r| r.policy == policy);
+    own().find(|r| r.n == 100).or(own().next())
 }
 
-/// The rows as a Markdown table; costs relative to [`anchor`].
+/// The rows as a Markdown table; each law's costs relative to its [`anchor`].
 pub fn render(rows: &[SpeedRow]) -> Result<String> {
-    let anchor_n = anchor(rows).map_or(0, |r| r.n);
+    let anchor_n = rows.first().and_then(|r| anchor(rows, r.policy)).map_or(0, |r| r.n);
     let mut table = Table::new([
+        "law".to_string(),
         "N".to_string(),
         "vehicle-ticks".into(),
         "loop [s]".into(),
@@ -134,14 +143,15 @@ pub fn render(rows: &[SpeedRow]) -> Result<String> {
         "speed-up".into(),
     ])
     .right_aligned();
-    let base = anchor(rows).map_or(1.0, |r| 1e6 / r.rate());
     for r in rows {
+        let base = anchor(rows, r.policy).map_or(1.0, |a| 1e6 / a.rate());
         let cost = 1e6 / r.rate();
         let (oracle, speed_up) = match r.all_pairs_rate {
             Some(o) => (format!("{o:.0}"), format!("{:.1}×", r.rate() / o)),
             None => ("—".into(), "—".into()),
         };
         table.row([
+            format!("`{}`", r.policy),
             r.n.to_string(),
             r.vehicle_ticks.to_string(),
             format!("{:.3}", r.seconds),

@@ -21,7 +21,25 @@ pub struct Security {
     pub lease: Option<std::time::Duration>,
 }
 
+/// The lease of `run`, whose agents are its own children, unless `--lease`
+/// says otherwise: zenoh's own default. A world that dies ends its children
+/// by the parent-death signal and a dead agent's socket closes at once, so on
+/// one host the lease only has to outlast a loaded machine: with 1000 agent
+/// processes on 2 cores, an agent's keep-alives missed the 2 s lease while the
+/// fleet joined and the router closed its session (measured: the run failed
+/// after 20 s; with 10 s it completes).
+pub const OWN_AGENTS_LEASE: std::time::Duration = std::time::Duration::from_secs(10);
+
 impl Security {
+    /// These flags for a world that spawns its own agents (`run`): the lease
+    /// [`OWN_AGENTS_LEASE`] unless one was given.
+    pub fn for_own_agents(self, spawns: bool) -> Security {
+        match self.lease {
+            None if spawns => Security { lease: Some(OWN_AGENTS_LEASE), ..self },
+            _ => self,
+        }
+    }
+
     /// Refuses an endpoint that would open the run to a network unprotected,
     /// and a plain endpoint when TLS is asked for.
     pub fn check_listen(&self, endpoint: &str) -> Result<()> {

@@ -19,6 +19,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 use uavca_common::model::dynamics::{Command, Kinematics};
 use uavca_common::model::modes::Mode;
+use uavca_common::model::params::PolicyName;
 use uavca_common::model::policy::decision::Decision;
 use uavca_common::model::scenario::{circle, CircleSpec, Override};
 use uavca_common::proto::to_agent::Truth;
@@ -239,12 +240,21 @@ pub fn measure(plan: &Plan, agent_bin: &Path) -> Result<BenchResults> {
     let lockstep = lockstep(plan, agent_bin, scratch.path())?;
     let realtime = realtime(plan, agent_bin, scratch.path())?;
     let sim = measure_sizes(&SimSpeedSpec {
+        policies: vec![PolicyName::Paper],
         sizes: plan.sim_sizes.clone(),
         ticks: plan.sim_ticks,
         seed: 1,
         all_pairs_up_to: plan.all_pairs_up_to,
         repeats: plan.repeats,
     })?;
+    let laws = measure_sizes(&SimSpeedSpec {
+        policies: PolicyName::ALL.to_vec(),
+        sizes: plan.law_sizes.clone(),
+        ticks: plan.sim_ticks,
+        seed: 1,
+        all_pairs_up_to: 0,
+        repeats: plan.repeats,
+    })?;
     let write = write_time(plan, scratch.path())?;
-    Ok(BenchResults { plan: plan.clone(), machine, lockstep, realtime, sim, write })
+    Ok(BenchResults { plan: plan.clone(), machine, lockstep, realtime, sim, laws, write })
 }

@@ -8,6 +8,7 @@ use crate::lab::markdown::{Align, Table};
 use anyhow::{Context, Result};
 use std::fmt::Write as _;
 use std::path::Path;
+use uavca_common::model::params::PolicyName;
 
 /// The markers the section lives between in BENCHMARKS.md.
 pub const BEGIN: &str = "<!-- begin: written by `uavca-world bench` -->";
@@ -255,7 +256,35 @@ fn simulator_part(md: &mut String, r: &BenchResults) -> Result<()> {
         r.plan.repeats
     )?;
     md.push_str(&crate::lab::bench_sim::render(&r.sim)?);
+    writeln!(md, "\n### Every law through the loop\n")?;
+    writeln!(
+        md,
+        "The same crossings and loop, each law in turn (`bench-sim --policy P`), without the oracle; each law's costs against its own N = 100. Each flown {} times, the fastest kept.\n",
+        r.plan.repeats
+    )?;
+    md.push_str(&crate::lab::bench_sim::render(&r.laws)?);
+    if let Some(sentence) = law_goal(&r.laws) {
+        writeln!(md, "\n{sentence}")?;
+    }
     Ok(())
+}
+
+/// Whether every law flies at least [`Checks::LAW_RATE_GOAL`] at N = 1000, and
+/// each law's rate there against the paper law's, from the rows (none without an N = 1000 row).
+fn law_goal(rows: &[SpeedRow]) -> Option<String> {
+    let at = |n: u32| rows.iter().filter(move |r| r.n == n);
+    let slowest = at(1000).min_by(|a, b| a.rate().total_cmp(&b.rate()))?;
+    let paper = at(1000).find(|r| r.policy == PolicyName::Paper)?;
+    let against: Vec<String> = at(1000).map(|r| format!("`{}` {:.2}×", r.policy, r.rate() / paper.rate())).collect();
+    let met = slowest.rate() >= Checks::LAW_RATE_GOAL;
+    Some(format!(
+        "Goal, every law at least {:.0e} vehicle-ticks/s at N = 1000: {} (slowest `{}` at {:.0}). Against the paper law at N = 1000: {}.",
+        Checks::LAW_RATE_GOAL,
+        if met { "met" } else { "not met" },
+        slowest.policy,
+        slowest.rate(),
+        against.join(", ")
+    ))
 }
 
 /// Every check of the bench, in the section's order: whether it holds, and its text.
@@ -307,7 +336,8 @@ fn realtime_checks(rt: &RealtimeRow) -> [(bool, String); 2] {
 
 /// The simulator's cost per vehicle-tick at its largest size against its anchor (none without rows).
 fn simulator_check(rows: &[SpeedRow]) -> Option<(bool, String)> {
-    let (first, last) = (crate::lab::bench_sim::anchor(rows)?, rows.last()?);
+    let last = rows.last()?;
+    let first = crate::lab::bench_sim::anchor(rows, last.policy)?;
     let cost = first.rate() / last.rate();
     let text = format!(
         "simulator: a vehicle-tick at N = {} costs at most {:.1}× one at N = {} ({cost:.2}×)",

@@ -17,6 +17,8 @@ pub struct Plan {
     pub realtime_seconds: f64,
     pub sim_sizes: Vec<u32>,
     pub sim_ticks: u64,
+    /// Sizes at which every law is flown (the simulator table is the paper law's).
+    pub law_sizes: Vec<u32>,
     pub all_pairs_up_to: u32,
     pub write_n: u32,
     pub write_ticks: u64,
@@ -34,6 +36,7 @@ impl Plan {
                 realtime_seconds: 3.0,
                 sim_sizes: vec![10, 100, 1000],
                 sim_ticks: 100,
+                law_sizes: vec![100, 1000],
                 all_pairs_up_to: 100,
                 write_n: 300,
                 write_ticks: 200,
@@ -50,6 +53,7 @@ impl Plan {
                 realtime_seconds: 10.0,
                 sim_sizes: vec![10, 100, 1000, 10000],
                 sim_ticks: 500,
+                law_sizes: vec![100, 1000, 10000],
                 all_pairs_up_to: 1000,
                 write_n: 1000,
                 write_ticks: 500,
@@ -72,6 +76,9 @@ impl Checks {
     /// Simulator: cost per vehicle-tick at the largest size at most this many
     /// times that at N = 100 (the smallest size if 100 is not flown).
     pub const MAX_COST_RATIO: f64 = 3.0;
+    /// Every law's goal at N = 1000 [vehicle-ticks/s]: stated beside the
+    /// table, met or not (not a check of the bench: it is a goal not yet reached).
+    pub const LAW_RATE_GOAL: f64 = 1e6;
     /// Writing the run folder adds at most this share of the loop's own time
     /// (the goal is 0.5 at N = 1000 with a core free for the writer thread;
     /// this bound catches a regression on a loaded machine).
@@ -154,5 +161,7 @@ pub struct BenchResults {
     pub lockstep: Vec<LockstepRow>,
     pub realtime: RealtimeRow,
     pub sim: Vec<SpeedRow>,
+    /// Every law at [`Plan::law_sizes`].
+    pub laws: Vec<SpeedRow>,
     pub write: WriteRow,
 }
