@@ -3,4 +3,5 @@
 
 pub mod events;
 pub mod metrics;
+pub mod ros2;
 pub mod rows;
