@@ -226,3 +226,20 @@ pub fn output_within(cmd: &mut Command, timeout: Duration) -> std::process::Outp
     };
     std::process::Output { status, stdout: rest(out, "stdout"), stderr: rest(err, "stderr") }
 }
+
+/// The Python of the venv `.ci/run` makes for the third-party clients
+/// (`tests/python/requirements.txt`): `UAVCA_TEST_PYTHON`, else
+/// `.venv-tests/bin/python` in the repository. `None` after saying loudly
+/// that test `test` is skipped and how to make the venv.
+pub fn python_client(test: &str) -> Option<PathBuf> {
+    let python =
+        std::env::var_os("UAVCA_TEST_PYTHON").map(PathBuf::from).unwrap_or_else(|| repo(".venv-tests/bin/python"));
+    if python.is_file() {
+        return Some(python);
+    }
+    eprintln!(
+        "SKIPPED {test}: no Python clients at {} (make them: python3 -m venv .venv-tests && .venv-tests/bin/pip install -r tests/python/requirements.txt; .ci/run does)",
+        python.display()
+    );
+    None
+}

@@ -50,8 +50,27 @@ pub struct NetArgs {
     /// Longest wait for one lockstep phase's answers [s]; a missing answer holds the last command.
     #[arg(long, default_value_t = 2.0)]
     pub tick_timeout: f64,
+    /// Publish the run to ROS 2 over rmw_zenoh in this domain (default 0): per
+    /// vehicle `/uavca/<run>/vehicle_<id>/pose` and `.../odom`, and `/uavca/<run>/events`.
+    #[arg(long, value_name = "DOMAIN", num_args = 0..=1, default_missing_value = "0")]
+    pub ros2: Option<u32>,
+    /// The ROS side's Zenoh router to publish through (rmw_zenohd's default endpoint).
+    #[arg(long, value_name = "ENDPOINT", default_value = crate::runtime::ros2::DEFAULT_ROS2_ROUTER, requires = "ros2")]
+    pub ros2_router: String,
     #[command(flatten)]
     pub security: SecurityArgs,
+}
+
+impl NetArgs {
+    /// `--ros2` and `--ros2-router`, checked.
+    pub fn ros2_target(&self) -> anyhow::Result<Option<crate::runtime::ros2::Ros2Target>> {
+        use crate::runtime::ros2::{Ros2Target, MAX_DOMAIN};
+        match self.ros2 {
+            Some(d) if d > MAX_DOMAIN => anyhow::bail!("--ros2 {d}: expected a ROS 2 domain id from 0 to {MAX_DOMAIN}"),
+            Some(domain) => Ok(Some(Ros2Target { domain, router: self.ros2_router.clone() })),
+            None => Ok(None),
+        }
+    }
 }
 
 /// TLS and zenoh config options of `run`, `serve` and `router`.

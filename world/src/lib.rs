@@ -63,6 +63,7 @@ fn fly_distributed(
         join_timeout: seconds("join-timeout", join_timeout)?,
         tick_timeout: seconds("tick-timeout", net.tick_timeout)?,
         mcap: args.mcap.clone(),
+        ros2: net.ros2_target()?,
         security,
     };
     let dir = run_folder_for(args, &scenario, Engine::Run)?;

@@ -10,7 +10,7 @@ use crate::run_folder::writer::FolderWriter;
 use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
 use uavca_common::engine::tick_loop::{FleetAbort, TickSink};
-use uavca_common::engine::world_core::WorldCore;
+use uavca_common::engine::world_core::{Records, WorldCore};
 use uavca_common::score::summary::Engine;
 use uavca_common::score::summary::Summary;
 use uavca_common::Scenario;
@@ -226,10 +226,17 @@ impl RunFolder {
     }
 }
 
+impl RunFolder {
+    /// Hands one tick's records to the writer thread.
+    pub fn write(&mut self, records: Records) -> Result<(), FleetAbort> {
+        self.writer
+            .send(records)
+            .map_err(|e| FleetAbort::Record(Box::<dyn std::error::Error + Send + Sync>::from(e).into()))
+    }
+}
+
 impl TickSink for RunFolder {
     fn tick_closed(&mut self, core: &mut WorldCore) -> Result<(), FleetAbort> {
-        self.writer
-            .send(core.take_records())
-            .map_err(|e| FleetAbort::Record(Box::<dyn std::error::Error + Send + Sync>::from(e).into()))
+        self.write(core.take_records())
     }
 }

@@ -3,6 +3,7 @@
 use crate::run_folder::output::{RunFolder, RunOutput};
 use crate::runtime::net_world::{Attach, WorldNet};
 use crate::runtime::procs::Agents;
+use crate::runtime::ros2::{Ros2Bridge, Ros2Target, WithRos2};
 use crate::runtime::security::Security;
 use crate::runtime::zenoh_transport::ZenohTransport;
 use anyhow::{anyhow, Result};
@@ -10,7 +11,7 @@ use std::path::Path;
 use std::time::{Duration, Instant};
 use uavca_common::engine::flight::Flight;
 use uavca_common::engine::link::nanos;
-use uavca_common::model::scenario::LinkMode;
+use uavca_common::model::scenario::{Clock, LinkMode};
 use uavca_common::proto::acl::{access_control, WorldSeat};
 use uavca_common::proto::keys::Keys;
 use uavca_common::score::summary::Engine;
@@ -27,6 +28,8 @@ pub struct RunSetup<'a> {
     pub tick_timeout: Duration,
     /// Where to write the MCAP log (default: `run.mcap` in the run folder).
     pub mcap: Option<std::path::PathBuf>,
+    /// Publish the run to ROS 2 over rmw_zenoh (`--ros2`).
+    pub ros2: Option<Ros2Target>,
     pub security: Security,
 }
 
@@ -40,6 +43,13 @@ pub fn fly_distributed(scenario: &Scenario, dir: &Path, setup: RunSetup<'_>) -> 
         Attach::Connect(_) => None,
     };
     let options = setup.security.options(Who::World, acl)?;
+    // The ROS side first: a missing router is refused before any agent starts.
+    let wall_stamps = scenario.sim.clock == Clock::Realtime;
+    let mut bridge = setup
+        .ros2
+        .as_ref()
+        .map(|t| Ros2Bridge::open(t, &setup.run, &scenario.vehicle_ids(), wall_stamps))
+        .transpose()?;
     let mut net = WorldNet::open(scenario, &setup.run, setup.attach.clone(), &options)?;
     let endpoint = setup.attach.agent_endpoint();
     let mut agents = match setup.spawn {
@@ -63,7 +73,11 @@ pub fn fly_distributed(scenario: &Scenario, dir: &Path, setup: RunSetup<'_>) -> 
     tracing::info!(run = setup.run, "roster complete; starting");
     let mut folder = RunFolder::create(dir, scenario, setup.mcap.as_deref())?;
     let started = Instant::now();
-    let flown = flight.run(&mut core, &mut ZenohTransport::new(&mut net), &mut folder);
+    let mut transport = ZenohTransport::new(&mut net);
+    let flown = match bridge.as_mut() {
+        Some(bridge) => flight.run(&mut core, &mut transport, &mut WithRos2 { folder: &mut folder, bridge }),
+        None => flight.run(&mut core, &mut transport, &mut folder),
+    };
     let wall = started.elapsed().as_secs_f64();
     // Tell the agents, whatever happened; an aborted run still says goodbye.
     let ended = net.end_run();

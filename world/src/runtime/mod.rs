@@ -9,6 +9,7 @@ pub mod net_world;
 pub mod presence;
 pub mod private;
 pub mod procs;
+pub mod ros2;
 pub mod router;
 pub mod security;
 pub mod zenoh_transport;

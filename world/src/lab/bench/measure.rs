@@ -55,6 +55,7 @@ fn fly_agents(scenario: &Scenario, agent_bin: &Path, dir: &Path, tag: &str, endp
         join_timeout: Duration::from_secs(120),
         tick_timeout: Duration::from_secs(2),
         mcap: None,
+        ros2: None,
         security: Security::default(),
     };
     Ok(fly_distributed(scenario, dir, setup)?.summary)

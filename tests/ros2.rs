@@ -1,0 +1,234 @@
+//! `run --ros2` seen from the ROS 2 side by third-party clients: a
+//! zenoh-python session on the ROS side's router (a `uavca-world router`
+//! standing in for rmw_zenohd, loopback, a free port, multicast off) records
+//! every sample on the run's ROS keys and every liveliness token, and the
+//! `rosbags` package decodes the CDR payloads. Checked: each vehicle's
+//! PoseStamped and Odometry equal `trajectory.csv` row by row, the events
+//! equal `events.csv`, every sample carries rmw_zenoh's 33-byte attachment
+//! with consecutive sequence numbers and one GID per publisher, and every
+//! data key has the publisher token rmw_zenoh would declare for it.
+
+use serde_json::Value;
+use std::collections::BTreeMap;
+use std::io::{BufRead, BufReader, Read, Write};
+use std::process::{Child, ChildStdin, Command, Stdio};
+use std::time::Duration;
+use uavca_common::model::dynamics::Kinematics;
+use uavca_common::record::ros2::msgs::Time;
+use uavca_common::record::rows::read_trajectory_csv;
+use uavca_tests::*;
+
+const T: Duration = Duration::from_secs(60);
+
+/// The Python listener, killed and reaped when dropped.
+struct Listener {
+    child: Child,
+    stdin: Option<ChildStdin>,
+    out: std::sync::mpsc::Receiver<String>,
+}
+
+impl Listener {
+    fn start(python: &std::path::Path, endpoint: &str) -> Listener {
+        let mut child = Command::new(python)
+            .arg(repo("tests/python/ros2_listen.py"))
+            .args([endpoint, "0"])
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::inherit())
+            .spawn()
+            .expect("starting the Python listener");
+        let stdin = child.stdin.take();
+        let mut stdout = BufReader::new(child.stdout.take().unwrap());
+        let (tx, out) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            let mut line = String::new();
+            let _ = stdout.read_line(&mut line);
+            let _ = tx.send(line);
+            let mut rest = String::new();
+            let _ = stdout.read_to_string(&mut rest);
+            let _ = tx.send(rest);
+        });
+        let ready = out.recv_timeout(T).expect("the listener starts");
+        assert_eq!(ready.trim(), "ready", "the listener did not start: {ready}");
+        Listener { child, stdin, out }
+    }
+
+    /// Tells the listener to stop, and returns what it recorded.
+    fn finish(mut self) -> Value {
+        let mut stdin = self.stdin.take().unwrap();
+        let _ = stdin.flush();
+        drop(stdin);
+        let json = self.out.recv_timeout(T).expect("the listener reports");
+        serde_json::from_str(&json).unwrap_or_else(|e| panic!("the listener's report: {e}: {json}"))
+    }
+}
+
+impl Drop for Listener {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+fn world() -> Command {
+    Command::new(bin("uavca-world"))
+}
+
+/// The topic and vehicle id of a data key `0/uavca/<run>/vehicle_<id>/<topic>/<type>/<hash>`.
+fn vehicle_of(key: &str) -> Option<(u32, &str)> {
+    let parts: Vec<&str> = key.split('/').collect();
+    Some((parts.get(3)?.strip_prefix("vehicle_")?.parse().ok()?, parts.get(4)?))
+}
+
+fn f(v: &Value) -> f64 {
+    v.as_f64().unwrap()
+}
+
+#[test]
+fn ros2_clients_decode_the_run_as_flown() {
+    let Some(python) = python_client("ros2_clients_decode_the_run_as_flown") else { return };
+    let dir = tmp("ros2");
+    let ep = free_endpoint();
+    let mut router = Proc::start(world().args(["router", "--listen", &ep, "--for", "120"]));
+    router.wait_line("zenoh router listening", T);
+    let listener = Listener::start(&python, &ep);
+    let o = output_within(
+        world()
+            .arg("run")
+            .arg(repo("scenarios/paper-5.2.toml"))
+            .args(["--set", "sim.duration=1.0", "--ros2", "--ros2-router", &ep, "--out"])
+            .arg(dir.join("run")),
+        T,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let seen = listener.finish();
+    let rows = read_trajectory_csv(&read(&dir.join("run"), "trajectory.csv")).unwrap();
+    let samples = seen["samples"].as_array().unwrap();
+
+    // Per publisher (key): samples in order; sequence numbers 1, 2, ...; one GID.
+    let mut by_key: BTreeMap<&str, Vec<&Value>> = BTreeMap::new();
+    for s in samples {
+        by_key.entry(s["key"].as_str().unwrap()).or_default().push(s);
+    }
+    let mut gids = std::collections::BTreeSet::new();
+    for (key, list) in &by_key {
+        let attachments: Vec<Vec<u8>> = list.iter().map(|s| hex(s["attachment"].as_str().unwrap())).collect();
+        for (i, (s, a)) in list.iter().zip(&attachments).enumerate() {
+            assert_eq!(s["header"], "00010000", "{key}: the CDR little-endian header");
+            assert_eq!(a.len(), 33, "{key}: attachment of {} bytes", a.len());
+            assert_eq!(i64::from_le_bytes(a[..8].try_into().unwrap()), i as i64 + 1, "{key}: sequence number");
+            assert!(i64::from_le_bytes(a[8..16].try_into().unwrap()) > 1_700_000_000_000_000_000, "{key}: source time");
+            assert_eq!(a[16], 0x10, "{key}: the GID's length byte");
+            assert_eq!(a[17..], attachments[0][17..], "{key}: one GID per publisher");
+        }
+        gids.insert(attachments[0][17..].to_vec());
+    }
+    assert_eq!(gids.len(), by_key.len(), "each publisher its own GID");
+
+    // Poses and odometry equal the trajectory, row by row.
+    let mut flown: BTreeMap<(u32, &str), usize> = BTreeMap::new();
+    for s in samples {
+        let Some((id, topic)) = vehicle_of(s["key"].as_str().unwrap()) else { continue };
+        let n = flown.entry((id, topic)).or_default();
+        let row = rows.iter().filter(|r| r.id == id).nth(*n).expect("no more samples than rows");
+        *n += 1;
+        let Kinematics { x, y, psi, v } = row.kin;
+        let stamp = Time::from_seconds(row.t);
+        assert_eq!(
+            [s["stamp"][0].as_i64().unwrap(), s["stamp"][1].as_i64().unwrap()],
+            [stamp.sec as i64, stamp.nanosec as i64]
+        );
+        assert_eq!(s["frame_id"], "map");
+        // serde_json reads a float to within an ulp (exactly only with its `float_roundtrip`).
+        let near = |a: f64, b: f64| (a - b).abs() <= 4.0 * f64::EPSILON * a.abs().max(b.abs()).max(1e-300);
+        let p = [f(&s["position"][0]), f(&s["position"][1]), f(&s["position"][2])];
+        assert!(
+            near(p[0], x) && near(p[1], y) && p[2] == 0.0,
+            "{id} {topic} tick {}: {p:?} against ({x}, {y})",
+            row.tick
+        );
+        let (qz, qw) = (psi / 2.0).sin_cos();
+        // Within an ulp or two, also because libm's fused sin_cos and its cos may differ in the last bit.
+        let (z, w) = (f(&s["orientation"][2]), f(&s["orientation"][3]));
+        assert!(near(z, qz) && near(w, qw), "{id} {topic} tick {}: ({z}, {w})", row.tick);
+        if topic == "odom" {
+            assert_eq!(s["child_frame_id"], format!("vehicle_{id}"));
+            assert!(near(f(&s["linear"][0]), v) && near(f(&s["angular_z"]), row.omega), "{id} tick {}", row.tick);
+        }
+    }
+    let ids: std::collections::BTreeSet<u32> = rows.iter().map(|r| r.id).collect();
+    for &id in &ids {
+        let count = rows.iter().filter(|r| r.id == id).count();
+        for topic in ["pose", "odom"] {
+            assert_eq!(flown.get(&(id, topic)).copied(), Some(count), "vehicle {id}'s {topic}: one sample per row");
+        }
+    }
+
+    // The events, as events.csv has them.
+    let events: Vec<&str> = samples.iter().filter_map(|s| s["data"].as_str()).collect();
+    let csv = read(&dir.join("run"), "events.csv");
+    let expected: Vec<&str> = csv.lines().skip(1).collect();
+    assert!(!expected.is_empty());
+    assert_eq!(events, expected);
+
+    // The graph: the node, and a publisher token per data key, put and then removed.
+    let tokens: Vec<(&str, &str)> = seen["tokens"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| (t["key"].as_str().unwrap(), t["kind"].as_str().unwrap()))
+        .collect();
+    let put: Vec<&str> = tokens.iter().filter(|t| t.1.ends_with("PUT")).map(|t| t.0).collect();
+    let deleted = tokens.iter().filter(|t| t.1.ends_with("DELETE")).count();
+    assert_eq!(deleted, put.len(), "every token goes when the run ends: {tokens:?}");
+    let node: Vec<&&str> = put.iter().filter(|k| k.split('/').nth(5) == Some("NN")).collect();
+    assert_eq!(node.len(), 1, "{put:?}");
+    assert!(node[0].starts_with("@ros2_lv/0/") && node[0].ends_with("/0/0/NN/%/%/uavca_world"), "{}", node[0]);
+    let from_tokens: std::collections::BTreeSet<String> = put
+        .iter()
+        .filter(|k| k.split('/').nth(5) == Some("MP"))
+        .map(|k| {
+            let c: Vec<&str> = k.split('/').collect();
+            assert_eq!(c.len(), 13, "{k}");
+            assert_eq!(&c[6..9], ["%", "%", "uavca_world"], "{k}");
+            format!("0{}/{}/{}", c[9].replace('%', "/"), c[10], c[11])
+        })
+        .collect();
+    let keys: std::collections::BTreeSet<String> = by_key.keys().map(|k| k.to_string()).collect();
+    assert_eq!(from_tokens, keys, "a publisher token per data key");
+    assert_eq!(keys.len(), 2 * ids.len() + 1);
+    eprintln!(
+        "RESULT ros2: {} samples on {} keys decoded by rosbags equal the run folder; {} tokens",
+        samples.len(),
+        keys.len(),
+        put.len()
+    );
+}
+
+fn hex(s: &str) -> Vec<u8> {
+    (0..s.len()).step_by(2).map(|i| u8::from_str_radix(&s[i..i + 2], 16).unwrap()).collect()
+}
+
+#[test]
+fn ros2_flags_are_checked_before_anything_starts() {
+    let dir = tmp("ros2-flags");
+    let o = output_within(
+        world().arg("run").arg(repo("scenarios/paper-5.2.toml")).args(["--ros2", "233", "--out"]).arg(dir.join("a")),
+        T,
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("--ros2 233") && err.contains("0 to 232"), "{err}");
+    // No router on the ROS side: one line naming the endpoint, and no agent started.
+    let ep = free_endpoint();
+    let o = output_within(
+        world()
+            .arg("run")
+            .arg(repo("scenarios/paper-5.2.toml"))
+            .args(["--ros2", "--ros2-router", &ep, "--out"])
+            .arg(dir.join("b")),
+        T,
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains(&ep) && err.contains("rmw_zenohd"), "{err}");
+    assert!(!dir.join("b").join("trajectory.csv").exists());
+}
