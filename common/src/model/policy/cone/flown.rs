@@ -1,17 +1,13 @@
-//! Headings judged as flown: the flown margin, the rescue (step 6), deadlock.
+//! Headings judged as flown: the flown margin, the choice among flown headings, deadlock.
 
 use crate::model::dynamics::Kinematics;
 use crate::model::geometry::{closest_approach, wrap_angle};
-use crate::model::modes::Other;
 use crate::model::params::Params;
 use crate::model::policy::cone::arc::Arc;
 use crate::model::policy::cone::contacts::separation;
-use crate::model::policy::cone::memory::{Conflict, Pass, Side};
-use crate::model::policy::cone::passing::passes_as;
-use crate::model::policy::cone::search::FlownFan;
+use crate::model::policy::cone::memory::Side;
 use crate::model::policy::mission::steer_to;
 use crate::model::policy::situation::Contact;
-use std::collections::BTreeMap;
 
 /// How much a deadlocked heading must beat the other side's by to switch
 /// sides [m] (the vehicles of a symmetric pair round differently; without a
@@ -81,69 +77,6 @@ pub(super) const FLOWN_SIDE_MARGIN: f64 = 0.1;
 /// [`rescue`], and how near the best flown margin the replacement must come
 /// unless it is clear as flown [m] (the same width as [`FLOWN_SIDE_MARGIN`]).
 pub(super) const RESCUE_MARGIN: f64 = 0.1;
-
-/// Step 7, the rescue: the chosen heading `chosen` is admissible by Theorem
-/// 1's test but short as flown ([`flown_margin`] < 0), e.g. boxed in by a
-/// third vehicle, where the straight-line test judges each pair alone. Fly
-/// instead the heading of the fan that is better as flown ([`best_as_flown`]),
-/// first among those that keep the pass side of every cooperative partner
-/// ([`keeps_partner_sides`]): breaking a side alone while the partner keeps it
-/// turns both the same way into parallel flight. Only when those are all short
-/// too, and more than a lone cooperative partner is in view (a lone partner does
-/// its half of the pass, which the flown margin, holding its velocity, does not
-/// count), the whole fan.
-pub(super) fn rescue(
-    chosen: f64,
-    cands: &[f64],
-    contacts: &[Contact],
-    conflicts: &BTreeMap<Other, Conflict>,
-    own: &Kinematics,
-    p: &Params,
-) -> f64 {
-    let margin = flown_margin(chosen, contacts, own, p);
-    if margin >= 0.0 {
-        return chosen;
-    }
-    let mut fan = FlownFan::new(cands, contacts, own, p);
-    let best = fan.best((chosen, margin), &|h| keeps_partner_sides(h, contacts, conflicts, own, p));
-    if best.1 >= 0.0 || lone_partner(contacts, conflicts) {
-        return best.0;
-    }
-    fan.best(best, &|_| true).0
-}
-
-/// Each heading of `pool` with its [`flown_margin`].
-#[cfg(test)]
-pub(super) fn scored(pool: &[f64], contacts: &[Contact], own: &Kinematics, p: &Params) -> Vec<(f64, f64)> {
-    pool.iter().map(|&h| (h, flown_margin(h, contacts, own, p))).collect()
-}
-
-/// Does heading `h` pass every cooperative partner in conflict on its latched
-/// side? A partner the pair already passes the other way (at the present
-/// heading) binds nothing: it or a third party has broken the side, and
-/// holding to it would turn into the partner.
-pub(super) fn keeps_partner_sides(
-    h: f64,
-    contacts: &[Contact],
-    conflicts: &BTreeMap<Other, Conflict>,
-    own: &Kinematics,
-    p: &Params,
-) -> bool {
-    contacts.iter().all(|c| match conflicts.get(&c.other).map(|held| held.pass) {
-        Some(pass) if pass != Pass::Either && passes_as(c, pass, own.psi, own.v, p) => passes_as(c, pass, h, own.v, p),
-        _ => true,
-    })
-}
-
-/// The only contact is a cooperative partner with a latched pass side.
-pub(super) fn lone_partner(contacts: &[Contact], conflicts: &BTreeMap<Other, Conflict>) -> bool {
-    match contacts {
-        [c] => {
-            c.cooperative && matches!(conflicts.get(&c.other).map(|held| held.pass), Some(Pass::Port | Pass::Starboard))
-        }
-        _ => false,
-    }
-}
 
 /// The heading of `scored` (headings with their flown margins) that replaces `start` (heading, flown margin): none
 /// unless the pool's best flown margin beats `start`'s by [`RESCUE_MARGIN`];

@@ -82,7 +82,7 @@ mod flown;
 mod headings;
 pub mod memory;
 mod passing;
-mod search;
+mod rescue;
 
 pub use memory::{ConeMemory, Pass, Side};
 
@@ -91,8 +91,9 @@ use crate::model::modes::Mode;
 use crate::model::policy::cone::conflicts::{credited, turn_back_allowed, update_conflicts};
 use crate::model::policy::cone::contacts::cone_contacts;
 use crate::model::policy::cone::fan::{admissible, admissible_candidates, pick};
-use crate::model::policy::cone::flown::{deadlock_heading, rescue};
+use crate::model::policy::cone::flown::deadlock_heading;
 use crate::model::policy::cone::headings::{candidates, nearest, side_of};
+use crate::model::policy::cone::rescue::rescue;
 use crate::model::policy::decision::Decision;
 use crate::model::policy::mission::{mission_omega, steer_to};
 use crate::model::policy::situation::{Contact, Memory, Policy, Situation};

@@ -7,6 +7,7 @@ use super::flown::*;
 use super::headings::*;
 use super::memory::*;
 use super::passing::*;
+use super::rescue::*;
 use crate::model::dynamics::Kinematics;
 use crate::model::geometry::{wrap_angle, Vec2};
 use crate::model::modes::{Mode, Other};

@@ -1,13 +1,80 @@
-//! The rescue's search of the fan as flown: each heading flown out at most
-//! once for both of the rescue's passes, and a heading that cannot matter
-//! given up part way. The law's hot spot (301 headings of 30 steps each at
-//! the defaults); the result is [`best_as_flown`]'s on the whole margins, bit
-//! for bit (tested).
+//! The rescue (step 6) and its search of the fan as flown: each heading
+//! flown out at most once for both of the rescue's passes, and a heading that
+//! cannot matter given up part way. The law's hot spot (301 headings of 30
+//! steps each at the defaults); the result is [`best_as_flown`]'s on the
+//! whole margins, bit for bit (tested).
 
 use crate::model::dynamics::Kinematics;
+use crate::model::modes::Other;
 use crate::model::params::Params;
-use crate::model::policy::cone::flown::{best_as_flown, flown_margin_below, RESCUE_MARGIN};
+use crate::model::policy::cone::flown::{best_as_flown, flown_margin, flown_margin_below, RESCUE_MARGIN};
+use crate::model::policy::cone::memory::{Conflict, Pass};
+use crate::model::policy::cone::passing::passes_as;
 use crate::model::policy::situation::Contact;
+use std::collections::BTreeMap;
+
+/// Step 7, the rescue: the chosen heading `chosen` is admissible by Theorem
+/// 1's test but short as flown ([`flown_margin`] < 0), e.g. boxed in by a
+/// third vehicle, where the straight-line test judges each pair alone. Fly
+/// instead the heading of the fan that is better as flown ([`best_as_flown`]),
+/// first among those that keep the pass side of every cooperative partner
+/// ([`keeps_partner_sides`]): breaking a side alone while the partner keeps it
+/// turns both the same way into parallel flight. Only when those are all short
+/// too, and more than a lone cooperative partner is in view (a lone partner does
+/// its half of the pass, which the flown margin, holding its velocity, does not
+/// count), the whole fan.
+pub(super) fn rescue(
+    chosen: f64,
+    cands: &[f64],
+    contacts: &[Contact],
+    conflicts: &BTreeMap<Other, Conflict>,
+    own: &Kinematics,
+    p: &Params,
+) -> f64 {
+    let margin = flown_margin(chosen, contacts, own, p);
+    if margin >= 0.0 {
+        return chosen;
+    }
+    let mut fan = FlownFan::new(cands, contacts, own, p);
+    let best = fan.best((chosen, margin), &|h| keeps_partner_sides(h, contacts, conflicts, own, p));
+    if best.1 >= 0.0 || lone_partner(contacts, conflicts) {
+        return best.0;
+    }
+    fan.best(best, &|_| true).0
+}
+
+/// Each heading of `pool` with its [`flown_margin`].
+#[cfg(test)]
+pub(super) fn scored(pool: &[f64], contacts: &[Contact], own: &Kinematics, p: &Params) -> Vec<(f64, f64)> {
+    pool.iter().map(|&h| (h, flown_margin(h, contacts, own, p))).collect()
+}
+
+/// Does heading `h` pass every cooperative partner in conflict on its latched
+/// side? A partner the pair already passes the other way (at the present
+/// heading) binds nothing: it or a third party has broken the side, and
+/// holding to it would turn into the partner.
+pub(super) fn keeps_partner_sides(
+    h: f64,
+    contacts: &[Contact],
+    conflicts: &BTreeMap<Other, Conflict>,
+    own: &Kinematics,
+    p: &Params,
+) -> bool {
+    contacts.iter().all(|c| match conflicts.get(&c.other).map(|held| held.pass) {
+        Some(pass) if pass != Pass::Either && passes_as(c, pass, own.psi, own.v, p) => passes_as(c, pass, h, own.v, p),
+        _ => true,
+    })
+}
+
+/// The only contact is a cooperative partner with a latched pass side.
+pub(super) fn lone_partner(contacts: &[Contact], conflicts: &BTreeMap<Other, Conflict>) -> bool {
+    match contacts {
+        [c] => {
+            c.cooperative && matches!(conflicts.get(&c.other).map(|held| held.pass), Some(Pass::Port | Pass::Starboard))
+        }
+        _ => false,
+    }
+}
 
 /// The fan `cands` with the flown margins found so far.
 pub(super) struct FlownFan<'a> {
@@ -56,7 +123,6 @@ mod tests {
     use super::*;
     use crate::model::geometry::Vec2;
     use crate::model::modes::Other;
-    use crate::model::policy::cone::flown::scored;
     use crate::model::policy::cone::headings::candidates;
     use proptest::prelude::*;
 
