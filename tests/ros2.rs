@@ -232,3 +232,59 @@ fn ros2_flags_are_checked_before_anything_starts() {
     assert!(!o.status.success() && err.contains(&ep) && err.contains("rmw_zenohd"), "{err}");
     assert!(!dir.join("b").join("trajectory.csv").exists());
 }
+
+#[test]
+fn a_ros2_mcap_is_read_by_the_ros2_mcap_readers() {
+    let Some(python) = python_client("a_ros2_mcap_is_read_by_the_ros2_mcap_readers") else { return };
+    let dir = tmp("ros2-mcap");
+    let o = output_within(
+        world().arg("sim").arg(repo("scenarios/paper-5.2.toml")).args(["--mcap-profile", "ros2", "--out"]).arg(&dir),
+        T,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o =
+        output_within(Command::new(python).arg(repo("tests/python/read_ros2_mcap.py")).arg(dir.join("run.mcap")), T);
+    assert!(o.status.success(), "the ROS 2 readers refused the file: {}", String::from_utf8_lossy(&o.stderr));
+    let seen: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let rows = read_trajectory_csv(&read(&dir, "trajectory.csv")).unwrap();
+    assert_eq!(seen["profile"], "ros2");
+    let channels = seen["channels"].as_object().unwrap();
+    let ids: std::collections::BTreeSet<u32> = rows.iter().map(|r| r.id).collect();
+    assert_eq!(channels.len(), 2 * ids.len() + 1, "{channels:?}");
+    for (topic, c) in channels {
+        assert_eq!(
+            (&c["schema_encoding"], &c["message_encoding"]),
+            (&Value::from("ros2msg"), &Value::from("cdr")),
+            "{topic}"
+        );
+    }
+    // The summary's statistics count every message: a pose and an odometry per row, a string per event.
+    let csv = read(&dir, "events.csv");
+    let events: Vec<&str> = csv.lines().skip(1).collect();
+    assert!(!events.is_empty(), "the scenario has events to log");
+    assert_eq!(seen["message_count"].as_u64().unwrap() as usize, 2 * rows.len() + events.len());
+    let pose = &channels["/uavca/paper_5_2/vehicle_1/pose"];
+    assert_eq!(pose["schema"], "geometry_msgs/msg/PoseStamped");
+    assert_eq!(pose["count"].as_u64().unwrap() as usize, rows.iter().filter(|r| r.id == 1).count());
+    // Decoded, every pose is its row's position, and the events are events.csv's lines.
+    let messages = seen["messages"].as_array().unwrap();
+    let mut next: BTreeMap<(u32, &str), usize> = BTreeMap::new();
+    for m in messages.iter().filter(|m| m.get("xy").is_some()) {
+        let key = format!("0{}", m["topic"].as_str().unwrap());
+        let (id, topic) = vehicle_of(&key).unwrap();
+        let topic = if topic == "pose" { "pose" } else { "odom" };
+        let n = next.entry((id, topic)).or_default();
+        let row = rows.iter().filter(|r| r.id == id).nth(*n).unwrap();
+        *n += 1;
+        let near = |a: f64, b: f64| (a - b).abs() <= 4.0 * f64::EPSILON * a.abs().max(b.abs()).max(1e-300);
+        assert!(near(f(&m["xy"][0]), row.kin.x) && near(f(&m["xy"][1]), row.kin.y), "{id} {topic} tick {}", row.tick);
+        assert_eq!(m["log_time"].as_u64().unwrap(), (row.t * 1e9).round() as u64);
+    }
+    let logged: Vec<&str> = messages.iter().filter_map(|m| m["data"].as_str()).collect();
+    assert_eq!(logged, events);
+    eprintln!(
+        "RESULT ros2 mcap: {} messages on {} channels read back by mcap-ros2-support",
+        messages.len(),
+        channels.len()
+    );
+}

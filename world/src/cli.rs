@@ -30,9 +30,19 @@ pub struct ScenarioArgs {
     /// Replace the run folder already at --out (only a folder holding a scenario.toml).
     #[arg(long, requires = "out")]
     pub force: bool,
-    /// Write the MCAP log (Foxglove) here instead of run.mcap in the run folder.
+    /// Write the MCAP log here instead of run.mcap in the run folder.
     #[arg(long)]
     pub mcap: Option<PathBuf>,
+    /// The MCAP log's profile: Foxglove's JSON channels, or ROS 2's (CDR, for `ros2 bag`).
+    #[arg(long, value_enum, default_value_t)]
+    pub mcap_profile: crate::run_folder::mcap::McapProfile,
+}
+
+impl ScenarioArgs {
+    /// `--mcap` and `--mcap-profile`.
+    pub fn mcap_spec(&self) -> crate::run_folder::mcap::McapSpec {
+        crate::run_folder::mcap::McapSpec { path: self.mcap.clone(), profile: self.mcap_profile }
+    }
 }
 
 /// Zenoh options of `run` and `serve`.

@@ -62,7 +62,7 @@ fn fly_distributed(
         spawn,
         join_timeout: seconds("join-timeout", join_timeout)?,
         tick_timeout: seconds("tick-timeout", net.tick_timeout)?,
-        mcap: args.mcap.clone(),
+        mcap: args.mcap_spec(),
         ros2: net.ros2_target()?,
         security,
     };
@@ -149,7 +149,7 @@ fn sim(args: &ScenarioArgs) -> Result<()> {
     let scenario = fly::scenario_file::load(&args.scenario, &args.overrides)?;
     uavca_common::engine::virtual_fleet::check_flyable(&scenario)?;
     let dir = run_folder_for(args, &scenario, Engine::Sim)?;
-    let out = fly::sim::simulate(&scenario, &dir, args.mcap.as_deref())?;
+    let out = fly::sim::simulate(&scenario, &dir, &args.mcap_spec())?;
     print_run(&out);
     Ok(())
 }

@@ -1,6 +1,7 @@
 //! `uavca-world sim`: the in-process reference simulator — the same tick loop
 //! as `run`, with in-process agents on a virtual clock (lockstep or realtime).
 
+use crate::run_folder::mcap::McapSpec;
 use crate::run_folder::output::{write_summary, RunFolder, RunOutput};
 use anyhow::{Context, Result};
 use std::path::Path;
@@ -10,7 +11,7 @@ use uavca_common::score::summary::Engine;
 use uavca_common::Scenario;
 
 /// Flies a scenario in process and writes its run folder into `dir` as it flies.
-pub fn simulate(scenario: &Scenario, dir: &Path, mcap: Option<&Path>) -> Result<RunOutput> {
+pub fn simulate(scenario: &Scenario, dir: &Path, mcap: &McapSpec) -> Result<RunOutput> {
     let started = std::time::Instant::now();
     let mut folder = RunFolder::create(dir, scenario, mcap)?;
     let (mut core, flown) = Flight::new(scenario).in_process_into(&mut folder).context("flying in process")?;

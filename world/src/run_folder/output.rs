@@ -6,6 +6,7 @@
 //! (`"completed": false`); a killed one keeps every flushed tick, and
 //! `uavca-world summarize DIR` rebuilds its summary from them.
 
+use crate::run_folder::mcap::McapSpec;
 use crate::run_folder::writer::FolderWriter;
 use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
@@ -178,14 +179,14 @@ pub struct RunFolder {
 
 impl RunFolder {
     /// Opens the folder's files and writes `scenario.toml`, the run as it will fly;
-    /// the MCAP log goes to `mcap` if given, else to `run.mcap` in the folder.
-    pub fn create(dir: &Path, scenario: &Scenario, mcap: Option<&Path>) -> Result<Self> {
+    /// the MCAP log goes to `mcap.path` if given, else to `run.mcap` in the folder.
+    pub fn create(dir: &Path, scenario: &Scenario, mcap: &McapSpec) -> Result<Self> {
         write_atomic(dir, "scenario.toml", &scenario.to_toml())?;
-        let mcap_path = mcap.map(Path::to_path_buf).unwrap_or_else(|| dir.join("run.mcap"));
+        let mcap_path = mcap.path.clone().unwrap_or_else(|| dir.join("run.mcap"));
         Ok(RunFolder {
             dir: dir.to_path_buf(),
             scenario: scenario.clone(),
-            writer: FolderWriter::start(dir, scenario, &mcap_path)?,
+            writer: FolderWriter::start(dir, scenario, &mcap_path, mcap.profile)?,
         })
     }
 

@@ -1,5 +1,6 @@
 //! `uavca-world run` and `serve`: the world with agent processes over Zenoh.
 
+use crate::run_folder::mcap::McapSpec;
 use crate::run_folder::output::{RunFolder, RunOutput};
 use crate::runtime::net_world::{Attach, WorldNet};
 use crate::runtime::procs::Agents;
@@ -26,8 +27,8 @@ pub struct RunSetup<'a> {
     pub spawn: Option<&'a Path>,
     pub join_timeout: Duration,
     pub tick_timeout: Duration,
-    /// Where to write the MCAP log (default: `run.mcap` in the run folder).
-    pub mcap: Option<std::path::PathBuf>,
+    /// Where to write the MCAP log (default: `run.mcap` in the run folder), and its profile.
+    pub mcap: McapSpec,
     /// Publish the run to ROS 2 over rmw_zenoh (`--ros2`).
     pub ros2: Option<Ros2Target>,
     pub security: Security,
@@ -71,7 +72,7 @@ pub fn fly_distributed(scenario: &Scenario, dir: &Path, setup: RunSetup<'_>) -> 
     let deadline = Instant::now() + setup.join_timeout;
     net.wait_roster(deadline, core.drops_mut(), || agents.as_mut().map_or(Ok(()), |a| a.check()))?;
     tracing::info!(run = setup.run, "roster complete; starting");
-    let mut folder = RunFolder::create(dir, scenario, setup.mcap.as_deref())?;
+    let mut folder = RunFolder::create(dir, scenario, &setup.mcap)?;
     let started = Instant::now();
     let mut transport = ZenohTransport::new(&mut net);
     let flown = match bridge.as_mut() {

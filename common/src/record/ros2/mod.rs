@@ -9,3 +9,4 @@ pub mod msgs;
 pub mod names;
 #[cfg(test)]
 mod type_hash;
+pub mod types;

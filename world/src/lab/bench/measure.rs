@@ -54,7 +54,7 @@ fn fly_agents(scenario: &Scenario, agent_bin: &Path, dir: &Path, tag: &str, endp
         spawn: Some(agent_bin),
         join_timeout: Duration::from_secs(120),
         tick_timeout: Duration::from_secs(2),
-        mcap: None,
+        mcap: Default::default(),
         ros2: None,
         security: Security::default(),
     };
@@ -201,7 +201,7 @@ pub(crate) fn write_time(plan: &Plan, scratch: &Path) -> Result<WriteRow> {
         let dir = scratch.join(format!("write-{k}"));
         std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
         let started = Instant::now();
-        let out = crate::fly::sim::simulate(&scenario, &dir, None)?;
+        let out = crate::fly::sim::simulate(&scenario, &dir, &Default::default())?;
         let total = started.elapsed().as_secs_f64();
         if out.summary.wall_seconds < with_folder {
             with_folder = out.summary.wall_seconds;

@@ -1,7 +1,9 @@
-//! The run as an MCAP log that Foxglove opens and plays back: per-vehicle
-//! state (with the command it flies on) and mode channels and one events
-//! channel, JSON-encoded with JSON schemas, stamped with sim time.
+//! The run as an MCAP log that Foxglove opens and plays back (profile
+//! `foxglove`): per-vehicle state (with the command it flies on) and mode
+//! channels and one events channel, JSON-encoded with JSON schemas, stamped
+//! with sim time.
 
+use crate::run_folder::mcap::{nanos, McapLog};
 use anyhow::{Context, Result};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -101,10 +103,6 @@ struct EventMsg<'a> {
     detail: &'a str,
 }
 
-fn nanos(t: f64) -> u64 {
-    (t * 1e9).round().max(0.0) as u64
-}
-
 /// Topic names, in one place.
 pub fn state_topic(id: u32) -> String {
     format!("/vehicle/{id}/state")
@@ -125,7 +123,7 @@ struct VehicleChannels {
 /// The MCAP log of one run, written as the run flies: messages go into chunks
 /// that [`McapLog::flush`] closes and writes out, so a killed run leaves every
 /// flushed chunk readable (`mcap recover` restores the index a clean end writes).
-pub struct McapLog {
+pub struct JsonLog {
     path: PathBuf,
     w: mcap::Writer<BufWriter<File>>,
     seq: u32,
@@ -137,7 +135,7 @@ pub struct McapLog {
     buf: Vec<u8>,
 }
 
-impl McapLog {
+impl JsonLog {
     /// Starts the log at `path` with a channel set for every vehicle and intruder of `scenario`.
     pub fn create(path: &Path, scenario: &Scenario) -> Result<Self> {
         let file = File::create(path).with_context(|| format!("creating {}", path.display()))?;
@@ -168,7 +166,7 @@ impl McapLog {
             });
         }
         let events = w.add_channel(s_event, EVENTS_TOPIC, "json", &meta)?;
-        Ok(McapLog { path: path.to_path_buf(), w, seq: 0, vehicles, events, buf: Vec::new() })
+        Ok(JsonLog { path: path.to_path_buf(), w, seq: 0, vehicles, events, buf: Vec::new() })
     }
 
     fn put(&mut self, channel: u16, t: f64, msg: &impl Serialize) -> Result<()> {
@@ -190,8 +188,27 @@ impl McapLog {
         self.w.write_to_known_channel(&header, &self.buf).with_context(|| format!("writing {}", self.path.display()))
     }
 
+    /// Where vehicle `id` is in `vehicles`.
+    fn vehicle(&self, id: u32) -> Option<usize> {
+        uavca_common::engine::by_id::position_by_id(&self.vehicles, id, |v| v.id)
+    }
+
+    fn put_event(&mut self, e: &EventRow) -> Result<()> {
+        let msg = EventMsg {
+            tick: e.tick,
+            t: e.t,
+            id: e.id,
+            kind: e.kind.as_str(),
+            other: e.other.map(|o| o.to_string()).unwrap_or_default(),
+            detail: &e.detail,
+        };
+        self.put(self.events, e.t, &msg)
+    }
+}
+
+impl McapLog for JsonLog {
     /// Logs whole ticks: each tick's rows, then its events.
-    pub fn put_records(&mut self, rows: &[TrajectoryRow], events: &[EventRow]) -> Result<()> {
+    fn put_records(&mut self, rows: &[TrajectoryRow], events: &[EventRow]) -> Result<()> {
         let mut ev = events.iter().peekable();
         for r in rows {
             while let Some(e) = ev.next_if(|e| e.tick < r.tick) {
@@ -214,30 +231,13 @@ impl McapLog {
         Ok(())
     }
 
-    /// Where vehicle `id` is in `vehicles`.
-    fn vehicle(&self, id: u32) -> Option<usize> {
-        uavca_common::engine::by_id::position_by_id(&self.vehicles, id, |v| v.id)
-    }
-
-    fn put_event(&mut self, e: &EventRow) -> Result<()> {
-        let msg = EventMsg {
-            tick: e.tick,
-            t: e.t,
-            id: e.id,
-            kind: e.kind.as_str(),
-            other: e.other.map(|o| o.to_string()).unwrap_or_default(),
-            detail: &e.detail,
-        };
-        self.put(self.events, e.t, &msg)
-    }
-
     /// Closes the current chunk and writes it to disk.
-    pub fn flush(&mut self) -> Result<()> {
+    fn flush(&mut self) -> Result<()> {
         self.w.flush().with_context(|| format!("writing {}", self.path.display()))
     }
 
     /// Writes the summary and index sections: the file is complete.
-    pub fn finish(mut self) -> Result<()> {
+    fn finish(mut self: Box<Self>) -> Result<()> {
         self.w.finish().with_context(|| format!("finishing MCAP file {}", self.path.display()))?;
         Ok(())
     }

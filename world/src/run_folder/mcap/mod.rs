@@ -1,0 +1,53 @@
+//! The run's MCAP log, written as the run flies, in one of two profiles:
+//! Foxglove's JSON channels (`json`, the default) or ROS 2's (`ros2`: CDR
+//! messages with `ros2msg` schemas, which `ros2 bag` and the ROS 2 MCAP
+//! readers open).
+
+pub mod json;
+pub mod ros2;
+
+use anyhow::Result;
+use std::path::{Path, PathBuf};
+use uavca_common::record::rows::{EventRow, TrajectoryRow};
+use uavca_common::Scenario;
+
+/// The profile of the MCAP log (`--mcap-profile`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum McapProfile {
+    /// Per-vehicle state and mode channels and an events channel, JSON with JSON schemas.
+    #[default]
+    Foxglove,
+    /// ROS 2: per vehicle `PoseStamped` and `Odometry`, events as `String`, CDR.
+    Ros2,
+}
+
+/// Where the log goes and in which profile: `--mcap FILE` (else `run.mcap`
+/// in the run folder) and `--mcap-profile`.
+#[derive(Debug, Clone, Default)]
+pub struct McapSpec {
+    pub path: Option<PathBuf>,
+    pub profile: McapProfile,
+}
+
+/// A log being written: whole ticks in, chunks out.
+pub trait McapLog: Send {
+    /// Logs whole ticks: each tick's rows, then its events.
+    fn put_records(&mut self, rows: &[TrajectoryRow], events: &[EventRow]) -> Result<()>;
+    /// Closes the current chunk and writes it to disk.
+    fn flush(&mut self) -> Result<()>;
+    /// Writes the summary and index sections: the file is complete.
+    fn finish(self: Box<Self>) -> Result<()>;
+}
+
+/// Starts the log of `scenario` at `path` in `profile`.
+pub fn create(path: &Path, scenario: &Scenario, profile: McapProfile) -> Result<Box<dyn McapLog>> {
+    Ok(match profile {
+        McapProfile::Foxglove => Box::new(json::JsonLog::create(path, scenario)?),
+        McapProfile::Ros2 => Box::new(ros2::Ros2Log::create(path, scenario)?),
+    })
+}
+
+/// Sim time as MCAP's nanoseconds.
+pub(crate) fn nanos(t: f64) -> u64 {
+    (t * 1e9).round().max(0.0) as u64
+}
