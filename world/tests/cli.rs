@@ -171,11 +171,23 @@ fn the_mcap_log_reads_back_with_every_channel() {
     let bytes = std::fs::read(dir.join("run.mcap")).unwrap();
     let mut per_topic: std::collections::BTreeMap<String, usize> = Default::default();
     let (mut first, mut last) = (u64::MAX, 0u64);
+    let mut schemas: std::collections::BTreeMap<String, String> = Default::default();
+    let mut with_metrics: std::collections::BTreeMap<String, usize> = Default::default();
     for m in mcap::MessageStream::new(&bytes).unwrap() {
         let m = m.unwrap();
-        assert_eq!(m.channel.message_encoding, "json");
-        assert_eq!(m.channel.schema.as_ref().unwrap().encoding, "jsonschema");
-        let _: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+        let schema = m.channel.schema.as_ref().unwrap();
+        if m.channel.topic.starts_with("/vehicle/") {
+            // The plots: JSON with JSON schemas.
+            assert_eq!((m.channel.message_encoding.as_str(), schema.encoding.as_str()), ("json", "jsonschema"));
+            let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+            if v.get("d_tsd").is_some() {
+                *with_metrics.entry(m.channel.topic.clone()).or_default() += 1;
+            }
+        } else {
+            // The scene, the frames and the log: Foxglove's own schemas.
+            assert_eq!((m.channel.message_encoding.as_str(), schema.encoding.as_str()), ("protobuf", "protobuf"));
+            schemas.insert(m.channel.topic.clone(), schema.name.clone());
+        }
         *per_topic.entry(m.channel.topic.clone()).or_default() += 1;
         first = first.min(m.log_time);
         last = last.max(m.log_time);
@@ -192,6 +204,15 @@ fn the_mcap_log_reads_back_with_every_channel() {
     }
     let events = std::fs::read_to_string(dir.join("events.csv")).unwrap().lines().count() - 1;
     assert_eq!(per_topic["/events"], events);
+    let want = [("/events", "foxglove.Log"), ("/scene", "foxglove.SceneUpdate"), ("/tf", "foxglove.FrameTransforms")];
+    assert_eq!(schemas, want.map(|(t, n)| (t.to_string(), n.to_string())).into_iter().collect());
+    // A frame per tick; the metrics (in the state messages) as metrics.csv has them.
+    let ticks: std::collections::BTreeSet<&str> = rows.iter().map(|r| r[0]).collect();
+    assert_eq!(per_topic["/tf"], ticks.len());
+    let metrics = std::fs::read_to_string(dir.join("metrics.csv")).unwrap();
+    let samples_of_0 = metrics.lines().skip(1).filter(|l| l.split(',').nth(2) == Some("0")).count();
+    assert!(samples_of_0 > 0);
+    assert_eq!(with_metrics["/vehicle/0/state"], samples_of_0);
     // The log spans the run: from tick 0 to the last row or event (an arrival is stamped at the tick it is seen).
     let t_rows: f64 = rows.last().unwrap()[1].parse().unwrap();
     let t_events: f64 = std::fs::read_to_string(dir.join("events.csv"))

@@ -106,7 +106,7 @@ struct McapLane(Box<dyn McapLog>);
 
 impl Lane for McapLane {
     fn append(&mut self, records: &Records) -> Result<()> {
-        self.0.put_records(&records.rows, &records.events)
+        self.0.put_records(&records.rows, &records.samples, &records.events)
     }
 
     fn buffered(&self) -> usize {

@@ -1,20 +1,22 @@
 //! The run's MCAP log, written as the run flies, in one of two profiles:
-//! Foxglove's JSON channels (`json`, the default) or ROS 2's (`ros2`: CDR
-//! messages with `ros2msg` schemas, which `ros2 bag` and the ROS 2 MCAP
-//! readers open).
+//! Foxglove's (`foxglove`, the default: its own schemas through the Foxglove
+//! SDK, with JSON plot channels) or ROS 2's (`ros2`: CDR messages with
+//! `ros2msg` schemas, which `ros2 bag` and the ROS 2 MCAP readers open).
 
-pub mod json;
+pub mod foxglove;
+pub mod plots_json;
 pub mod ros2;
 
 use anyhow::Result;
 use std::path::{Path, PathBuf};
+use uavca_common::record::metrics::Sample;
 use uavca_common::record::rows::{EventRow, TrajectoryRow};
 use uavca_common::Scenario;
 
 /// The profile of the MCAP log (`--mcap-profile`).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, clap::ValueEnum)]
 pub enum McapProfile {
-    /// Per-vehicle state and mode channels and an events channel, JSON with JSON schemas.
+    /// Foxglove's scene, transforms and log, and JSON plot channels per vehicle.
     #[default]
     Foxglove,
     /// ROS 2: per vehicle `PoseStamped` and `Odometry`, events as `String`, CDR.
@@ -31,8 +33,8 @@ pub struct McapSpec {
 
 /// A log being written: whole ticks in, chunks out.
 pub trait McapLog: Send {
-    /// Logs whole ticks: each tick's rows, then its events.
-    fn put_records(&mut self, rows: &[TrajectoryRow], events: &[EventRow]) -> Result<()>;
+    /// Logs whole ticks: their rows, metric samples and events.
+    fn put_records(&mut self, rows: &[TrajectoryRow], samples: &[Sample], events: &[EventRow]) -> Result<()>;
     /// Closes the current chunk and writes it to disk.
     fn flush(&mut self) -> Result<()>;
     /// Writes the summary and index sections: the file is complete.
@@ -42,7 +44,7 @@ pub trait McapLog: Send {
 /// Starts the log of `scenario` at `path` in `profile`.
 pub fn create(path: &Path, scenario: &Scenario, profile: McapProfile) -> Result<Box<dyn McapLog>> {
     Ok(match profile {
-        McapProfile::Foxglove => Box::new(json::JsonLog::create(path, scenario)?),
+        McapProfile::Foxglove => Box::new(foxglove::FoxgloveLog::create(path, scenario)?),
         McapProfile::Ros2 => Box::new(ros2::Ros2Log::create(path, scenario)?),
     })
 }

@@ -11,6 +11,7 @@ use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
+use uavca_common::record::metrics::Sample;
 use uavca_common::record::ros2::msgs::{cdr, event_text, odometry, pose_stamped};
 use uavca_common::record::ros2::names::{
     events_topic, odom_topic, pose_topic, RosType, ODOMETRY, POSE_STAMPED, STRING,
@@ -69,7 +70,7 @@ impl Ros2Log {
 }
 
 impl McapLog for Ros2Log {
-    fn put_records(&mut self, rows: &[TrajectoryRow], events: &[EventRow]) -> Result<()> {
+    fn put_records(&mut self, rows: &[TrajectoryRow], _: &[Sample], events: &[EventRow]) -> Result<()> {
         for r in rows {
             let Some(&(pose, odom)) = self.vehicles.get(&r.id) else { continue };
             self.put(pose, r.t, &pose_stamped(r, r.t))?;

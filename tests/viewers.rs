@@ -1,12 +1,16 @@
-//! `run --ros2` seen from the ROS 2 side by third-party clients: a
-//! zenoh-python session on the ROS side's router (a `uavca-world router`
-//! standing in for rmw_zenohd, loopback, a free port, multicast off) records
-//! every sample on the run's ROS keys and every liveliness token, and the
-//! `rosbags` package decodes the CDR payloads. Checked: each vehicle's
-//! PoseStamped and Odometry equal `trajectory.csv` row by row, the events
-//! equal `events.csv`, every sample carries rmw_zenoh's 33-byte attachment
-//! with consecutive sequence numbers and one GID per publisher, and every
-//! data key has the publisher token rmw_zenoh would declare for it.
+//! What the viewers our users live in make of a run, checked with their own
+//! third-party clients (Python, in the venv `.ci/run` makes):
+//! - `run --ros2` seen from the ROS 2 side: a zenoh-python session on the ROS
+//!   side's router (a `uavca-world router` standing in for rmw_zenohd,
+//!   loopback, a free port, multicast off) records every sample on the run's
+//!   ROS keys and every liveliness token, and `rosbags` decodes the CDR
+//!   payloads: each vehicle's PoseStamped and Odometry equal `trajectory.csv`
+//!   row by row, the events equal `events.csv`, every sample carries
+//!   rmw_zenoh's 33-byte attachment with consecutive sequence numbers and one
+//!   GID per publisher, and every data key has the publisher token rmw_zenoh
+//!   would declare for it;
+//! - `--mcap-profile ros2` read by `mcap-ros2-support`;
+//! - the default Foxglove log decoded by `foxglove-schemas-protobuf`.
 
 use serde_json::Value;
 use std::collections::BTreeMap;
@@ -84,6 +88,13 @@ fn f(v: &Value) -> f64 {
     v.as_f64().unwrap()
 }
 
+/// Equal to within a few ulps: serde_json reads a float to within one (exactly
+/// only with its `float_roundtrip` feature), and libm's fused `sin_cos` and
+/// its `cos` may differ in the last bit.
+fn near(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 4.0 * f64::EPSILON * a.abs().max(b.abs()).max(1e-300)
+}
+
 #[test]
 fn ros2_clients_decode_the_run_as_flown() {
     let Some(python) = python_client("ros2_clients_decode_the_run_as_flown") else { return };
@@ -139,8 +150,6 @@ fn ros2_clients_decode_the_run_as_flown() {
             [stamp.sec as i64, stamp.nanosec as i64]
         );
         assert_eq!(s["frame_id"], "map");
-        // serde_json reads a float to within an ulp (exactly only with its `float_roundtrip`).
-        let near = |a: f64, b: f64| (a - b).abs() <= 4.0 * f64::EPSILON * a.abs().max(b.abs()).max(1e-300);
         let p = [f(&s["position"][0]), f(&s["position"][1]), f(&s["position"][2])];
         assert!(
             near(p[0], x) && near(p[1], y) && p[2] == 0.0,
@@ -148,7 +157,6 @@ fn ros2_clients_decode_the_run_as_flown() {
             row.tick
         );
         let (qz, qw) = (psi / 2.0).sin_cos();
-        // Within an ulp or two, also because libm's fused sin_cos and its cos may differ in the last bit.
         let (z, w) = (f(&s["orientation"][2]), f(&s["orientation"][3]));
         assert!(near(z, qz) && near(w, qw), "{id} {topic} tick {}: ({z}, {w})", row.tick);
         if topic == "odom" {
@@ -276,7 +284,6 @@ fn a_ros2_mcap_is_read_by_the_ros2_mcap_readers() {
         let n = next.entry((id, topic)).or_default();
         let row = rows.iter().filter(|r| r.id == id).nth(*n).unwrap();
         *n += 1;
-        let near = |a: f64, b: f64| (a - b).abs() <= 4.0 * f64::EPSILON * a.abs().max(b.abs()).max(1e-300);
         assert!(near(f(&m["xy"][0]), row.kin.x) && near(f(&m["xy"][1]), row.kin.y), "{id} {topic} tick {}", row.tick);
         assert_eq!(m["log_time"].as_u64().unwrap(), (row.t * 1e9).round() as u64);
     }
@@ -287,4 +294,112 @@ fn a_ros2_mcap_is_read_by_the_ros2_mcap_readers() {
         messages.len(),
         channels.len()
     );
+}
+
+#[test]
+fn the_foxglove_log_decodes_with_foxgloves_own_schemas() {
+    let Some(python) = python_client("the_foxglove_log_decodes_with_foxgloves_own_schemas") else { return };
+    let dir = tmp("foxglove-mcap");
+    let o = output_within(world().arg("sim").arg(repo("scenarios/paper-5.2.toml")).arg("--out").arg(&dir), T);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = output_within(
+        Command::new(python).arg(repo("tests/python/read_foxglove_mcap.py")).arg(dir.join("run.mcap")),
+        T,
+    );
+    assert!(o.status.success(), "foxglove-schemas-protobuf refused the log: {}", String::from_utf8_lossy(&o.stderr));
+    let seen: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let channels = seen["channels"].as_object().unwrap();
+    for (topic, name) in
+        [("/scene", "foxglove.SceneUpdate"), ("/tf", "foxglove.FrameTransforms"), ("/events", "foxglove.Log")]
+    {
+        assert_eq!(channels[topic], serde_json::json!([name, "protobuf", "protobuf"]), "{topic}");
+    }
+    let rows = read_trajectory_csv(&read(&dir, "trajectory.csv")).unwrap();
+    // Every tick's frames: each vehicle's, in the world frame, where the row has it.
+    let tf = seen["tf"].as_array().unwrap();
+    let ticks: std::collections::BTreeSet<u64> = rows.iter().map(|r| r.tick).collect();
+    assert_eq!(tf.len(), ticks.len());
+    for (frames, tick) in tf.iter().zip(&ticks) {
+        for fr in frames.as_array().unwrap() {
+            let id: u32 = fr[0].as_str().unwrap().strip_prefix("vehicle_").unwrap().parse().unwrap();
+            let row = rows.iter().find(|r| r.tick == *tick && r.id == id).expect("a frame per row");
+            assert_eq!(fr[1], "map");
+            assert!(near(f(&fr[2]), row.kin.x) && near(f(&fr[3]), row.kin.y), "vehicle {id} tick {tick}: {fr}");
+        }
+    }
+    // The scene: each vehicle's body (an arrow, R_s and R_d) locked to its frame, goals and paths in the world.
+    let entities: Vec<&Value> = seen["scene"].as_array().unwrap().iter().flat_map(|u| u.as_array().unwrap()).collect();
+    let ids: std::collections::BTreeSet<u32> = rows.iter().map(|r| r.id).collect();
+    for id in &ids {
+        let body = entities.iter().find(|e| e[0] == format!("vehicle_{id}")).expect("a body");
+        assert_eq!(
+            (&body[1], &body[2], &body[3]),
+            (&Value::from(format!("vehicle_{id}")), &Value::from(1), &Value::from(2))
+        );
+        assert!(entities.iter().any(|e| e[0] == format!("goal_{id}") && e[1] == "map" && e[4] == 1));
+        let last_path = entities.iter().rev().find(|e| e[0] == format!("path_{id}")).expect("a path");
+        assert!(last_path[5][0].as_u64().unwrap() > 10, "the path as flown: {last_path}");
+    }
+    // The events, as events.csv has them, as Foxglove logs.
+    let csv = read(&dir, "events.csv");
+    let logged: Vec<&str> = seen["log"].as_array().unwrap().iter().map(|l| l[1].as_str().unwrap()).collect();
+    assert_eq!(logged, csv.lines().skip(1).collect::<Vec<_>>());
+    eprintln!(
+        "RESULT foxglove mcap: {} frame messages, {} scene entities, {} log lines decoded",
+        tf.len(),
+        entities.len(),
+        logged.len()
+    );
+}
+
+/// The panel ids the layout tree places, depth first.
+fn placed(node: &Value, into: &mut Vec<String>) {
+    match node {
+        Value::String(id) => into.push(id.clone()),
+        Value::Object(split) => {
+            placed(&split["first"], into);
+            placed(&split["second"], into);
+        }
+        other => panic!("not a layout node: {other}"),
+    }
+}
+
+#[test]
+fn the_shipped_foxglove_layout_opens_on_the_logs_topics() {
+    let layout: Value =
+        serde_json::from_str(&std::fs::read_to_string(repo("docs/foxglove-layout.json")).unwrap()).unwrap();
+    let config = layout["configById"].as_object().unwrap();
+    let mut ids = Vec::new();
+    placed(&layout["layout"], &mut ids);
+    let mut configured: Vec<String> = config.keys().cloned().collect();
+    ids.sort();
+    configured.sort();
+    assert_eq!(ids, configured, "every panel placed once, and only configured ones");
+    // Every topic a panel reads is one the log of the paper's scenario has, and every plotted field is in its schema.
+    let dir = tmp("layout");
+    let o = output_within(world().arg("sim").arg(repo("scenarios/paper-5.2.toml")).arg("--out").arg(&dir), T);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let bytes = std::fs::read(dir.join("run.mcap")).unwrap();
+    let mut schemas: BTreeMap<String, String> = BTreeMap::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        let s = m.channel.schema.as_ref().unwrap();
+        schemas.insert(m.channel.topic.clone(), String::from_utf8_lossy(&s.data).into_owned());
+    }
+    let mut read = vec![config["RosOut!events"]["topicToRender"].as_str().unwrap().to_string()];
+    read.extend(config["3D!swarm"]["topics"].as_object().unwrap().keys().cloned());
+    for (id, panel) in config.iter().filter(|(id, _)| id.starts_with("Plot!")) {
+        for path in panel["paths"].as_array().unwrap() {
+            let (topic, field) = path["value"].as_str().unwrap().split_once('.').unwrap();
+            assert!(schemas.get(topic).is_some_and(|s| s.contains(&format!("\"{field}\""))), "{id}: {topic}.{field}");
+            read.push(topic.to_string());
+        }
+    }
+    for topic in read {
+        assert!(
+            schemas.contains_key(&topic),
+            "the layout reads {topic}, which the log does not have: {:?}",
+            schemas.keys()
+        );
+    }
 }
