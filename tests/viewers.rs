@@ -403,3 +403,82 @@ fn the_shipped_foxglove_layout_opens_on_the_logs_topics() {
         );
     }
 }
+
+/// The port of a free loopback endpoint.
+fn free_port() -> u16 {
+    free_endpoint().rsplit(':').next().unwrap().parse().unwrap()
+}
+
+#[test]
+fn a_live_view_streams_the_scene_while_the_run_flies() {
+    let Some(python) = python_client("a_live_view_streams_the_scene_while_the_run_flies") else { return };
+    let dir = tmp("live");
+    let addr = format!("127.0.0.1:{}", free_port());
+    let mut w = Proc::start(
+        world()
+            .arg("run")
+            .arg(repo("scenarios/paper-5.2.toml"))
+            .args(["--set", "sim.clock=\"realtime\"", "--set", "sim.duration=4.0", "--live", &addr, "--out"])
+            .arg(&dir),
+    );
+    w.wait_line("live view", T);
+    let o = output_within(
+        Command::new(python).arg(repo("tests/python/live_view.py")).args([&format!("ws://{addr}"), "8"]),
+        T,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let seen: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let (status, out) = w.wait_exit(T);
+    assert!(status.success(), "{out}");
+    assert!(seen.get("timeout").is_none(), "no scene and frames within 8 s: {seen}");
+    let topics: Vec<(String, String)> = seen["topics"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| (t[0].as_str().unwrap().to_string(), t[1].as_str().unwrap().to_string()))
+        .collect();
+    for want in [("/scene", "foxglove.SceneUpdate"), ("/tf", "foxglove.FrameTransforms"), ("/events", "foxglove.Log")] {
+        assert!(topics.contains(&(want.0.to_string(), want.1.to_string())), "advertised: {topics:?}");
+    }
+    // Decoded while the run flew: every vehicle's frame, and a scene update.
+    let frames = &seen["tf"][0][1];
+    assert_eq!(frames, &serde_json::json!(["vehicle_0", "vehicle_1", "vehicle_2"]));
+    assert!(seen["scene"].as_array().is_some_and(|s| !s.is_empty()));
+    eprintln!(
+        "RESULT live: {} topics advertised, {} scene updates and {} frame messages decoded",
+        topics.len(),
+        seen["scene"].as_array().unwrap().len(),
+        seen["tf"].as_array().unwrap().len()
+    );
+}
+
+#[test]
+fn a_viewer_that_never_reads_changes_nothing() {
+    let Some(python) = python_client("a_viewer_that_never_reads_changes_nothing") else { return };
+    let dir = tmp("live-stalled");
+    // Thirty agents for 20 s of sim time in lockstep: seconds of wall time, a run folder to compare.
+    let file = dir.join("circle.toml");
+    let gen = ["gen", "circle", "-n", "30", "--radius", "60", "--duration", "20", "--out"];
+    let o = output_within(world().args(gen).arg(&file), T);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = output_within(world().arg("sim").arg(&file).arg("--out").arg(dir.join("sim")), T);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let addr = format!("127.0.0.1:{}", free_port());
+    let mut w = Proc::start(world().arg("run").arg(&file).args(["--live", &addr, "--out"]).arg(dir.join("run")));
+    w.wait_line("live view", T);
+    // Subscribes to every channel, then never reads a byte while the run flies.
+    let mut stalled = Proc::start(Command::new(python).arg(repo("tests/python/live_view.py")).args([
+        &format!("ws://{addr}"),
+        "120",
+        "stall",
+    ]));
+    stalled.wait_line("stalled", T);
+    let (status, out) = w.wait_exit(T);
+    assert!(status.success(), "{out}");
+    assert!(
+        read(&dir.join("run"), "trajectory.csv") == read(&dir.join("sim"), "trajectory.csv"),
+        "a stalled viewer changed the flight"
+    );
+    let s = summary(&dir.join("run"));
+    eprintln!("RESULT a viewer subscribed to every channel and never reading: run completed in {} s of wall time, trajectory equal to sim", s["wall_seconds"]);
+}

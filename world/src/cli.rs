@@ -33,15 +33,19 @@ pub struct ScenarioArgs {
     /// Write the MCAP log here instead of run.mcap in the run folder.
     #[arg(long)]
     pub mcap: Option<PathBuf>,
-    /// The MCAP log's profile: Foxglove's JSON channels, or ROS 2's (CDR, for `ros2 bag`).
+    /// The MCAP log's profile: Foxglove's schemas, or ROS 2's (CDR, for `ros2 bag`).
     #[arg(long, value_enum, default_value_t)]
     pub mcap_profile: crate::run_folder::mcap::McapProfile,
+    /// Watch the run in Foxglove while it flies: its WebSocket server on this
+    /// loopback address (default 127.0.0.1:8765), the log's channels as they are written.
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = crate::run_folder::mcap::DEFAULT_LIVE, value_parser = crate::run_folder::mcap::live_address)]
+    pub live: Option<std::net::SocketAddr>,
 }
 
 impl ScenarioArgs {
-    /// `--mcap` and `--mcap-profile`.
+    /// `--mcap`, `--mcap-profile` and `--live`.
     pub fn mcap_spec(&self) -> crate::run_folder::mcap::McapSpec {
-        crate::run_folder::mcap::McapSpec { path: self.mcap.clone(), profile: self.mcap_profile }
+        crate::run_folder::mcap::McapSpec { path: self.mcap.clone(), profile: self.mcap_profile, live: self.live }
     }
 }
 

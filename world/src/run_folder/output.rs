@@ -186,7 +186,7 @@ impl RunFolder {
         Ok(RunFolder {
             dir: dir.to_path_buf(),
             scenario: scenario.clone(),
-            writer: FolderWriter::start(dir, scenario, &mcap_path, mcap.profile)?,
+            writer: FolderWriter::start(dir, scenario, &mcap_path, mcap)?,
         })
     }
 

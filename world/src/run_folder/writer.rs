@@ -5,7 +5,7 @@
 //! [`BATCH_ROWS`] rows or [`BATCH_WAIT`] old). At most [`IN_FLIGHT`] ticks wait
 //! for either: a slow disk holds the loop back rather than fill memory.
 
-use crate::run_folder::mcap::{McapLog, McapProfile};
+use crate::run_folder::mcap::{McapLog, McapSpec};
 use anyhow::{anyhow, Context, Result};
 use std::fs::File;
 use std::io::Write;
@@ -194,15 +194,15 @@ pub struct FolderWriter {
 }
 
 impl FolderWriter {
-    /// Creates the record files in `dir` (the MCAP log at `mcap`, in `profile`) and starts the threads.
-    pub fn start(dir: &Path, scenario: &Scenario, mcap: &Path, profile: McapProfile) -> Result<Self> {
+    /// Creates the record files in `dir` (the MCAP log at `mcap`, as `spec` says) and starts the threads.
+    pub fn start(dir: &Path, scenario: &Scenario, mcap: &Path, spec: &McapSpec) -> Result<Self> {
         let csv = CsvLane {
             trajectory: Stream::create(dir.join("trajectory.csv"), TRAJECTORY_HEADER)?,
             events: Stream::create(dir.join("events.csv"), EVENTS_HEADER)?,
             metrics: Stream::create(dir.join("metrics.csv"), METRICS_HEADER)?,
             trace: PlotTrace::for_scenario(scenario),
         };
-        let log = McapLane(crate::run_folder::mcap::create(mcap, scenario, profile)?);
+        let log = McapLane(crate::run_folder::mcap::create(mcap, scenario, spec)?);
         Ok(FolderWriter {
             lanes: vec![
                 LaneThread::start("run-folder-csv", Box::new(csv))?,

@@ -18,7 +18,7 @@ use foxglove::messages::{
     line_primitive, log, ArrowPrimitive, Color, FrameTransform, FrameTransforms, LinePrimitive, Log, Point3, Pose,
     Quaternion, SceneEntity, SceneUpdate, SpherePrimitive, Timestamp, Vector3,
 };
-use foxglove::{Channel, Context, McapWriterHandle, PartialMetadata, RawChannel, Schema};
+use foxglove::{Channel, Context, McapWriterHandle, PartialMetadata, RawChannel, Schema, WebSocketServerHandle};
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
@@ -64,6 +64,8 @@ struct Drawn {
 
 /// The Foxglove log of one run, written as the run flies.
 pub struct FoxgloveLog {
+    /// The live view's server, stopped when the log is finished.
+    live: Option<WebSocketServerHandle>,
     path: PathBuf,
     _ctx: Arc<Context>,
     mcap: McapWriterHandle<BufWriter<File>>,
@@ -82,6 +84,24 @@ pub struct FoxgloveLog {
     last_t: f64,
     buf: Vec<u8>,
 }
+
+/// Foxglove's WebSocket server on `addr`, serving the channels of `ctx`. A
+/// client that reads slowly or not at all costs the run nothing: the server
+/// keeps a bounded queue per client and drops its oldest messages when full.
+fn serve_live(ctx: &Arc<Context>, addr: std::net::SocketAddr, run: &str) -> Result<WebSocketServerHandle> {
+    let server = ctx
+        .websocket_server()
+        .name(format!("uavca {run}"))
+        .bind(addr.ip().to_string(), addr.port())
+        .message_backlog_size(LIVE_BACKLOG)
+        .start_blocking()
+        .with_context(|| format!("--live {addr}: starting Foxglove's WebSocket server"))?;
+    eprintln!("live view: open Foxglove, connect to ws://{addr}, load docs/foxglove-layout.json");
+    Ok(server)
+}
+
+/// Messages queued per live client before its oldest are dropped.
+pub const LIVE_BACKLOG: usize = 4096;
 
 /// A JSON channel of the log.
 fn json_channel(ctx: &Arc<Context>, topic: String, schema: &'static str, title: &str) -> Result<Arc<RawChannel>> {
@@ -125,10 +145,12 @@ fn circle(r: f64, c: Color) -> LinePrimitive {
 }
 
 impl FoxgloveLog {
-    /// Starts the log at `path` with channels for every vehicle and intruder of `scenario`.
-    pub fn create(path: &Path, scenario: &Scenario) -> Result<Self> {
+    /// Starts the log at `path` with channels for every vehicle and intruder
+    /// of `scenario`, and with `live`, Foxglove's WebSocket server there.
+    pub fn create(path: &Path, scenario: &Scenario, live: Option<std::net::SocketAddr>) -> Result<Self> {
         let file = File::create(path).with_context(|| format!("creating {}", path.display()))?;
         let ctx = Context::new();
+        let live = live.map(|addr| serve_live(&ctx, addr, &scenario.name)).transpose()?;
         let options = foxglove::McapWriteOptions::new()
             .compression(None)
             .profile("")
@@ -164,6 +186,7 @@ impl FoxgloveLog {
         let drawn_len = drawn.len();
         let path_points = (PATHS_BUDGET / drawn_len.max(1)).clamp(32, PATH_POINTS);
         Ok(FoxgloveLog {
+            live,
             path: path.to_path_buf(),
             scene: ctx.channel_builder("/scene").build(),
             tf: ctx.channel_builder("/tf").build(),
@@ -207,7 +230,12 @@ impl FoxgloveLog {
         }
     }
 
-    /// Goals, once, and each path as flown so far.
+    /// Every vehicle's body in its last mode.
+    fn bodies(&self, t: f64) -> Vec<SceneEntity> {
+        self.drawn.iter().filter_map(|d| d.last_mode.map(|m| self.body(d.id, m, t))).collect()
+    }
+
+    /// Goals (when asked) and each path as flown so far.
     fn paths(&self, t: f64, with_goals: bool) -> SceneUpdate {
         let mut entities = Vec::new();
         for d in &self.drawn {
@@ -313,7 +341,8 @@ impl McapLog for FoxgloveLog {
         for tick in rows.chunk_by(|a, b| a.tick == b.tick) {
             let t = tick[0].t;
             let mut bodies = Vec::new();
-            let mut frames = tick[0].tick.is_multiple_of(self.tf_every).then(|| (Vec::with_capacity(tick.len()), Vec::new()));
+            let mut frames =
+                tick[0].tick.is_multiple_of(self.tf_every).then(|| (Vec::with_capacity(tick.len()), Vec::new()));
             for r in tick {
                 // Samples come in the rows' order (tick, then id); a row may have none.
                 while samples.next_if(|s| (s.tick, s.id) < (r.tick, r.id)).is_some() {}
@@ -329,8 +358,14 @@ impl McapLog for FoxgloveLog {
                 self.scene.log_with_time(&SceneUpdate { deletions: vec![], entities: bodies }, nanos(t));
             }
             if t >= self.paths_at + PATH_EVERY {
+                // Goals once in the file; with a live view every time, with the
+                // bodies, so a viewer that joins late sees the whole scene.
                 let first = self.paths_at == f64::NEG_INFINITY;
-                self.scene.log_with_time(&self.paths(t, first), nanos(t));
+                let mut update = self.paths(t, first || self.live.is_some());
+                if self.live.is_some() && !first {
+                    update.entities.extend(self.bodies(t));
+                }
+                self.scene.log_with_time(&update, nanos(t));
                 self.paths_at = t;
             }
             self.last_t = t;
@@ -348,7 +383,13 @@ impl McapLog for FoxgloveLog {
     fn finish(self: Box<Self>) -> Result<()> {
         // The whole paths, as flown to the end.
         self.scene.log_with_time(&self.paths(self.last_t, false), nanos(self.last_t));
-        let FoxgloveLog { mcap, path, .. } = *self;
+        let FoxgloveLog { mcap, path, live, .. } = *self;
+        if let Some(server) = live {
+            // Dropping the shutdown handle aborts every client at once: waiting
+            // for a graceful close would let a viewer that stopped reading hold
+            // the world's exit (measured: 45 s).
+            drop(server.stop());
+        }
         mcap.close().with_context(|| format!("finishing MCAP file {}", path.display()))?;
         Ok(())
     }

@@ -24,11 +24,29 @@ pub enum McapProfile {
 }
 
 /// Where the log goes and in which profile: `--mcap FILE` (else `run.mcap`
-/// in the run folder) and `--mcap-profile`.
+/// in the run folder) and `--mcap-profile`; and `--live ADDR`, Foxglove's
+/// WebSocket server publishing the same channels while the run flies.
 #[derive(Debug, Clone, Default)]
 pub struct McapSpec {
     pub path: Option<PathBuf>,
     pub profile: McapProfile,
+    pub live: Option<std::net::SocketAddr>,
+}
+
+/// The live view's default address: Foxglove's, on loopback.
+pub const DEFAULT_LIVE: &str = "127.0.0.1:8765";
+
+/// `--live ADDR`, checked: loopback only (whoever reaches the port sees the
+/// whole run; across hosts, forward it: `ssh -L 8765:127.0.0.1:8765 HOST`).
+pub fn live_address(text: &str) -> Result<std::net::SocketAddr, String> {
+    let addr: std::net::SocketAddr =
+        text.parse().map_err(|_| format!("{text}: expected HOST:PORT with an IP address, e.g. {DEFAULT_LIVE}"))?;
+    if !addr.ip().is_loopback() {
+        return Err(format!(
+            "{text}: the live view serves the whole run to whoever reaches it, so it listens on loopback only; to watch from another host, forward the port: ssh -L 8765:127.0.0.1:8765 THIS_HOST"
+        ));
+    }
+    Ok(addr)
 }
 
 /// A log being written: whole ticks in, chunks out.
@@ -41,10 +59,13 @@ pub trait McapLog: Send {
     fn finish(self: Box<Self>) -> Result<()>;
 }
 
-/// Starts the log of `scenario` at `path` in `profile`.
-pub fn create(path: &Path, scenario: &Scenario, profile: McapProfile) -> Result<Box<dyn McapLog>> {
-    Ok(match profile {
-        McapProfile::Foxglove => Box::new(foxglove::FoxgloveLog::create(path, scenario)?),
+/// Starts the log of `scenario` at `path` as `spec` says (its path aside).
+pub fn create(path: &Path, scenario: &Scenario, spec: &McapSpec) -> Result<Box<dyn McapLog>> {
+    Ok(match spec.profile {
+        McapProfile::Foxglove => Box::new(foxglove::FoxgloveLog::create(path, scenario, spec.live)?),
+        McapProfile::Ros2 if spec.live.is_some() => {
+            anyhow::bail!("--live serves Foxglove's channels: it goes with --mcap-profile foxglove, not ros2")
+        }
         McapProfile::Ros2 => Box::new(ros2::Ros2Log::create(path, scenario)?),
     })
 }
