@@ -342,13 +342,25 @@ fn serve_with_a_lone_agent(
     out: &std::path::Path,
     run: &str,
     sets: &[String],
+    lease: &str,
 ) -> (Proc, Vec<Proc>) {
     let mut serve = h.exec(&h.world, "uavca-world");
     serve.arg("serve").arg(repo("scenarios/circle-8.toml")).args(["--set", "sim.clock=\"realtime\""]);
     for s in sets {
         serve.args(["--set", s]);
     }
-    serve.args(["--listen", "tcp/0.0.0.0:7447", "--insecure", "--run", run, "--join-timeout", "60", "--out"]);
+    serve.args([
+        "--listen",
+        "tcp/0.0.0.0:7447",
+        "--insecure",
+        "--lease",
+        lease,
+        "--run",
+        run,
+        "--join-timeout",
+        "60",
+        "--out",
+    ]);
     let mut w = Proc::start(serve.arg(out));
     w.wait_line("serving run", T);
     let agent = |ns: &str, world_ip: &str, id: u32| {
@@ -360,6 +372,8 @@ fn serve_with_a_lone_agent(
             &format!("tcp/{world_ip}:7447"),
             "--run",
             run,
+            "--lease",
+            lease,
         ]))
     };
     let agents = (0..8)
@@ -424,7 +438,7 @@ fn near_all_along(dir: &std::path::Path, id: u32, from: u64, to: u64, range: f64
 }
 
 /// Cuts vehicle 3's agent off for 1 s in the middle of a realtime run on `link`:
-/// the link outlives the cut (lease 2 s), the gap is recorded as held
+/// the link outlives the cut (lease 4 s), the gap is recorded as held
 /// commands, and the same agent process flies on when the link is back.
 /// Direct link: its neighbours forget it after `stale_after` (0.5 s) and hear
 /// it again. Relay: the world stands in for its state with the truth, so no
@@ -436,7 +450,10 @@ fn partition(tag: u32, link: &str) {
     let dir = tmp(&format!("netns-partition-{link}"));
     let run = format!("cut{link}");
     let sets = ["sim.duration=6.0".to_string(), format!("link.mode=\"{link}\"")];
-    let (mut w, mut agents) = serve_with_a_lone_agent(&h, &lone, &dir.join("run"), &run, &sets);
+    // A lease of 4 s: the 1 s cut is well inside it. With 2 s, TCP's retransmission
+    // backoff after the cut (the next try 1.4 or 3 s after it began) let the
+    // lease run out in one of two suite runs here, although the link was back at 1 s.
+    let (mut w, mut agents) = serve_with_a_lone_agent(&h, &lone, &dir.join("run"), &run, &sets, "4");
     w.wait_line("tick 100", T);
     ip(&["-n", &h.world, "link", "set", &lone.world_if, "down"]).unwrap();
     let cut = std::time::Instant::now();
@@ -518,7 +535,7 @@ fn partition(tag: u32, link: &str) {
             assert!(forgot.is_empty(), "relay: vehicle {j} kept vehicle 3 in range, yet forgot it: {forgot:?}");
         }
     }
-    assert!(left.is_empty(), "a 1 s cut must not end the agent's session (lease 2 s): left at {left:?}");
+    assert!(left.is_empty(), "a 1 s cut must not end the agent's session (lease 4 s): left at {left:?}");
     assert!((0.5..3.5).contains(&gap), "the held gap ({gap:.2} s) should match the 1 s cut");
     assert!(last + 100 < ticks, "agent 3 answered again well before the end ({last} of {ticks})");
     assert!(after * 10 < ticks - last, "agent 3 answers again after the cut: {after} held of {}", ticks - last);
@@ -541,7 +558,7 @@ fn a_cut_longer_than_the_lease_ends_the_agent_with_one_line_and_its_vehicle_flie
     let lone = h.add_spoke(8).unwrap_or_else(|e| panic!("creating the third namespace: {e}"));
     let dir = tmp("netns-long-cut");
     let (mut w, mut agents) =
-        serve_with_a_lone_agent(&h, &lone, &dir.join("run"), "longcut", &["sim.duration=8.0".into()]);
+        serve_with_a_lone_agent(&h, &lone, &dir.join("run"), "longcut", &["sim.duration=8.0".into()], "2");
     w.wait_line("tick 100", T);
     ip(&["-n", &h.world, "link", "set", &lone.world_if, "down"]).unwrap();
     let cut = std::time::Instant::now();

@@ -38,7 +38,7 @@ pub struct ScenarioArgs {
     pub mcap_profile: crate::run_folder::mcap::McapProfile,
     /// Watch the run in Foxglove while it flies: its WebSocket server on this
     /// loopback address (default 127.0.0.1:8765), the log's channels as they are written.
-    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = crate::run_folder::mcap::DEFAULT_LIVE, value_parser = crate::run_folder::mcap::live_address)]
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = crate::run_folder::mcap::live::DEFAULT_LIVE, value_parser = crate::run_folder::mcap::live::live_address)]
     pub live: Option<std::net::SocketAddr>,
 }
 

@@ -12,22 +12,19 @@
 //! with sim time.
 
 use crate::run_folder::mcap::plots_json::{mode_topic, state_json, state_topic, ModeMsg, MODE_SCHEMA, STATE_SCHEMA};
+use crate::run_folder::mcap::scene;
 use crate::run_folder::mcap::{nanos, McapLog};
 use anyhow::{Context as _, Result};
-use foxglove::messages::{
-    line_primitive, log, ArrowPrimitive, Color, FrameTransform, FrameTransforms, LinePrimitive, Log, Point3, Pose,
-    Quaternion, SceneEntity, SceneUpdate, SpherePrimitive, Timestamp, Vector3,
-};
+use foxglove::messages::{FrameTransform, FrameTransforms, Log, Point3, SceneEntity, SceneUpdate, Vector3};
 use foxglove::{Channel, Context, McapWriterHandle, PartialMetadata, RawChannel, Schema, WebSocketServerHandle};
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use uavca_common::model::modes::Mode;
-use uavca_common::record::events::EventKind;
 use uavca_common::record::metrics::Sample;
 use uavca_common::record::ros2::msgs::WORLD_FRAME;
-use uavca_common::record::rows::{push_event_row, EventRow, TrajectoryRow};
+use uavca_common::record::rows::{EventRow, TrajectoryRow};
 use uavca_common::Scenario;
 
 /// The fleet size up to which `/tf` carries every tick; a larger fleet's
@@ -85,63 +82,10 @@ pub struct FoxgloveLog {
     buf: Vec<u8>,
 }
 
-/// Foxglove's WebSocket server on `addr`, serving the channels of `ctx`. A
-/// client that reads slowly or not at all costs the run nothing: the server
-/// keeps a bounded queue per client and drops its oldest messages when full.
-fn serve_live(ctx: &Arc<Context>, addr: std::net::SocketAddr, run: &str) -> Result<WebSocketServerHandle> {
-    let server = ctx
-        .websocket_server()
-        .name(format!("uavca {run}"))
-        .bind(addr.ip().to_string(), addr.port())
-        .message_backlog_size(LIVE_BACKLOG)
-        .start_blocking()
-        .with_context(|| format!("--live {addr}: starting Foxglove's WebSocket server"))?;
-    eprintln!("live view: open Foxglove, connect to ws://{addr}, load docs/foxglove-layout.json");
-    Ok(server)
-}
-
-/// Messages queued per live client before its oldest are dropped.
-pub const LIVE_BACKLOG: usize = 4096;
-
 /// A JSON channel of the log.
 fn json_channel(ctx: &Arc<Context>, topic: String, schema: &'static str, title: &str) -> Result<Arc<RawChannel>> {
     let schema = Schema::new(title, "jsonschema", schema.as_bytes());
     ctx.channel_builder(topic).message_encoding("json").schema(schema).build_raw().context("declaring a log channel")
-}
-
-fn stamp(t: f64) -> Timestamp {
-    let ns = nanos(t);
-    Timestamp::new((ns / 1_000_000_000) as u32, (ns % 1_000_000_000) as u32)
-}
-
-/// The heading `psi` as a rotation about `z`.
-fn yaw(psi: f64) -> Quaternion {
-    let (s, c) = (psi / 2.0).sin_cos();
-    Quaternion { x: 0.0, y: 0.0, z: s, w: c }
-}
-
-fn color(mode: Mode) -> Color {
-    match mode {
-        Mode::Safe => Color { r: 0.1, g: 0.7, b: 0.3, a: 1.0 },
-        Mode::Danger => Color { r: 0.9, g: 0.2, b: 0.1, a: 1.0 },
-    }
-}
-
-/// A circle of radius `r` about the origin of its frame.
-fn circle(r: f64, c: Color) -> LinePrimitive {
-    let points = (0..48)
-        .map(|k| {
-            let a = std::f64::consts::TAU * f64::from(k) / 48.0;
-            Point3 { x: r * a.cos(), y: r * a.sin(), z: 0.0 }
-        })
-        .collect();
-    LinePrimitive {
-        r#type: line_primitive::Type::LineLoop as i32,
-        thickness: 0.03,
-        points,
-        color: Some(c),
-        ..Default::default()
-    }
 }
 
 impl FoxgloveLog {
@@ -150,7 +94,7 @@ impl FoxgloveLog {
     pub fn create(path: &Path, scenario: &Scenario, live: Option<std::net::SocketAddr>) -> Result<Self> {
         let file = File::create(path).with_context(|| format!("creating {}", path.display()))?;
         let ctx = Context::new();
-        let live = live.map(|addr| serve_live(&ctx, addr, &scenario.name)).transpose()?;
+        let live = live.map(|addr| super::live::serve(&ctx, addr, &scenario.name)).transpose()?;
         let options = foxglove::McapWriteOptions::new()
             .compression(None)
             .profile("")
@@ -208,26 +152,9 @@ impl FoxgloveLog {
         uavca_common::engine::by_id::position_by_id(&self.drawn, id, |d| d.id)
     }
 
-    /// The vehicle's body in its own frame: an arrow and its two circles.
+    /// The body of vehicle `id` in `mode`.
     fn body(&self, id: u32, mode: Mode, t: f64) -> SceneEntity {
-        let c = color(mode);
-        let faint = Color { a: 0.35, ..c };
-        SceneEntity {
-            timestamp: Some(stamp(t)),
-            frame_id: format!("vehicle_{id}"),
-            id: format!("vehicle_{id}"),
-            frame_locked: true,
-            arrows: vec![ArrowPrimitive {
-                pose: Some(Pose { position: Some(Vector3 { x: -0.4, y: 0.0, z: 0.0 }), orientation: Some(yaw(0.0)) }),
-                shaft_length: 0.5,
-                shaft_diameter: 0.1,
-                head_length: 0.3,
-                head_diameter: 0.3,
-                color: Some(c),
-            }],
-            lines: vec![circle(self.r_safe, c), circle(self.r_detect, faint)],
-            ..Default::default()
-        }
+        scene::body(id, mode, t, self.r_safe, self.r_detect)
     }
 
     /// Every vehicle's body in its last mode.
@@ -239,35 +166,16 @@ impl FoxgloveLog {
     fn paths(&self, t: f64, with_goals: bool) -> SceneUpdate {
         let mut entities = Vec::new();
         for d in &self.drawn {
-            entities.push(SceneEntity {
-                timestamp: Some(stamp(t)),
-                frame_id: WORLD_FRAME.into(),
-                id: format!("path_{}", d.id),
-                lines: vec![LinePrimitive {
-                    r#type: line_primitive::Type::LineStrip as i32,
-                    thickness: 0.04,
-                    points: d.path.clone(),
-                    color: Some(Color { r: 0.3, g: 0.4, b: 0.9, a: 0.8 }),
-                    ..Default::default()
-                }],
-                ..Default::default()
-            });
+            entities.push(scene::path(d.id, &d.path, t));
             if with_goals {
-                let at = Some(Vector3 { x: d.goal.0, y: d.goal.1, z: 0.0 });
-                entities.push(SceneEntity {
-                    timestamp: Some(stamp(t)),
-                    frame_id: WORLD_FRAME.into(),
-                    id: format!("goal_{}", d.id),
-                    spheres: vec![SpherePrimitive {
-                        pose: Some(Pose { position: at, orientation: Some(yaw(0.0)) }),
-                        size: Some(Vector3 { x: 0.3, y: 0.3, z: 0.3 }),
-                        color: Some(Color { r: 0.9, g: 0.7, b: 0.1, a: 1.0 }),
-                    }],
-                    ..Default::default()
-                });
+                entities.push(scene::goal(d.id, d.goal, t));
             }
         }
         SceneUpdate { deletions: vec![], entities }
+    }
+
+    fn event(&mut self, e: &EventRow) {
+        self.events.log_with_time(&scene::log_line(e), nanos(e.t));
     }
 
     /// One row (with its metrics sample): its frame, its plot messages, its
@@ -282,9 +190,9 @@ impl FoxgloveLog {
         let Some(k) = self.index(r.id) else { return };
         let d = &mut self.drawn[k];
         if let Some(frames) = frames {
-            d.frame.timestamp = Some(stamp(r.t));
+            d.frame.timestamp = Some(scene::stamp(r.t));
             d.frame.translation = Some(Vector3 { x: r.kin.x, y: r.kin.y, z: 0.0 });
-            d.frame.rotation = Some(yaw(r.kin.psi));
+            d.frame.rotation = Some(scene::yaw(r.kin.psi));
             frames.0.push(std::mem::take(&mut d.frame));
             frames.1.push(k);
         }
@@ -314,24 +222,6 @@ impl FoxgloveLog {
         for (f, k) in frames.into_iter().zip(owners) {
             self.drawn[k].frame = f;
         }
-    }
-
-    fn event(&mut self, e: &EventRow) {
-        let mut line = String::new();
-        push_event_row(&mut line, e);
-        let level = match e.kind {
-            EventKind::Collision => log::Level::Error,
-            EventKind::LosStart | EventKind::AgentLeft | EventKind::StateMismatch => log::Level::Warning,
-            _ => log::Level::Info,
-        };
-        let msg = Log {
-            timestamp: Some(stamp(e.t)),
-            level: level as i32,
-            message: line.trim_end().to_string(),
-            name: format!("vehicle_{}", e.id),
-            ..Default::default()
-        };
-        self.events.log_with_time(&msg, nanos(e.t));
     }
 }
 

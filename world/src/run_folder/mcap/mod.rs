@@ -4,8 +4,10 @@
 //! `ros2msg` schemas, which `ros2 bag` and the ROS 2 MCAP readers open).
 
 pub mod foxglove;
+pub mod live;
 pub mod plots_json;
 pub mod ros2;
+mod scene;
 
 use anyhow::Result;
 use std::path::{Path, PathBuf};
@@ -31,22 +33,6 @@ pub struct McapSpec {
     pub path: Option<PathBuf>,
     pub profile: McapProfile,
     pub live: Option<std::net::SocketAddr>,
-}
-
-/// The live view's default address: Foxglove's, on loopback.
-pub const DEFAULT_LIVE: &str = "127.0.0.1:8765";
-
-/// `--live ADDR`, checked: loopback only (whoever reaches the port sees the
-/// whole run; across hosts, forward it: `ssh -L 8765:127.0.0.1:8765 HOST`).
-pub fn live_address(text: &str) -> Result<std::net::SocketAddr, String> {
-    let addr: std::net::SocketAddr =
-        text.parse().map_err(|_| format!("{text}: expected HOST:PORT with an IP address, e.g. {DEFAULT_LIVE}"))?;
-    if !addr.ip().is_loopback() {
-        return Err(format!(
-            "{text}: the live view serves the whole run to whoever reaches it, so it listens on loopback only; to watch from another host, forward the port: ssh -L 8765:127.0.0.1:8765 THIS_HOST"
-        ));
-    }
-    Ok(addr)
 }
 
 /// A log being written: whole ticks in, chunks out.
