@@ -4,10 +4,13 @@
 /// The log filter of both binaries when `RUST_LOG` is not set: warnings,
 /// except zenoh's per-query timeout notices, which a swarm of agents asking
 /// for the manifest at once on a loaded machine produces by the hundred while
-/// every agent simply asks again, and the unix socket link's notice of each
-/// failed connect, which agents retrying a world that just ended print as it goes.
+/// every agent simply asks again, the unix socket link's notice of each
+/// failed connect, which agents retrying a world that just ended print as it
+/// goes, and the Foxglove SDK's warnings, one per message it could not write
+/// (a full disk made thousands) and one more when its writer closes after
+/// that: the run folder reports the error itself, once, naming the file.
 pub const DEFAULT_LOG_FILTER: &str =
-    "warn,zenoh::net::routing::dispatcher::queries=error,zenoh_link_unixsock_stream::unicast=error";
+    "warn,zenoh::net::routing::dispatcher::queries=error,zenoh_link_unixsock_stream::unicast=error,foxglove=error";
 
 /// Installs the process's log subscriber (call once, early in `main`).
 /// Colours only on a terminal: a log piped to a file or a test stays plain text.
