@@ -19,9 +19,13 @@ fn the_quick_bench_measures_every_figure_and_holds_its_thresholds() {
     eprintln!("{section}");
     assert!(status.success(), "{log}");
     assert!(section.starts_with("# Benchmarks\n\nkept above\n\n<!-- begin"), "the rest of the file is kept");
-    for needle in
-        ["### Lockstep against the raw-Zenoh floor", "### Realtime", "### Simulator", "### Writing the run folder"]
-    {
+    for needle in [
+        "### Lockstep against the raw-Zenoh floor",
+        "### Realtime",
+        "### Live view",
+        "### Simulator",
+        "### Writing the run folder",
+    ] {
         assert!(section.contains(needle), "{needle} missing");
     }
     // One lockstep row per size and tick shape, each with a positive floor and tight floor.
@@ -33,6 +37,10 @@ fn the_quick_bench_measures_every_figure_and_holds_its_thresholds() {
     }
     // The quick bench flies neither of the goal's sizes: it claims nothing about it.
     assert!(!section.contains("Goal, at least"), "{section}");
-    assert_eq!(section.matches("- holds: ").count(), 5, "{section}");
+    assert_eq!(section.matches("- holds: ").count(), 6, "{section}");
+    // The live view's row: three positive rates and an unchanged trajectory.
+    let live = section.lines().find(|l| l.ends_with("| byte-identical |")).expect("the live view's row");
+    let column = |k: usize| -> f64 { live.split('|').nth(k).unwrap().trim().parse().unwrap() };
+    assert!(column(3) > 0.0 && column(4) > 0.0 && column(5) > 0.0, "{live}");
     assert!(!section.contains("FAILS"), "{section}");
 }

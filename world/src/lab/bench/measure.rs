@@ -9,6 +9,7 @@ use crate::lab::bench::floor::{floor_rate, FloorSpec, Round};
 use crate::lab::bench::proc_sample::{sample_until, ProcSample};
 use crate::lab::bench::rows::{BenchResults, LockstepRow, Plan, RealtimeRow, WriteRow};
 use crate::lab::bench_sim::{crossings, loop_seconds, measure_sizes, SimSpeedSpec};
+use crate::run_folder::mcap::McapSpec;
 use crate::runtime::distributed::{fly_distributed, RunSetup};
 use crate::runtime::net_world::{free_loopback_endpoint, Attach};
 use crate::runtime::private::PrivateSocket;
@@ -30,7 +31,7 @@ use uavca_common::Scenario;
 
 /// N vehicles on a circle wide enough that none arrives within `ticks` of
 /// `dt` (at 5 m/s), each to its antipode: they meet in the middle.
-fn circle_of(n: u32, ticks: u64, dt: f64, sets: &[String]) -> Result<Scenario> {
+pub(crate) fn circle_of(n: u32, ticks: u64, dt: f64, sets: &[String]) -> Result<Scenario> {
     let radius = (0.5 * f64::from(n)).max(0.5 * 5.0 * ticks as f64 * dt + 1.0);
     let spec = CircleSpec {
         n,
@@ -45,8 +46,15 @@ fn circle_of(n: u32, ticks: u64, dt: f64, sets: &[String]) -> Result<Scenario> {
     base.with(&Override::all(sets)?).with_context(|| format!("overriding {sets:?}"))
 }
 
-/// Flies `scenario` with one agent process per vehicle on a fresh loopback port.
-fn fly_agents(scenario: &Scenario, agent_bin: &Path, dir: &Path, tag: &str, endpoint: &str) -> Result<Summary> {
+/// Flies `scenario` with one agent process per vehicle at `endpoint`, its log as `mcap` says.
+pub(crate) fn fly_agents(
+    scenario: &Scenario,
+    agent_bin: &Path,
+    dir: &Path,
+    tag: &str,
+    endpoint: &str,
+    mcap: McapSpec,
+) -> Result<Summary> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let setup = RunSetup {
         run: format!("bench{}{tag}", std::process::id()),
@@ -54,7 +62,7 @@ fn fly_agents(scenario: &Scenario, agent_bin: &Path, dir: &Path, tag: &str, endp
         spawn: Some(agent_bin),
         join_timeout: Duration::from_secs(120),
         tick_timeout: Duration::from_secs(2),
-        mcap: Default::default(),
+        mcap,
         ros2: None,
         security: Security::default(),
     };
@@ -116,11 +124,25 @@ fn lockstep_row(plan: &Plan, agent_bin: &Path, scratch: &Path, n: u32, merged: b
     let (mut run_rate, mut unix_rate, mut floor, mut tight, mut flown) = (0.0_f64, 0.0_f64, 0.0_f64, 0.0_f64, None);
     for k in 0..plan.repeats {
         let tag = format!("{tag}r{k}");
-        let s = fly_agents(&scenario, agent_bin, &scratch.join(&tag), &tag, &free_loopback_endpoint("tcp")?)?;
+        let s = fly_agents(
+            &scenario,
+            agent_bin,
+            &scratch.join(&tag),
+            &tag,
+            &free_loopback_endpoint("tcp")?,
+            McapSpec::default(),
+        )?;
         run_rate = run_rate.max(s.ticks as f64 / s.wall_seconds);
         let socket = PrivateSocket::new()?;
         let unix_tag = format!("{tag}u");
-        let u = fly_agents(&scenario, agent_bin, &scratch.join(&unix_tag), &unix_tag, &socket.endpoint())?;
+        let u = fly_agents(
+            &scenario,
+            agent_bin,
+            &scratch.join(&unix_tag),
+            &unix_tag,
+            &socket.endpoint(),
+            McapSpec::default(),
+        )?;
         unix_rate = unix_rate.max(u.ticks as f64 / u.wall_seconds);
         let spp = s.link.counts.delivered as f64 / (s.ticks.max(1) * u64::from(n)) as f64;
         let rounds = tick_rounds(spp.round() as usize, merged);
@@ -162,7 +184,7 @@ fn realtime(plan: &Plan, agent_bin: &Path, scratch: &Path) -> Result<RealtimeRow
     let endpoint = free_loopback_endpoint("tcp")?;
     let (flown, samples) = std::thread::scope(|scope| {
         let sampler = scope.spawn(|| sample_until("uavca-agent", Duration::from_millis(500), &stop));
-        let flown = fly_agents(&scenario, agent_bin, &scratch.join("realtime"), "rt", &endpoint);
+        let flown = fly_agents(&scenario, agent_bin, &scratch.join("realtime"), "rt", &endpoint, McapSpec::default());
         stop.store(true, Ordering::Relaxed);
         (flown, sampler.join().unwrap_or_default())
     });
@@ -257,5 +279,6 @@ pub fn measure(plan: &Plan, agent_bin: &Path) -> Result<BenchResults> {
         repeats: plan.repeats,
     })?;
     let write = write_time(plan, scratch.path())?;
-    Ok(BenchResults { plan: plan.clone(), machine, lockstep, realtime, sim, laws, write })
+    let live = crate::lab::bench::live::live(plan, agent_bin, scratch.path())?;
+    Ok(BenchResults { plan: plan.clone(), machine, lockstep, realtime, sim, laws, write, live })
 }

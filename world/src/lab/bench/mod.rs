@@ -3,6 +3,7 @@
 
 pub mod command;
 pub mod floor;
+pub mod live;
 pub mod measure;
 pub mod proc_sample;
 pub mod render;

@@ -143,6 +143,7 @@ pub fn render(r: &BenchResults) -> Result<(String, Vec<String>)> {
     lockstep_part(&mut md, r)?;
     writeln!(md, "\n### Realtime\n")?;
     md.push_str(&realtime_table(&r.realtime));
+    crate::lab::bench::live::live_part(&mut md, &r.live)?;
     simulator_part(&mut md, r)?;
     writeln!(md, "\n### Writing the run folder\n")?;
     md.push_str(&write_table(&r.write)?);
@@ -293,6 +294,7 @@ fn checks(r: &BenchResults) -> Vec<(bool, String)> {
     out.extend(realtime_checks(&r.realtime));
     out.extend(simulator_check(&r.sim));
     out.push(write_check(&r.write));
+    out.push((r.live.same_trajectory, "live view: a viewer that never reads changes no tick of the run".to_string()));
     out
 }
 

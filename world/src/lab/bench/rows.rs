@@ -22,6 +22,9 @@ pub struct Plan {
     pub all_pairs_up_to: u32,
     pub write_n: u32,
     pub write_ticks: u64,
+    /// The live view's row: agents and ticks.
+    pub live_agents: u32,
+    pub live_ticks: u64,
 }
 
 impl Plan {
@@ -40,6 +43,8 @@ impl Plan {
                 all_pairs_up_to: 100,
                 write_n: 300,
                 write_ticks: 200,
+                live_agents: 10,
+                live_ticks: 300,
             }
         } else {
             Plan {
@@ -57,6 +62,8 @@ impl Plan {
                 all_pairs_up_to: 1000,
                 write_n: 1000,
                 write_ticks: 500,
+                live_agents: 100,
+                live_ticks: 1000,
             }
         }
     }
@@ -153,6 +160,31 @@ impl WriteRow {
     }
 }
 
+/// The live view's cost: the same lockstep run plain, with `--live`, and
+/// with a viewer that never reads.
+#[derive(Debug, Clone)]
+pub struct LiveRow {
+    pub agents: u32,
+    pub ticks: u64,
+    pub plain_rate: f64,
+    pub live_rate: f64,
+    pub stalled_rate: f64,
+    /// The stalled viewer's runs flew every tick as the plain ones did.
+    pub same_trajectory: bool,
+}
+
+impl LiveRow {
+    /// What `--live` adds to a tick with no viewer [µs].
+    pub fn live_cost_us(&self) -> f64 {
+        1e6 / self.live_rate - 1e6 / self.plain_rate
+    }
+
+    /// Ticks/s with a viewer that never reads, against the plain run's.
+    pub fn stalled_ratio(&self) -> f64 {
+        self.stalled_rate / self.plain_rate
+    }
+}
+
 /// Everything one bench measured.
 #[derive(Debug, Clone)]
 pub struct BenchResults {
@@ -164,4 +196,5 @@ pub struct BenchResults {
     /// Every law at [`Plan::law_sizes`].
     pub laws: Vec<SpeedRow>,
     pub write: WriteRow,
+    pub live: LiveRow,
 }
