@@ -3,7 +3,7 @@
 //! subscribed to every channel that never reads ([`stall`]), best of the
 //! plan's repeats each; the stalled run's trajectory against the plain one's.
 
-use crate::lab::bench::measure::{circle_of, fly_agents};
+use crate::lab::bench::flights::{circle_of, fly_agents};
 use crate::lab::bench::rows::{LiveRow, Plan};
 use crate::run_folder::mcap::McapSpec;
 use crate::runtime::net_world::free_loopback_endpoint;

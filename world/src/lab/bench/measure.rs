@@ -5,13 +5,13 @@
 //! folder adds to the loop. It renders its section of BENCHMARKS.md and
 //! fails when a figure falls below the documented thresholds ([`Checks`]).
 
+use crate::lab::bench::flights::{circle_of, fly_agents};
 use crate::lab::bench::floor::{floor_rate, FloorSpec, Round};
 use crate::lab::bench::proc_sample::{sample_until, ProcSample};
 use crate::lab::bench::rows::{BenchResults, LockstepRow, Plan, RealtimeRow, WriteRow};
 use crate::lab::bench_sim::{crossings, loop_seconds, measure_sizes, SimSpeedSpec};
 use crate::run_folder::mcap::McapSpec;
-use crate::runtime::distributed::{fly_distributed, RunSetup};
-use crate::runtime::net_world::{free_loopback_endpoint, Attach};
+use crate::runtime::net_world::free_loopback_endpoint;
 use crate::runtime::private::PrivateSocket;
 use crate::runtime::security::Security;
 use anyhow::{Context, Result};
@@ -22,52 +22,9 @@ use uavca_common::model::dynamics::{Command, Kinematics};
 use uavca_common::model::modes::Mode;
 use uavca_common::model::params::PolicyName;
 use uavca_common::model::policy::decision::Decision;
-use uavca_common::model::scenario::{circle, CircleSpec, Override};
 use uavca_common::proto::to_agent::Truth;
 use uavca_common::proto::to_world::{CommandReply, StateReport};
 use uavca_common::proto::wire::{encode, Message};
-use uavca_common::score::summary::Summary;
-use uavca_common::Scenario;
-
-/// N vehicles on a circle wide enough that none arrives within `ticks` of
-/// `dt` (at 5 m/s), each to its antipode: they meet in the middle.
-pub(crate) fn circle_of(n: u32, ticks: u64, dt: f64, sets: &[String]) -> Result<Scenario> {
-    let radius = (0.5 * f64::from(n)).max(0.5 * 5.0 * ticks as f64 * dt + 1.0);
-    let spec = CircleSpec {
-        n,
-        radius,
-        dt,
-        duration: Some(ticks as f64 * dt),
-        seed: 1,
-        jitter: 0.0,
-        params: Default::default(),
-    };
-    let base = circle(&spec).with_context(|| format!("generating a circle of {n}"))?;
-    base.with(&Override::all(sets)?).with_context(|| format!("overriding {sets:?}"))
-}
-
-/// Flies `scenario` with one agent process per vehicle at `endpoint`, its log as `mcap` says.
-pub(crate) fn fly_agents(
-    scenario: &Scenario,
-    agent_bin: &Path,
-    dir: &Path,
-    tag: &str,
-    endpoint: &str,
-    mcap: McapSpec,
-) -> Result<Summary> {
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    let setup = RunSetup {
-        run: format!("bench{}{tag}", std::process::id()),
-        attach: Attach::Listen(endpoint.to_string()),
-        spawn: Some(agent_bin),
-        join_timeout: Duration::from_secs(120),
-        tick_timeout: Duration::from_secs(2),
-        mcap,
-        ros2: None,
-        security: Security::default(),
-    };
-    Ok(fly_distributed(scenario, dir, setup)?.summary)
-}
 
 /// The encoded sizes of a lockstep tick's messages, with `states` neighbour
 /// states in a picture: two rounds, or one merged.
