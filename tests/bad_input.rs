@@ -71,3 +71,41 @@ fn bad_flags_are_refused_naming_the_flag() {
         refused(agent().args(["--id", "0", "--connect", &ep, &format!("{flag}={value}")]), flag);
     }
 }
+
+/// A fleet beyond the open-file limit: the soft limit is raised up to the hard
+/// one when that is enough (100 agents under a soft limit of 64 fly; without
+/// the raise the world failed at vehicle 88 with EMFILE), and when the hard
+/// limit is too low the run is refused before any agent starts, with the fix.
+#[test]
+fn a_fleet_beyond_the_open_file_limit_raises_it_or_is_refused_with_the_fix() {
+    if Command::new("prlimit").arg("--version").output().is_err() {
+        eprintln!(
+            "SKIPPED a_fleet_beyond_the_open_file_limit_raises_it_or_is_refused_with_the_fix: no prlimit (util-linux)"
+        );
+        return;
+    }
+    let dir = tmp("fd-limit");
+    let fleet = dir.join("c100.toml");
+    let o = output_within(
+        Command::new(bin("uavca-world"))
+            .args(["gen", "circle", "-n", "100", "--radius", "40", "--duration", "0.2", "--out"])
+            .arg(&fleet),
+        T,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let run = |limits: &str, out: &str| {
+        let mut cmd = Command::new("prlimit");
+        cmd.arg(format!("--nofile={limits}"))
+            .arg(bin("uavca-world"))
+            .arg("run")
+            .arg(&fleet)
+            .arg("--out")
+            .arg(dir.join(out));
+        cmd
+    };
+    refused(&mut run("64:64", "refused"), "ulimit -n 356");
+    assert!(!dir.join("refused").exists(), "nothing started");
+    let o = output_within(&mut run("64:4096", "raised"), T);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(summary(&dir.join("raised"))["completed"], true);
+}

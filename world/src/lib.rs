@@ -29,6 +29,8 @@ fn fly_distributed(
     security: runtime::security::Security,
 ) -> Result<()> {
     let scenario = fly::scenario_file::load(&args.scenario, &args.overrides)?;
+    // Before the run folder or any agent: a fleet the open-file limit cannot hold is refused here.
+    runtime::fd_limit::ensure_for(scenario.vehicle_ids().len())?;
     let security = security.for_own_agents(spawn.is_some());
     let run = match &net.run {
         Some(r) => Keys::new(r)?.run().to_string(),

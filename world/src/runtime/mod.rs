@@ -5,6 +5,7 @@
 pub mod acl;
 pub mod certs;
 pub mod distributed;
+pub mod fd_limit;
 pub mod net_world;
 pub mod presence;
 pub mod private;
