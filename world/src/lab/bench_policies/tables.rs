@@ -79,72 +79,53 @@ fn label_table(labels: &[(String, &'static str, Recoverable)]) -> String {
     format!("Cases by label from the physical limit at first detection (docs/MODEL.md §14):\n\n{}", table.render())
 }
 
+/// The outcome columns both tables share, after their own leading columns.
+const OUTCOME: [&str; 8] = [
+    "runs with LoS (raw)",
+    "runs with attributable LoS",
+    "LoS events raw / attributable",
+    "collisions",
+    "min separation",
+    "arrived",
+    "mean path ratio",
+    "switches per encounter (max)",
+];
+
+/// The cells of [`OUTCOME`] for `a`, the attributable share written as `attributable`.
+fn outcome(a: &Aggregate, attributable: String) -> [String; 8] {
+    [
+        format!("{:.0}%", 100.0 * a.los_share()),
+        attributable,
+        format!("{} / {}", a.los_events, a.attributable_los_events),
+        a.collisions.to_string(),
+        format!("{:.3}", a.min_separation),
+        format!("{:.0}%", 100.0 * a.arrival_share()),
+        format!("{:.3}", a.mean_path_ratio()),
+        format!("{:.2} ({:.1})", a.switches_per_encounter(), a.max_switches_per_encounter),
+    ]
+}
+
 /// The markdown table per policy and case group.
 fn group_table(by_group: &ByGroup) -> String {
-    let mut table = Table::new([
-        "policy",
-        "group",
-        "runs",
-        "runs with LoS (raw)",
-        "runs with attributable LoS",
-        "LoS events raw / attributable",
-        "collisions",
-        "min separation",
-        "arrived",
-        "mean path ratio",
-        "switches per encounter (max)",
-        "mean time to goal",
-        "mean control effort",
-    ]);
+    let head =
+        ["policy", "group", "runs"].into_iter().chain(OUTCOME).chain(["mean time to goal", "mean control effort"]);
+    let mut table = Table::new(head);
     for ((pi, group), a) in by_group {
-        table.row([
-            PolicyName::ALL[*pi].to_string(),
-            group.to_string(),
-            a.runs.to_string(),
-            format!("{:.0}%", 100.0 * a.los_share()),
-            format!("{:.0}% of {}", 100.0 * a.attributable_share(), a.recoverable_runs),
-            format!("{} / {}", a.los_events, a.attributable_los_events),
-            a.collisions.to_string(),
-            format!("{:.3}", a.min_separation),
-            format!("{:.0}%", 100.0 * a.arrival_share()),
-            format!("{:.3}", a.mean_path_ratio()),
-            format!("{:.2} ({:.1})", a.switches_per_encounter(), a.max_switches_per_encounter),
-            format!("{:.2}", a.mean_ttg()),
-            format!("{:.2}", a.mean_effort()),
-        ]);
+        let attributable = format!("{:.0}% of {}", 100.0 * a.attributable_share(), a.recoverable_runs);
+        let lead = [PolicyName::ALL[*pi].to_string(), group.to_string(), a.runs.to_string()];
+        let tail = [format!("{:.2}", a.mean_ttg()), format!("{:.2}", a.mean_effort())];
+        table.row(lead.into_iter().chain(outcome(a, attributable)).chain(tail));
     }
     table.render()
 }
 
 /// The markdown table per policy, compensation and delay: the headline table.
 fn delay_table(by_delay: &ByDelay) -> String {
-    let mut table = Table::new([
-        "policy",
-        "compensate",
-        "delay [s]",
-        "runs with LoS (raw)",
-        "runs with attributable LoS",
-        "LoS events raw / attributable",
-        "collisions",
-        "min separation",
-        "arrived",
-        "mean path ratio",
-        "switches per encounter (max)",
-    ]);
+    let mut table = Table::new(["policy", "compensate", "delay [s]"].into_iter().chain(OUTCOME));
     for ((pi, comp, ms), a) in by_delay {
-        table.row([
-            PolicyName::ALL[*pi].to_string(),
-            comp.to_string(),
-            (*ms as f64 / 1000.0).to_string(),
-            format!("{:.0}%", 100.0 * a.los_share()),
-            format!("{:.0}%", 100.0 * a.attributable_share()),
-            format!("{} / {}", a.los_events, a.attributable_los_events),
-            a.collisions.to_string(),
-            format!("{:.3}", a.min_separation),
-            format!("{:.0}%", 100.0 * a.arrival_share()),
-            format!("{:.3}", a.mean_path_ratio()),
-            format!("{:.2} ({:.1})", a.switches_per_encounter(), a.max_switches_per_encounter),
-        ]);
+        let attributable = format!("{:.0}%", 100.0 * a.attributable_share());
+        let lead = [PolicyName::ALL[*pi].to_string(), comp.to_string(), (*ms as f64 / 1000.0).to_string()];
+        table.row(lead.into_iter().chain(outcome(a, attributable)));
     }
     table.render()
 }

@@ -56,7 +56,5 @@ pub fn create(path: &Path, scenario: &Scenario, spec: &McapSpec) -> Result<Box<d
     })
 }
 
-/// Sim time as MCAP's nanoseconds.
-pub(crate) fn nanos(t: f64) -> u64 {
-    (t * 1e9).round().max(0.0) as u64
-}
+/// Sim time as MCAP's nanoseconds (the link's conversion: negative and NaN give 0).
+pub(crate) use uavca_common::engine::link::nanos;
