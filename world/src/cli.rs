@@ -201,9 +201,16 @@ pub enum Command {
     },
     /// Rank the avoidance laws on one fixed, seeded suite at several delays, with and without compensation.
     BenchPolicies {
+        /// Which cases: `tune`, the suite laws are tuned on, or `eval`, the
+        /// held-out evaluation set (seeds 1000000 to 1002399), flown only to report.
+        #[arg(long, value_enum, default_value = "tune")]
+        set: crate::lab::bench_policies::cases::Set,
         /// A small subset that runs in well under a minute.
         #[arg(long)]
         quick: bool,
+        /// Fly only the I-th of N interleaved slices of the cases; the shards' bench.csv rows concatenate.
+        #[arg(long, value_name = "I/N")]
+        shard: Option<crate::lab::sweep::manifest::Shard>,
         #[arg(long, default_value = "runs/bench-policies")]
         out: PathBuf,
         /// The repository root (for scenarios/).

@@ -207,8 +207,9 @@ fn run_lab(command: Command) -> Result<()> {
             print!("{}", lab::feasibility::feasibility(&s, &out)?);
             Ok(())
         }
-        Command::BenchPolicies { quick, out, repo, jobs } => {
-            let b = lab::bench_policies::suite::bench(&repo, &out, quick, jobs_or_cores(jobs))?;
+        Command::BenchPolicies { set, quick, shard, out, repo, jobs } => {
+            let selection = lab::bench_policies::suite::Selection { set, quick, shard };
+            let b = lab::bench_policies::suite::bench(&repo, &out, selection, jobs_or_cores(jobs))?;
             println!("{}", b.table);
             println!("runs: {}", b.csv.display());
             Ok(())

@@ -10,6 +10,7 @@ pub enum Stream {
     LinkJitter = 2,
     Generator = 3,
     StartJitter = 4,
+    Evaluation = 5,
 }
 
 fn mix(mut z: u64) -> u64 {

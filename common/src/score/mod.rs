@@ -2,7 +2,9 @@
 //! which losses a law answers for, the (28) rotation, the plots' bounded trace.
 //! May import every other room.
 
+pub mod attribution;
 pub mod classify;
+pub mod encounters;
 pub mod plot_trace;
 pub mod rescore;
 pub mod rotation;

@@ -3,12 +3,14 @@
 //! A scenario file is TOML; unknown keys are refused, and every default lives
 //! in one place: the `Default` impls of [`schema`] and [`crate::model::params`].
 
+mod eval;
 mod generate;
 mod load;
 pub mod overrides;
 mod schema;
 mod validate;
 
+pub use eval::{eval_case, EVAL_FAMILIES, EVAL_SEEDS};
 pub use generate::{circle, random_crossings, CircleSpec, RandomSpec};
 pub use load::Loaded;
 pub use overrides::Override;

@@ -1,11 +1,11 @@
 //! What the suite's runs add up to: aggregates per policy and case group,
 //! per policy, compensation and delay, and each law's critical delay per family.
 
-use crate::lab::bench_policies::cases::FAMILIES;
 use crate::lab::bench_policies::runs::BenchRun;
 use std::collections::BTreeMap;
 use uavca_common::model::params::PolicyName;
-use uavca_common::score::classify::{attributable_los, Recoverable};
+use uavca_common::score::attribution::Attribution;
+use uavca_common::score::encounters::EncounterSwitches;
 
 /// Aggregates of one (policy, group) or (policy, delay, compensate) cell.
 #[derive(Debug, Default, Clone)]
@@ -15,22 +15,17 @@ pub struct Aggregate {
     pub with_los: usize,
     /// Runs with a loss of separation the law answers for.
     pub with_attributable_los: usize,
-    /// Entries into LoS, raw and attributable.
-    pub los_events: u64,
-    pub attributable_los_events: u64,
-    /// Runs of cases recoverable from detection.
-    pub recoverable_runs: usize,
-    pub switches: u64,
-    pub encounters: u64,
-    /// The largest switches per encounter of one run.
-    pub max_switches_per_encounter: f64,
-    pub collisions: u64,
+    /// Entries into LoS, pair by pair, by who answers for them.
+    pub los: Attribution,
+    /// Collisions, the same way.
+    pub collisions: Attribution,
+    pub switches: EncounterSwitches,
     pub min_separation: f64,
     pub arrived: usize,
     pub vehicles: usize,
+    /// Path ratios of the vehicles that arrived.
     pub path_ratio_sum: f64,
     pub ttg_sum: f64,
-    pub ttg_n: usize,
     pub effort_sum: f64,
 }
 
@@ -43,26 +38,20 @@ impl Aggregate {
             Err(_) => self.failed += 1,
             Ok(f) => {
                 let s = &f.summary;
-                let attributable = attributable_los(r.label, s.cooperative_los_events);
                 self.runs += 1;
                 self.with_los += (s.los_events > 0) as usize;
-                self.with_attributable_los += (attributable > 0) as usize;
-                self.los_events += s.los_events as u64;
-                self.attributable_los_events += attributable as u64;
-                self.recoverable_runs += (r.label == Recoverable::FromDetection) as usize;
-                self.switches += f.switches as u64;
-                self.encounters += f.encounters as u64;
-                self.max_switches_per_encounter = self.max_switches_per_encounter.max(f.switches_per_encounter());
-                self.collisions += s.collisions as u64;
+                self.with_attributable_los += (f.los.law > 0) as usize;
+                self.los.add(&f.los);
+                self.collisions.add(&f.collisions);
+                self.switches.add(&f.switches);
                 self.min_separation = self.min_separation.min(s.min_separation);
                 for v in s.vehicles.iter().filter(|v| v.cooperative) {
                     self.vehicles += 1;
-                    self.arrived += v.arrived as usize;
-                    self.path_ratio_sum += v.path_ratio;
                     self.effort_sum += v.control_effort;
-                    if let Some(t) = v.time_to_goal {
-                        self.ttg_sum += t;
-                        self.ttg_n += 1;
+                    if v.arrived {
+                        self.arrived += 1;
+                        self.path_ratio_sum += v.path_ratio;
+                        self.ttg_sum += v.time_to_goal.unwrap_or(0.0);
                     }
                 }
             }
@@ -71,22 +60,20 @@ impl Aggregate {
     pub fn los_share(&self) -> f64 {
         self.with_los as f64 / self.runs.max(1) as f64
     }
-    /// Share of the runs of cases recoverable from detection with an attributable loss.
+    /// Share of the runs with an attributable loss.
     pub fn attributable_share(&self) -> f64 {
-        self.with_attributable_los as f64 / self.recoverable_runs.max(1) as f64
-    }
-    /// Mode switches per encounter over the cell.
-    pub fn switches_per_encounter(&self) -> f64 {
-        self.switches as f64 / self.encounters.max(1) as f64
+        self.with_attributable_los as f64 / self.runs.max(1) as f64
     }
     pub fn arrival_share(&self) -> f64 {
         self.arrived as f64 / self.vehicles.max(1) as f64
     }
+    /// Mean path ratio over the vehicles that arrived.
     pub fn mean_path_ratio(&self) -> f64 {
-        self.path_ratio_sum / self.vehicles.max(1) as f64
+        self.path_ratio_sum / self.arrived.max(1) as f64
     }
+    /// Mean time to goal over the vehicles that arrived.
     pub fn mean_ttg(&self) -> f64 {
-        self.ttg_sum / self.ttg_n.max(1) as f64
+        self.ttg_sum / self.arrived.max(1) as f64
     }
     pub fn mean_effort(&self) -> f64 {
         self.effort_sum / self.vehicles.max(1) as f64
@@ -115,11 +102,11 @@ pub fn aggregate(runs: &[BenchRun]) -> (ByGroup, ByDelay) {
 pub type Critical = BTreeMap<(usize, bool, &'static str), Option<f64>>;
 
 /// The critical delay of every law per family and compensation setting.
-pub fn critical_delays(runs: &[BenchRun], delays: &[f64]) -> Critical {
+pub fn critical_delays(runs: &[BenchRun], delays: &[f64], families: &[&'static str]) -> Critical {
     let mut out = Critical::new();
     for (pi, policy) in PolicyName::ALL.iter().enumerate() {
         for comp in [false, true] {
-            for family in FAMILIES {
+            for family in families {
                 let cell: Vec<&BenchRun> =
                     runs.iter().filter(|r| r.policy == *policy && r.compensate == comp && r.group == *family).collect();
                 if cell.is_empty() {

@@ -1,12 +1,15 @@
 //! The cases of the policy suite, the same for every policy, and the link
-//! delays it flies them at: the paper's scenarios, head-on, crossings,
-//! circles, seeded random crossings, an obstacle and intruders.
+//! delays it flies them at: the tuning suite (the paper's scenarios, head-on,
+//! crossings, circles, seeded random crossings, an obstacle and intruders)
+//! and the evaluation set that no tuning touches.
 
 use crate::fly::scenario_file;
 use anyhow::{Context, Result};
 use std::path::Path;
 use uavca_common::model::params::Params;
-use uavca_common::model::scenario::{circle, random_crossings, CircleSpec, RandomSpec};
+use uavca_common::model::scenario::{
+    circle, eval_case, random_crossings, CircleSpec, RandomSpec, EVAL_FAMILIES, EVAL_SEEDS,
+};
 use uavca_common::Scenario;
 
 /// The link delays of the full suite [s]: whole ticks, through the head-on
@@ -14,8 +17,53 @@ use uavca_common::Scenario;
 pub const DELAYS: &[f64] = &[0.0, 0.02, 0.04, 0.06, 0.08, 0.1];
 pub(super) const QUICK_DELAYS: &[f64] = &[0.0, 0.05];
 
-/// The families of the suite, in table order.
+/// The families of the tuning suite, in table order.
 pub const FAMILIES: &[&str] = &["paper", "head-on", "crossing", "circle", "random", "obstacles+intruders"];
+
+/// The families of `set`, in table order.
+pub fn families(set: Set) -> &'static [&'static str] {
+    match set {
+        Set::Tune => FAMILIES,
+        Set::Eval => EVAL_FAMILIES,
+    }
+}
+
+/// Which set of cases to fly: the tuning suite, free to iterate on, or the
+/// evaluation set, flown only to report (docs/MODEL.md §14).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Set {
+    Tune,
+    Eval,
+}
+
+impl Set {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Set::Tune => "tune",
+            Set::Eval => "eval",
+        }
+    }
+}
+
+/// The cases of `set`; `quick` is the subset CI runs.
+pub fn cases(repo: &Path, set: Set, quick: bool) -> Result<Vec<Case>> {
+    match set {
+        Set::Tune => suite(repo, quick),
+        Set::Eval => eval_cases(quick),
+    }
+}
+
+/// The evaluation set, or its first 48 cases (six of each family) when `quick`.
+pub fn eval_cases(quick: bool) -> Result<Vec<Case>> {
+    let n = EVAL_SEEDS.end - EVAL_SEEDS.start;
+    let n = if quick { 6 * EVAL_FAMILIES.len() as u64 } else { n };
+    (0..n)
+        .map(|k| {
+            let (group, scenario) = eval_case(k).with_context(|| format!("making evaluation case {k}"))?;
+            Ok(case(group, scenario.name.clone(), scenario))
+        })
+        .collect()
+}
 
 /// One case of the suite.
 #[derive(Debug, Clone)]

@@ -1,18 +1,21 @@
-//! The runs of the suite: every case labelled from the physical limit, then
+//! The runs of the suite: every case flown without avoidance for its labels, then
 //! one run per policy, case, link delay and compensation setting, each with
-//! what it measured (its summary, its encounters and mode switches).
+//! what it measured (its summary, its losses and collisions judged pair by
+//! pair, its mode switches per encounter).
 
 use crate::lab::bench_policies::cases::Case;
 use anyhow::{Context, Result};
-use std::collections::BTreeMap;
 use uavca_common::engine::flight::Flight;
 use uavca_common::engine::virtual_fleet::InProcessError;
 use uavca_common::model::params::PolicyName;
 use uavca_common::model::scenario::{Override, ScenarioError};
-use uavca_common::score::classify::{attributable_los, classify, ClassifyError, Recoverable};
+use uavca_common::record::events::EventKind;
+use uavca_common::record::metrics::Pair;
+use uavca_common::score::attribution::{lag_ticks, Attribution, NominalPairs, Verdict};
+use uavca_common::score::classify::ClassifyError;
+use uavca_common::score::encounters::{encounter_switches, EncounterSwitches};
 use uavca_common::score::summary::Engine;
 use uavca_common::score::summary::Summary;
-use uavca_common::Scenario;
 
 /// One run of the suite.
 #[derive(Debug, Clone)]
@@ -22,15 +25,13 @@ pub struct BenchRun {
     pub group: &'static str,
     pub delay: f64,
     pub compensate: bool,
-    /// The case's label from the physical limit.
-    pub label: Recoverable,
     pub result: Result<Flown, FlyError>,
 }
 
 impl BenchRun {
     /// The losses of separation this run counts against its law.
     pub fn attributable(&self) -> Option<u32> {
-        self.result.as_ref().ok().map(|f| attributable_los(self.label, f.summary.cooperative_los_events))
+        self.result.as_ref().ok().map(|f| f.los.law)
     }
 }
 
@@ -38,22 +39,12 @@ impl BenchRun {
 #[derive(Debug, Clone)]
 pub struct Flown {
     pub summary: Summary,
-    /// Encounters: each cooperative vehicle and every party that came within `R_d` of it.
-    pub encounters: u32,
-    /// Mode switches of the cooperative vehicles.
-    pub switches: u32,
-}
-
-impl Flown {
-    /// Mode switches per encounter (0 without encounters); 2 is one clean
-    /// avoidance, and an encounter that needs none costs none.
-    pub fn switches_per_encounter(&self) -> f64 {
-        if self.encounters == 0 {
-            0.0
-        } else {
-            self.switches as f64 / self.encounters as f64
-        }
-    }
+    /// Entries into LoS, pair by pair, split by who answers for them.
+    pub los: Attribution,
+    /// Collisions, split the same way.
+    pub collisions: Attribution,
+    /// The cooperative vehicles' mode switches per encounter.
+    pub switches: EncounterSwitches,
 }
 
 /// Why one run of the suite could not be flown; its text is the run's `status` in `bench.csv`.
@@ -66,15 +57,31 @@ pub enum FlyError {
     InProcess(#[from] InProcessError),
 }
 
-/// Labels every case of the suite from the physical limit, on `jobs` threads.
-pub fn labels(cases: &[Case], jobs: usize) -> Result<Vec<Recoverable>> {
-    let labels: Vec<Result<Recoverable, ClassifyError>> =
-        crate::lab::pool::parallel_map(cases, jobs, |c| format!("label {}", c.name), |c| classify(&c.scenario));
-    cases.iter().zip(labels).map(|(c, l)| l.with_context(|| format!("labelling {}", c.name))).collect()
+/// Flies every case of the suite without avoidance, on `jobs` threads, and
+/// keeps the pairs it met with states for the lag of every delay of `delays` (the labels' input).
+pub fn nominal(cases: &[Case], delays: &[f64], jobs: usize) -> Result<Vec<NominalPairs>> {
+    let flown: Vec<Result<NominalPairs, ClassifyError>> = crate::lab::pool::parallel_map(
+        cases,
+        jobs,
+        |c| format!("label {}", c.name),
+        |c| {
+            let max_lag = delays.iter().map(|&d| lag_ticks(d, c.scenario.sim.dt)).max().unwrap_or(1);
+            NominalPairs::fly(&c.scenario, max_lag)
+        },
+    );
+    cases.iter().zip(flown).map(|(c, l)| l.with_context(|| format!("labelling {}", c.name))).collect()
 }
 
-/// Flies one case in process with this policy, link delay and compensation setting.
-pub fn fly(case: &Case, policy: PolicyName, delay: f64, compensate: bool) -> Result<Flown, FlyError> {
+/// Flies one case in process with this policy, link delay and compensation
+/// setting; its losses judged pair by pair against `pairs` (the case's run
+/// without avoidance) at the delay's lag.
+pub fn fly(
+    case: &Case,
+    pairs: &NominalPairs,
+    policy: PolicyName,
+    delay: f64,
+    compensate: bool,
+) -> Result<Flown, FlyError> {
     let o = [
         Override::set("params.policy", policy.as_str()),
         Override::set("link.delay", delay),
@@ -84,49 +91,29 @@ pub fn fly(case: &Case, policy: PolicyName, delay: f64, compensate: bool) -> Res
     let started = std::time::Instant::now();
     let core = Flight::new(&s).in_process()?;
     let summary = Summary::new(&core, Engine::Sim, started.elapsed().as_secs_f64());
-    let switches = summary.vehicles.iter().filter(|v| v.cooperative).map(|v| v.mode_switches).sum();
-    Ok(Flown { encounters: encounters(&s, core.rows()), switches, summary })
+    let lag = lag_ticks(delay, s.sim.dt);
+    let of = |kind: EventKind| {
+        core.events().iter().filter(move |e| e.kind == kind).filter_map(|e| e.other.map(|o| Pair(e.id, o)))
+    };
+    Ok(Flown {
+        los: Attribution::of(of(EventKind::LosStart), |p| pairs.verdict(p, lag)),
+        collisions: Attribution::of(of(EventKind::Collision), |p| pairs.verdict(p, lag)),
+        switches: encounter_switches(&s, core.rows()),
+        summary,
+    })
 }
 
-/// The encounters of a run, the same for every law: each cooperative vehicle
-/// and every vehicle or obstacle that came within `R_d` of it (centre
-/// distance; an obstacle's surface), counted once per ordered pair.
-fn encounters(s: &Scenario, rows: &[uavca_common::proto::to_world::StateReport]) -> u32 {
-    let r_d = s.params.r_detect;
-    let mut by_tick: BTreeMap<u64, Vec<&uavca_common::proto::to_world::StateReport>> = BTreeMap::new();
-    for r in rows {
-        by_tick.entry(r.tick).or_default().push(r);
-    }
-    let mut met = std::collections::BTreeSet::new();
-    for present in by_tick.values() {
-        for a in present.iter().filter(|a| !s.is_intruder(a.id)) {
-            for b in present.iter().filter(|b| b.id != a.id) {
-                if (a.kin.position() - b.kin.position()).norm() < r_d {
-                    met.insert((a.id, Some(b.id), 0));
-                }
-            }
-            for (k, o) in s.obstacles.iter().enumerate() {
-                let c = uavca_common::model::geometry::Vec2::new(o.center[0], o.center[1]);
-                if (a.kin.position() - c).norm() - o.radius < r_d {
-                    met.insert((a.id, None, k));
-                }
-            }
-        }
-    }
-    met.len() as u32
-}
-
-/// One run to fly: policy, case, its label, link delay [s], compensation.
-pub(super) type Job<'a> = (PolicyName, &'a Case, Recoverable, f64, bool);
+/// One run to fly: policy, case, its run without avoidance, link delay [s], compensation.
+pub(super) type Job<'a> = (PolicyName, &'a Case, &'a NominalPairs, f64, bool);
 
 /// Every policy × case × delay × compensation, in that nesting order.
-pub(super) fn grid<'a>(cases: &'a [Case], labels: &[Recoverable], delays: &[f64]) -> Vec<Job<'a>> {
+pub(super) fn grid<'a>(cases: &'a [Case], nominal: &'a [NominalPairs], delays: &[f64]) -> Vec<Job<'a>> {
     let mut grid = Vec::new();
     for &policy in PolicyName::ALL {
-        for (case, &label) in cases.iter().zip(labels) {
+        for (case, pairs) in cases.iter().zip(nominal) {
             for &delay in delays {
                 for compensate in [false, true] {
-                    grid.push((policy, case, label, delay, compensate));
+                    grid.push((policy, case, pairs, delay, compensate));
                 }
             }
         }
@@ -140,14 +127,37 @@ pub(super) fn fly_grid(grid: &[Job], jobs: usize) -> Vec<BenchRun> {
         grid,
         jobs,
         |(policy, case, _, delay, compensate)| format!("{policy} {} delay {delay} compensate {compensate}", case.name),
-        |&(policy, case, label, delay, compensate)| BenchRun {
+        |&(policy, case, pairs, delay, compensate)| BenchRun {
             policy,
             case: case.name.clone(),
             group: case.group,
             delay,
             compensate,
-            label,
-            result: fly(case, policy, delay, compensate),
+            result: fly(case, pairs, policy, delay, compensate),
         },
     )
+}
+
+/// The pairs one case met flown without avoidance, and how many of them the
+/// limit excuses at each delay of the suite.
+#[derive(Debug, Clone)]
+pub struct CasePairs {
+    pub name: String,
+    pub group: &'static str,
+    pub met: usize,
+    /// Per delay of the suite: the pairs not recoverable when a law can first act.
+    pub not_recoverable: Vec<usize>,
+}
+
+impl CasePairs {
+    pub fn new(case: &Case, pairs: &NominalPairs, delays: &[f64]) -> Self {
+        let dt = case.scenario.sim.dt;
+        let count = |d: f64| pairs.verdicts(lag_ticks(d, dt)).values().filter(|v| **v == Verdict::NotRecoverable).count();
+        CasePairs {
+            name: case.name.clone(),
+            group: case.group,
+            met: pairs.verdicts(0).len(),
+            not_recoverable: delays.iter().map(|&d| count(d)).collect(),
+        }
+    }
 }

@@ -3,43 +3,46 @@
 //! and the critical delays).
 
 use crate::lab::bench_policies::aggregate::{Aggregate, ByDelay, ByGroup, Critical};
-use crate::lab::bench_policies::cases::FAMILIES;
-use crate::lab::bench_policies::runs::BenchRun;
+use crate::lab::bench_policies::runs::{BenchRun, CasePairs};
 use crate::lab::markdown::Table;
 use std::collections::BTreeMap;
 use std::fmt::Write;
 use uavca_common::model::params::PolicyName;
-use uavca_common::score::classify::Recoverable;
 
 /// `bench.csv`: every run, a failed one with its error as the status.
 pub(super) fn runs_csv(runs: &[BenchRun]) -> String {
-    let mut csv = String::from("policy,group,case,label,delay,compensate,status,min_separation,los_events,cooperative_los_events,attributable_los_events,collisions,arrived,vehicles,mean_path_ratio,mean_time_to_goal,mean_control_effort,mode_switches,encounters\n");
+    let mut csv = String::from("policy,group,case,delay,compensate,status,min_separation,los_events,attributable_los_events,los_not_recoverable,los_intruder_intruder,los_intruder_obstacle,collisions,attributable_collisions,arrived,vehicles,mean_path_ratio_arrived,mean_time_to_goal,mean_control_effort,encounters,mode_switches,max_switches_per_encounter\n");
     for r in runs {
-        let _ = write!(csv, "{},{},{},{},{},{},", r.policy, r.group, r.case, r.label.as_str(), r.delay, r.compensate);
+        let _ = write!(csv, "{},{},{},{},{},", r.policy, r.group, r.case, r.delay, r.compensate);
         match &r.result {
             Ok(f) => {
-                let s = &f.summary;
                 let mut a = Aggregate::default();
                 a.add(r);
+                let (l, c, w) = (&f.los, &f.collisions, &f.switches);
                 let _ = writeln!(
                     csv,
-                    "ok,{},{},{},{},{},{},{},{},{},{},{},{}",
-                    s.min_separation,
-                    s.los_events,
-                    s.cooperative_los_events,
-                    a.attributable_los_events,
-                    s.collisions,
+                    "ok,{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                    f.summary.min_separation,
+                    l.raw,
+                    l.law,
+                    l.not_recoverable,
+                    l.intruder_intruder,
+                    l.intruder_obstacle,
+                    c.raw,
+                    c.law,
                     a.arrived,
                     a.vehicles,
                     a.mean_path_ratio(),
                     a.mean_ttg(),
                     a.mean_effort(),
-                    f.switches,
-                    f.encounters
+                    w.encounters,
+                    w.switches,
+                    w.max
                 );
             }
             Err(e) => {
-                let _ = writeln!(csv, "{},,,,,,,,,,,", uavca_common::record::rows::csv_field(&format!("error: {e}")));
+                let status = uavca_common::record::rows::csv_field(&format!("error: {e}"));
+                let _ = writeln!(csv, "{status}{}", ",".repeat(16));
             }
         }
     }
@@ -48,60 +51,67 @@ pub(super) fn runs_csv(runs: &[BenchRun]) -> String {
 
 /// `bench.md`: the labels, the tables per group and per delay, the critical delays.
 pub(super) fn bench_md(
-    labelled: &[(String, &'static str, Recoverable)],
+    pairs: &[CasePairs],
     by_group: &ByGroup,
     by_delay: &ByDelay,
     critical: &Critical,
     delays: &[f64],
     budget: f64,
+    families: &[&str],
 ) -> String {
     format!(
         "{}\n{}\nBy delay, over every case:\n\n{}\nCritical delay (the first delay of the suite with a loss the law answers for; the head-on budget of a detection at R_d is {budget:.4} s, and in lockstep a delay of n ticks costs n + 1, so the delays of the suite within it are those with delay + dt <= {budget:.4}):\n\n{}",
-        label_table(labelled),
+        label_table(pairs, delays),
         group_table(by_group),
         delay_table(by_delay),
-        critical_table(critical, delays)
+        critical_table(critical, delays, families)
     )
 }
 
-/// The labels per case family, naming every case not recoverable from detection.
-fn label_table(labels: &[(String, &'static str, Recoverable)]) -> String {
-    let mut families: BTreeMap<&str, [Vec<&str>; 3]> = BTreeMap::new();
-    for (name, group, label) in labels {
-        families.entry(group).or_default()[*label as usize].push(name);
+/// The pairs met per case family, and how many of them the limit excuses at each delay.
+fn label_table(pairs: &[CasePairs], delays: &[f64]) -> String {
+    let mut families: BTreeMap<&str, (usize, Vec<usize>)> = BTreeMap::new();
+    for c in pairs {
+        let f = families.entry(c.group).or_insert_with(|| (0, vec![0; delays.len()]));
+        f.0 += c.met;
+        for (n, k) in f.1.iter_mut().zip(&c.not_recoverable) {
+            *n += k;
+        }
     }
-    let mut table = Table::new(["family", "from detection", "only from farther out", "not recoverable"]);
-    for (group, [from, farther, not]) in &families {
-        let named =
-            |v: &Vec<&str>| if v.is_empty() { "0".to_string() } else { format!("{} ({})", v.len(), v.join(", ")) };
-        table.row([group.to_string(), from.len().to_string(), named(farther), named(not)]);
+    let head = ["family".to_string(), "pairs met (within R_d, flown without avoidance)".to_string()];
+    let mut table = Table::new(head.into_iter().chain(delays.iter().map(|d| format!("not recoverable at {d} s"))));
+    for (group, (met, not)) in &families {
+        table.row([group.to_string(), met.to_string()].into_iter().chain(not.iter().map(|n| n.to_string())));
     }
-    format!("Cases by label from the physical limit at first detection (docs/MODEL.md §14):\n\n{}", table.render())
+    format!("Pairs by label from the physical limit, each judged when a law can first act on it: first detection + delay / dt + 1 ticks (docs/MODEL.md §14):\n\n{}", table.render())
 }
 
 /// The outcome columns both tables share, after their own leading columns.
-const OUTCOME: [&str; 8] = [
+const OUTCOME: [&str; 9] = [
     "runs with LoS (raw)",
     "runs with attributable LoS",
-    "LoS events raw / attributable",
-    "collisions",
+    "LoS raw / attributable",
+    "LoS excused: not recoverable / intruder-intruder / intruder-obstacle",
+    "collisions raw / attributable",
     "min separation",
     "arrived",
-    "mean path ratio",
-    "switches per encounter (max)",
+    "path ratio (arrived)",
+    "switches per encounter: mean / max",
 ];
 
-/// The cells of [`OUTCOME`] for `a`, the attributable share written as `attributable`.
-fn outcome(a: &Aggregate, attributable: String) -> [String; 8] {
+/// The cells of [`OUTCOME`] for `a`.
+fn outcome(a: &Aggregate) -> [String; 9] {
+    let l = &a.los;
     [
         format!("{:.0}%", 100.0 * a.los_share()),
-        attributable,
-        format!("{} / {}", a.los_events, a.attributable_los_events),
-        a.collisions.to_string(),
+        format!("{:.0}%", 100.0 * a.attributable_share()),
+        format!("{} / {}", l.raw, l.law),
+        format!("{} / {} / {}", l.not_recoverable, l.intruder_intruder, l.intruder_obstacle),
+        format!("{} / {}", a.collisions.raw, a.collisions.law),
         format!("{:.3}", a.min_separation),
-        format!("{:.0}%", 100.0 * a.arrival_share()),
+        format!("{:.1}%", 100.0 * a.arrival_share()),
         format!("{:.3}", a.mean_path_ratio()),
-        format!("{:.2} ({:.1})", a.switches_per_encounter(), a.max_switches_per_encounter),
+        format!("{:.2} / {}", a.switches.mean(), a.switches.max),
     ]
 }
 
@@ -111,10 +121,9 @@ fn group_table(by_group: &ByGroup) -> String {
         ["policy", "group", "runs"].into_iter().chain(OUTCOME).chain(["mean time to goal", "mean control effort"]);
     let mut table = Table::new(head);
     for ((pi, group), a) in by_group {
-        let attributable = format!("{:.0}% of {}", 100.0 * a.attributable_share(), a.recoverable_runs);
         let lead = [PolicyName::ALL[*pi].to_string(), group.to_string(), a.runs.to_string()];
         let tail = [format!("{:.2}", a.mean_ttg()), format!("{:.2}", a.mean_effort())];
-        table.row(lead.into_iter().chain(outcome(a, attributable)).chain(tail));
+        table.row(lead.into_iter().chain(outcome(a)).chain(tail));
     }
     table.render()
 }
@@ -123,16 +132,15 @@ fn group_table(by_group: &ByGroup) -> String {
 fn delay_table(by_delay: &ByDelay) -> String {
     let mut table = Table::new(["policy", "compensate", "delay [s]"].into_iter().chain(OUTCOME));
     for ((pi, comp, ms), a) in by_delay {
-        let attributable = format!("{:.0}%", 100.0 * a.attributable_share());
         let lead = [PolicyName::ALL[*pi].to_string(), comp.to_string(), (*ms as f64 / 1000.0).to_string()];
-        table.row(lead.into_iter().chain(outcome(a, attributable)));
+        table.row(lead.into_iter().chain(outcome(a)));
     }
     table.render()
 }
 
 /// The critical delay per policy and compensation setting, a column per family flown.
-fn critical_table(critical: &Critical, delays: &[f64]) -> String {
-    let mut families: Vec<&str> = FAMILIES.iter().copied().filter(|f| critical.keys().any(|k| k.2 == *f)).collect();
+fn critical_table(critical: &Critical, delays: &[f64], families: &[&str]) -> String {
+    let mut families: Vec<&str> = families.iter().copied().filter(|f| critical.keys().any(|k| k.2 == *f)).collect();
     families.dedup();
     let mut table = Table::new(["policy", "compensate"].into_iter().chain(families.iter().copied()));
     let last = delays.last().copied().unwrap_or(0.0);

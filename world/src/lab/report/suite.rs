@@ -6,7 +6,8 @@
 
 use crate::lab::bench_policies::aggregate::Aggregate;
 use crate::lab::bench_policies::runs::BenchRun;
-use crate::lab::bench_policies::suite::BenchOutput;
+use crate::lab::bench_policies::cases::Set;
+use crate::lab::bench_policies::suite::{BenchOutput, Selection};
 use crate::lab::report::claims::{crossover, Claims};
 use crate::lab::report::inputs::{f3, scenario};
 use anyhow::Result;
@@ -16,15 +17,21 @@ use std::path::Path;
 use uavca_common::model::params::PolicyName;
 use uavca_common::score::classify::{classify_from, Recoverable};
 
-/// The physical limit and the policy suite, side by side.
+/// The physical limit and the policy suite, side by side: the evaluation
+/// set as the headline, the tuning suite beside it.
 pub fn beyond_the_paper(repo: &Path, out: &Path, quick: bool, md: &mut String, claims: &mut Claims) -> Result<()> {
     physical_limit(repo, out, md, claims)?;
     let jobs = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let b = crate::lab::bench_policies::suite::bench(repo, &out.join("bench"), quick, jobs)?;
-    ranking(&b, quick, md);
-    headline(&b, md, claims);
-    paper_losses(&b, repo, quick, md, claims)?;
-    orca_circles(&b, md, claims);
+    let fly = |set: Set| {
+        let selection = Selection { set, quick, shard: None };
+        crate::lab::bench_policies::suite::bench(repo, &out.join(format!("bench-{}", set.as_str())), selection, jobs)
+    };
+    let (eval, tune) = (fly(Set::Eval)?, fly(Set::Tune)?);
+    ranking(&eval, &tune, quick, md);
+    headline(&eval, &tune, md, claims);
+    non_monotone(&eval, md, claims);
+    paper_losses(&tune, repo, quick, md, claims)?;
+    orca_circles(&tune, md, claims);
     Ok(())
 }
 
@@ -57,37 +64,35 @@ fn physical_limit(repo: &Path, out: &Path, md: &mut String, claims: &mut Claims)
     Ok(())
 }
 
-/// What the suite flies and counts, its tables and its figures.
-fn ranking(b: &BenchOutput, quick: bool, md: &mut String) {
-    let _ = writeln!(md, "## Ranking the laws: one suite for every policy\n");
-    let delays: Vec<String> = b.delays.iter().map(|d| d.to_string()).collect();
+/// What the two sets fly and count, their tables and their figures.
+fn ranking(eval: &BenchOutput, tune: &BenchOutput, quick: bool, md: &mut String) {
+    let _ = writeln!(md, "## Ranking the laws: tuned on one set, judged on another
+");
+    let delays: Vec<String> = eval.delays.iter().map(|d| d.to_string()).collect();
+    let seeds = uavca_common::model::scenario::EVAL_SEEDS;
     let _ = writeln!(
         md,
-        "`uavca-world bench-policies{}`: {} runs per policy — the paper's scenarios, head-on (one started inside the limit), crossings, circles, seeded random crossings, an obstacle and three intruder cases (one through an obstacle) — each at link delays {} s, with and without compensation. Every run is in `results/bench/bench.csv`.\n",
-        if quick { " --quick" } else { "" },
-        b.runs.len() / PolicyName::ALL.len(),
-        delays.join(", ")
+        "Two sets of cases, every law flying each case at link delays {} s, with and without compensation:\n\n- `tune` (`uavca-world bench-policies --set tune{q}`): {} cases — the paper's scenarios, head-on (one started inside the limit), crossings, circles, seeded random crossings (seeds 1 to 100), an obstacle and three intruder cases. Every constant of every law was chosen looking at this set.\n- `eval` (`uavca-world bench-policies --set eval{q}`): {} cases from one generator (`common/src/model/scenario/eval.rs`), seeds {} to {}, in eight families: random fleets of 2 to 20 at several densities, circles of 3 to 16 with jittered starts and goals, crossings from 10 to 170 degrees with the second vehicle up to 1.5 m late, head-on at lateral offsets and start distances, overtaking a slow intruder, overtaken by a fast one, intruders at 2 to 8 m/s from every bearing, obstacles. No law was tuned on it: it is flown only to report, and the headline below is its.\n",
+        delays.join(", "),
+        tune.pairs.len(),
+        eval.pairs.len(),
+        seeds.start,
+        seeds.end - 1,
+        q = if quick { " --quick" } else { "" },
     );
     if quick {
-        let _ = writeln!(md, "*(This file was generated with the quick suite: the numbers below are a subset.)*\n");
+        let _ = writeln!(md, "*(This file was generated with the quick subsets: the numbers below are a subset.)*\n");
     }
-    let _ = writeln!(md, "Raw figures count every entry into `d < R_s`. Attributable figures count only what a law answers for (docs/MODEL.md §14): the entries of pairs with a cooperative vehicle, in cases labelled recoverable from detection by the physical limit. \"Switches per encounter\" divides the cooperative vehicles' mode switches by their encounters, each vehicle and every party that came within R_d of it (2 is one clean avoidance; an encounter that needs none costs none).\n");
-    let _ = writeln!(md, "{}\n", b.table);
-    for m in [
-        "critical-delay",
-        "attributable-share",
-        "los-share",
-        "collisions",
-        "min-separation",
-        "arrivals",
-        "path-ratio",
-        "switches",
-        "time-to-goal",
-        "control-effort",
-    ] {
-        let _ = writeln!(md, "![{m}](results/bench/bench-{m}.png)");
+    let _ = writeln!(md, "Raw figures count every entry into `d < R_s`. Attributable figures count what a law answers for (docs/MODEL.md §14), pair by pair: each pair that comes within R_d on the tracks flown without avoidance is judged from its state at first detection + delay/dt + 1 ticks, when a law can first act on it; a loss of a pair that a full-rate turn of its cooperative vehicles could still save from there is the law's, and so is any loss of a pair that the law itself brought together. The rest is shown by reason: not recoverable at that delay, intruder-intruder, intruder-obstacle. \"Switches per encounter\": an encounter of a vehicle runs from the first tick some party is within R_d until it is clear of R_d and flying `safe` again; mean over encounters, and the most one vehicle made in one encounter. Path ratio is over the vehicles that arrived, with the arrival rate beside it.\n");
+    for b in [eval, tune] {
+        let set = b.set.as_str();
+        let _ = writeln!(md, "### The `{set}` set\n\n{}\n", b.table);
+        let figures = ["critical-delay", "attributable-share", "collisions", "min-separation", "arrivals", "path-ratio", "switches"];
+        for m in figures {
+            let _ = writeln!(md, "![{set} {m}](results/bench-{set}/bench-{m}.png)");
+        }
+        md.push('\n');
     }
-    md.push('\n');
 }
 
 /// The aggregate of one policy's runs, optionally at one delay and compensation setting.
@@ -103,67 +108,62 @@ fn agg(b: &BenchOutput, policy: PolicyName, delay: Option<f64>, comp: Option<boo
     a
 }
 
-/// The delays of the suite a lockstep link fits into the budget: `delay + dt <= budget`.
+/// The delays of the goals: those a lockstep link fits into the head-on budget, `delay + dt <= budget`.
 fn within_budget(b: &BenchOutput) -> Vec<f64> {
     b.delays.iter().copied().filter(|d| d + 0.01 <= b.budget + 1e-12).collect()
 }
 
-/// The headline per law: raw and attributable losses, the goals of `cone`, non-monotone steps.
-fn headline(b: &BenchOutput, md: &mut String, claims: &mut Claims) {
-    let _ = writeln!(md, "### Headline\n");
-    let within = within_budget(b);
-    let within_text: Vec<String> = within.iter().map(|d| d.to_string()).collect();
-    for &policy in PolicyName::ALL {
-        let all = agg(b, policy, None, None);
-        let budget_losses: u64 = within.iter().map(|&d| agg(b, policy, Some(d), None).attributable_los_events).sum();
-        let line = format!(
-            "- **{policy}**: {} LoS events raw, {} attributable over the suite; {} attributable at the delays within the budget ({} s, both compensation settings); mean path ratio {}; {:.2} mode switches per encounter (at most {:.1} in one run).\n",
-            all.los_events,
-            all.attributable_los_events,
-            budget_losses,
-            within_text.join(", "),
-            f3(all.mean_path_ratio()),
-            all.switches_per_encounter(),
-            all.max_switches_per_encounter
-        );
-        claims.say(md, line, all.attributable_los_events <= all.los_events);
-    }
-    // The goals of `cone`, each stated as met or missed from the data.
-    let cone = agg(b, PolicyName::Cone, None, None);
-    let losses: Vec<String> = within
+/// One law's line of the headline on one set.
+fn law_line(b: &BenchOutput, policy: PolicyName) -> String {
+    let all = agg(b, policy, None, None);
+    let by_delay: Vec<String> = b
+        .delays
         .iter()
-        .flat_map(|&d| [false, true].map(move |c| (d, c)))
-        .filter_map(|(d, c)| {
-            let n = agg(b, PolicyName::Cone, Some(d), Some(c)).attributable_los_events;
-            (n > 0).then(|| format!("{n} at {d} s{}", if c { " compensated" } else { "" }))
+        .map(|&d| {
+            let a = agg(b, policy, Some(d), None);
+            format!("{} at {d} s", a.los.law + a.collisions.law)
         })
         .collect();
+    format!(
+        "{} LoS raw, {} attributable, {} attributable collisions; attributable LoS and collisions by delay (both compensation settings): {}; path ratio of the arrived {}, {:.1}% arrived; switches per encounter {:.2} mean, {} at most",
+        all.los.raw,
+        all.los.law,
+        all.collisions.law,
+        by_delay.join(", "),
+        f3(all.mean_path_ratio()),
+        100.0 * all.arrival_share(),
+        all.switches.mean(),
+        all.switches.max
+    )
+}
+
+/// The headline per law on `eval` with `tune` beside it, and the goals of `cone` on `eval`.
+fn headline(eval: &BenchOutput, tune: &BenchOutput, md: &mut String, claims: &mut Claims) {
+    let _ = writeln!(md, "### Headline (on `eval`; `tune` beside it)\n");
+    for &policy in PolicyName::ALL {
+        let line = format!("- **{policy}** on `eval`: {}.\n  On `tune`: {}.\n", law_line(eval, policy), law_line(tune, policy));
+        let a = agg(eval, policy, None, None);
+        claims.say(md, line, a.los.law <= a.los.raw && a.collisions.law <= a.collisions.raw);
+    }
+    let within = within_budget(eval);
+    let cone = agg(eval, PolicyName::Cone, None, None);
+    let cone_within: Vec<Aggregate> = within.iter().map(|&d| agg(eval, PolicyName::Cone, Some(d), None)).collect();
+    let losses: u32 = cone_within.iter().map(|a| a.los.law + a.collisions.law).sum();
+    let within_text: Vec<String> = within.iter().map(|d| d.to_string()).collect();
     let goals = [
-        (
-            losses.is_empty(),
-            "zero attributable losses at every delay within the budget, with and without compensation".to_string(),
-            format!("attributable losses within the budget: {}", losses.join(", ")),
-        ),
-        (
-            cone.mean_path_ratio() <= 1.15,
-            format!("mean path ratio {} <= 1.15", f3(cone.mean_path_ratio())),
-            format!("mean path ratio {} > 1.15", f3(cone.mean_path_ratio())),
-        ),
-        (
-            cone.max_switches_per_encounter <= 4.0,
-            format!("at most {:.1} mode switches per encounter in any run (goal 4)", cone.max_switches_per_encounter),
-            format!("up to {:.1} mode switches per encounter in one run (goal 4)", cone.max_switches_per_encounter),
-        ),
+        (losses == 0, format!("{losses} attributable losses and collisions at {} s, with and without compensation (goal 0)", within_text.join(", "))),
+        (cone.mean_path_ratio() <= 1.12, format!("path ratio of the arrived {} (goal at most 1.12)", f3(cone.mean_path_ratio()))),
+        (cone.arrival_share() >= 0.995, format!("{:.1}% arrived (goal at least 99.5%)", 100.0 * cone.arrival_share())),
+        (cone.switches.max <= 4, format!("at most {} mode switches in one encounter (goal 4)", cone.switches.max)),
     ];
     let met: Vec<&str> = goals.iter().filter(|g| g.0).map(|g| g.1.as_str()).collect();
-    let missed: Vec<&str> = goals.iter().filter(|g| !g.0).map(|g| g.2.as_str()).collect();
+    let missed: Vec<&str> = goals.iter().filter(|g| !g.0).map(|g| g.1.as_str()).collect();
     let verdict = match (met.is_empty(), missed.is_empty()) {
         (_, true) => format!("all met: {}", met.join("; ")),
         (true, false) => format!("none met; missed: {}", missed.join("; ")),
         (false, false) => format!("met: {}; missed: {}", met.join("; "), missed.join("; ")),
     };
-    let _ = writeln!(md, "\nThe goals of `cone` over the suite — {verdict}.\n");
-    non_monotone(b, md, claims);
+    let _ = writeln!(md, "\nThe goals of `cone` on `eval` — {verdict}.\n");
 }
 
 /// Names every law and setting whose attributable losses fall as the delay grows.
@@ -171,8 +171,8 @@ fn non_monotone(b: &BenchOutput, md: &mut String, claims: &mut Claims) {
     let mut found = Vec::new();
     for &policy in PolicyName::ALL {
         for comp in [false, true] {
-            let series: Vec<(f64, u64)> =
-                b.delays.iter().map(|&d| (d, agg(b, policy, Some(d), Some(comp)).attributable_los_events)).collect();
+            let series: Vec<(f64, u32)> =
+                b.delays.iter().map(|&d| (d, agg(b, policy, Some(d), Some(comp)).los.law)).collect();
             for w in series.windows(2).filter(|w| w[1].1 < w[0].1) {
                 found.push(format!(
                     "{policy}{} {} at {} s → {} at {} s",
@@ -185,10 +185,11 @@ fn non_monotone(b: &BenchOutput, md: &mut String, claims: &mut Claims) {
             }
         }
     }
+    let set = b.set.as_str();
     let text = if found.is_empty() {
-        "Attributable losses never fall as the delay grows, for any law or setting of the suite.\n\n".to_string()
+        format!("On `{set}`, attributable losses never fall as the delay grows, for any law or setting.\n\n")
     } else {
-        format!("Non-monotone delay effects (attributable losses falling as the delay grows): {}. A larger delay changes where the maneuver starts, not only how late; these are geometry, not robustness.\n\n", found.join("; "))
+        format!("Non-monotone delay effects on `{set}` (attributable losses falling as the delay grows): {}. A larger delay changes where the maneuver starts, not only how late, and excuses more pairs.\n\n", found.join("; "))
     };
     claims.say(md, text, true);
 }
@@ -243,7 +244,7 @@ fn orca_circles(b: &BenchOutput, md: &mut String, claims: &mut Claims) {
     }
     let _ = writeln!(md, "### ORCA on the circles\n");
     let _ = writeln!(md, "`orca`'s collisions without compensation: {}.\n", parts.join(", "));
-    let circles_recoverable = b.labels.iter().filter(|l| l.1 == "circle").all(|l| l.2 == Recoverable::FromDetection);
+    let circles_recoverable = b.pairs.iter().filter(|c| c.group == "circle").all(|c| c.not_recoverable.iter().all(|&n| n == 0));
     let cone_circle_losses: u64 = b
         .runs
         .iter()
@@ -254,9 +255,9 @@ fn orca_circles(b: &BenchOutput, md: &mut String, claims: &mut Claims) {
         .sum();
     let _ = writeln!(md, "What happens there (`common/src/model/policy/orca.rs`, test `on_a_converging_circle_orca_asks_for_speed_alone`): on a circle every vehicle flies at the centre, and each pair of neighbours converges symmetrically. ORCA answers such a pair with a change of speed along the track, which a fixed-wing at v_min = v_max cannot fly, so the mapping to a heading leaves the heading unchanged; without delay, rounding asymmetries grow into a late turn. With the neighbours' states two ticks old and uncompensated, each neighbour appears to pass behind and ORCA asks for nothing at all, so the vehicles fly straight to the centre. Compensation restores the present geometry, and with it the late turn. It is a defect of the mapping (velocity obstacles answered in speed, which the unicycle lacks), not of physics.");
     let verdict = match (circles_recoverable, cone_circle_losses) {
-        (true, 0) => "The limit labels every circle recoverable from detection, and `cone` has no attributable loss on them at any delay within the budget.\n\n".to_string(),
-        (true, n) => format!("The limit labels every circle recoverable from detection; `cone` has {n} attributable losses on them within the budget.\n\n"),
-        (false, _) => "The limit does not label every circle recoverable from detection (see the labels above).\n\n".to_string(),
+        (true, 0) => "The limit labels every pair of the circles of `tune` recoverable at every delay, and `cone` has no attributable loss on them at any delay within the budget.\n\n".to_string(),
+        (true, n) => format!("The limit labels every pair of the circles of `tune` recoverable at every delay; `cone` has {n} attributable losses on them within the budget.\n\n"),
+        (false, _) => "The limit does not label every pair of the circles of `tune` recoverable (see the labels of `tune`).\n\n".to_string(),
     };
     claims.say(md, verdict, true);
 }
