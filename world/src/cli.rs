@@ -204,7 +204,10 @@ pub enum Command {
         /// Which cases: `tune`, the suite laws are tuned on, or `eval`, the
         /// held-out evaluation set (seeds 1000000 to 1002399), flown only to report.
         #[arg(long, value_enum, default_value = "tune")]
-        set: crate::lab::bench_policies::cases::Set,
+        cases: crate::lab::bench_policies::cases::Set,
+        /// Override a scenario key in every case, e.g. `params.cone_guard=true` (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        overrides: Vec<Override>,
         /// A small subset that runs in well under a minute.
         #[arg(long)]
         quick: bool,

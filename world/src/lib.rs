@@ -207,8 +207,8 @@ fn run_lab(command: Command) -> Result<()> {
             print!("{}", lab::feasibility::feasibility(&s, &out)?);
             Ok(())
         }
-        Command::BenchPolicies { set, quick, shard, out, repo, jobs } => {
-            let selection = lab::bench_policies::suite::Selection { set, quick, shard };
+        Command::BenchPolicies { cases, overrides, quick, shard, out, repo, jobs } => {
+            let selection = lab::bench_policies::suite::Selection { set: cases, quick, shard, overrides };
             let b = lab::bench_policies::suite::bench(&repo, &out, selection, jobs_or_cores(jobs))?;
             println!("{}", b.table);
             println!("runs: {}", b.csv.display());

@@ -319,20 +319,59 @@ fn bench_policies_quick_ranks_every_policy_on_the_same_runs() {
     for p in ["none", "paper", "cone", "orca"] {
         assert_eq!(rows.iter().filter(|r| r[0] == p).count(), 36);
     }
-    assert!(rows.iter().all(|r| r[6] == "ok"), "{csv}");
-    // Every case labelled; attributable <= cooperative <= raw LoS events.
-    let labels = ["from detection", "only from farther out", "not recoverable"];
-    assert!(rows.iter().all(|r| labels.contains(&r[3])), "{csv}");
+    assert!(rows.iter().all(|r| r[5] == "ok"), "{csv}");
+    // Every loss is the law's or excused for one reason; attributable collisions <= raw.
     let n = |r: &Vec<&str>, i: usize| r[i].parse::<u32>().unwrap();
-    assert!(rows.iter().all(|r| n(r, 10) <= n(r, 9) && n(r, 9) <= n(r, 8)), "{csv}");
+    assert!(rows.iter().all(|r| n(r, 8) + n(r, 9) + n(r, 10) + n(r, 11) == n(r, 7)), "{csv}");
+    assert!(rows.iter().all(|r| n(r, 13) <= n(r, 12)), "{csv}");
     // The same cases for every policy.
-    let cases = |p: &str| rows.iter().filter(|r| r[0] == p).map(|r| (r[2], r[4], r[5])).collect::<Vec<_>>();
+    let cases = |p: &str| rows.iter().filter(|r| r[0] == p).map(|r| (r[2], r[3], r[4])).collect::<Vec<_>>();
     assert_eq!(cases("none"), cases("cone"));
     let md = std::fs::read_to_string(dir.join("bench.md")).unwrap();
     assert!(md.contains("| cone | all |") && md.contains("| orca | all |"), "{md}");
     for m in ["los-share", "collisions", "min-separation", "arrivals", "path-ratio", "time-to-goal", "control-effort"] {
         assert!(dir.join(format!("bench-{m}.png")).is_file(), "{m}");
     }
+}
+
+#[test]
+fn bench_policies_flies_the_evaluation_set_apart_from_the_tuning_suite() {
+    let dir = tmp("bench-eval");
+    let o = world()
+        .args(["bench-policies", "--cases", "eval", "--quick", "--shard", "2/3", "--repo"])
+        .arg(repo(""))
+        .arg("--out")
+        .arg(&dir)
+        .run();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(dir.join("bench.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    // The quick set's 48 cases, every third from the second: 16, x 2 delays x 2 settings x 4 laws.
+    assert_eq!(rows.len(), 16 * 2 * 2 * 4, "{csv}");
+    assert!(rows.iter().all(|r| r[2].starts_with("eval-") && r[5] == "ok"), "{csv}");
+    let md = std::fs::read_to_string(dir.join("bench.md")).unwrap();
+    assert!(md.contains("| intruder |") && md.contains("| overtaken |"), "{md}");
+    // Overrides reach every case: a guard flown on the tuning suite changes cone's runs only.
+    let guarded = tmp("bench-guard");
+    let o = world()
+        .args(["bench-policies", "--quick", "--set", "params.cone_guard=true", "--repo"])
+        .arg(repo(""))
+        .arg("--out")
+        .arg(&guarded)
+        .run();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let bad = world()
+        .args(["bench-policies", "--quick", "--set", "params.cone_guard=maybe", "--repo"])
+        .arg(repo(""))
+        .arg("--out")
+        .arg(tmp("bench-bad"))
+        .run();
+    assert!(!bad.status.success());
+    assert!(
+        String::from_utf8_lossy(&bad.stderr).contains("params.cone_guard"),
+        "{}",
+        String::from_utf8_lossy(&bad.stderr)
+    );
 }
 
 #[test]

@@ -4,6 +4,7 @@
 
 use std::path::PathBuf;
 use uavca_common::model::params::PolicyName;
+use uavca_common::score::attribution::NominalPairs;
 use uavca_common::score::classify::{classify, Recoverable};
 use uavca_world::lab::bench_policies::cases::{suite, Case};
 use uavca_world::lab::bench_policies::runs::fly;
@@ -16,7 +17,8 @@ fn totals(policy: PolicyName, compensate: bool) -> (u32, u32) {
     // The cases a law can answer for: recoverable from detection (not the head-on started inside the limit).
     let recoverable = |c: &&Case| classify(&c.scenario).unwrap() == Recoverable::FromDetection;
     for c in cases.iter().filter(|c| c.group == "head-on" || c.group == "crossing").filter(recoverable) {
-        let s = fly(c, policy, 0.05, compensate).unwrap().summary;
+        let pairs = NominalPairs::fly(&c.scenario, 6).unwrap();
+        let s = fly(c, &pairs, policy, 0.05, compensate).unwrap().summary;
         los += s.los_events;
         collisions += s.collisions;
     }

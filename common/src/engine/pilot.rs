@@ -206,6 +206,7 @@ impl Pilot {
         let neighbours = self.neighbours(&own);
         let situation = Situation {
             id: self.id,
+            t: own.t,
             own: own.kin,
             target: self.route[(own.waypoint as usize).min(self.route.len() - 1)],
             neighbours: &neighbours,

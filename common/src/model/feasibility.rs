@@ -24,7 +24,7 @@
 //! `R_s`; the best combination gives the limit.
 
 use crate::model::dynamics::{integrate, Command, Kinematics};
-use crate::model::geometry::is_clear;
+use crate::model::geometry::{closest_approach, is_clear};
 use std::f64::consts::PI;
 
 /// Integration step of the search, as a fraction of `R_s / v`: at the paper's
@@ -46,7 +46,8 @@ pub enum Turn {
 }
 
 impl Turn {
-    fn omega(self, omega_max: f64) -> f64 {
+    /// The turn rate of this sense at full rate.
+    pub fn omega(self, omega_max: f64) -> f64 {
         match self {
             Turn::Right => -omega_max,
             Turn::Left => omega_max,
@@ -92,22 +93,47 @@ pub fn keeps_separation(
     r_safe: f64,
     dt: f64,
 ) -> bool {
+    escape_margin(a, b, turns, omega_max, r_safe, dt, 0.0) >= 0.0
+}
+
+/// The maneuver of [`keeps_separation`] sampled every `dt`: the smallest
+/// sampled distance minus `r_safe` until the pair is clear, and then of the
+/// straight flight after (its closest approach, the miss distance when that
+/// lies ahead). Stops early, with
+/// what it has, once that falls below `floor`; minus infinity when the pair
+/// is not clear after one full turn. Between samples the distance, changing
+/// at most at the closing speed `|V_a - V_b|`, can dip below the sampled
+/// minimum by at most half a step of it.
+pub fn escape_margin(
+    a: Kinematics,
+    b: Kinematics,
+    turns: (Turn, Turn),
+    omega_max: f64,
+    r_safe: f64,
+    dt: f64,
+    floor: f64,
+) -> f64 {
     let (ca, cb) =
         (Command { omega: turns.0.omega(omega_max), v: a.v }, Command { omega: turns.1.omega(omega_max), v: b.v });
     let (mut a, mut b) = (a, b);
     let steps = (2.0 * PI / omega_max / dt).ceil() as u64;
+    let mut least = f64::INFINITY;
     for _ in 0..=steps {
         let p = a.position() - b.position();
-        if p.norm() < r_safe {
-            return false;
+        least = least.min(p.norm() - r_safe);
+        if least < floor {
+            return least;
         }
-        if is_clear(p, a.velocity() - b.velocity(), r_safe, f64::INFINITY) {
-            return true;
+        let w = a.velocity() - b.velocity();
+        if is_clear(p, w, r_safe, f64::INFINITY) {
+            let ahead = closest_approach(p, w);
+            let straight = if ahead.t_star.is_some_and(|t| t > 0.0) { ahead.miss } else { p.norm() };
+            return least.min(straight - r_safe);
         }
         a = integrate(&a, &ca, dt);
         b = integrate(&b, &cb, dt);
     }
-    false
+    f64::NEG_INFINITY
 }
 
 /// The closed form for head-on, cooperative: both turn right (the same sense
@@ -137,8 +163,9 @@ pub fn parallel_turn_limit(v: f64, omega_max: f64, r_safe: f64, encounter_angle:
     r_safe + 2.0 * (v / omega_max) * (1.0 - (encounter_angle / 2.0).cos())
 }
 
-/// The turn-sense combinations a case may use, right first so that ties go right.
-fn combinations(cooperative: bool) -> &'static [(Turn, Turn)] {
+/// The turn-sense combinations a case may use, right first so that ties go
+/// right: both turn when both cooperate, else the first turns and the other holds its course.
+pub fn combinations(cooperative: bool) -> &'static [(Turn, Turn)] {
     if cooperative {
         &[(Turn::Right, Turn::Right), (Turn::Right, Turn::Left), (Turn::Left, Turn::Right), (Turn::Left, Turn::Left)]
     } else {

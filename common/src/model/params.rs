@@ -111,6 +111,12 @@ pub struct Params {
     /// it measures: it widens every neighbour's separation for the larger of
     /// the state's stamped age and this; default 0 (the stamped age alone).
     pub cone_delay_bound: f64,
+    /// `cone`: fly the guard (docs/MODEL.md §9, step 8), a safety filter that
+    /// keeps for each pair an escape the physical limit would fly and lets the
+    /// law's command through only while that escape still works a tick later;
+    /// default false: on the tuning suite it costs losses in fleets and path
+    /// length (RESULTS.md), so it is an option to study, not the default.
+    pub cone_guard: bool,
     /// `orca`: ORCA's time horizon `tau` [s] for vehicles and obstacles: only
     /// collisions sooner than this constrain the velocity; default 2.0
     /// (longer than any closure inside `R_d` at the paper's speeds).
@@ -144,6 +150,7 @@ impl Default for Params {
             cone_switch_margin: 0.2,
             cone_right_bias: 0.2,
             cone_delay_bound: 0.0,
+            cone_guard: false,
             orca_time_horizon: 2.0,
         }
     }

@@ -19,7 +19,7 @@ use crate::model::modes::Other;
 use crate::model::scenario::{Override, Scenario};
 use crate::proto::to_world::StateReport;
 use crate::record::metrics::Pair;
-use crate::score::classify::{recoverable_from, ClassifyError};
+use crate::score::classify::{recoverable_from, tracks, ClassifyError};
 use std::collections::BTreeMap;
 
 /// Who answers for a pair's losses at one delay.
@@ -74,15 +74,6 @@ pub struct NominalPairs {
     r_safe: f64,
 }
 
-/// The tracks of a run, per vehicle: `(tick, state)` in tick order.
-fn tracks(rows: &[StateReport]) -> BTreeMap<u32, Vec<(u64, Kinematics)>> {
-    let mut out: BTreeMap<u32, Vec<(u64, Kinematics)>> = BTreeMap::new();
-    for r in rows {
-        out.entry(r.id).or_default().push((r.tick, r.kin));
-    }
-    out
-}
-
 /// The states of `a` and `b` (looked up per tick) from the first tick within
 /// `r_act` (surface distance with `radius`), for at most `keep` ticks.
 fn met_states(
@@ -125,13 +116,19 @@ impl NominalPairs {
                 let (first, second) = if coop(a) { (a, b) } else { (b, a) };
                 let found = met_states(&tracks[&first], &|t| at(second, t), 0.0, r_act, keep);
                 if let Some(states) = found {
-                    met.insert(Pair(a, Other::Vehicle(b)), Met { states, radius: 0.0, both_cooperative: coop(a) && coop(b) });
+                    met.insert(
+                        Pair(a, Other::Vehicle(b)),
+                        Met { states, radius: 0.0, both_cooperative: coop(a) && coop(b) },
+                    );
                 }
             }
             for (k, o) in scenario.obstacles.iter().enumerate() {
                 let fixed = Kinematics { x: o.center[0], y: o.center[1], psi: 0.0, v: 0.0 };
                 if let Some(states) = met_states(&tracks[&a], &|_| Some(fixed), o.radius, r_act, keep) {
-                    met.insert(Pair(a, Other::Obstacle(k as u32)), Met { states, radius: o.radius, both_cooperative: false });
+                    met.insert(
+                        Pair(a, Other::Obstacle(k as u32)),
+                        Met { states, radius: o.radius, both_cooperative: false },
+                    );
                 }
             }
         }

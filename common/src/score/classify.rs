@@ -19,7 +19,7 @@ use crate::engine::flight::Flight;
 
 use crate::engine::virtual_fleet::InProcessError;
 use crate::model::dynamics::Kinematics;
-use crate::model::feasibility::{keeps_separation, Turn};
+use crate::model::feasibility::{combinations, keeps_separation};
 use crate::model::scenario::{Override, Scenario};
 use crate::proto::to_world::StateReport;
 use std::collections::BTreeMap;
@@ -45,21 +45,11 @@ impl Recoverable {
     }
 }
 
-/// The turn-sense combinations of a pair: both turn when both cooperate,
-/// else the first (cooperative) party turns and the other holds its track.
-fn senses(both_cooperative: bool) -> &'static [(Turn, Turn)] {
-    if both_cooperative {
-        &[(Turn::Right, Turn::Right), (Turn::Right, Turn::Left), (Turn::Left, Turn::Right), (Turn::Left, Turn::Left)]
-    } else {
-        &[(Turn::Right, Turn::Straight), (Turn::Left, Turn::Straight)]
-    }
-}
-
 /// Can the pair `(a, b)` keep `r_safe` (centre distance) by turning at full rate at once?
 pub fn recoverable_from(a: Kinematics, b: Kinematics, both_cooperative: bool, omega_max: f64, r_safe: f64) -> bool {
     // The feasibility search's step (2e-4 R_s / v): the sampled minimum is within ~1e-8 R_s.
     let dt = 2e-4 * r_safe / a.v.max(b.v).max(f64::MIN_POSITIVE);
-    senses(both_cooperative).iter().any(|&t| keeps_separation(a, b, t, omega_max, r_safe, dt))
+    combinations(both_cooperative).iter().any(|&t| keeps_separation(a, b, t, omega_max, r_safe, dt))
 }
 
 /// One party of a pair as the label sees it: its state per tick, or a fixed obstacle.
@@ -97,7 +87,7 @@ fn label_pair(
 }
 
 /// The tracks of a run, per vehicle: `(tick, state)` in tick order.
-fn tracks(rows: &[StateReport]) -> BTreeMap<u32, Vec<(u64, Kinematics)>> {
+pub(crate) fn tracks(rows: &[StateReport]) -> BTreeMap<u32, Vec<(u64, Kinematics)>> {
     let mut out: BTreeMap<u32, Vec<(u64, Kinematics)>> = BTreeMap::new();
     for r in rows {
         out.entry(r.id).or_default().push((r.tick, r.kin));

@@ -95,7 +95,14 @@ mod tests {
     use crate::model::dynamics::Kinematics;
 
     fn row(tick: u64, id: u32, x: f64, mode: Mode) -> StateReport {
-        StateReport { tick, t: tick as f64 * 0.01, id, kin: Kinematics { x, y: 0.0, psi: 0.0, v: 5.0 }, omega: 0.0, mode }
+        StateReport {
+            tick,
+            t: tick as f64 * 0.01,
+            id,
+            kin: Kinematics { x, y: 0.0, psi: 0.0, v: 5.0 },
+            omega: 0.0,
+            mode,
+        }
     }
 
     #[test]
@@ -109,8 +116,20 @@ mod tests {
         use Mode::{Danger as D, Safe as S};
         // Vehicle 1 stays 50 m away, then comes within R_d twice; vehicle 0
         // switches four times in the first encounter and twice in the second.
-        let plan: [(f64, Mode); 12] =
-            [(50.0, S), (2.0, S), (2.0, D), (2.0, S), (2.0, D), (9.0, D), (9.0, S), (9.0, S), (2.0, D), (2.0, D), (9.0, S), (9.0, S)];
+        let plan: [(f64, Mode); 12] = [
+            (50.0, S),
+            (2.0, S),
+            (2.0, D),
+            (2.0, S),
+            (2.0, D),
+            (9.0, D),
+            (9.0, S),
+            (9.0, S),
+            (2.0, D),
+            (2.0, D),
+            (9.0, S),
+            (9.0, S),
+        ];
         let mut rows = Vec::new();
         for (t, &(x1, m0)) in plan.iter().enumerate() {
             rows.push(row(t as u64, 0, 0.0, m0));

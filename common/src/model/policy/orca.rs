@@ -162,7 +162,7 @@ mod tests {
         let params = Params { policy: PolicyName::Orca, ..Params::default() };
         let neighbours: Vec<Neighbour> =
             others.iter().map(|&(id, kin, cooperative)| Neighbour::current(id, kin, cooperative)).collect();
-        let s = Situation { id: 0, own: me, target, neighbours: &neighbours, obstacles: &[], params: &params };
+        let s = Situation { id: 0, t: 0.0, own: me, target, neighbours: &neighbours, obstacles: &[], params: &params };
         policy_for(PolicyName::Orca).decide(&s, &mut Memory::default())
     }
 

@@ -37,6 +37,8 @@ impl Neighbour {
 #[derive(Debug, Clone, Copy)]
 pub struct Situation<'a> {
     pub id: u32,
+    /// The time of the decision [s] (sim time, or the run's clock in realtime).
+    pub t: f64,
     pub own: Kinematics,
     /// The waypoint being flown to.
     pub target: Vec2,

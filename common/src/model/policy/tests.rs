@@ -19,7 +19,15 @@ fn kin(x: f64, y: f64, psi: f64) -> Kinematics {
 /// Decides for `me` against the single neighbour `other` from an empty memory.
 fn first_decision(id: u32, me: Kinematics, other_id: u32, other: Kinematics, params: &Params) -> (Decision, Memory) {
     let neighbours = [Neighbour::current(other_id, other, true)];
-    let s = Situation { id, own: me, target: Vec2::new(100.0, 100.0), neighbours: &neighbours, obstacles: &[], params };
+    let s = Situation {
+        id,
+        t: 0.0,
+        own: me,
+        target: Vec2::new(100.0, 100.0),
+        neighbours: &neighbours,
+        obstacles: &[],
+        params,
+    };
     let mut m = Memory::default();
     let d = policy_for(PolicyName::Paper).decide(&s, &mut m);
     (d, m)
@@ -98,6 +106,7 @@ fn forgetting_a_neighbour_drops_its_pair() {
     let (_, mut m) = first_decision(0, kin(0.0, 0.0, 0.0), 1, kin(1.4, 0.0, PI), &p);
     let s = Situation {
         id: 0,
+        t: 0.0,
         own: kin(0.0, 0.0, 0.0),
         target: Vec2::new(9.0, 0.0),
         neighbours: &[],

@@ -9,11 +9,10 @@
 
 use crate::model::params::Params;
 use crate::model::rng::{draw_unit, Stream};
-use crate::model::scenario::generate::random_crossings;
+use crate::model::scenario::generate::{random_crossings, RandomSpec};
 use crate::model::scenario::schema::{
     Clock, IntruderSpec, Link, Obstacle, Scenario, ScenarioError, ScenarioFile, Sim, VehicleSpec,
 };
-use crate::model::scenario::RandomSpec;
 use std::f64::consts::PI;
 use std::ops::Range;
 
@@ -169,28 +168,31 @@ fn head_on(d: &Draws, name: String, seed: u64) -> Result<Scenario, ScenarioError
 
 /// A vehicle catching up with an intruder at 2 to 4 m/s ahead of it, on a track 0 to 20 degrees off its own.
 fn overtaking(d: &Draws, name: String, seed: u64) -> Result<Scenario, ScenarioError> {
-    let gap = d.range(0, 1.5, 4.0);
-    let offset = d.range(1, -0.8, 0.8);
-    let skew = d.range(2, -20.0, 20.0).to_radians();
-    let speed = d.range(3, 2.0, 4.0);
-    let mut b = Builder::new(name, seed, duration_for(20.0));
-    b.bearing = d.range(4, 0.0, 2.0 * PI);
-    b.vehicle([0.0, 0.0], [20.0, 0.0]);
-    let from = [gap, offset];
-    b.intruder(from, [from[0] + 20.0 * skew.cos(), from[1] + 20.0 * skew.sin()], speed);
-    b.build()
+    same_way(d, name, seed, (1.5, 4.0), (2.0, 4.0))
 }
 
 /// A vehicle caught up by an intruder at 6 to 8 m/s from behind, on a track 0 to 20 degrees off its own.
 fn overtaken(d: &Draws, name: String, seed: u64) -> Result<Scenario, ScenarioError> {
-    let gap = d.range(0, 2.0, 5.0);
+    same_way(d, name, seed, (-5.0, -2.0), (6.0, 8.0))
+}
+
+/// A vehicle and an intruder flying the same way, the intruder `ahead` [m]
+/// along the track (behind when negative) at `speed` [m/s], each drawn from its range.
+fn same_way(
+    d: &Draws,
+    name: String,
+    seed: u64,
+    ahead: (f64, f64),
+    speed: (f64, f64),
+) -> Result<Scenario, ScenarioError> {
+    let gap = d.range(0, ahead.0, ahead.1);
     let offset = d.range(1, -0.8, 0.8);
     let skew = d.range(2, -20.0, 20.0).to_radians();
-    let speed = d.range(3, 6.0, 8.0);
+    let speed = d.range(3, speed.0, speed.1);
     let mut b = Builder::new(name, seed, duration_for(20.0));
     b.bearing = d.range(4, 0.0, 2.0 * PI);
     b.vehicle([0.0, 0.0], [20.0, 0.0]);
-    let from = [-gap, offset];
+    let from = [gap, offset];
     b.intruder(from, [from[0] + 30.0 * skew.cos(), from[1] + 30.0 * skew.sin()], speed);
     b.build()
 }

@@ -198,3 +198,28 @@ fn obstacle_and_intruder_cases(repo: &Path) -> Result<Vec<Case>> {
         ),
     ])
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_evaluation_set_shares_no_seed_and_no_name_with_the_tuning_suite() {
+        let repo = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+        let tune = suite(&repo, false).unwrap();
+        let eval = eval_cases(false).unwrap();
+        assert!(eval.len() >= 2000);
+        let tune_seeds: Vec<u64> = tune.iter().map(|c| c.scenario.sim.seed).collect();
+        assert!(tune_seeds.iter().all(|s| !EVAL_SEEDS.contains(s)), "{tune_seeds:?}");
+        assert!(eval.iter().all(|c| EVAL_SEEDS.contains(&c.scenario.sim.seed)));
+        let names: std::collections::BTreeSet<&str> = tune.iter().map(|c| c.name.as_str()).collect();
+        assert!(eval.iter().all(|c| !names.contains(c.name.as_str())));
+        // Seeded: the same set twice.
+        let again = eval_cases(false).unwrap();
+        assert!(eval.iter().zip(&again).all(|(a, b)| a.scenario == b.scenario));
+        // Every family of the evaluation set is flown, each with the same share.
+        for f in EVAL_FAMILIES {
+            assert_eq!(eval.iter().filter(|c| c.group == *f).count(), eval.len() / EVAL_FAMILIES.len(), "{f}");
+        }
+    }
+}

@@ -152,7 +152,8 @@ pub struct CasePairs {
 impl CasePairs {
     pub fn new(case: &Case, pairs: &NominalPairs, delays: &[f64]) -> Self {
         let dt = case.scenario.sim.dt;
-        let count = |d: f64| pairs.verdicts(lag_ticks(d, dt)).values().filter(|v| **v == Verdict::NotRecoverable).count();
+        let count =
+            |d: f64| pairs.verdicts(lag_ticks(d, dt)).values().filter(|v| **v == Verdict::NotRecoverable).count();
         CasePairs {
             name: case.name.clone(),
             group: case.group,

@@ -14,6 +14,7 @@ use crate::lab::sweep::manifest::Shard;
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
 use uavca_common::model::params::Params;
+use uavca_common::model::scenario::Override;
 
 /// What `bench-policies` produced.
 pub struct BenchOutput {
@@ -29,20 +30,25 @@ pub struct BenchOutput {
     pub budget: f64,
 }
 
-/// What to fly: which set, the quick subset or all of it, one shard or every case.
-#[derive(Debug, Clone, Copy)]
+/// What to fly: which set, the quick subset or all of it, one shard or every
+/// case, and scenario overrides applied to every case.
+#[derive(Debug, Clone)]
 pub struct Selection {
     pub set: Set,
     pub quick: bool,
     pub shard: Option<Shard>,
+    pub overrides: Vec<Override>,
 }
 
 /// Runs the selected cases for every policy and writes the outputs into `out`.
 pub fn bench(repo: &Path, out: &Path, selection: Selection, jobs: usize) -> Result<BenchOutput> {
-    let Selection { set, quick, shard } = selection;
+    let Selection { set, quick, shard, overrides } = selection;
     let mut cases = cases(repo, set, quick)?;
     if let Some(shard) = shard {
         cases = cases.into_iter().enumerate().filter(|(i, _)| shard.has(*i)).map(|(_, c)| c).collect();
+    }
+    for c in &mut cases {
+        c.scenario = c.scenario.with(&overrides).with_context(|| format!("--set on case {}", c.name))?;
     }
     let delays = if quick { QUICK_DELAYS } else { DELAYS };
     let nominal = nominal(&cases, delays, jobs)?;

@@ -52,6 +52,7 @@ pub fn rotation(repo: &Path, md: &mut String, claims: &mut Claims) -> Result<()>
         "own turn u_i [deg]",
         "other's turn u_j [deg]",
         "(u_i + u_j) / 2 [deg]",
+        "sign flip of W",
     ]);
     let mut worst_half_sum_gap: f64 = 0.0;
     for (name, m) in &all {
@@ -66,6 +67,7 @@ pub fn rotation(repo: &Path, md: &mut String, claims: &mut Claims) -> Result<()>
             format!("{:.1}", deg(m.turn_own)),
             format!("{:.1}", deg(m.turn_other)),
             format!("{:.1}", deg(half)),
+            if flipped(m) { "yes" } else { "no" }.to_string(),
         ]);
     }
     md.push_str(&table.render());
@@ -73,26 +75,37 @@ pub fn rotation(repo: &Path, md: &mut String, claims: &mut Claims) -> Result<()>
         let _ = writeln!(md, "\nNo maneuver against a vehicle was flown.\n");
         return Ok(());
     }
-    let n = all.len() as f64;
-    let mean_abs = all.iter().map(|(_, m)| m.rotation.abs()).sum::<f64>() / n;
-    let (lo, hi) = all
-        .iter()
-        .fold((f64::INFINITY, 0.0f64), |(lo, hi), (_, m)| (lo.min(m.rotation.abs()), hi.max(m.rotation.abs())));
-    let near_90 = all.iter().filter(|(_, m)| (deg(m.rotation.abs()) - 90.0).abs() <= 5.0).count();
+    let turned: Vec<f64> = all.iter().filter(|(_, m)| !flipped(m)).map(|(_, m)| m.rotation.abs()).collect();
+    let flips = all.len() - turned.len();
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+    let raw: Vec<f64> = all.iter().map(|(_, m)| m.rotation.abs()).collect();
+    let (lo, hi) = turned.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &r| (lo.min(r), hi.max(r)));
+    let near_90 = turned.iter().filter(|&&r| (deg(r) - 90.0).abs() <= 5.0).count();
     claims.say(
         md,
         format!(
-            "\nOver these {} maneuvers `W` turned by {} degrees on average (from {} to {}); {} of them within 5 degrees of (28)'s 90. The half-sum of the two heading turns matches the measured turn of `W` (modulo a half turn, the sign of `W` the half-sum cannot see) within {} degrees in every one.\n\n",
+            "\nOf these {} maneuvers, {} end with `W` pointing away from where the heading turns put it by more than a quarter turn: `W` passed through zero and changed sign (the pair's speeds along the line of sight swapped), which is not a turn; they are marked \"sign flip\" above. Over the other {}, `W` turned by {} degrees on average (from {} to {}); {} of them within 5 degrees of (28)'s 90. Counting the sign flips as turns would give {} degrees. The half-sum of the two heading turns matches the measured turn of `W` (modulo a half turn) within {} degrees in every one.\n\n",
             all.len(),
-            f3(deg(mean_abs)),
+            flips,
+            turned.len(),
+            f3(deg(mean(&turned))),
             f3(deg(lo)),
             f3(deg(hi)),
             near_90,
+            f3(deg(mean(&raw))),
             f3(deg(worst_half_sum_gap))
         ),
-        all.iter().all(|(_, m)| gap_mod_pi(m.rotation, 0.5 * (m.turn_own + m.turn_other)) <= worst_half_sum_gap + 1e-12),
+        all.iter().all(|(_, m)| gap_mod_pi(m.rotation, 0.5 * (m.turn_own + m.turn_other)) <= worst_half_sum_gap + 1e-12)
+            && flips + turned.len() == all.len(),
     );
     Ok(())
+}
+
+/// Did `W` change sign over the maneuver? Its measured turn lies more than a
+/// quarter turn from the half-sum of the heading turns, which fixes it up to sign.
+fn flipped(m: &Maneuver) -> bool {
+    uavca_common::model::geometry::wrap_angle(m.rotation - 0.5 * (m.turn_own + m.turn_other)).abs()
+        > std::f64::consts::FRAC_PI_2
 }
 
 /// `|a - b|` modulo a half turn: the half-sum fixes the direction of `W` only

@@ -5,8 +5,8 @@
 //! by case against the limit, and where ORCA's collisions are.
 
 use crate::lab::bench_policies::aggregate::Aggregate;
-use crate::lab::bench_policies::runs::BenchRun;
 use crate::lab::bench_policies::cases::Set;
+use crate::lab::bench_policies::runs::BenchRun;
 use crate::lab::bench_policies::suite::{BenchOutput, Selection};
 use crate::lab::report::claims::{crossover, Claims};
 use crate::lab::report::inputs::{f3, scenario};
@@ -23,7 +23,7 @@ pub fn beyond_the_paper(repo: &Path, out: &Path, quick: bool, md: &mut String, c
     physical_limit(repo, out, md, claims)?;
     let jobs = std::thread::available_parallelism().map_or(1, |n| n.get());
     let fly = |set: Set| {
-        let selection = Selection { set, quick, shard: None };
+        let selection = Selection { set, quick, shard: None, overrides: vec![] };
         crate::lab::bench_policies::suite::bench(repo, &out.join(format!("bench-{}", set.as_str())), selection, jobs)
     };
     let (eval, tune) = (fly(Set::Eval)?, fly(Set::Tune)?);
@@ -66,13 +66,16 @@ fn physical_limit(repo: &Path, out: &Path, md: &mut String, claims: &mut Claims)
 
 /// What the two sets fly and count, their tables and their figures.
 fn ranking(eval: &BenchOutput, tune: &BenchOutput, quick: bool, md: &mut String) {
-    let _ = writeln!(md, "## Ranking the laws: tuned on one set, judged on another
-");
+    let _ = writeln!(
+        md,
+        "## Ranking the laws: tuned on one set, judged on another
+"
+    );
     let delays: Vec<String> = eval.delays.iter().map(|d| d.to_string()).collect();
     let seeds = uavca_common::model::scenario::EVAL_SEEDS;
     let _ = writeln!(
         md,
-        "Two sets of cases, every law flying each case at link delays {} s, with and without compensation:\n\n- `tune` (`uavca-world bench-policies --set tune{q}`): {} cases — the paper's scenarios, head-on (one started inside the limit), crossings, circles, seeded random crossings (seeds 1 to 100), an obstacle and three intruder cases. Every constant of every law was chosen looking at this set.\n- `eval` (`uavca-world bench-policies --set eval{q}`): {} cases from one generator (`common/src/model/scenario/eval.rs`), seeds {} to {}, in eight families: random fleets of 2 to 20 at several densities, circles of 3 to 16 with jittered starts and goals, crossings from 10 to 170 degrees with the second vehicle up to 1.5 m late, head-on at lateral offsets and start distances, overtaking a slow intruder, overtaken by a fast one, intruders at 2 to 8 m/s from every bearing, obstacles. No law was tuned on it: it is flown only to report, and the headline below is its.\n",
+        "Two sets of cases, every law flying each case at link delays {} s, with and without compensation:\n\n- `tune` (`uavca-world bench-policies --cases tune{q}`): {} cases — the paper's scenarios, head-on (one started inside the limit), crossings, circles, seeded random crossings (seeds 1 to 100), an obstacle and three intruder cases. Every constant of every law was chosen looking at this set.\n- `eval` (`uavca-world bench-policies --cases eval{q}`): {} cases from one generator (`common/src/model/scenario/eval.rs`), seeds {} to {}, in eight families: random fleets of 2 to 20 at several densities, circles of 3 to 16 with jittered starts and goals, crossings from 10 to 170 degrees with the second vehicle up to 1.5 m late, head-on at lateral offsets and start distances, overtaking a slow intruder, overtaken by a fast one, intruders at 2 to 8 m/s from every bearing, obstacles. No law was tuned on it: it is flown only to report, and the headline below is its.\n",
         delays.join(", "),
         tune.pairs.len(),
         eval.pairs.len(),
@@ -87,7 +90,15 @@ fn ranking(eval: &BenchOutput, tune: &BenchOutput, quick: bool, md: &mut String)
     for b in [eval, tune] {
         let set = b.set.as_str();
         let _ = writeln!(md, "### The `{set}` set\n\n{}\n", b.table);
-        let figures = ["critical-delay", "attributable-share", "collisions", "min-separation", "arrivals", "path-ratio", "switches"];
+        let figures = [
+            "critical-delay",
+            "attributable-share",
+            "collisions",
+            "min-separation",
+            "arrivals",
+            "path-ratio",
+            "switches",
+        ];
         for m in figures {
             let _ = writeln!(md, "![{set} {m}](results/bench-{set}/bench-{m}.png)");
         }
@@ -141,7 +152,11 @@ fn law_line(b: &BenchOutput, policy: PolicyName) -> String {
 fn headline(eval: &BenchOutput, tune: &BenchOutput, md: &mut String, claims: &mut Claims) {
     let _ = writeln!(md, "### Headline (on `eval`; `tune` beside it)\n");
     for &policy in PolicyName::ALL {
-        let line = format!("- **{policy}** on `eval`: {}.\n  On `tune`: {}.\n", law_line(eval, policy), law_line(tune, policy));
+        let line = format!(
+            "- **{policy}** on `eval`: {}.\n  On `tune`: {}.\n",
+            law_line(eval, policy),
+            law_line(tune, policy)
+        );
         let a = agg(eval, policy, None, None);
         claims.say(md, line, a.los.law <= a.los.raw && a.collisions.law <= a.collisions.raw);
     }
@@ -151,8 +166,17 @@ fn headline(eval: &BenchOutput, tune: &BenchOutput, md: &mut String, claims: &mu
     let losses: u32 = cone_within.iter().map(|a| a.los.law + a.collisions.law).sum();
     let within_text: Vec<String> = within.iter().map(|d| d.to_string()).collect();
     let goals = [
-        (losses == 0, format!("{losses} attributable losses and collisions at {} s, with and without compensation (goal 0)", within_text.join(", "))),
-        (cone.mean_path_ratio() <= 1.12, format!("path ratio of the arrived {} (goal at most 1.12)", f3(cone.mean_path_ratio()))),
+        (
+            losses == 0,
+            format!(
+                "{losses} attributable losses and collisions at {} s, with and without compensation (goal 0)",
+                within_text.join(", ")
+            ),
+        ),
+        (
+            cone.mean_path_ratio() <= 1.12,
+            format!("path ratio of the arrived {} (goal at most 1.12)", f3(cone.mean_path_ratio())),
+        ),
         (cone.arrival_share() >= 0.995, format!("{:.1}% arrived (goal at least 99.5%)", 100.0 * cone.arrival_share())),
         (cone.switches.max <= 4, format!("at most {} mode switches in one encounter (goal 4)", cone.switches.max)),
     ];
@@ -244,7 +268,8 @@ fn orca_circles(b: &BenchOutput, md: &mut String, claims: &mut Claims) {
     }
     let _ = writeln!(md, "### ORCA on the circles\n");
     let _ = writeln!(md, "`orca`'s collisions without compensation: {}.\n", parts.join(", "));
-    let circles_recoverable = b.pairs.iter().filter(|c| c.group == "circle").all(|c| c.not_recoverable.iter().all(|&n| n == 0));
+    let circles_recoverable =
+        b.pairs.iter().filter(|c| c.group == "circle").all(|c| c.not_recoverable.iter().all(|&n| n == 0));
     let cone_circle_losses: u64 = b
         .runs
         .iter()

@@ -37,6 +37,18 @@ pub struct ConeMemory {
     /// Pairs in conflict, each with what was latched when its conflict began
     /// (like (23)'s maneuver, latched at entry); a pair leaves when it diverges.
     pub conflicts: BTreeMap<Other, Conflict>,
+    /// The guard's agreed escape per pair within `R_d` (step 8).
+    pub escapes: BTreeMap<Other, Escape>,
+}
+
+/// A pair's agreed escape (step 8): its turn senses in the pair's order
+/// (smaller id first; the vehicle first against a party that takes no part),
+/// and since when it flies.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Escape {
+    pub turns: (crate::model::feasibility::Turn, crate::model::feasibility::Turn),
+    /// Since when it flies [s]; `None` while the law's command flies.
+    pub since: Option<f64>,
 }
 
 /// A pair in conflict, as latched when the conflict began.

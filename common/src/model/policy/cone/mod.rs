@@ -79,6 +79,7 @@ mod conflicts;
 mod contacts;
 mod fan;
 mod flown;
+mod guard;
 mod headings;
 pub mod memory;
 mod passing;
@@ -92,6 +93,7 @@ use crate::model::policy::cone::conflicts::{credited, turn_back_allowed, update_
 use crate::model::policy::cone::contacts::cone_contacts;
 use crate::model::policy::cone::fan::{admissible, admissible_candidates, pick};
 use crate::model::policy::cone::flown::deadlock_heading;
+use crate::model::policy::cone::guard::guard;
 use crate::model::policy::cone::headings::{candidates, nearest, side_of};
 use crate::model::policy::cone::rescue::rescue;
 use crate::model::policy::decision::Decision;
@@ -103,59 +105,67 @@ pub struct ConePolicy;
 
 impl Policy for ConePolicy {
     fn decide(&self, s: &Situation<'_>, memory: &mut Memory) -> Decision {
-        let p = s.params;
-        let to_goal = s.target - s.own.position();
-        let bearing = to_goal.y.atan2(to_goal.x);
-        let contacts = cone_contacts(s);
-        if contacts.is_empty() && memory.cone.conflicts.is_empty() {
-            // Nothing within R_d and no pair to forget: what steps 2–5 come to
-            // (every candidate admissible, the mission flies), without the fan.
-            memory.cone.side = None;
-            return Decision {
-                command: Command { omega: mission_omega(s), v: p.speed },
-                mode: Mode::Safe,
-                events: vec![],
-            };
+        let mut d = steer(s, memory);
+        if !s.params.cone_guard {
+            return d;
         }
-        let cands = candidates(s.own.psi, bearing, p);
-        let unconstrained = nearest(cands.iter().copied(), bearing).expect("the fan is never empty");
-        let events = update_conflicts(&mut memory.cone.conflicts, &contacts, unconstrained, &s.own, p);
-        let conflicts = &memory.cone.conflicts;
-        // The turn-back guard (on a lone pair in conflict): the partner as credited.
-        let credited_partner: Option<Vec<Contact>> = (conflicts.len() == 1).then(|| {
-            contacts.iter().map(|c| conflicts.get(&c.other).map_or(*c, |held| credited(c, held, p))).collect()
-        });
-        let turn_back_ok = |h: f64| turn_back_allowed(h, s.own.psi, bearing, credited_partner.as_deref(), p, s.own.v);
-        if admissible(unconstrained, &contacts, conflicts, s.own.v, p) && turn_back_ok(unconstrained) {
-            memory.cone.side = None;
-            if conflicts.is_empty() {
-                return Decision { command: Command { omega: mission_omega(s), v: p.speed }, mode: Mode::Safe, events };
-            }
-            // A pair held by the exit margin: the mission's heading, rescued if short as
-            // flown; a deviation from here is fresh (no side kept).
-            let h = rescue(unconstrained, &cands, &contacts, conflicts, &s.own, p);
-            return Decision {
-                command: Command { omega: steer_to(h, s.own.psi, p), v: p.speed },
-                mode: Mode::Danger,
-                events,
-            };
+        if let Some(omega) = guard(s, d.command.omega, &mut memory.cone.escapes) {
+            d.command.omega = omega;
+            d.mode = Mode::Danger;
         }
-        let guarded: Vec<f64> = cands.iter().copied().filter(|&h| turn_back_ok(h)).collect();
-        let allowed = admissible_candidates(&guarded, &contacts, conflicts, s.own.v, p);
-        let omega = match pick(&allowed, bearing, memory.cone.side, &contacts, &s.own, p) {
-            Some((_, heading)) => {
-                memory.cone.side = Some(side_of(heading, bearing));
-                // The side kept in memory is the pick's; the rescue overrides one tick at a time.
-                let heading = rescue(heading, &cands, &contacts, conflicts, &s.own, p);
-                steer_to(heading, s.own.psi, p)
-            }
-            None => {
-                let h = deadlock_heading(&cands, &contacts, &mut memory.cone.side, &s.own, p);
-                steer_to(h, s.own.psi, p)
-            }
-        };
-        Decision { command: Command { omega, v: p.speed }, mode: Mode::Danger, events }
+        d
     }
+}
+
+/// Steps 1–7: the law's command before the guard.
+fn steer(s: &Situation<'_>, memory: &mut Memory) -> Decision {
+    let p = s.params;
+    let to_goal = s.target - s.own.position();
+    let bearing = to_goal.y.atan2(to_goal.x);
+    let contacts = cone_contacts(s);
+    if contacts.is_empty() && memory.cone.conflicts.is_empty() {
+        // Nothing within R_d and no pair to forget: what steps 2–5 come to
+        // (every candidate admissible, the mission flies), without the fan.
+        memory.cone.side = None;
+        return Decision { command: Command { omega: mission_omega(s), v: p.speed }, mode: Mode::Safe, events: vec![] };
+    }
+    let cands = candidates(s.own.psi, bearing, p);
+    let unconstrained = nearest(cands.iter().copied(), bearing).expect("the fan is never empty");
+    let events = update_conflicts(&mut memory.cone.conflicts, &contacts, unconstrained, &s.own, p);
+    let conflicts = &memory.cone.conflicts;
+    // The turn-back guard (on a lone pair in conflict): the partner as credited.
+    let credited_partner: Option<Vec<Contact>> = (conflicts.len() == 1)
+        .then(|| contacts.iter().map(|c| conflicts.get(&c.other).map_or(*c, |held| credited(c, held, p))).collect());
+    let turn_back_ok = |h: f64| turn_back_allowed(h, s.own.psi, bearing, credited_partner.as_deref(), p, s.own.v);
+    if admissible(unconstrained, &contacts, conflicts, s.own.v, p) && turn_back_ok(unconstrained) {
+        memory.cone.side = None;
+        if conflicts.is_empty() {
+            return Decision { command: Command { omega: mission_omega(s), v: p.speed }, mode: Mode::Safe, events };
+        }
+        // A pair held by the exit margin: the mission's heading, rescued if short as
+        // flown; a deviation from here is fresh (no side kept).
+        let h = rescue(unconstrained, &cands, &contacts, conflicts, &s.own, p);
+        return Decision {
+            command: Command { omega: steer_to(h, s.own.psi, p), v: p.speed },
+            mode: Mode::Danger,
+            events,
+        };
+    }
+    let guarded: Vec<f64> = cands.iter().copied().filter(|&h| turn_back_ok(h)).collect();
+    let allowed = admissible_candidates(&guarded, &contacts, conflicts, s.own.v, p);
+    let omega = match pick(&allowed, bearing, memory.cone.side, &contacts, &s.own, p) {
+        Some((_, heading)) => {
+            memory.cone.side = Some(side_of(heading, bearing));
+            // The side kept in memory is the pick's; the rescue overrides one tick at a time.
+            let heading = rescue(heading, &cands, &contacts, conflicts, &s.own, p);
+            steer_to(heading, s.own.psi, p)
+        }
+        None => {
+            let h = deadlock_heading(&cands, &contacts, &mut memory.cone.side, &s.own, p);
+            steer_to(h, s.own.psi, p)
+        }
+    };
+    Decision { command: Command { omega, v: p.speed }, mode: Mode::Danger, events }
 }
 
 #[cfg(test)]

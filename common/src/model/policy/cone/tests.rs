@@ -26,7 +26,7 @@ fn kin(x: f64, y: f64, psi: f64) -> Kinematics {
 fn decide(me: Kinematics, target: Vec2, others: &[(u32, Kinematics)], memory: &mut Memory) -> Decision {
     let params = Params { policy: PolicyName::Cone, ..Params::default() };
     let neighbours: Vec<Neighbour> = others.iter().map(|&(id, kin)| Neighbour::current(id, kin, true)).collect();
-    let s = Situation { id: 0, own: me, target, neighbours: &neighbours, obstacles: &[], params: &params };
+    let s = Situation { id: 0, t: 0.0, own: me, target, neighbours: &neighbours, obstacles: &[], params: &params };
     policy_for(PolicyName::Cone).decide(&s, memory)
 }
 
@@ -107,7 +107,8 @@ fn chosen_heading_is_clear_and_nearest_the_bearing() {
     let admissible = |h: f64| clear_for(&c, h, 5.0, &p) && passes_as(&c, pass, h, 5.0, &p);
     // The pick is admissible, and every candidate nearer the bearing is not.
     let n = [Neighbour::current(1, other, true)];
-    let s = Situation { id: 0, own: me, target: Vec2::new(10.0, 0.0), neighbours: &n, obstacles: &[], params: &p };
+    let s =
+        Situation { id: 0, t: 0.0, own: me, target: Vec2::new(10.0, 0.0), neighbours: &n, obstacles: &[], params: &p };
     let cs = cone_contacts(&s);
     let fan = candidates(0.0, 0.0, &p);
     let allowed = admissible_candidates(&fan, &cs, &m.cone.conflicts, 5.0, &p);
@@ -142,8 +143,15 @@ fn deadlock_flies_the_largest_flown_margin() {
     let d = decide(me, Vec2::new(10.0, 0.0), &others, &mut m);
     assert_eq!(d.mode, Mode::Danger);
     let neighbours: Vec<Neighbour> = others.iter().map(|&(id, k)| Neighbour::current(id, k, true)).collect();
-    let s =
-        Situation { id: 0, own: me, target: Vec2::new(10.0, 0.0), neighbours: &neighbours, obstacles: &[], params: &p };
+    let s = Situation {
+        id: 0,
+        t: 0.0,
+        own: me,
+        target: Vec2::new(10.0, 0.0),
+        neighbours: &neighbours,
+        obstacles: &[],
+        params: &p,
+    };
     let cs = cone_contacts(&s);
     let fan = candidates(0.0, 0.0, &p);
     assert!(fan.iter().all(|&h| !cs.iter().all(|c| clear_for(c, h, 5.0, &p))), "not a deadlock");
@@ -178,7 +186,15 @@ fn a_straight_intruder_is_passed_ahead_when_behind_is_short_as_flown() {
     let mut m = Memory::default();
     let params = Params { policy: PolicyName::Cone, ..Params::default() };
     let n = [Neighbour::current(1000, intruder, false)];
-    let s = Situation { id: 0, own: me, target: Vec2::new(10.0, 0.0), neighbours: &n, obstacles: &[], params: &params };
+    let s = Situation {
+        id: 0,
+        t: 0.0,
+        own: me,
+        target: Vec2::new(10.0, 0.0),
+        neighbours: &n,
+        obstacles: &[],
+        params: &params,
+    };
     let d = policy_for(PolicyName::Cone).decide(&s, &mut m);
     assert_eq!(d.mode, Mode::Danger);
     assert_eq!(m.cone.side, Some(expected), "{mr} {ml} {d:?}");
