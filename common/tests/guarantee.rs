@@ -3,10 +3,11 @@
 //! or more, cooperative or against an intruder holding its course, at link
 //! delays up to 0.06 s with or without compensation, a pair that the
 //! physical limit calls recoverable when the law can first act (first
-//! detection + delay / dt + 1 ticks) keeps `R_s`. Below 20 degrees (nearly
-//! parallel, same direction) the law can fly side by side past both goals
-//! and meet again head on inside `R_d`, which no label at first detection
-//! covers: docs/MODEL.md says so, measured.
+//! detection + delay / dt + 1 ticks) keeps `R_s`. The 20-degree bound is
+//! where these 10 000 draws show no loss, not a proof: below it the law can
+//! fly side by side past both goals and meet again head on inside `R_d`, and
+//! rarely the two vehicles choose different escapes; docs/MODEL.md §9 gives
+//! the measured rate.
 
 use proptest::prelude::*;
 use uavca_common::engine::flight::Flight;
