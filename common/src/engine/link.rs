@@ -359,18 +359,10 @@ pub fn nanos(seconds: f64) -> u64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::dynamics::Kinematics;
     use crate::model::modes::Mode;
 
     fn report(id: u32, tick: u64, x: f64) -> StateReport {
-        StateReport {
-            tick,
-            t: tick as f64 * 0.01,
-            id,
-            kin: Kinematics { x, y: 0.0, psi: 0.0, v: 5.0 },
-            omega: 0.0,
-            mode: Mode::Safe,
-        }
+        StateReport::on_x_axis(id, tick, x, Mode::Safe)
     }
 
     fn model(delay: f64, jitter: f64, loss: f64) -> LinkModel {

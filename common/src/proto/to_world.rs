@@ -19,6 +19,15 @@ pub struct StateReport {
     pub mode: Mode,
 }
 
+#[cfg(test)]
+impl StateReport {
+    /// A state for tests: vehicle `id` at tick `tick` (0.01 s a tick) at `x` on the x axis, heading +x at 5 m/s.
+    pub(crate) fn on_x_axis(id: u32, tick: u64, x: f64, mode: Mode) -> Self {
+        let kin = Kinematics { x, y: 0.0, psi: 0.0, v: 5.0 };
+        StateReport { tick, t: tick as f64 * 0.01, id, kin, omega: 0.0, mode }
+    }
+}
+
 /// `cmd/<id>`: the agent's answer for tick `tick`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CommandReply {

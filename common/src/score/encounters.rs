@@ -92,17 +92,9 @@ pub fn encounter_switches(s: &Scenario, rows: &[StateReport]) -> EncounterSwitch
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::dynamics::Kinematics;
 
     fn row(tick: u64, id: u32, x: f64, mode: Mode) -> StateReport {
-        StateReport {
-            tick,
-            t: tick as f64 * 0.01,
-            id,
-            kin: Kinematics { x, y: 0.0, psi: 0.0, v: 5.0 },
-            omega: 0.0,
-            mode,
-        }
+        StateReport::on_x_axis(id, tick, x, mode)
     }
 
     #[test]

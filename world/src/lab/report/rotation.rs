@@ -42,6 +42,17 @@ pub fn rotation(repo: &Path, md: &mut String, claims: &mut Claims) -> Result<()>
     let all = measure(&cases(repo)?)?;
     let _ = writeln!(md, "## The paper's (28): how far the maneuver turns the relative velocity\n");
     let _ = writeln!(md, "(28) says the maneuver turns the relative velocity `W = V_i - V_j` by `u_i + u_j = pi/2` (90 degrees). For equal speeds the direction of `W` is the mean heading plus 90 degrees, so headings turned by `u_i` and `u_j` turn `W` by `(u_i + u_j) / 2`: 45 degrees for the paper's `u = pi/4` each. Measured under the paper's law from the entry into danger to the exit (`common/src/score/rotation.rs`), per vehicle and the neighbour it maneuvers against:\n");
+    md.push_str(&maneuver_table(&all));
+    if all.is_empty() {
+        let _ = writeln!(md, "\nNo maneuver against a vehicle was flown.\n");
+        return Ok(());
+    }
+    reading(&all, md, claims);
+    Ok(())
+}
+
+/// A row per maneuver: the turn of `W`, the two heading turns, their half-sum, and whether `W` flipped.
+fn maneuver_table(all: &[(String, Maneuver)]) -> String {
     let deg = f64::to_degrees;
     let mut table = Table::new([
         "case",
@@ -54,10 +65,7 @@ pub fn rotation(repo: &Path, md: &mut String, claims: &mut Claims) -> Result<()>
         "(u_i + u_j) / 2 [deg]",
         "sign flip of W",
     ]);
-    let mut worst_half_sum_gap: f64 = 0.0;
-    for (name, m) in &all {
-        let half = 0.5 * (m.turn_own + m.turn_other);
-        worst_half_sum_gap = worst_half_sum_gap.max(gap_mod_pi(m.rotation, half));
+    for (name, m) in all {
         table.row([
             name.clone(),
             m.id.to_string(),
@@ -66,15 +74,17 @@ pub fn rotation(repo: &Path, md: &mut String, claims: &mut Claims) -> Result<()>
             format!("{:.1}", deg(m.rotation)),
             format!("{:.1}", deg(m.turn_own)),
             format!("{:.1}", deg(m.turn_other)),
-            format!("{:.1}", deg(half)),
+            format!("{:.1}", deg(half_sum(m))),
             if flipped(m) { "yes" } else { "no" }.to_string(),
         ]);
     }
-    md.push_str(&table.render());
-    if all.is_empty() {
-        let _ = writeln!(md, "\nNo maneuver against a vehicle was flown.\n");
-        return Ok(());
-    }
+    table.render()
+}
+
+/// The reading under the table: the sign flips set apart, the mean turn of the rest against (28).
+fn reading(all: &[(String, Maneuver)], md: &mut String, claims: &mut Claims) {
+    let deg = f64::to_degrees;
+    let worst_half_sum_gap = all.iter().map(|(_, m)| gap_mod_pi(m.rotation, half_sum(m))).fold(0.0f64, f64::max);
     let turned: Vec<f64> = all.iter().filter(|(_, m)| !flipped(m)).map(|(_, m)| m.rotation.abs()).collect();
     let flips = all.len() - turned.len();
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
@@ -95,17 +105,20 @@ pub fn rotation(repo: &Path, md: &mut String, claims: &mut Claims) -> Result<()>
             f3(deg(mean(&raw))),
             f3(deg(worst_half_sum_gap))
         ),
-        all.iter().all(|(_, m)| gap_mod_pi(m.rotation, 0.5 * (m.turn_own + m.turn_other)) <= worst_half_sum_gap + 1e-12)
+        all.iter().all(|(_, m)| gap_mod_pi(m.rotation, half_sum(m)) <= worst_half_sum_gap + 1e-12)
             && flips + turned.len() == all.len(),
     );
-    Ok(())
+}
+
+/// `(u_i + u_j) / 2`: the turn of `W` the two heading turns give, up to its sign.
+fn half_sum(m: &Maneuver) -> f64 {
+    0.5 * (m.turn_own + m.turn_other)
 }
 
 /// Did `W` change sign over the maneuver? Its measured turn lies more than a
 /// quarter turn from the half-sum of the heading turns, which fixes it up to sign.
 fn flipped(m: &Maneuver) -> bool {
-    uavca_common::model::geometry::wrap_angle(m.rotation - 0.5 * (m.turn_own + m.turn_other)).abs()
-        > std::f64::consts::FRAC_PI_2
+    uavca_common::model::geometry::wrap_angle(m.rotation - half_sum(m)).abs() > std::f64::consts::FRAC_PI_2
 }
 
 /// `|a - b|` modulo a half turn: the half-sum fixes the direction of `W` only
