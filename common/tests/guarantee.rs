@@ -51,7 +51,7 @@ fn encounter(angle: f64, s: f64, lag: f64, intruder: Option<f64>, offset: f64) -
 /// verdict at that delay, and its entries into LoS.
 fn fly(scenario: &Scenario, delay: f64, compensate: bool) -> (Verdict, u32, f64) {
     let lag = lag_ticks(delay, scenario.sim.dt);
-    let pairs = NominalPairs::fly(scenario, lag).unwrap();
+    let pairs = NominalPairs::fly(scenario, &[lag]).unwrap();
     let other = match scenario.intruders.first() {
         Some(t) => t.id,
         None => 1,

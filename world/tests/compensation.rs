@@ -17,7 +17,7 @@ fn totals(policy: PolicyName, compensate: bool) -> (u32, u32) {
     // The cases a law can answer for: recoverable from detection (not the head-on started inside the limit).
     let recoverable = |c: &&Case| classify(&c.scenario).unwrap() == Recoverable::FromDetection;
     for c in cases.iter().filter(|c| c.group == "head-on" || c.group == "crossing").filter(recoverable) {
-        let pairs = NominalPairs::fly(&c.scenario, 6).unwrap();
+        let pairs = NominalPairs::fly(&c.scenario, &[6]).unwrap();
         let s = fly(c, &pairs, policy, 0.05, compensate).unwrap().summary;
         los += s.los_events;
         collisions += s.collisions;

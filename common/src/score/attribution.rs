@@ -62,6 +62,16 @@ struct Met {
     radius: f64,
     /// Both parties cooperate (both turn); else only `a` does.
     both_cooperative: bool,
+    /// The limit's answer at each lag asked for up front: `(lag, recoverable)`.
+    known: Vec<(u64, bool)>,
+}
+
+impl Met {
+    /// Can the pair still keep `R_s` from `lag` ticks after it met (its last state, if sooner)?
+    fn recoverable(&self, lag: u64, omega_max: f64, r_safe: f64) -> bool {
+        let (a, b) = self.states[(lag as usize).min(self.states.len() - 1)];
+        recoverable_from(a, b, self.both_cooperative, omega_max, r_safe + self.radius)
+    }
 }
 
 /// The pairs of a case as the run without avoidance met them: what every
@@ -91,22 +101,23 @@ fn met_states(
 
 impl NominalPairs {
     /// Flies `scenario` without avoidance over a perfect link and keeps every
-    /// pair that comes within `R_d`, with `max_lag` ticks of states after.
-    pub fn fly(scenario: &Scenario, max_lag: u64) -> Result<Self, ClassifyError> {
+    /// pair that comes within `R_d`, with states and the limit's answer for
+    /// each lag of `lags` (other lags up to the largest are answered when asked).
+    pub fn fly(scenario: &Scenario, lags: &[u64]) -> Result<Self, ClassifyError> {
         let nominal = scenario.with(&[Override::set("params.policy", "none"), Override::set("link.delay", 0.0)])?;
         let core = Flight::new(&nominal).in_process()?;
-        Ok(Self::from_rows(&nominal, core.rows(), nominal.params.r_detect, max_lag))
+        Ok(Self::from_rows(&nominal, core.rows(), nominal.params.r_detect, lags))
     }
 
     /// The pairs of `rows` (a run without avoidance) that come within `r_act`.
-    pub fn from_rows(scenario: &Scenario, rows: &[StateReport], r_act: f64, max_lag: u64) -> Self {
+    pub fn from_rows(scenario: &Scenario, rows: &[StateReport], r_act: f64, lags: &[u64]) -> Self {
         let p = &scenario.params;
         let tracks = tracks(rows);
         let at = |id: u32, tick: u64| -> Option<Kinematics> {
             let t = tracks.get(&id)?;
             t.binary_search_by_key(&tick, |x| x.0).ok().map(|i| t[i].1)
         };
-        let keep = max_lag as usize + 1;
+        let keep = lags.iter().copied().max().unwrap_or(0) as usize + 1;
         let coop = |id: u32| !scenario.is_intruder(id);
         let mut met = BTreeMap::new();
         let ids: Vec<u32> = tracks.keys().copied().collect();
@@ -118,7 +129,7 @@ impl NominalPairs {
                 if let Some(states) = found {
                     met.insert(
                         Pair(a, Other::Vehicle(b)),
-                        Met { states, radius: 0.0, both_cooperative: coop(a) && coop(b) },
+                        Met { states, radius: 0.0, both_cooperative: coop(a) && coop(b), known: vec![] },
                     );
                 }
             }
@@ -127,10 +138,14 @@ impl NominalPairs {
                 if let Some(states) = met_states(&tracks[&a], &|_| Some(fixed), o.radius, r_act, keep) {
                     met.insert(
                         Pair(a, Other::Obstacle(k as u32)),
-                        Met { states, radius: o.radius, both_cooperative: false },
+                        Met { states, radius: o.radius, both_cooperative: false, known: vec![] },
                     );
                 }
             }
+        }
+        // Each lag's answer once per pair, not once per loss the runs count.
+        for m in met.values_mut() {
+            m.known = lags.iter().map(|&lag| (lag, m.recoverable(lag, p.omega_max, p.r_safe))).collect();
         }
         let cooperative = ids.iter().copied().filter(|&id| coop(id)).collect();
         NominalPairs { met, cooperative, omega_max: p.omega_max, r_safe: p.r_safe }
@@ -146,8 +161,8 @@ impl NominalPairs {
             _ => {}
         }
         let Some(m) = self.met.get(&pair) else { return Verdict::Law };
-        let (a, b) = m.states[(lag as usize).min(m.states.len() - 1)];
-        if recoverable_from(a, b, m.both_cooperative, self.omega_max, self.r_safe + m.radius) {
+        let known = m.known.iter().find(|k| k.0 == lag).map(|k| k.1);
+        if known.unwrap_or_else(|| m.recoverable(lag, self.omega_max, self.r_safe)) {
             Verdict::Law
         } else {
             Verdict::NotRecoverable
@@ -157,6 +172,11 @@ impl NominalPairs {
     /// The verdicts at `lag` on every pair the run without avoidance met.
     pub fn verdicts(&self, lag: u64) -> BTreeMap<Pair, Verdict> {
         self.met.keys().map(|&pair| (pair, self.verdict(pair, lag))).collect()
+    }
+
+    /// How many pairs the run without avoidance brought within `R_d`.
+    pub fn met(&self) -> usize {
+        self.met.len()
     }
 }
 
@@ -224,7 +244,7 @@ mod tests {
     #[test]
     fn a_far_unrecoverable_pair_does_not_excuse_a_loss_elsewhere() {
         let s = head_ons(10.0, true);
-        let pairs = NominalPairs::fly(&s, 20).unwrap();
+        let pairs = NominalPairs::fly(&s, &[1, 20]).unwrap();
         let v = pairs.verdicts(1);
         assert_eq!(v[&Pair(0, Other::Vehicle(1))], Verdict::Law);
         assert_eq!(v[&Pair(2, Other::Vehicle(3))], Verdict::NotRecoverable, "started 2 m apart");
@@ -240,7 +260,7 @@ mod tests {
         // limit is sqrt(5) = 2.236 m, so 7 ticks after detection (2.3 m) it is
         // still recoverable and 8 ticks after (2.2 m) it is not.
         let limit = head_on_cooperative_limit(5.0, 5.0, 1.0);
-        let pairs = NominalPairs::fly(&head_ons(10.0, false), 20).unwrap();
+        let pairs = NominalPairs::fly(&head_ons(10.0, false), &[20]).unwrap();
         let pair = Pair(0, Other::Vehicle(1));
         let distance = |lag: usize| {
             let (a, b) = pairs.met[&pair].states[lag];
@@ -258,7 +278,7 @@ mod tests {
     fn pairs_without_a_cooperative_vehicle_are_no_laws() {
         let text = "name = \"io\"\n[sim]\ndt = 0.01\nduration = 3.0\n[[vehicles]]\nid = 0\nstart = [0.0, 20.0]\ngoal = [10.0, 20.0]\n[[obstacles]]\ncenter = [5.0, 0.0]\nradius = 0.5\n[[intruders]]\nstart = [0.0, 0.0]\ngoal = [10.0, 0.0]\n[[intruders]]\nstart = [10.0, 0.0]\ngoal = [0.0, 0.0]\n";
         let s = parse(text);
-        let pairs = NominalPairs::fly(&s, 5).unwrap();
+        let pairs = NominalPairs::fly(&s, &[1, 5]).unwrap();
         let ids: Vec<u32> = s.intruders.iter().map(|t| t.id).collect();
         assert_eq!(pairs.verdict(Pair(ids[0], Other::Vehicle(ids[1])), 1), Verdict::IntruderIntruder);
         assert_eq!(pairs.verdict(Pair(ids[0], Other::Obstacle(0)), 1), Verdict::IntruderObstacle);

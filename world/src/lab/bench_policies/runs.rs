@@ -65,8 +65,8 @@ pub fn nominal(cases: &[Case], delays: &[f64], jobs: usize) -> Result<Vec<Nomina
         jobs,
         |c| format!("label {}", c.name),
         |c| {
-            let max_lag = delays.iter().map(|&d| lag_ticks(d, c.scenario.sim.dt)).max().unwrap_or(1);
-            NominalPairs::fly(&c.scenario, max_lag)
+            let lags: Vec<u64> = delays.iter().map(|&d| lag_ticks(d, c.scenario.sim.dt)).collect();
+            NominalPairs::fly(&c.scenario, &lags)
         },
     );
     cases.iter().zip(flown).map(|(c, l)| l.with_context(|| format!("labelling {}", c.name))).collect()
@@ -157,7 +157,7 @@ impl CasePairs {
         CasePairs {
             name: case.name.clone(),
             group: case.group,
-            met: pairs.verdicts(0).len(),
+            met: pairs.met(),
             not_recoverable: delays.iter().map(|&d| count(d)).collect(),
         }
     }
