@@ -131,6 +131,23 @@ fn agents_may_start_before_the_world() {
 }
 
 #[test]
+fn an_agent_with_an_id_outside_the_run_is_told_the_ids_there_are() {
+    // Each agent is sent the manifest of its own vehicle; an id the run does
+    // not have gets the whole run, so the agent can name the ids it has.
+    let dir = tmp("wrong-id");
+    let ep = free_endpoint();
+    let run = "wrongid";
+    let mut w = serve(&repo("scenarios/paper-5.2.toml"), &ep, run, &[], &dir);
+    w.wait_line("serving run", T);
+    let (status, out) = agent(7, &ep, run).wait_exit(T);
+    assert!(!status.success(), "{out}");
+    assert!(out.contains("vehicle id 7 is not in scenario") && out.contains("[0, 1, 2]"), "{out}");
+    let _agents: Vec<Proc> = (0..3).map(|id| agent(id, &ep, run)).collect();
+    let (status, out) = w.wait_exit(T);
+    assert!(status.success(), "{out}");
+}
+
+#[test]
 fn a_second_claim_is_refused_and_the_run_is_not_disturbed() {
     let dir = tmp("dup");
     let ep = free_endpoint();

@@ -45,6 +45,7 @@ fn fetch_manifest(session: &Session, cfg: &AgentConfig, deadline: Instant) -> Re
         Some(run) => Keys::new(run)?.manifest(),
         None => Keys::manifest_any(),
     };
+    let selector = Keys::manifest_for(&selector, cfg.id);
     loop {
         let remaining = deadline.saturating_duration_since(Instant::now());
         if remaining.is_zero() {

@@ -12,6 +12,10 @@ fn main() -> ExitCode {
     // within this, even if a publish waits on a link that will never answer.
     uavca_net::exit_after_interrupt(std::time::Duration::from_millis(300));
     let a = uavca_net::AgentArgs::parse();
+    if let Err(e) = a.die_with.map(uavca_net::die_with).transpose() {
+        eprintln!("error: uavca-agent {}: {e}", a.id);
+        return ExitCode::FAILURE;
+    }
     let (wait, idle) = match (flags::seconds("wait", a.wait), flags::seconds("idle", a.idle)) {
         (Ok(w), Ok(i)) => (w, i),
         (Err(e), _) | (_, Err(e)) => {

@@ -34,6 +34,10 @@ pub struct AgentArgs {
     /// Seconds a silent link lives before the world counts as gone (zenoh's lease; default 2, at least 0.2).
     #[arg(long, value_name = "SECONDS")]
     pub lease: Option<f64>,
+    /// End (SIGTERM) when process PID, this one's parent, ends: what
+    /// `uavca-world run` asks of the agents it starts.
+    #[arg(long, value_name = "PID", hide = true)]
+    pub die_with: Option<u32>,
     /// Bench only: echo the floor's probes instead of flying (`uavca-world bench`).
     #[arg(long, hide = true)]
     pub floor_echo: bool,
@@ -59,6 +63,7 @@ impl AgentArgs {
             tls: None,
             zenoh_config: None,
             lease: None,
+            die_with: None,
             floor_echo: false,
             floor_in_callback: false,
         }
@@ -87,6 +92,9 @@ impl AgentArgs {
         }
         if let Some(lease) = self.lease {
             flag("--lease", lease.to_string().into());
+        }
+        if let Some(pid) = self.die_with {
+            flag("--die-with", pid.to_string().into());
         }
         if self.floor_echo {
             out.push("--floor-echo".into());
@@ -119,6 +127,7 @@ mod tests {
             tls: Some("/tmp/certs".into()),
             zenoh_config: Some("z.json5".into()),
             lease: Some(0.2),
+            die_with: Some(4321),
             floor_echo: true,
             floor_in_callback: true,
             ..plain

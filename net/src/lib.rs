@@ -56,12 +56,14 @@ mod agent_args;
 mod config;
 mod inflow;
 mod logging;
+mod parent;
 pub use agent_args::AgentArgs;
 pub use config::{
     client_config, is_loopback, listen_endpoints, router_config, SessionOptions, TlsFiles, Who, DEFAULT_LEASE,
 };
 pub use inflow::{inflow, Inflow, Outflow, Refused, MAX_PAYLOAD, QUEUE_BYTES};
 pub use logging::{init_logging, DEFAULT_LOG_FILTER};
+pub use parent::die_with;
 
 /// Zenoh's thread layout for an agent (its `ZENOH_RUNTIME`): every zenoh
 /// runtime handed over to one pool of two threads. By default zenoh reads a

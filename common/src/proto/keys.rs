@@ -18,6 +18,9 @@ pub enum Topic {
     Other,
 }
 
+/// The selector parameter naming the vehicle a manifest is asked for.
+pub const MANIFEST_VEHICLE: &str = "vehicle";
+
 /// The keys of one run.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Keys {
@@ -61,6 +64,12 @@ impl Keys {
 
     pub fn manifest(&self) -> String {
         format!("{}/manifest", self.prefix)
+    }
+    /// The selector an agent asks with: a manifest `selector` for vehicle
+    /// `id` alone (`?vehicle=<id>`), so a fleet of N agents is sent N small
+    /// manifests, not N copies of the whole fleet.
+    pub fn manifest_for(selector: &str, id: u32) -> String {
+        format!("{selector}?{MANIFEST_VEHICLE}={id}")
     }
     /// An agent's liveliness token: `alive/<id>/<session>`; the session part tells two claims apart.
     pub fn alive(&self, id: u32, session: &str) -> String {
@@ -157,5 +166,6 @@ mod tests {
         assert_eq!(k.topic(&k.cmd(4)), Topic::Cmd(4));
         assert_eq!(k.topic(&format!("{}/extra", k.state(1))), Topic::Other);
         assert_eq!(k.topic("uavca/other/truth/2"), Topic::Other);
+        assert_eq!(Keys::manifest_for(&k.manifest(), 7), "uavca/paper-5.2/manifest?vehicle=7");
     }
 }

@@ -15,7 +15,9 @@ pub const PROTOCOL_VERSION: u8 = 1;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Manifest {
     pub run: String,
-    /// The scenario exactly as run (`scenario.toml`); the agent validates it like a file.
+    /// The scenario as run (`scenario.toml`), with only the asking vehicle
+    /// among the cooperative ones when the query names it
+    /// (`?vehicle=<id>`); the agent validates it like a file.
     pub scenario_toml: String,
 }
 

@@ -168,6 +168,9 @@ pub fn write_summary(dir: &Path, summary: &Summary) -> Result<()> {
 pub struct RunOutput {
     pub dir: PathBuf,
     pub summary: Summary,
+    /// Seconds from the world's start until every agent had joined
+    /// (distributed runs; `None` for `sim`).
+    pub joined_seconds: Option<f64>,
 }
 
 /// The run folder of one run, open while it flies.
@@ -223,7 +226,7 @@ impl RunFolder {
         uavca_plots::plot_run(&self.dir, &self.scenario, &rows, &samples, stride, policy)
             .context("plotting the run")?;
         write_summary(&self.dir, &summary)?;
-        Ok(RunOutput { dir: self.dir, summary })
+        Ok(RunOutput { dir: self.dir, summary, joined_seconds: None })
     }
 }
 

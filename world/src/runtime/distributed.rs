@@ -36,6 +36,7 @@ pub struct RunSetup<'a> {
 
 /// Flies the scenario with agent processes and writes the run folder into `dir`.
 pub fn fly_distributed(scenario: &Scenario, dir: &Path, setup: RunSetup<'_>) -> Result<RunOutput> {
+    let began = Instant::now();
     let keys = Keys::new(&setup.run)?;
     let direct = scenario.link.mode == LinkMode::Direct;
     // The embedded router enforces the run's access control; someone else's router, its own.
@@ -71,7 +72,8 @@ pub fn fly_distributed(scenario: &Scenario, dir: &Path, setup: RunSetup<'_>) -> 
     let mut core = flight.world();
     let deadline = Instant::now() + setup.join_timeout;
     net.wait_roster(deadline, core.drops_mut(), || agents.as_mut().map_or(Ok(()), |a| a.check()))?;
-    tracing::info!(run = setup.run, "roster complete; starting");
+    let joined = began.elapsed().as_secs_f64();
+    tracing::info!(run = setup.run, joined_seconds = joined, "roster complete; starting");
     let mut folder = RunFolder::create(dir, scenario, &setup.mcap)?;
     let started = Instant::now();
     let mut transport = ZenohTransport::new(&mut net);
@@ -93,5 +95,5 @@ pub fn fly_distributed(scenario: &Scenario, dir: &Path, setup: RunSetup<'_>) -> 
             tracing::warn!("agents of vehicles {failed:?} did not exit cleanly");
         }
     }
-    folder.finish(&mut core, Engine::Run, wall)
+    Ok(RunOutput { joined_seconds: Some(joined), ..folder.finish(&mut core, Engine::Run, wall)? })
 }

@@ -8,8 +8,7 @@ use std::collections::BTreeMap;
 use std::time::Instant;
 use uavca_common::engine::tick_loop::FleetAbort;
 use uavca_common::proto::drops::{DropCounts, DropReason};
-use uavca_common::proto::keys::Keys;
-use uavca_common::proto::keys::Topic;
+use uavca_common::proto::keys::{Keys, Topic, MANIFEST_VEHICLE};
 use uavca_common::proto::to_world::{FromAgent, StateReport};
 use uavca_common::proto::wire::{decode_on, encode, from_agent, Admission, Control, Manifest, Message};
 use uavca_common::record::events::EventKind;
@@ -65,8 +64,11 @@ pub struct WorldNet {
     pub presence: Presence,
     /// Presence changes not yet written to `events.csv`.
     changes: Vec<PresenceChange>,
-    /// The encoded manifest, the answer to every manifest query.
+    /// The encoded manifest of the whole run: the answer to a query that
+    /// names no vehicle of the roster.
     manifest: Vec<u8>,
+    /// The run, for the manifests of single vehicles (`?vehicle=<id>`).
+    scenario: Scenario,
 }
 
 impl WorldNet {
@@ -122,6 +124,7 @@ impl WorldNet {
             intruders,
             changes: Vec::new(),
             manifest,
+            scenario: scenario.clone(),
         })
     }
 
@@ -165,11 +168,7 @@ impl WorldNet {
                 Inbound::Interrupted => return Err(FleetAbort::Interrupted),
                 // The world answers nothing in Zenoh's callbacks: no one wakes it.
                 Inbound::Wake => {}
-                Inbound::Query(query) => {
-                    if let Err(e) = query.reply(self.keys.manifest(), self.manifest.clone()).wait() {
-                        tracing::warn!("answering a manifest query: {e}");
-                    }
-                }
+                Inbound::Query(query) => self.answer_manifest(&query),
                 // A presence change wakes the caller: whoever it waits for may have gone.
                 Inbound::Joined { key } => {
                     self.on_presence(&key, true, drops);
@@ -185,6 +184,22 @@ impl WorldNet {
                     Err(reason) => drops.count(reason),
                 },
             }
+        }
+    }
+
+    /// Answers a manifest query: the run as the named vehicle needs it, or
+    /// the whole run when the query names no vehicle of the roster (so an
+    /// agent with a wrong id still learns which ids there are).
+    fn answer_manifest(&self, query: &zenoh::query::Query) {
+        let own = query.parameters().get(MANIFEST_VEHICLE).and_then(|id| id.parse().ok());
+        let payload = match own.and_then(|id| self.scenario.for_vehicle(id)) {
+            Some(s) => {
+                encode(&Message::Manifest(Manifest { run: self.keys.run().to_string(), scenario_toml: s.to_toml() }))
+            }
+            None => self.manifest.clone(),
+        };
+        if let Err(e) = query.reply(self.keys.manifest(), payload).wait() {
+            tracing::warn!("answering a manifest query: {e}");
         }
     }
 

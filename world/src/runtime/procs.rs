@@ -57,13 +57,17 @@ pub struct Agents {
 }
 
 impl Agents {
-    /// Starts one agent per id, each with the flags of `template` (its id replaced).
+    /// Starts one agent per id, each with the flags of `template` (its id
+    /// replaced). Each agent asks for its parent-death signal itself
+    /// (`--die-with`), so the spawn is a plain one: with code between fork and
+    /// exec ([`die_with_parent`]) every agent cost a fork of the whole world,
+    /// the larger part of starting a thousand.
     pub fn spawn(bin: &Path, ids: &[u32], template: &AgentArgs) -> Result<Self> {
         let mut agents = Agents { children: Vec::new() };
+        let die_with = Some(std::process::id());
         for &id in ids {
             let mut cmd = Command::new(bin);
-            cmd.args(AgentArgs { id, ..template.clone() }.to_args());
-            die_with_parent(&mut cmd);
+            cmd.args(AgentArgs { id, die_with, ..template.clone() }.to_args());
             let child = cmd
                 .stdin(Stdio::null())
                 .spawn()

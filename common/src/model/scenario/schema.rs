@@ -283,6 +283,27 @@ impl Scenario {
         self.vehicles.iter().find(|v| v.id == id)
     }
 
+    /// The scenario as vehicle `id`'s agent needs it: every other cooperative
+    /// vehicle left out (a pilot keeps only its own route; neighbours reach
+    /// it as states), so the manifest of a fleet of N costs O(1), not O(N),
+    /// to send and parse. `None` if `id` is not a cooperative vehicle.
+    pub fn for_vehicle(&self, id: u32) -> Option<Scenario> {
+        let own = self.vehicle(id)?.clone();
+        Some(Scenario { vehicles: vec![own], ..self.clone_without_vehicles() })
+    }
+
+    fn clone_without_vehicles(&self) -> Scenario {
+        Scenario {
+            name: self.name.clone(),
+            sim: self.sim.clone(),
+            params: self.params.clone(),
+            link: self.link.clone(),
+            vehicles: Vec::new(),
+            obstacles: self.obstacles.clone(),
+            intruders: self.intruders.clone(),
+        }
+    }
+
     /// Is this id a scripted, non-cooperative intruder?
     pub fn is_intruder(&self, id: u32) -> bool {
         self.intruders.iter().any(|t| t.id == id)

@@ -127,6 +127,22 @@ fn written_scenario_reads_back_identical() {
 }
 
 #[test]
+fn a_vehicles_manifest_holds_it_alone_and_reads_back_identical() {
+    // Vehicle 1200 moves the intruders' default ids to 1201: the trimmed
+    // scenario must keep that id although its own largest vehicle id is 0.
+    let text = format!(
+        "{BASE}\n[[vehicles]]\nid = 1200\nstart = [5.0, 0.0]\ngoal = [5.0, 10.0]\n[[obstacles]]\ncenter = [2.0, 3.0]\n[[intruders]]\nstart = [12.0, 0.1]\ngoal = [0.0, 12.0]\n"
+    );
+    let (s, _) = Scenario::parse(&text, &[]).unwrap();
+    assert_eq!(s.intruders[0].id, 1201);
+    let own = s.for_vehicle(0).unwrap();
+    assert_eq!(own.vehicles, vec![s.vehicles[0].clone()]);
+    assert_eq!((&own.intruders, &own.obstacles, &own.params), (&s.intruders, &s.obstacles, &s.params));
+    assert_eq!(Scenario::parse(&own.to_toml(), &[]).unwrap().0, own);
+    assert!(s.for_vehicle(1201).is_none() && s.for_vehicle(7).is_none());
+}
+
+#[test]
 fn intruder_ids_must_not_clash() {
     let text = format!("{BASE}\n[[intruders]]\nid = 1\nstart = [12.0, 0.0]\ngoal = [0.0, 12.0]\n");
     assert!(err(&text, &[]).contains("intruders[0].id"));

@@ -1,6 +1,7 @@
 //! The bench's flights: agents on a circle, and a `run` of one agent process per vehicle.
 
 use crate::run_folder::mcap::McapSpec;
+use crate::run_folder::output::RunOutput;
 use crate::runtime::distributed::{fly_distributed, RunSetup};
 use crate::runtime::net_world::Attach;
 use crate::runtime::security::Security;
@@ -8,7 +9,6 @@ use anyhow::{Context, Result};
 use std::path::Path;
 use std::time::Duration;
 use uavca_common::model::scenario::{circle, CircleSpec, Override};
-use uavca_common::score::summary::Summary;
 use uavca_common::Scenario;
 
 /// N vehicles on a circle wide enough that none arrives within `ticks` of
@@ -36,7 +36,7 @@ pub(crate) fn fly_agents(
     tag: &str,
     endpoint: &str,
     mcap: McapSpec,
-) -> Result<Summary> {
+) -> Result<RunOutput> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let setup = RunSetup {
         run: format!("bench{}{tag}", std::process::id()),
@@ -48,5 +48,5 @@ pub(crate) fn fly_agents(
         ros2: None,
         security: Security::default(),
     };
-    Ok(fly_distributed(scenario, dir, setup)?.summary)
+    fly_distributed(scenario, dir, setup)
 }

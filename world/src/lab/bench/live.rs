@@ -24,7 +24,8 @@ pub fn live(plan: &Plan, agent_bin: &Path, scratch: &Path) -> Result<LiveRow> {
         let fly = |tag: &str, spec: McapSpec| {
             let dir = scratch.join(format!("live{k}{tag}"));
             let s =
-                fly_agents(&scenario, agent_bin, &dir, &format!("l{k}{tag}"), &free_loopback_endpoint("tcp")?, spec)?;
+                fly_agents(&scenario, agent_bin, &dir, &format!("l{k}{tag}"), &free_loopback_endpoint("tcp")?, spec)?
+                    .summary;
             Ok::<_, anyhow::Error>((s.ticks as f64 / s.wall_seconds, dir))
         };
         let (rate, plain_dir) = fly("p", McapSpec::default())?;

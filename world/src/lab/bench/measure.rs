@@ -88,7 +88,8 @@ fn lockstep_row(plan: &Plan, agent_bin: &Path, scratch: &Path, n: u32, merged: b
             &tag,
             &free_loopback_endpoint("tcp")?,
             McapSpec::default(),
-        )?;
+        )?
+        .summary;
         run_rate = run_rate.max(s.ticks as f64 / s.wall_seconds);
         let socket = PrivateSocket::new()?;
         let unix_tag = format!("{tag}u");
@@ -99,7 +100,8 @@ fn lockstep_row(plan: &Plan, agent_bin: &Path, scratch: &Path, n: u32, merged: b
             &unix_tag,
             &socket.endpoint(),
             McapSpec::default(),
-        )?;
+        )?
+        .summary;
         unix_rate = unix_rate.max(u.ticks as f64 / u.wall_seconds);
         let spp = s.link.counts.delivered as f64 / (s.ticks.max(1) * u64::from(n)) as f64;
         let rounds = tick_rounds(spp.round() as usize, merged);
@@ -141,7 +143,8 @@ fn realtime(plan: &Plan, agent_bin: &Path, scratch: &Path) -> Result<RealtimeRow
     let endpoint = free_loopback_endpoint("tcp")?;
     let (flown, samples) = std::thread::scope(|scope| {
         let sampler = scope.spawn(|| sample_until("uavca-agent", Duration::from_millis(500), &stop));
-        let flown = fly_agents(&scenario, agent_bin, &scratch.join("realtime"), "rt", &endpoint, McapSpec::default());
+        let flown = fly_agents(&scenario, agent_bin, &scratch.join("realtime"), "rt", &endpoint, McapSpec::default())
+            .map(|out| out.summary);
         stop.store(true, Ordering::Relaxed);
         (flown, sampler.join().unwrap_or_default())
     });
@@ -237,5 +240,6 @@ pub fn measure(plan: &Plan, agent_bin: &Path) -> Result<BenchResults> {
     })?;
     let write = write_time(plan, scratch.path())?;
     let live = crate::lab::bench::live::live(plan, agent_bin, scratch.path())?;
-    Ok(BenchResults { plan: plan.clone(), machine, lockstep, realtime, sim, laws, write, live })
+    let fleets = crate::lab::bench::fleet::fleets(plan, agent_bin, scratch.path())?;
+    Ok(BenchResults { plan: plan.clone(), machine, lockstep, realtime, sim, laws, write, live, fleets })
 }

@@ -2,6 +2,7 @@
 //! section of BENCHMARKS.md.
 
 pub mod command;
+pub mod fleet;
 pub mod flights;
 pub mod floor;
 pub mod live;

@@ -8,6 +8,9 @@ use std::time::Duration;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ProcSample {
     pub rss_bytes: u64,
+    /// The anonymous part of `rss_bytes`: the process's own memory. The rest
+    /// is file pages (the binary's code), which every agent shares.
+    pub private_bytes: u64,
     pub threads: u32,
 }
 
@@ -16,7 +19,11 @@ fn parse_status(status: &str) -> Option<ProcSample> {
     let field = |name: &str| {
         status.lines().find_map(|l| l.strip_prefix(name)).and_then(|v| v.split_whitespace().next()?.parse::<u64>().ok())
     };
-    Some(ProcSample { rss_bytes: field("VmRSS:")? * 1024, threads: u32::try_from(field("Threads:")?).ok()? })
+    Some(ProcSample {
+        rss_bytes: field("VmRSS:")? * 1024,
+        private_bytes: field("RssAnon:")? * 1024,
+        threads: u32::try_from(field("Threads:")?).ok()?,
+    })
 }
 
 /// The parent pid and command name of `/proc/<pid>/stat` (the name may hold spaces, in parentheses).
@@ -62,8 +69,10 @@ mod tests {
 
     #[test]
     fn status_and_stat_are_read_as_the_kernel_writes_them() {
-        let status = "Name:\tuavca-agent\nVmPeak:\t  20000 kB\nVmRSS:\t   12800 kB\nThreads:\t7\n";
-        assert_eq!(parse_status(status), Some(ProcSample { rss_bytes: 12800 * 1024, threads: 7 }));
+        let status =
+            "Name:\tuavca-agent\nVmPeak:\t  20000 kB\nVmRSS:\t   12800 kB\nRssAnon:\t    1340 kB\nRssFile:\t   11460 kB\nThreads:\t7\n";
+        let sample = ProcSample { rss_bytes: 12800 * 1024, private_bytes: 1340 * 1024, threads: 7 };
+        assert_eq!(parse_status(status), Some(sample));
         assert_eq!(parse_status("Name:\tx\n"), None);
         // The kernel truncates names to 15 bytes; a name may hold ") ".
         assert_eq!(parse_stat("4242 (uavca-agent) S 17 4242 17 0"), Some((17, "uavca-agent")));

@@ -144,6 +144,7 @@ pub fn render(r: &BenchResults) -> Result<(String, Vec<String>)> {
     writeln!(md, "\n### Realtime\n")?;
     md.push_str(&realtime_table(&r.realtime));
     crate::lab::bench::live::live_part(&mut md, &r.live)?;
+    crate::lab::bench::fleet::fleet_part(&mut md, &r.fleets)?;
     simulator_part(&mut md, r)?;
     writeln!(md, "\n### Writing the run folder\n")?;
     md.push_str(&write_table(&r.write)?);
@@ -295,6 +296,7 @@ fn checks(r: &BenchResults) -> Vec<(bool, String)> {
     out.extend(simulator_check(&r.sim));
     out.push(write_check(&r.write));
     out.push((r.live.same_trajectory, "live view: a viewer that never reads changes no tick of the run".to_string()));
+    out.extend(crate::lab::bench::fleet::join_checks(&r.fleets));
     out
 }
 

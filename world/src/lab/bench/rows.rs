@@ -25,6 +25,9 @@ pub struct Plan {
     /// The live view's row: agents and ticks.
     pub live_agents: u32,
     pub live_ticks: u64,
+    /// Fleets of agent processes: sizes, and ticks each.
+    pub fleet_sizes: Vec<u32>,
+    pub fleet_ticks: u64,
 }
 
 impl Plan {
@@ -45,6 +48,8 @@ impl Plan {
                 write_ticks: 200,
                 live_agents: 10,
                 live_ticks: 300,
+                fleet_sizes: vec![100],
+                fleet_ticks: 50,
             }
         } else {
             Plan {
@@ -64,6 +69,8 @@ impl Plan {
                 write_ticks: 500,
                 live_agents: 100,
                 live_ticks: 1000,
+                fleet_sizes: vec![300, 1000],
+                fleet_ticks: 200,
             }
         }
     }
@@ -185,6 +192,21 @@ impl LiveRow {
     }
 }
 
+/// A fleet of agent processes: how long it took to join, how fast it flew,
+/// and each agent's memory.
+#[derive(Debug, Clone)]
+pub struct FleetRow {
+    pub agents: u32,
+    pub ticks: u64,
+    pub joined_seconds: f64,
+    pub tick_rate: f64,
+    pub rss_max_mb: f64,
+    /// The anonymous part of an agent's resident memory, at most.
+    pub private_max_mb: f64,
+    pub threads_max: u32,
+    pub samples: usize,
+}
+
 /// Everything one bench measured.
 #[derive(Debug, Clone)]
 pub struct BenchResults {
@@ -197,4 +219,5 @@ pub struct BenchResults {
     pub laws: Vec<SpeedRow>,
     pub write: WriteRow,
     pub live: LiveRow,
+    pub fleets: Vec<FleetRow>,
 }
