@@ -404,6 +404,42 @@ fn the_shipped_foxglove_layout_opens_on_the_logs_topics() {
     }
 }
 
+#[test]
+fn a_large_fleets_plots_follow_the_frames_stride_and_keep_every_mode_change() {
+    // 400 vehicles: frames and state plots every ceil(400 / 200) = 2 ticks.
+    let dir = tmp("thin");
+    let scenario = dir.join("c400.toml");
+    let o = output_within(world().args(["gen", "circle", "-n", "400", "--radius", "100"]), T);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    std::fs::write(&scenario, &o.stdout).unwrap();
+    let out = dir.join("run");
+    let o = output_within(world().arg("sim").arg(&scenario).args(["--set", "sim.duration=1.2", "--out"]).arg(&out), T);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let bytes = std::fs::read(out.join("run.mcap")).unwrap();
+    let (mut tf, mut states, mut modes) = (0, BTreeMap::<String, Vec<u64>>::new(), Vec::new());
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        let topic = m.channel.topic.as_str();
+        if topic == "/tf" {
+            tf += 1;
+        } else if let Some(id) = topic.strip_prefix("/vehicle/").and_then(|t| t.strip_suffix("/state")) {
+            states.entry(id.to_string()).or_default().push(m.log_time);
+        } else if let Some(id) = topic.strip_prefix("/vehicle/").and_then(|t| t.strip_suffix("/mode")) {
+            modes.push((id.to_string(), m.log_time));
+        }
+    }
+    assert_eq!(tf, 60, "120 ticks, frames every second tick");
+    assert_eq!(states.len(), 400);
+    assert!(!modes.is_empty(), "the circle is tight enough for modes to change");
+    for (id, at) in &modes {
+        assert!(states[id].contains(at), "vehicle {id}'s mode changed at {at} ns without a state message there");
+    }
+    for (id, times) in &states {
+        let changes = modes.iter().filter(|(m, _)| m == id).count();
+        assert!(times.len() >= 60 && times.len() <= 60 + changes, "vehicle {id}: {} state messages", times.len());
+    }
+}
+
 /// The port of a free loopback endpoint.
 fn free_port() -> u16 {
     free_endpoint().rsplit(':').next().unwrap().parse().unwrap()

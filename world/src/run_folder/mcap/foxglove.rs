@@ -27,11 +27,12 @@ use uavca_common::record::ros2::msgs::WORLD_FRAME;
 use uavca_common::record::rows::{EventRow, TrajectoryRow};
 use uavca_common::Scenario;
 
-/// The fleet size up to which `/tf` carries every tick; a larger fleet's
-/// frames go every `ceil(N / TF_VEHICLES)` ticks (20 Hz for 1000 vehicles at
-/// `dt` = 0.01 s), which keeps the log's size and cost per tick near the
-/// plots' own (measured: frames every tick made writing a 1000-vehicle run
-/// cost 110 % of the loop, against 75 % without them).
+/// The fleet size up to which `/tf` and the state plots carry every tick; a
+/// larger fleet's frames and plot messages go every `ceil(N / TF_VEHICLES)`
+/// ticks (20 Hz for 1000 vehicles at `dt` = 0.01 s; every tick stays in
+/// `trajectory.csv` and `metrics.csv`). Measured: frames every tick made
+/// writing a 1000-vehicle run cost 110 % of the loop, against 75 % without
+/// them; with frames thinned, plot messages every tick still cost 67 %.
 pub const TF_VEHICLES: usize = 200;
 
 /// How often a vehicle's flown path is sent again [s of sim time].
@@ -74,7 +75,7 @@ pub struct FoxgloveLog {
     r_detect: f64,
     /// The points one path keeps.
     path_points: usize,
-    /// `/tf` every this many ticks.
+    /// `/tf` and the state plots every this many ticks.
     tf_every: u64,
     /// Sim time the paths were last sent at, and of the last tick logged.
     paths_at: f64,
@@ -197,9 +198,14 @@ impl FoxgloveLog {
             frames.1.push(k);
         }
         let meta = PartialMetadata { log_time: Some(nanos(r.t)) };
-        state_json(&mut self.buf, r, sample);
-        d.state.log_with_meta(&self.buf, meta);
-        if d.last_mode.replace(r.mode) != Some(r.mode) {
+        let changed = d.last_mode != Some(r.mode);
+        // A mode change is plotted whatever the stride: the plot shows where it happened.
+        if changed || r.tick.is_multiple_of(self.tf_every) {
+            state_json(&mut self.buf, r, sample);
+            d.state.log_with_meta(&self.buf, meta);
+        }
+        if changed {
+            d.last_mode = Some(r.mode);
             let msg = ModeMsg { tick: r.tick, t: r.t, id: r.id, mode: r.mode.as_str(), danger: r.mode == Mode::Danger };
             if let Ok(json) = serde_json::to_vec(&msg) {
                 d.mode.log_with_meta(&json, meta);
