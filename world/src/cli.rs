@@ -266,6 +266,9 @@ pub enum Command {
         /// Measure only the run folder's write time against the loop's, and print that table.
         #[arg(long, conflicts_with_all = ["out", "quick", "lockstep"])]
         writing: bool,
+        /// Measure only fleets of agent processes of these sizes (join, ticks/s, memory), and print that table.
+        #[arg(long, value_name = "N,...", value_delimiter = ',', conflicts_with_all = ["out", "quick", "lockstep", "writing"])]
+        fleets: Option<Vec<u32>>,
     },
     /// Regenerate RESULTS.md and its figures (results/) from the shipped scenarios.
     Report {

@@ -241,11 +241,12 @@ fn run_measure(command: Command) -> Result<()> {
             Ok(())
         }
         Command::Bench { writing: true, .. } => lab::bench::command::bench_writing(),
-        Command::Bench { quick, out, agent_bin, lockstep, writing: false } => {
+        Command::Bench { quick, out, agent_bin, lockstep, writing: false, fleets } => {
             let agent_bin = runtime::procs::agent_binary(agent_bin.as_deref())?;
-            match lockstep {
-                Some(sizes) => lab::bench::command::bench_lockstep(sizes, &agent_bin),
-                None => lab::bench::command::bench(quick, &agent_bin, out.as_ref()),
+            match (lockstep, fleets) {
+                (Some(sizes), _) => lab::bench::command::bench_lockstep(sizes, &agent_bin),
+                (_, Some(sizes)) => lab::bench::command::bench_fleets(sizes, &agent_bin),
+                (None, None) => lab::bench::command::bench(quick, &agent_bin, out.as_ref()),
             }
         }
         Command::Report { repo, quick } => {

@@ -1,5 +1,6 @@
-//! The `bench` command's three forms: the whole bench, `--lockstep`, `--writing`.
+//! The `bench` command's forms: the whole bench, `--lockstep`, `--writing`, `--fleets`.
 
+use crate::lab::bench::fleet::{fleet_part, fleets};
 use crate::lab::bench::measure::{lockstep, machine, measure, write_time};
 use crate::lab::bench::render::{lockstep_table, render, write_section, write_table};
 use crate::lab::bench::rows::Plan;
@@ -15,6 +16,20 @@ pub fn bench_lockstep(sizes: Vec<u32>, agent_bin: &Path) -> Result<()> {
     let scratch = tempfile::Builder::new().prefix("uavca-bench-").tempdir().context("making a scratch folder")?;
     println!("Machine: {}\n", machine());
     print!("{}", lockstep_table(&lockstep(&plan, agent_bin, scratch.path())?)?);
+    Ok(())
+}
+
+/// `bench --fleets N,...`: the fleets' table alone, at these sizes.
+pub fn bench_fleets(sizes: Vec<u32>, agent_bin: &Path) -> Result<()> {
+    if let Some(bad) = sizes.iter().find(|&&n| n == 0) {
+        anyhow::bail!("--fleets: {bad} agents; expected at least 1 per size");
+    }
+    let plan = Plan { fleet_sizes: sizes, ..Plan::new(false) };
+    let scratch = tempfile::Builder::new().prefix("uavca-bench-").tempdir().context("making a scratch folder")?;
+    println!("Machine: {}\n", machine());
+    let mut md = String::new();
+    fleet_part(&mut md, &fleets(&plan, agent_bin, scratch.path())?)?;
+    print!("{md}");
     Ok(())
 }
 

@@ -30,7 +30,8 @@ fn fleet(n: u32, ticks: u64, agent_bin: &Path, scratch: &Path) -> Result<FleetRo
     let socket = PrivateSocket::new()?;
     let stop = AtomicBool::new(false);
     let (flown, samples) = std::thread::scope(|scope| {
-        let sampler = scope.spawn(|| sample_until("uavca-agent", Duration::from_millis(500), &stop));
+        // Every 2 s: a scan of a thousand processes in /proc costs the join it measures.
+        let sampler = scope.spawn(|| sample_until("uavca-agent", Duration::from_secs(2), &stop));
         let dir = scratch.join(format!("fleet{n}"));
         let flown = fly_agents(&scenario, agent_bin, &dir, &format!("f{n}"), &socket.endpoint(), McapSpec::default());
         stop.store(true, Ordering::Relaxed);
@@ -59,7 +60,7 @@ pub fn fleet_part(md: &mut String, rows: &[FleetRow]) -> Result<()> {
         md,
         "`run` of N agents on a circle, lockstep, one `uavca-agent` process each on the run's private unix socket (as a default `run`), flown once per size. \
          Joined: from the world's start (its session, the agents spawned) until every agent is admitted. \
-         Agent memory sampled every 0.5 s: resident (VmRSS), and its private part (RssAnon); the rest is the binary's code, one copy in memory for every agent.\n"
+         Agent memory sampled every 2 s: resident (VmRSS), and its private part (RssAnon); the rest is the binary's code, one copy in memory for every agent.\n"
     )?;
     let mut t = Table::new([
         "agents",

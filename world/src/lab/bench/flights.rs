@@ -46,7 +46,8 @@ pub(crate) fn fly_agents(
         tick_timeout: Duration::from_secs(2),
         mcap,
         ros2: None,
-        security: Security::default(),
+        // As `run` flies its own agents (its lease): what a user's run does.
+        security: Security::default().for_own_agents(true),
     };
     fly_distributed(scenario, dir, setup)
 }
