@@ -11,6 +11,7 @@ pub type Vec2 = Vector2<f64>;
 pub const STILL_EPS: f64 = 1e-12;
 
 /// Wraps an angle to (-pi, pi].
+#[inline]
 pub fn wrap_angle(a: f64) -> f64 {
     if !a.is_finite() {
         return a;

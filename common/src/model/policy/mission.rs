@@ -9,6 +9,7 @@ use crate::model::policy::situation::{Memory, Policy, Situation};
 
 /// The heading law `omega = sat(K_psi * wrap(heading - psi), omega_max)` (docs/MODEL.md §5).
 /// The mission law, `cone` and `orca` all steer with it, so a change to the law reaches all three.
+#[inline]
 pub(super) fn steer_to(heading: f64, psi: f64, p: &Params) -> f64 {
     (p.k_heading * wrap_angle(heading - psi)).clamp(-p.omega_max, p.omega_max)
 }

@@ -15,11 +15,13 @@ pub(super) struct Arc {
 }
 
 impl Arc {
+    #[inline]
     pub(super) fn new(k: &Kinematics) -> Arc {
         Arc { psi: k.psi, sin: k.psi.sin(), cos: k.psi.cos() }
     }
 
     /// `integrate(k, omega at own speed, dt)`.
+    #[inline]
     pub(super) fn step(&mut self, k: &Kinematics, omega: f64, dt: f64) -> Kinematics {
         if k.psi.to_bits() != self.psi.to_bits() {
             *self = Arc::new(k);

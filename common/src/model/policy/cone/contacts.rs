@@ -8,6 +8,7 @@ use crate::model::policy::situation::{contacts, Contact, Neighbour, Situation};
 
 /// The separation the law keeps from a contact: `R_s + cone_margin` (+ an
 /// obstacle's radius, + how far a stale state may be off, [`drift_bound`]).
+#[inline]
 pub(super) fn separation(c: &Contact, p: &Params) -> f64 {
     p.r_safe + p.cone_margin + c.radius + c.uncertainty
 }
