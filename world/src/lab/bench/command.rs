@@ -6,27 +6,31 @@ use crate::lab::bench::render::{lockstep_table, render, write_section, write_tab
 use crate::lab::bench::rows::Plan;
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
+use tempfile::TempDir;
+
+/// What every partial bench starts with: `flag`'s sizes checked (at least
+/// one agent each), a scratch folder, and the machine's line printed.
+fn partial(flag: &str, sizes: &[u32]) -> Result<TempDir> {
+    if let Some(bad) = sizes.iter().find(|&&n| n == 0) {
+        anyhow::bail!("{flag}: {bad} agents; expected at least 1 per size");
+    }
+    let scratch = tempfile::Builder::new().prefix("uavca-bench-").tempdir().context("making a scratch folder")?;
+    println!("Machine: {}\n", machine());
+    Ok(scratch)
+}
 
 /// `bench --lockstep N,...`: the lockstep table alone, at these sizes.
 pub fn bench_lockstep(sizes: Vec<u32>, agent_bin: &Path) -> Result<()> {
-    if let Some(bad) = sizes.iter().find(|&&n| n == 0) {
-        anyhow::bail!("--lockstep: {bad} agents; expected at least 1 per size");
-    }
+    let scratch = partial("--lockstep", &sizes)?;
     let plan = Plan { lockstep_sizes: sizes, ..Plan::new(false) };
-    let scratch = tempfile::Builder::new().prefix("uavca-bench-").tempdir().context("making a scratch folder")?;
-    println!("Machine: {}\n", machine());
     print!("{}", lockstep_table(&lockstep(&plan, agent_bin, scratch.path())?)?);
     Ok(())
 }
 
 /// `bench --fleets N,...`: the fleets' table alone, at these sizes.
 pub fn bench_fleets(sizes: Vec<u32>, agent_bin: &Path) -> Result<()> {
-    if let Some(bad) = sizes.iter().find(|&&n| n == 0) {
-        anyhow::bail!("--fleets: {bad} agents; expected at least 1 per size");
-    }
+    let scratch = partial("--fleets", &sizes)?;
     let plan = Plan { fleet_sizes: sizes, ..Plan::new(false) };
-    let scratch = tempfile::Builder::new().prefix("uavca-bench-").tempdir().context("making a scratch folder")?;
-    println!("Machine: {}\n", machine());
     let mut md = String::new();
     fleet_part(&mut md, &fleets(&plan, agent_bin, scratch.path())?)?;
     print!("{md}");
@@ -35,10 +39,8 @@ pub fn bench_fleets(sizes: Vec<u32>, agent_bin: &Path) -> Result<()> {
 
 /// `bench --writing`: the run folder's table alone.
 pub fn bench_writing() -> Result<()> {
-    let plan = Plan::new(false);
-    let scratch = tempfile::Builder::new().prefix("uavca-bench-").tempdir().context("making a scratch folder")?;
-    println!("Machine: {}\n", machine());
-    print!("{}", write_table(&write_time(&plan, scratch.path())?)?);
+    let scratch = partial("--writing", &[])?;
+    print!("{}", write_table(&write_time(&Plan::new(false), scratch.path())?)?);
     Ok(())
 }
 

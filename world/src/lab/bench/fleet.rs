@@ -30,8 +30,11 @@ fn fleet(n: u32, ticks: u64, agent_bin: &Path, scratch: &Path) -> Result<FleetRo
     let socket = PrivateSocket::new()?;
     let stop = AtomicBool::new(false);
     let (flown, samples) = std::thread::scope(|scope| {
-        // Every 2 s: a scan of a thousand processes in /proc costs the join it measures.
-        let sampler = scope.spawn(|| sample_until("uavca-agent", Duration::from_secs(2), &stop));
+        // A scan of a thousand processes in /proc costs the join it measures:
+        // every 2 s at 1000, every 0.5 s up to 250.
+        let every = Duration::from_secs_f64((f64::from(n) / 500.0).max(0.5));
+        let stop = &stop;
+        let sampler = scope.spawn(move || sample_until("uavca-agent", every, stop));
         let dir = scratch.join(format!("fleet{n}"));
         let flown = fly_agents(&scenario, agent_bin, &dir, &format!("f{n}"), &socket.endpoint(), McapSpec::default());
         stop.store(true, Ordering::Relaxed);
@@ -60,7 +63,7 @@ pub fn fleet_part(md: &mut String, rows: &[FleetRow]) -> Result<()> {
         md,
         "`run` of N agents on a circle, lockstep, one `uavca-agent` process each on the run's private unix socket (as a default `run`), flown once per size. \
          Joined: from the world's start (its session, the agents spawned) until every agent is admitted. \
-         Agent memory sampled every 2 s: resident (VmRSS), and its private part (RssAnon); the rest is the binary's code, one copy in memory for every agent.\n"
+         Agent memory sampled every N / 500 s, at least every 0.5 s: resident (VmRSS), and its private part (RssAnon); the rest is the binary's code, one copy in memory for every agent.\n"
     )?;
     let mut t = Table::new([
         "agents",
@@ -79,9 +82,9 @@ pub fn fleet_part(md: &mut String, rows: &[FleetRow]) -> Result<()> {
             r.ticks.to_string(),
             format!("{:.2}", r.joined_seconds),
             format!("{:.1}", r.tick_rate),
-            format!("{:.1}", r.rss_max_mb),
-            format!("{:.1}", r.private_max_mb),
-            r.threads_max.to_string(),
+            sampled(r.samples, format!("{:.1}", r.rss_max_mb)),
+            sampled(r.samples, format!("{:.1}", r.private_max_mb)),
+            sampled(r.samples, r.threads_max.to_string()),
             r.samples.to_string(),
         ]);
     }
@@ -90,6 +93,15 @@ pub fn fleet_part(md: &mut String, rows: &[FleetRow]) -> Result<()> {
         writeln!(md, "\n{sentence}")?;
     }
     Ok(())
+}
+
+/// A sampled figure, or a dash when nothing was sampled (a run shorter than one sampling period).
+fn sampled(samples: usize, figure: String) -> String {
+    if samples == 0 {
+        "—".into()
+    } else {
+        figure
+    }
 }
 
 /// The goals' sentences for the sizes flown: joined within [`JOIN_GOALS`],
@@ -106,7 +118,7 @@ pub fn goals(rows: &[FleetRow]) -> Vec<String> {
                 r.joined_seconds
             ));
         }
-        if r.agents == 1000 {
+        if r.agents == 1000 && r.samples > 0 {
             out.push(format!(
                 "Goal, at most {RSS_GOAL_MB:.0} MB resident per agent at 1000 agents: {} ({:.1} MB at most, of which {:.1} MB private).",
                 verdict(r.rss_max_mb <= RSS_GOAL_MB),
