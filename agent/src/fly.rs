@@ -39,6 +39,9 @@ impl AgentConfig {
     }
 }
 
+/// The longest wait for one answer to the manifest query.
+const MANIFEST_QUERY_TIMEOUT: Duration = Duration::from_secs(10);
+
 /// Finds the run's manifest: the named run, or the only one there is.
 fn fetch_manifest(session: &Session, cfg: &AgentConfig, deadline: Instant) -> Result<(Keys, Scenario)> {
     let selector = match &cfg.run {
@@ -53,8 +56,11 @@ fn fetch_manifest(session: &Session, cfg: &AgentConfig, deadline: Instant) -> Re
         }
         let replies = session
             .get(selector.as_str())
-            // Long enough for a world busy admitting a swarm; the loop asks again anyway.
-            .timeout(remaining.min(Duration::from_secs(3)))
+            // Long enough for a world busy starting a swarm: with 3 s, a world
+            // starting 1000 agents on 2 cores answered some queries after
+            // they had timed out (zenoh warned of each late reply) and the
+            // agents asked again. With no world there the query ends at once.
+            .timeout(remaining.min(MANIFEST_QUERY_TIMEOUT))
             .wait()
             .map_err(|source| AgentError::Query { key: selector.clone(), source })?;
         let mut found = Vec::new();
