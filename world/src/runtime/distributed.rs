@@ -17,7 +17,7 @@ use uavca_common::proto::acl::{access_control, WorldSeat};
 use uavca_common::proto::keys::Keys;
 use uavca_common::score::summary::Engine;
 use uavca_common::Scenario;
-use uavca_net::Who;
+use uavca_net::{self as net, Who};
 
 /// How a distributed run is set up.
 pub struct RunSetup<'a> {
@@ -34,29 +34,25 @@ pub struct RunSetup<'a> {
     pub security: Security,
 }
 
-/// Flies the scenario with agent processes and writes the run folder into `dir`.
-pub fn fly_distributed(scenario: &Scenario, dir: &Path, setup: RunSetup<'_>) -> Result<RunOutput> {
-    let began = Instant::now();
+/// The world's session options: TLS, and the run's access control when the
+/// world's own router enforces it (someone else's router enforces its own).
+fn world_options(scenario: &Scenario, setup: &RunSetup<'_>) -> Result<net::SessionOptions> {
     let keys = Keys::new(&setup.run)?;
     let direct = scenario.link.mode == LinkMode::Direct;
-    // The embedded router enforces the run's access control; someone else's router, its own.
     let acl = match &setup.attach {
         Attach::Listen(_) => Some(access_control(&keys, &scenario.vehicle_ids(), direct, WorldSeat::Embedded)),
         Attach::Connect(_) => None,
     };
-    let options = setup.security.options(Who::World, acl)?;
-    // The ROS side first: a missing router is refused before any agent starts.
-    let wall_stamps = scenario.sim.clock == Clock::Realtime;
-    let mut bridge = setup
-        .ros2
-        .as_ref()
-        .map(|t| Ros2Bridge::open(t, &setup.run, &scenario.vehicle_ids(), wall_stamps))
-        .transpose()?;
-    let mut net = WorldNet::open(scenario, &setup.run, setup.attach.clone(), &options)?;
+    setup.security.options(Who::World, acl)
+}
+
+/// `run`: one agent process per vehicle; `serve`: none, with the line that
+/// tells a user how to start them elsewhere.
+fn start_agents(scenario: &Scenario, setup: &RunSetup<'_>) -> Result<Option<Agents>> {
     let endpoint = setup.attach.agent_endpoint();
-    let mut agents = match setup.spawn {
+    match setup.spawn {
         Some(bin) => {
-            Some(Agents::spawn(bin, &scenario.vehicle_ids(), &setup.security.agent_args(&endpoint, &setup.run))?)
+            Ok(Some(Agents::spawn(bin, &scenario.vehicle_ids(), &setup.security.agent_args(&endpoint, &setup.run))?))
         }
         None => {
             eprintln!(
@@ -65,9 +61,24 @@ pub fn fly_distributed(scenario: &Scenario, dir: &Path, setup: RunSetup<'_>) -> 
                 scenario.vehicle_ids(),
                 setup.run
             );
-            None
+            Ok(None)
         }
-    };
+    }
+}
+
+/// Flies the scenario with agent processes and writes the run folder into `dir`.
+pub fn fly_distributed(scenario: &Scenario, dir: &Path, setup: RunSetup<'_>) -> Result<RunOutput> {
+    let began = Instant::now();
+    let options = world_options(scenario, &setup)?;
+    // The ROS side first: a missing router is refused before any agent starts.
+    let wall_stamps = scenario.sim.clock == Clock::Realtime;
+    let mut bridge = setup
+        .ros2
+        .as_ref()
+        .map(|t| Ros2Bridge::open(t, &setup.run, &scenario.vehicle_ids(), wall_stamps))
+        .transpose()?;
+    let mut net = WorldNet::open(scenario, &setup.run, setup.attach.clone(), &options)?;
+    let mut agents = start_agents(scenario, &setup)?;
     let flight = Flight::new(scenario).phase_timeout(nanos(setup.tick_timeout.as_secs_f64()));
     let mut core = flight.world();
     let deadline = Instant::now() + setup.join_timeout;
