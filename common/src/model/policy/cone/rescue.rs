@@ -5,6 +5,7 @@
 //! whole margins, bit for bit (tested).
 
 use crate::model::dynamics::Kinematics;
+use crate::model::geometry::wrap_angle;
 use crate::model::modes::Other;
 use crate::model::params::Params;
 use crate::model::policy::cone::flown::{best_as_flown, flown_margin, flown_margin_below, RESCUE_MARGIN};
@@ -76,23 +77,90 @@ pub(super) fn lone_partner(contacts: &[Contact], conflicts: &BTreeMap<Other, Con
     }
 }
 
+/// What is known of one heading's flown margin.
+#[derive(Debug, Clone, Copy)]
+enum Known {
+    Unflown,
+    /// The whole margin.
+    Whole(f64),
+    /// A flight given up: the margin so far, no smaller than the whole one.
+    Below(f64),
+}
+
 /// The fan `cands` with the flown margins found so far.
 pub(super) struct FlownFan<'a> {
     cands: &'a [f64],
     contacts: &'a [Contact],
     own: &'a Kinematics,
     p: &'a Params,
-    /// Per candidate: its whole margin, or a margin so far below any floor
-    /// [`best_as_flown`] could use in a pass of this rescue.
-    margins: Vec<Option<f64>>,
+    known: Vec<Known>,
 }
 
 impl<'a> FlownFan<'a> {
     pub(super) fn new(cands: &'a [f64], contacts: &'a [Contact], own: &'a Kinematics, p: &'a Params) -> Self {
-        FlownFan { cands, contacts, own, p, margins: vec![None; cands.len()] }
+        FlownFan { cands, contacts, own, p, known: vec![Known::Unflown; cands.len()] }
     }
 
-    /// [`best_as_flown`] of `start` over the candidates `keep` admits.
+    /// [`flown_margin_below`] of candidate `i`, flown at most as far as any
+    /// query so far needed: a kept value answers every query it answers
+    /// (the whole margin; or a margin so far already below `give_up`).
+    fn margin(&mut self, i: usize, give_up: f64) -> f64 {
+        match self.known[i] {
+            Known::Whole(m) => m,
+            Known::Below(r) if r < give_up => r,
+            _ => {
+                let r = flown_margin_below(self.cands[i], self.contacts, self.own, self.p, give_up);
+                self.known[i] = if r >= give_up { Known::Whole(r) } else { Known::Below(r) };
+                r
+            }
+        }
+    }
+
+    /// [`best_as_flown`] of `start` over the candidates `keep` admits, bit
+    /// for bit: first by [`FlownFan::nearest_clear`], else over the whole fan.
+    pub(super) fn best(&mut self, start: (f64, f64), keep: &dyn Fn(f64) -> bool) -> (f64, f64) {
+        self.nearest_clear(start, keep).unwrap_or_else(|| self.best_of_all(start, keep))
+    }
+
+    /// The usual answer without flying the whole fan. When `start` is short
+    /// (margin < 0) and some kept heading is clear by [`RESCUE_MARGIN`], the
+    /// top beats `start` and [`best_as_flown`]'s floor is 0: its answer is
+    /// the kept heading clear as flown that turns least from `start` (first
+    /// in fan order on a tie). Walking the kept headings by that order, each
+    /// flown only until it falls short, finds it; then one clear by the
+    /// margin is looked for, anywhere. `None` when either is missing: the
+    /// floor may then be below 0, and only the whole fan can tell.
+    fn nearest_clear(&mut self, start: (f64, f64), keep: &dyn Fn(f64) -> bool) -> Option<(f64, f64)> {
+        if start.1 >= 0.0 {
+            return None;
+        }
+        let turn = |h: f64| wrap_angle(h - start.0).abs();
+        let mut order: Vec<usize> = (0..self.cands.len()).filter(|&i| keep(self.cands[i])).collect();
+        order.sort_by(|&a, &b| turn(self.cands[a]).total_cmp(&turn(self.cands[b])).then(a.cmp(&b)));
+        let mut nearest: Option<(f64, f64)> = None;
+        for i in order {
+            match nearest {
+                None => {
+                    let m = self.margin(i, 0.0);
+                    if m >= 0.0 {
+                        nearest = Some((self.cands[i], m));
+                    }
+                }
+                // Headings before the nearest were short: only those after it can be clear by the margin.
+                Some(_) => {
+                    self.margin(i, RESCUE_MARGIN);
+                }
+            }
+            if let Some(found) = nearest {
+                if matches!(self.known[i], Known::Whole(m) if m >= RESCUE_MARGIN) {
+                    return Some(found);
+                }
+            }
+        }
+        None
+    }
+
+    /// [`best_as_flown`] of `start` over the kept candidates, each flown until it cannot matter.
     ///
     /// Why giving up is exact: [`best_as_flown`] uses a margin only as the
     /// top (to beat `start` by [`RESCUE_MARGIN`]) or against the floor
@@ -102,15 +170,15 @@ impl<'a> FlownFan<'a> {
     /// top beats `start`, and below the top: it can be neither. A later pass
     /// over more headings starts from this pass's result, whose floor is no
     /// lower, so what was given up stays irrelevant there too.
-    pub(super) fn best(&mut self, start: (f64, f64), keep: &dyn Fn(f64) -> bool) -> (f64, f64) {
+    fn best_of_all(&mut self, start: (f64, f64), keep: &dyn Fn(f64) -> bool) -> (f64, f64) {
         let mut known = start.1;
         let mut scored = Vec::with_capacity(self.cands.len());
-        for (&h, m) in self.cands.iter().zip(self.margins.iter_mut()) {
+        for i in 0..self.cands.len() {
+            let h = self.cands[i];
             if !keep(h) {
                 continue;
             }
-            let give_up = (known - RESCUE_MARGIN).min(0.0);
-            let margin = *m.get_or_insert_with(|| flown_margin_below(h, self.contacts, self.own, self.p, give_up));
+            let margin = self.margin(i, (known - RESCUE_MARGIN).min(0.0));
             known = known.max(margin);
             scored.push((h, margin));
         }
