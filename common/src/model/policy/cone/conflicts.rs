@@ -3,10 +3,11 @@
 use crate::model::dynamics::Kinematics;
 use crate::model::modes::Other;
 use crate::model::params::Params;
-use crate::model::policy::cone::contacts::{clear_by, clear_for};
+use crate::model::geometry::{velocity, Vec2};
+use crate::model::policy::cone::contacts::clear_at;
 use crate::model::policy::cone::headings::cost;
 use crate::model::policy::cone::memory::{Conflict, Pass};
-use crate::model::policy::cone::passing::{latch_pass, passes_as};
+use crate::model::policy::cone::passing::{latch_pass, passes_at};
 use crate::model::policy::decision::{PairEvent, PairEventKind};
 use crate::model::policy::situation::{forget_unseen, Contact};
 use std::collections::BTreeMap;
@@ -67,7 +68,10 @@ pub(super) fn turn_back_allowed(
     speed: f64,
 ) -> bool {
     match credited {
-        Some(credited) if cost(h, bearing) < cost(psi, bearing) => credited.iter().all(|c| clear_for(c, h, speed, p)),
+        Some(credited) if cost(h, bearing) < cost(psi, bearing) => {
+            let own_v = velocity(speed, h);
+            credited.iter().all(|c| clear_at(c, own_v, 0.0, p))
+        }
         _ => true,
     }
 }
@@ -87,17 +91,18 @@ pub(super) fn update_conflicts(
     let own_v = own.velocity();
     let mut events = forget_unseen(conflicts, contacts);
     let close_limit = 2.0 * p.speed / p.omega_max;
+    let mission_v = velocity(speed, mission);
     let old = std::mem::take(conflicts);
     for c in contacts {
         let w = own_v - c.v;
         match old.get(&c.other) {
-            Some(&held) if leaves(&credited(c, &held, p), held.pass, mission, speed, p) => {
+            Some(&held) if leaves(&credited(c, &held, p), held.pass, mission_v, p) => {
                 events.push(PairEvent { other: c.other, kind: PairEventKind::ExitDanger { distance: c.d } })
             }
             Some(&held) => {
                 conflicts.insert(c.other, held);
             }
-            None if !clear_for(c, mission, speed, p) => {
+            None if !clear_at(c, mission_v, 0.0, p) => {
                 conflicts.insert(c.other, Conflict { pass: latch_pass(c, w, p), entry_v: c.v });
                 events.push(PairEvent {
                     other: c.other,
@@ -110,8 +115,9 @@ pub(super) fn update_conflicts(
     events
 }
 
-/// A pair in conflict leaves it: the mission's heading clears contact `c` (as
-/// [`credited`]) by [`EXIT_MARGIN`] more than the separation, on its side.
-pub(super) fn leaves(c: &Contact, pass: Pass, mission: f64, speed: f64, p: &Params) -> bool {
-    clear_by(c, mission, speed, EXIT_MARGIN, p) && passes_as(c, pass, mission, speed, p)
+/// A pair in conflict leaves it: the mission's heading (own velocity
+/// `mission_v` along it) clears contact `c` (as [`credited`]) by
+/// [`EXIT_MARGIN`] more than the separation, on its side.
+pub(super) fn leaves(c: &Contact, pass: Pass, mission_v: Vec2, p: &Params) -> bool {
+    clear_at(c, mission_v, EXIT_MARGIN, p) && passes_at(c, pass, mission_v, p)
 }

@@ -1,7 +1,7 @@
 //! The contacts as `cone` sees them: predicted, widened by their age, and Theorem 1's clear test against each (steps 1 and 3).
 
 use crate::model::dynamics::{integrate, Command};
-use crate::model::geometry::{is_clear, velocity};
+use crate::model::geometry::{is_clear, Vec2};
 use crate::model::modes::Other;
 use crate::model::params::Params;
 use crate::model::policy::situation::{contacts, Contact, Neighbour, Situation};
@@ -56,12 +56,16 @@ pub(super) fn cone_contacts(s: &Situation<'_>) -> Vec<Contact> {
     out
 }
 
-/// Does contact `c` leave heading `heading` clear (step 3)?
+/// Does contact `c` leave heading `heading` clear (step 3)? (The law calls [`clear_at`].)
+#[cfg(test)]
 pub(super) fn clear_for(c: &Contact, heading: f64, speed: f64, p: &Params) -> bool {
-    clear_by(c, heading, speed, 0.0, p)
+    clear_at(c, crate::model::geometry::velocity(speed, heading), 0.0, p)
 }
 
-/// [`clear_for`] with the separation widened by `widen` [m].
-pub(super) fn clear_by(c: &Contact, heading: f64, speed: f64, widen: f64, p: &Params) -> bool {
-    is_clear(c.p, velocity(speed, heading) - c.v, separation(c, p) + widen, p.horizon)
+/// [`clear_for`] of own velocity `own_v` (a heading's, computed once for all
+/// contacts: its sine and cosine were much of the law's time), with the
+/// separation widened by `widen` [m].
+#[inline]
+pub(super) fn clear_at(c: &Contact, own_v: Vec2, widen: f64, p: &Params) -> bool {
+    is_clear(c.p, own_v - c.v, separation(c, p) + widen, p.horizon)
 }

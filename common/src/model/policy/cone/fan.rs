@@ -3,11 +3,12 @@
 use crate::model::dynamics::Kinematics;
 use crate::model::modes::Other;
 use crate::model::params::Params;
-use crate::model::policy::cone::contacts::clear_for;
+use crate::model::geometry::velocity;
+use crate::model::policy::cone::contacts::clear_at;
 use crate::model::policy::cone::flown::{flown_margin, FLOWN_SIDE_MARGIN};
 use crate::model::policy::cone::headings::{cost, nearest, side_of};
 use crate::model::policy::cone::memory::{Conflict, Side};
-use crate::model::policy::cone::passing::passes_as;
+use crate::model::policy::cone::passing::passes_at;
 use crate::model::policy::situation::Contact;
 use std::collections::BTreeMap;
 
@@ -19,10 +20,11 @@ pub(super) fn admissible(
     speed: f64,
     p: &Params,
 ) -> bool {
+    let own_v = velocity(speed, h);
     contacts.iter().all(|c| {
-        clear_for(c, h, speed, p)
+        clear_at(c, own_v, 0.0, p)
             && match conflicts.get(&c.other) {
-                Some(held) => passes_as(c, held.pass, h, speed, p),
+                Some(held) => passes_at(c, held.pass, own_v, p),
                 None => true,
             }
     })
@@ -41,7 +43,14 @@ pub(super) fn admissible_candidates(
     if !strict.is_empty() {
         return strict;
     }
-    cands.iter().copied().filter(|&h| contacts.iter().all(|c| clear_for(c, h, speed, p))).collect()
+    cands
+        .iter()
+        .copied()
+        .filter(|&h| {
+            let own_v = velocity(speed, h);
+            contacts.iter().all(|c| clear_at(c, own_v, 0.0, p))
+        })
+        .collect()
 }
 
 /// Step 5: the heading to deviate to, with its side of the bearing: the

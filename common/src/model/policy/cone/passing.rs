@@ -1,6 +1,6 @@
 //! The pass side of a pair: the sign of `L x W`, latched at entry, and the test of a heading against it.
 
-use crate::model::geometry::{velocity, Vec2};
+use crate::model::geometry::Vec2;
 use crate::model::params::Params;
 use crate::model::policy::cone::contacts::separation;
 use crate::model::policy::cone::memory::Pass;
@@ -14,8 +14,15 @@ pub(super) fn pass_cross(c: &Contact, w: Vec2) -> f64 {
 
 /// Does heading `heading` pass contact `c` on the latched side? A pair that
 /// is not closing (`P . W >= 0`) or closes beyond the horizon passes either way.
+#[cfg(test)]
 pub(super) fn passes_as(c: &Contact, pass: Pass, heading: f64, speed: f64, p: &Params) -> bool {
-    let w = velocity(speed, heading) - c.v;
+    passes_at(c, pass, crate::model::geometry::velocity(speed, heading), p)
+}
+
+/// [`passes_as`] of own velocity `own_v` (see [`super::contacts::clear_at`]).
+#[inline]
+pub(super) fn passes_at(c: &Contact, pass: Pass, own_v: Vec2, p: &Params) -> bool {
+    let w = own_v - c.v;
     let closing = c.p.dot(&w) < 0.0;
     let t_star = -c.p.dot(&w) / w.norm_squared().max(f64::MIN_POSITIVE);
     if !closing || t_star > p.horizon {

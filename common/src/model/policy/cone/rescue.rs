@@ -5,12 +5,12 @@
 //! whole margins, bit for bit (tested).
 
 use crate::model::dynamics::Kinematics;
-use crate::model::geometry::wrap_angle;
+use crate::model::geometry::{velocity, wrap_angle};
 use crate::model::modes::Other;
 use crate::model::params::Params;
 use crate::model::policy::cone::flown::{best_as_flown, flown_margin, flown_margin_below, RESCUE_MARGIN};
 use crate::model::policy::cone::memory::{Conflict, Pass};
-use crate::model::policy::cone::passing::passes_as;
+use crate::model::policy::cone::passing::passes_at;
 use crate::model::policy::situation::Contact;
 use std::collections::BTreeMap;
 
@@ -61,8 +61,9 @@ pub(super) fn keeps_partner_sides(
     own: &Kinematics,
     p: &Params,
 ) -> bool {
+    let (now_v, h_v) = (velocity(own.v, own.psi), velocity(own.v, h));
     contacts.iter().all(|c| match conflicts.get(&c.other).map(|held| held.pass) {
-        Some(pass) if pass != Pass::Either && passes_as(c, pass, own.psi, own.v, p) => passes_as(c, pass, h, own.v, p),
+        Some(pass) if pass != Pass::Either && passes_at(c, pass, now_v, p) => passes_at(c, pass, h_v, p),
         _ => true,
     })
 }
