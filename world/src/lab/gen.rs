@@ -4,7 +4,9 @@ use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
 use std::path::PathBuf;
 use uavca_common::model::params::{Params, PolicyName};
-use uavca_common::model::scenario::{circle, random_crossings, CircleSpec, Override, RandomSpec};
+use uavca_common::model::scenario::{
+    circle, eval_case, random_crossings, CircleSpec, Override, RandomSpec, EVAL_SEEDS,
+};
 use uavca_common::Scenario;
 
 #[derive(Debug, Clone, Args)]
@@ -49,6 +51,15 @@ pub enum GenKind {
         #[arg(long, default_value_t = 20.0)]
         size: f64,
     },
+    /// Case K of the evaluation set (`bench-policies --cases eval`), to fly or look at alone.
+    Eval {
+        /// The case's index, 0 to 2399 (its name is `eval-<family>-<K>`).
+        #[arg(long)]
+        case: u64,
+        /// Output file (default: stdout).
+        #[arg(long, short)]
+        out: Option<PathBuf>,
+    },
 }
 
 fn params(common: &GenCommon) -> Result<Params> {
@@ -57,6 +68,13 @@ fn params(common: &GenCommon) -> Result<Params> {
         "name = \"x\"\n[sim]\ndt = 0.01\nduration = 1.0\n[[vehicles]]\nid = 0\nstart = [0.0, 0.0]\ngoal = [1.0, 1.0]\n";
     let loaded = Scenario::load(text, &[Override::set("params.policy", common.policy.as_str())]).context("--policy")?;
     Ok(loaded.scenario.params)
+}
+
+/// Case `k` of the evaluation set, refused with the range when out of it.
+fn eval_scenario(k: u64) -> Result<Scenario> {
+    let n = EVAL_SEEDS.end - EVAL_SEEDS.start;
+    anyhow::ensure!(k < n, "--case: {k} is not a case of the evaluation set: expected 0 to {}", n - 1);
+    Ok(eval_case(k).with_context(|| format!("making evaluation case {k}"))?.1)
 }
 
 pub fn generate(kind: &GenKind) -> Result<()> {
@@ -84,6 +102,7 @@ pub fn generate(kind: &GenKind) -> Result<()> {
             })?,
             &common.out,
         ),
+        GenKind::Eval { case, out } => (eval_scenario(*case)?, out),
     };
     let text = scenario.to_toml();
     match out {
