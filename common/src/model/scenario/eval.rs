@@ -19,6 +19,13 @@ use std::ops::Range;
 /// The seeds of the evaluation set: one case per seed.
 pub const EVAL_SEEDS: Range<u64> = 1_000_000..1_002_400;
 
+/// The seeds of the training draws: the same generator at seeds of their own,
+/// named `train-<family>-<k>`. They are tuning material, like the handmade
+/// suite: the handmade suite has no jittered circle, no fleet above 6 and no
+/// shallow crossing, so a law judged on it alone is judged blind where the
+/// evaluation set fails it.
+pub const TRAIN_SEEDS: Range<u64> = 2_000_000..2_000_160;
+
 /// The families of the evaluation set, in the order cases cycle through them.
 pub const EVAL_FAMILIES: &[&str] =
     &["random", "circle", "crossing", "head-on", "overtaking", "overtaken", "intruder", "obstacle"];
@@ -94,10 +101,19 @@ fn duration_for(length: f64) -> f64 {
 
 /// Case `k` of the evaluation set (`k < EVAL_SEEDS.end - EVAL_SEEDS.start`): its family and scenario.
 pub fn eval_case(k: u64) -> Result<(&'static str, Scenario), ScenarioError> {
-    let seed = EVAL_SEEDS.start + k;
+    drawn_case("eval", EVAL_SEEDS.start + k, k)
+}
+
+/// Case `k` of the training draws (`k < TRAIN_SEEDS.end - TRAIN_SEEDS.start`): its family and scenario.
+pub fn train_case(k: u64) -> Result<(&'static str, Scenario), ScenarioError> {
+    drawn_case("train", TRAIN_SEEDS.start + k, k)
+}
+
+/// Case `k` of a drawn set named `set`, from `seed`.
+fn drawn_case(set: &str, seed: u64, k: u64) -> Result<(&'static str, Scenario), ScenarioError> {
     let family = EVAL_FAMILIES[(k % EVAL_FAMILIES.len() as u64) as usize];
     let d = Draws { seed };
-    let name = format!("eval-{family}-{k}");
+    let name = format!("{set}-{family}-{k}");
     let scenario = match family {
         "random" => random(&d, name, seed),
         "circle" => circle(&d, name, seed),

@@ -10,7 +10,7 @@ pub mod overrides;
 mod schema;
 mod validate;
 
-pub use eval::{eval_case, EVAL_FAMILIES, EVAL_SEEDS};
+pub use eval::{eval_case, train_case, EVAL_FAMILIES, EVAL_SEEDS, TRAIN_SEEDS};
 pub use generate::{circle, random_crossings, CircleSpec, RandomSpec};
 pub use load::Loaded;
 pub use overrides::Override;

@@ -8,7 +8,8 @@ use anyhow::{Context, Result};
 use std::path::Path;
 use uavca_common::model::params::Params;
 use uavca_common::model::scenario::{
-    circle, eval_case, random_crossings, CircleSpec, RandomSpec, EVAL_FAMILIES, EVAL_SEEDS,
+    circle, eval_case, random_crossings, train_case, CircleSpec, RandomSpec, ScenarioError, EVAL_FAMILIES,
+    EVAL_SEEDS, TRAIN_SEEDS,
 };
 use uavca_common::Scenario;
 
@@ -24,15 +25,16 @@ pub const FAMILIES: &[&str] = &["paper", "head-on", "crossing", "circle", "rando
 pub fn families(set: Set) -> &'static [&'static str] {
     match set {
         Set::Tune => FAMILIES,
-        Set::Eval => EVAL_FAMILIES,
+        Set::Train | Set::Eval => EVAL_FAMILIES,
     }
 }
 
-/// Which set of cases to fly: the tuning suite, free to iterate on, or the
-/// evaluation set, flown only to report (docs/MODEL.md §14).
+/// Which set of cases to fly: the tuning suite and the training draws, free
+/// to iterate on, or the evaluation set, flown only to report (docs/MODEL.md §14).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Set {
     Tune,
+    Train,
     Eval,
 }
 
@@ -40,6 +42,7 @@ impl Set {
     pub fn as_str(self) -> &'static str {
         match self {
             Set::Tune => "tune",
+            Set::Train => "train",
             Set::Eval => "eval",
         }
     }
@@ -49,17 +52,26 @@ impl Set {
 pub fn cases(repo: &Path, set: Set, quick: bool) -> Result<Vec<Case>> {
     match set {
         Set::Tune => suite(repo, quick),
+        Set::Train => drawn_cases(train_case, TRAIN_SEEDS.end - TRAIN_SEEDS.start, quick),
         Set::Eval => eval_cases(quick),
     }
 }
 
 /// The evaluation set, or its first 48 cases (six of each family) when `quick`.
 pub fn eval_cases(quick: bool) -> Result<Vec<Case>> {
-    let n = EVAL_SEEDS.end - EVAL_SEEDS.start;
-    let n = if quick { 6 * EVAL_FAMILIES.len() as u64 } else { n };
+    drawn_cases(eval_case, EVAL_SEEDS.end - EVAL_SEEDS.start, quick)
+}
+
+/// The `n` cases `make` draws, or their first 48 (six of each family) when `quick`.
+fn drawn_cases(
+    make: fn(u64) -> Result<(&'static str, Scenario), ScenarioError>,
+    n: u64,
+    quick: bool,
+) -> Result<Vec<Case>> {
+    let n = if quick { n.min(6 * EVAL_FAMILIES.len() as u64) } else { n };
     (0..n)
         .map(|k| {
-            let (group, scenario) = eval_case(k).with_context(|| format!("making evaluation case {k}"))?;
+            let (group, scenario) = make(k).with_context(|| format!("making drawn case {k}"))?;
             Ok(case(group, scenario.name.clone(), scenario))
         })
         .collect()
@@ -204,7 +216,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_evaluation_set_shares_no_seed_and_no_name_with_the_tuning_suite() {
+    fn the_evaluation_set_shares_no_seed_and_no_name_with_the_tuning_suite_or_the_training_draws() {
         let repo = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
         let tune = suite(&repo, false).unwrap();
         let eval = eval_cases(false).unwrap();
@@ -212,7 +224,12 @@ mod tests {
         let tune_seeds: Vec<u64> = tune.iter().map(|c| c.scenario.sim.seed).collect();
         assert!(tune_seeds.iter().all(|s| !EVAL_SEEDS.contains(s)), "{tune_seeds:?}");
         assert!(eval.iter().all(|c| EVAL_SEEDS.contains(&c.scenario.sim.seed)));
-        let names: std::collections::BTreeSet<&str> = tune.iter().map(|c| c.name.as_str()).collect();
+        let train = cases(&repo, Set::Train, false).unwrap();
+        assert!(train.iter().all(|c| TRAIN_SEEDS.contains(&c.scenario.sim.seed)));
+        assert!(TRAIN_SEEDS.end <= EVAL_SEEDS.start || TRAIN_SEEDS.start >= EVAL_SEEDS.end);
+        let names: std::collections::BTreeSet<&str> =
+            tune.iter().chain(&train).map(|c| c.name.as_str()).collect();
+        assert_eq!(names.len(), tune.len() + train.len(), "names repeat within the tuning material");
         assert!(eval.iter().all(|c| !names.contains(c.name.as_str())));
         // Seeded: the same set twice.
         let again = eval_cases(false).unwrap();
