@@ -2,10 +2,12 @@
 
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
+use std::ops::Range;
 use std::path::PathBuf;
 use uavca_common::model::params::{Params, PolicyName};
 use uavca_common::model::scenario::{
-    circle, eval_case, random_crossings, CircleSpec, Override, RandomSpec, EVAL_SEEDS,
+    circle, eval_case, random_crossings, train_case, CircleSpec, Override, RandomSpec, ScenarioError, EVAL_SEEDS,
+    TRAIN_SEEDS,
 };
 use uavca_common::Scenario;
 
@@ -25,6 +27,17 @@ pub struct GenCommon {
     /// Policy to write into the scenario.
     #[arg(long, default_value = "paper")]
     pub policy: PolicyName,
+    /// Output file (default: stdout).
+    #[arg(long, short)]
+    pub out: Option<PathBuf>,
+}
+
+/// One case of a drawn set.
+#[derive(Debug, Clone, Args)]
+pub struct DrawnCase {
+    /// The case's index (its name is `<set>-<family>-<K>`).
+    #[arg(long)]
+    pub case: u64,
     /// Output file (default: stdout).
     #[arg(long, short)]
     pub out: Option<PathBuf>,
@@ -53,12 +66,13 @@ pub enum GenKind {
     },
     /// Case K of the evaluation set (`bench-policies --cases eval`), to fly or look at alone.
     Eval {
-        /// The case's index, 0 to 2399 (its name is `eval-<family>-<K>`).
-        #[arg(long)]
-        case: u64,
-        /// Output file (default: stdout).
-        #[arg(long, short)]
-        out: Option<PathBuf>,
+        #[command(flatten)]
+        drawn: DrawnCase,
+    },
+    /// Case K of the training draws (`bench-policies --cases train`).
+    Train {
+        #[command(flatten)]
+        drawn: DrawnCase,
     },
 }
 
@@ -70,11 +84,15 @@ fn params(common: &GenCommon) -> Result<Params> {
     Ok(loaded.scenario.params)
 }
 
-/// Case `k` of the evaluation set, refused with the range when out of it.
-fn eval_scenario(k: u64) -> Result<Scenario> {
-    let n = EVAL_SEEDS.end - EVAL_SEEDS.start;
-    anyhow::ensure!(k < n, "--case: {k} is not a case of the evaluation set: expected 0 to {}", n - 1);
-    Ok(eval_case(k).with_context(|| format!("making evaluation case {k}"))?.1)
+/// Case `k` that `make` draws from `seeds`, refused with the range when out of it.
+fn drawn_scenario(
+    make: fn(u64) -> Result<(&'static str, Scenario), ScenarioError>,
+    seeds: Range<u64>,
+    k: u64,
+) -> Result<Scenario> {
+    let n = seeds.end - seeds.start;
+    anyhow::ensure!(k < n, "--case: {k} is not a case of the set: expected 0 to {}", n - 1);
+    Ok(make(k).with_context(|| format!("making case {k}"))?.1)
 }
 
 pub fn generate(kind: &GenKind) -> Result<()> {
@@ -102,7 +120,8 @@ pub fn generate(kind: &GenKind) -> Result<()> {
             })?,
             &common.out,
         ),
-        GenKind::Eval { case, out } => (eval_scenario(*case)?, out),
+        GenKind::Eval { drawn } => (drawn_scenario(eval_case, EVAL_SEEDS, drawn.case)?, &drawn.out),
+        GenKind::Train { drawn } => (drawn_scenario(train_case, TRAIN_SEEDS, drawn.case)?, &drawn.out),
     };
     let text = scenario.to_toml();
     match out {
