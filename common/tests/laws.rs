@@ -553,3 +553,28 @@ fn cone_has_no_attributable_loss_on_the_random_cases_it_used_to_lose() {
         }
     }
 }
+
+#[test]
+fn cone_pass_turns_keeps_a_converging_pair_from_flying_side_by_side() {
+    // A 107-degree crossing, the second vehicle 0.3 m later at the crossing
+    // (the training draws' `train-crossing-82`). The pair latches port, but
+    // at entry it passes starboard; each vehicle keeping only the pass
+    // side's sign, the first turns left and the second right, their relative
+    // velocity shrinks instead of turning, and they fly side by side past
+    // both goals: the second does not arrive in the case's 4.83 s. With
+    // `params.cone_pass_turns` a deviation keeps the pass side's world sense
+    // from the entry heading (docs/MODEL.md §9) and both arrive.
+    let vehicles: &[V] = &[
+        (0, [3.53231246464802, -2.396510317624646], [-3.53231246464802, 2.396510317624646]),
+        (1, [1.3532979126119509, 4.369987809737319], [-1.2627211235082931, -4.077502717918788]),
+    ];
+    let arrived = |extra: &[&str]| {
+        let f = fly(&scenario("crossing-107", "cone", 4.83, vehicles, extra));
+        report("cone", &format!("crossing-107 {extra:?}"), &f);
+        let m = f.core.metrics();
+        assert!(m.min_vehicle_separation >= 1.0, "{extra:?}: {}", m.min_vehicle_separation);
+        m.vehicles.values().filter(|v| v.arrived).count()
+    };
+    assert_eq!(arrived(&["params.cone_pass_turns=true"]), 2);
+    assert_eq!(arrived(&[]), 1, "the default law no longer flies side by side here: update docs/MODEL.md §9");
+}

@@ -117,6 +117,13 @@ pub struct Params {
     /// default false: on the tuning suite it costs losses in fleets and path
     /// length (RESULTS.md), so it is an option to study, not the default.
     pub cone_guard: bool,
+    /// `cone`: a pair in conflict deviates only in its pass side's world
+    /// sense from the heading it entered with (port to port, right of it;
+    /// starboard, left), so both vehicles turn the relative velocity instead
+    /// of shrinking it into side-by-side flight (docs/MODEL.md §9, step 3);
+    /// default false: on the tuning material it halves the losses beyond the
+    /// delay budget but loses two cases within it (docs/MODEL.md §9), an option to study.
+    pub cone_pass_turns: bool,
     /// `orca`: ORCA's time horizon `tau` [s] for vehicles and obstacles: only
     /// collisions sooner than this constrain the velocity; default 2.0
     /// (longer than any closure inside `R_d` at the paper's speeds).
@@ -151,6 +158,7 @@ impl Default for Params {
             cone_right_bias: 0.2,
             cone_delay_bound: 0.0,
             cone_guard: false,
+            cone_pass_turns: false,
             orca_time_horizon: 2.0,
         }
     }

@@ -226,7 +226,7 @@ mod tests {
         assert!(eval.iter().all(|c| EVAL_SEEDS.contains(&c.scenario.sim.seed)));
         let train = cases(&repo, Set::Train, false).unwrap();
         assert!(train.iter().all(|c| TRAIN_SEEDS.contains(&c.scenario.sim.seed)));
-        assert!(TRAIN_SEEDS.end <= EVAL_SEEDS.start || TRAIN_SEEDS.start >= EVAL_SEEDS.end);
+        const { assert!(TRAIN_SEEDS.end <= EVAL_SEEDS.start || TRAIN_SEEDS.start >= EVAL_SEEDS.end) };
         let names: std::collections::BTreeSet<&str> =
             tune.iter().chain(&train).map(|c| c.name.as_str()).collect();
         assert_eq!(names.len(), tune.len() + train.len(), "names repeat within the tuning material");

@@ -103,7 +103,7 @@ pub(super) fn update_conflicts(
                 conflicts.insert(c.other, held);
             }
             None if !clear_at(c, mission_v, 0.0, p) => {
-                conflicts.insert(c.other, Conflict { pass: latch_pass(c, w, p), entry_v: c.v });
+                conflicts.insert(c.other, Conflict { pass: latch_pass(c, w, p), entry_v: c.v, entry_psi: own.psi });
                 events.push(PairEvent {
                     other: c.other,
                     kind: PairEventKind::EnterDanger { distance: c.d, close: c.d < close_limit },

@@ -7,7 +7,8 @@ use crate::model::geometry::velocity;
 use crate::model::policy::cone::contacts::clear_at;
 use crate::model::policy::cone::flown::{flown_margin, FLOWN_SIDE_MARGIN};
 use crate::model::policy::cone::headings::{cost, nearest, side_of};
-use crate::model::policy::cone::memory::{Conflict, Side};
+use crate::model::geometry::wrap_angle;
+use crate::model::policy::cone::memory::{Conflict, Pass, Side};
 use crate::model::policy::cone::passing::passes_at;
 use crate::model::policy::situation::Contact;
 use std::collections::BTreeMap;
@@ -24,10 +25,26 @@ pub(super) fn admissible(
     contacts.iter().all(|c| {
         clear_at(c, own_v, 0.0, p)
             && match conflicts.get(&c.other) {
-                Some(held) => passes_at(c, held.pass, own_v, p),
+                Some(held) => passes_at(c, held.pass, own_v, p) && (!p.cone_pass_turns || turns_as(held, h)),
                 None => true,
             }
     })
+}
+
+/// Does heading `h` deviate in the pass side's world sense from the heading
+/// the pair entered its conflict with (or along it)? Port to port, right of
+/// it; starboard, left. Why: when both vehicles turn their velocities the
+/// same world sense by `d`, the relative velocity `W = V_i - V_j` turns by
+/// `d` and keeps its length; when they turn opposite senses, `W` changes by
+/// `d J (V_i + V_j)`, which on a crossing is mostly along `-W`: the pair stops
+/// closing without passing and settles side by side, each goal beyond the
+/// other's track (the pass side's sign test alone allows both).
+pub(super) fn turns_as(held: &Conflict, h: f64) -> bool {
+    match held.pass {
+        Pass::Port => wrap_angle(h - held.entry_psi) <= 0.0,
+        Pass::Starboard => wrap_angle(h - held.entry_psi) >= 0.0,
+        Pass::Either => true,
+    }
 }
 
 /// The admissible candidates, in fan order. When the pass sides leave none,

@@ -59,4 +59,7 @@ pub struct Conflict {
     /// The other party's velocity at entry: what a cooperative partner flies
     /// again if it turns back before the conflict is over ([`credited`]).
     pub entry_v: Vec2,
+    /// Own heading at entry [rad]: a deviation keeps to the pass side's
+    /// world sense from it ([`super::fan`]'s `turns_as`).
+    pub entry_psi: f64,
 }

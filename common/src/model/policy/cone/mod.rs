@@ -19,7 +19,9 @@
 //! 3. a candidate `c` is admissible when, for every contact,
 //!    `is_clear(P, v (cos c, sin c) - V_j, R_s + cone_margin + radius, T_h)`:
 //!    own velocity along `c`, the contact's held; and, for a pair in
-//!    conflict, when it passes on the pair's latched side ([`Pass`]);
+//!    conflict, when it passes on the pair's latched side ([`Pass`]) (with
+//!    `params.cone_pass_turns`, also when it lies on that side's world sense
+//!    of the heading at the pair's entry: `fan.rs: turns_as`);
 //! 4. per-pair conflict: a contact enters when it blocks the candidate nearest
 //!    the bearing (the bearing itself when reachable), and latches a pass
 //!    side: port to port (the rules of the air: head-on both turn right;

@@ -10,6 +10,7 @@ use crate::model::modes::Other;
 use crate::model::params::Params;
 use crate::model::policy::cone::flown::{best_as_flown, flown_margin, flown_margin_below, RESCUE_MARGIN};
 use crate::model::policy::cone::memory::{Conflict, Pass};
+use crate::model::policy::cone::fan::turns_as;
 use crate::model::policy::cone::passing::passes_at;
 use crate::model::policy::situation::Contact;
 use std::collections::BTreeMap;
@@ -62,8 +63,10 @@ pub(super) fn keeps_partner_sides(
     p: &Params,
 ) -> bool {
     let (now_v, h_v) = (velocity(own.v, own.psi), velocity(own.v, h));
-    contacts.iter().all(|c| match conflicts.get(&c.other).map(|held| held.pass) {
-        Some(pass) if pass != Pass::Either && passes_at(c, pass, now_v, p) => passes_at(c, pass, h_v, p),
+    contacts.iter().all(|c| match conflicts.get(&c.other) {
+        Some(held) if held.pass != Pass::Either && passes_at(c, held.pass, now_v, p) => {
+            passes_at(c, held.pass, h_v, p) && (!p.cone_pass_turns || turns_as(held, h))
+        }
         _ => true,
     })
 }

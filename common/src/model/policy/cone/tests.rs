@@ -204,7 +204,7 @@ fn a_straight_intruder_is_passed_ahead_when_behind_is_short_as_flown() {
 fn a_partners_pass_side_binds_the_rescue_until_it_is_broken() {
     let p = Params::default();
     let me = kin(0.0, 0.0, 0.0);
-    let port = BTreeMap::from([(Other::Vehicle(1), Conflict { pass: Pass::Port, entry_v: Vec2::new(-5.0, 0.0) })]);
+    let port = BTreeMap::from([(Other::Vehicle(1), Conflict { pass: Pass::Port, entry_v: Vec2::new(-5.0, 0.0), entry_psi: 0.0 })]);
     // Head-on, offset to the left: passing port now. A left turn that would
     // cross over to starboard is refused, a right turn kept.
     let c = contact(1, &me, &kin(3.0, 0.5, PI), true);
@@ -255,7 +255,7 @@ fn an_old_partner_state_is_credited_half_and_guards_the_turn_back() {
     let me = kin(0.0, 0.0, 0.3);
     // Head-on at entry; since then the partner turned 1 rad (to its right): the
     // mission's heading 0 is clear of it as it now flies, by Theorem 1's test.
-    let held = Conflict { pass: Pass::Port, entry_v: kin(3.0, 0.0, PI).velocity() };
+    let held = Conflict { pass: Pass::Port, entry_v: kin(3.0, 0.0, PI).velocity(), entry_psi: 0.0 };
     let aged = |age: f64| Contact { age, ..contact(1, &me, &kin(3.0, 0.0, PI + 1.0), true) };
     assert!(clear_for(&aged(0.1), 0.0, 5.0, &p));
     // Young states are credited whole (up to 0.6 time constants of the heading law).
@@ -281,7 +281,7 @@ fn a_pair_leaves_its_conflict_only_clear_by_the_exit_margin() {
     // clear of the 1.2 m separation, but not by the exit margin.
     let held = |y: f64| {
         let mut m = Memory::default();
-        m.cone.conflicts.insert(Other::Vehicle(1), Conflict { pass: Pass::Port, entry_v: kin(2.5, y, PI).velocity() });
+        m.cone.conflicts.insert(Other::Vehicle(1), Conflict { pass: Pass::Port, entry_v: kin(2.5, y, PI).velocity(), entry_psi: 0.0 });
         m.cone.side = Some(Side::Right);
         let d = decide(kin(0.0, 0.0, 0.0), Vec2::new(10.0, 0.0), &[(1, kin(2.5, y, PI))], &mut m);
         (d, m)
@@ -298,4 +298,17 @@ fn a_pair_leaves_its_conflict_only_clear_by_the_exit_margin() {
     assert_eq!(d.mode, Mode::Safe);
     assert!(matches!(d.events[..], [PairEvent { kind: PairEventKind::ExitDanger { .. }, .. }]), "{d:?}");
     assert!(m.cone.conflicts.is_empty());
+}
+
+#[test]
+fn pass_turns_keep_the_pass_sides_world_sense_from_the_entry_heading() {
+    let held = |pass| Conflict { pass, entry_v: Vec2::new(-5.0, 0.0), entry_psi: 0.5 };
+    // Port to port: right of the entry heading, or along it; starboard the mirror.
+    assert!(turns_as(&held(Pass::Port), 0.2) && turns_as(&held(Pass::Port), 0.5));
+    assert!(!turns_as(&held(Pass::Port), 0.7));
+    assert!(turns_as(&held(Pass::Starboard), 0.7) && !turns_as(&held(Pass::Starboard), 0.2));
+    assert!(turns_as(&held(Pass::Either), 0.2) && turns_as(&held(Pass::Either), 0.7));
+    // Across the wrap at +-pi the sense is the short way round.
+    let wrapped = Conflict { entry_psi: 3.1, ..held(Pass::Port) };
+    assert!(!turns_as(&wrapped, -3.1) && turns_as(&wrapped, 3.0));
 }
