@@ -8,8 +8,8 @@ use anyhow::{Context, Result};
 use std::path::Path;
 use uavca_common::model::params::Params;
 use uavca_common::model::scenario::{
-    circle, eval_case, random_crossings, train_case, CircleSpec, RandomSpec, ScenarioError, EVAL_FAMILIES,
-    EVAL_SEEDS, TRAIN_SEEDS,
+    circle, eval_case, random_crossings, train_case, CircleSpec, RandomSpec, ScenarioError, EVAL_FAMILIES, EVAL_SEEDS,
+    TRAIN_SEEDS,
 };
 use uavca_common::Scenario;
 
@@ -227,8 +227,7 @@ mod tests {
         let train = cases(&repo, Set::Train, false).unwrap();
         assert!(train.iter().all(|c| TRAIN_SEEDS.contains(&c.scenario.sim.seed)));
         const { assert!(TRAIN_SEEDS.end <= EVAL_SEEDS.start || TRAIN_SEEDS.start >= EVAL_SEEDS.end) };
-        let names: std::collections::BTreeSet<&str> =
-            tune.iter().chain(&train).map(|c| c.name.as_str()).collect();
+        let names: std::collections::BTreeSet<&str> = tune.iter().chain(&train).map(|c| c.name.as_str()).collect();
         assert_eq!(names.len(), tune.len() + train.len(), "names repeat within the tuning material");
         assert!(eval.iter().all(|c| !names.contains(c.name.as_str())));
         // Seeded: the same set twice.

@@ -1,9 +1,9 @@
 //! Per-pair conflicts (step 4): entry, the credited partner, the turn-back guard, the exit.
 
 use crate::model::dynamics::Kinematics;
+use crate::model::geometry::{velocity, Vec2};
 use crate::model::modes::Other;
 use crate::model::params::Params;
-use crate::model::geometry::{velocity, Vec2};
 use crate::model::policy::cone::contacts::clear_at;
 use crate::model::policy::cone::headings::cost;
 use crate::model::policy::cone::memory::{Conflict, Pass};

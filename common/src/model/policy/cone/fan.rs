@@ -1,13 +1,13 @@
 //! Admissible headings (step 3) and the choice among them (step 5).
 
 use crate::model::dynamics::Kinematics;
+use crate::model::geometry::velocity;
+use crate::model::geometry::wrap_angle;
 use crate::model::modes::Other;
 use crate::model::params::Params;
-use crate::model::geometry::velocity;
 use crate::model::policy::cone::contacts::clear_at;
 use crate::model::policy::cone::flown::{flown_margin, FLOWN_SIDE_MARGIN};
 use crate::model::policy::cone::headings::{cost, nearest, side_of};
-use crate::model::geometry::wrap_angle;
 use crate::model::policy::cone::memory::{Conflict, Pass, Side};
 use crate::model::policy::cone::passing::passes_at;
 use crate::model::policy::situation::Contact;

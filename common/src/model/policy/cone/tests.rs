@@ -204,7 +204,10 @@ fn a_straight_intruder_is_passed_ahead_when_behind_is_short_as_flown() {
 fn a_partners_pass_side_binds_the_rescue_until_it_is_broken() {
     let p = Params::default();
     let me = kin(0.0, 0.0, 0.0);
-    let port = BTreeMap::from([(Other::Vehicle(1), Conflict { pass: Pass::Port, entry_v: Vec2::new(-5.0, 0.0), entry_psi: 0.0 })]);
+    let port = BTreeMap::from([(
+        Other::Vehicle(1),
+        Conflict { pass: Pass::Port, entry_v: Vec2::new(-5.0, 0.0), entry_psi: 0.0 },
+    )]);
     // Head-on, offset to the left: passing port now. A left turn that would
     // cross over to starboard is refused, a right turn kept.
     let c = contact(1, &me, &kin(3.0, 0.5, PI), true);
@@ -281,7 +284,10 @@ fn a_pair_leaves_its_conflict_only_clear_by_the_exit_margin() {
     // clear of the 1.2 m separation, but not by the exit margin.
     let held = |y: f64| {
         let mut m = Memory::default();
-        m.cone.conflicts.insert(Other::Vehicle(1), Conflict { pass: Pass::Port, entry_v: kin(2.5, y, PI).velocity(), entry_psi: 0.0 });
+        m.cone.conflicts.insert(
+            Other::Vehicle(1),
+            Conflict { pass: Pass::Port, entry_v: kin(2.5, y, PI).velocity(), entry_psi: 0.0 },
+        );
         m.cone.side = Some(Side::Right);
         let d = decide(kin(0.0, 0.0, 0.0), Vec2::new(10.0, 0.0), &[(1, kin(2.5, y, PI))], &mut m);
         (d, m)
