@@ -1,8 +1,9 @@
-//! The rescue (step 6) and its search of the fan as flown: each heading
-//! flown out at most once for both of the rescue's passes, and a heading that
-//! cannot matter given up part way. The law's hot spot (301 headings of 30
-//! steps each at the defaults); the result is [`best_as_flown`]'s on the
-//! whole margins, bit for bit (tested).
+//! The rescue (step 6) and its search of the fan as flown: outward from the
+//! chosen heading first (the usual answer is near it), the whole fan only
+//! when that cannot decide; each heading flown only as far as a query needs
+//! and never twice, and a heading that cannot matter given up part way. The
+//! law's hot spot (301 headings of 30 steps each at the defaults); the result
+//! is [`best_as_flown`]'s on the whole margins, bit for bit (tested).
 
 use crate::model::dynamics::Kinematics;
 use crate::model::geometry::{velocity, wrap_angle};
