@@ -67,6 +67,8 @@ fn bad_flags_are_refused_naming_the_flag() {
         "--start-jitter = -1",
     );
     refused(world().args(["gen", "circle", "-n", "4", "--jitter", "NaN"]), "--jitter = NaN");
+    refused(world().args(["gen", "eval", "--case", "2400"]), "--case: 2400");
+    refused(world().args(["gen", "train", "--case", "160"]), "--case: 160");
     for (flag, value) in [("--wait", "NaN"), ("--wait", "-1"), ("--idle", "1e20"), ("--lease", "0")] {
         refused(agent().args(["--id", "0", "--connect", &ep, &format!("{flag}={value}")]), flag);
     }

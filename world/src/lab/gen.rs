@@ -130,3 +130,18 @@ pub fn generate(kind: &GenKind) -> Result<()> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_drawn_case_is_the_sets_own_and_one_past_the_end_is_refused() {
+        assert_eq!(drawn_scenario(eval_case, EVAL_SEEDS, 5).unwrap(), eval_case(5).unwrap().1);
+        let train = drawn_scenario(train_case, TRAIN_SEEDS, 3).unwrap();
+        assert_eq!((train.name.as_str(), train.sim.seed), ("train-head-on-3", TRAIN_SEEDS.start + 3));
+        let past = TRAIN_SEEDS.end - TRAIN_SEEDS.start;
+        let e = drawn_scenario(train_case, TRAIN_SEEDS, past).unwrap_err().to_string();
+        assert!(e.contains(&format!("--case: {past}")) && e.contains("expected 0 to 159"), "{e}");
+    }
+}

@@ -1,8 +1,7 @@
 //! Admissible headings (step 3) and the choice among them (step 5).
 
 use crate::model::dynamics::Kinematics;
-use crate::model::geometry::velocity;
-use crate::model::geometry::wrap_angle;
+use crate::model::geometry::{velocity, wrap_angle};
 use crate::model::modes::Other;
 use crate::model::params::Params;
 use crate::model::policy::cone::contacts::clear_at;
