@@ -6,7 +6,7 @@ use crate::model::modes::Other;
 use crate::model::params::Params;
 use crate::model::policy::cone::contacts::clear_at;
 use crate::model::policy::cone::flown::{flown_margin, FLOWN_SIDE_MARGIN};
-use crate::model::policy::cone::headings::{cost, nearest, side_of};
+use crate::model::policy::cone::headings::{cost, side_of};
 use crate::model::policy::cone::memory::{Conflict, Pass, Side};
 use crate::model::policy::cone::passing::passes_at;
 use crate::model::policy::situation::Contact;
@@ -48,6 +48,8 @@ pub(super) fn turns_as(held: &Conflict, h: f64) -> bool {
 
 /// The admissible candidates, in fan order. When the pass sides leave none,
 /// safety comes before convention: every candidate clear of every contact.
+/// (The law asks only for the nearest per side: [`nearest_admissible`].)
+#[cfg(test)]
 pub(super) fn admissible_candidates(
     cands: &[f64],
     contacts: &[Contact],
@@ -69,26 +71,70 @@ pub(super) fn admissible_candidates(
         .collect()
 }
 
+/// Per side of the bearing (right, left), the candidate of `cands` that
+/// `keep` admits and is admissible, nearest the bearing: what `headings::nearest`
+/// of each side of [`admissible_candidates`] over the kept candidates gives,
+/// bit for bit, without testing the whole fan. The candidates are tried
+/// nearest first (fan order on a tie), so a side's first success is its
+/// nearest; when no side has one, the pass sides give way as there, to
+/// every candidate clear of every contact.
+pub(super) fn nearest_admissible(
+    cands: &[f64],
+    bearing: f64,
+    keep: &dyn Fn(f64) -> bool,
+    contacts: &[Contact],
+    conflicts: &BTreeMap<Other, Conflict>,
+    speed: f64,
+    p: &Params,
+) -> (Option<f64>, Option<f64>) {
+    let mut order: Vec<usize> = (0..cands.len()).collect();
+    order.sort_by(|&a, &b| cost(cands[a], bearing).total_cmp(&cost(cands[b], bearing)).then(a.cmp(&b)));
+    let strict = first_per_side(&order, cands, bearing, &|h| keep(h) && admissible(h, contacts, conflicts, speed, p));
+    if strict != (None, None) {
+        return strict;
+    }
+    first_per_side(&order, cands, bearing, &|h| {
+        let own_v = velocity(speed, h);
+        keep(h) && contacts.iter().all(|c| clear_at(c, own_v, 0.0, p))
+    })
+}
+
+/// Per side of the bearing, the first candidate in `order` that passes `test`.
+fn first_per_side(
+    order: &[usize],
+    cands: &[f64],
+    bearing: f64,
+    test: &dyn Fn(f64) -> bool,
+) -> (Option<f64>, Option<f64>) {
+    let (mut right, mut left) = (None, None);
+    for &i in order {
+        let h = cands[i];
+        let slot = match side_of(h, bearing) {
+            Side::Right => &mut right,
+            Side::Left => &mut left,
+        };
+        if slot.is_none() && test(h) {
+            *slot = Some(h);
+            if right.is_some() && left.is_some() {
+                break;
+            }
+        }
+    }
+    (right, left)
+}
+
 /// Step 5: the heading to deviate to, with its side of the bearing: the
-/// nearest-to-bearing heading of the side [`choose_side`] keeps. `None` when
-/// nothing is admissible (deadlock).
+/// nearest-to-bearing heading (`nearest`, per side of the bearing, of the
+/// admissible headings: [`nearest_admissible`]) of the side [`choose_side`]
+/// keeps. `None` when nothing is admissible (deadlock).
 pub(super) fn pick(
-    allowed: &[f64],
+    (best_right, best_left): (Option<f64>, Option<f64>),
     bearing: f64,
     remembered: Option<Side>,
     contacts: &[Contact],
     own: &Kinematics,
     p: &Params,
 ) -> Option<(Side, f64)> {
-    let (mut right, mut left): (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
-    for &c in allowed {
-        match side_of(c, bearing) {
-            Side::Right => right.push(c),
-            Side::Left => left.push(c),
-        }
-    }
-    let best_right = nearest(right.into_iter(), bearing);
-    let best_left = nearest(left.into_iter(), bearing);
     match (best_right, best_left) {
         (Some(r), Some(l)) => {
             let mut side = choose_side(cost(r, bearing), cost(l, bearing), remembered, p);

@@ -93,7 +93,7 @@ use crate::model::dynamics::Command;
 use crate::model::modes::Mode;
 use crate::model::policy::cone::conflicts::{credited, turn_back_allowed, update_conflicts};
 use crate::model::policy::cone::contacts::cone_contacts;
-use crate::model::policy::cone::fan::{admissible, admissible_candidates, pick};
+use crate::model::policy::cone::fan::{admissible, nearest_admissible, pick};
 use crate::model::policy::cone::flown::deadlock_heading;
 use crate::model::policy::cone::guard::guard;
 use crate::model::policy::cone::headings::{candidates, nearest, side_of};
@@ -153,9 +153,8 @@ fn steer(s: &Situation<'_>, memory: &mut Memory) -> Decision {
             events,
         };
     }
-    let guarded: Vec<f64> = cands.iter().copied().filter(|&h| turn_back_ok(h)).collect();
-    let allowed = admissible_candidates(&guarded, &contacts, conflicts, s.own.v, p);
-    let omega = match pick(&allowed, bearing, memory.cone.side, &contacts, &s.own, p) {
+    let nearest_allowed = nearest_admissible(&cands, bearing, &turn_back_ok, &contacts, conflicts, s.own.v, p);
+    let omega = match pick(nearest_allowed, bearing, memory.cone.side, &contacts, &s.own, p) {
         Some((_, heading)) => {
             memory.cone.side = Some(side_of(heading, bearing));
             // The side kept in memory is the pick's; the rescue overrides one tick at a time.

@@ -111,8 +111,8 @@ fn chosen_heading_is_clear_and_nearest_the_bearing() {
         Situation { id: 0, t: 0.0, own: me, target: Vec2::new(10.0, 0.0), neighbours: &n, obstacles: &[], params: &p };
     let cs = cone_contacts(&s);
     let fan = candidates(0.0, 0.0, &p);
-    let allowed = admissible_candidates(&fan, &cs, &m.cone.conflicts, 5.0, &p);
-    let (_, chosen) = pick(&allowed, 0.0, None, &cs, &me, &p).unwrap();
+    let nearest_allowed = nearest_admissible(&fan, 0.0, &|_| true, &cs, &m.cone.conflicts, 5.0, &p);
+    let (_, chosen) = pick(nearest_allowed, 0.0, None, &cs, &me, &p).unwrap();
     assert!(admissible(chosen));
     for &h in &fan {
         if cost(h, 0.0) < cost(chosen, 0.0) - 1e-12 {
@@ -317,4 +317,41 @@ fn pass_turns_keep_the_pass_sides_world_sense_from_the_entry_heading() {
     // Across the wrap at +-pi the sense is the short way round.
     let wrapped = Conflict { entry_psi: 3.1, ..held(Pass::Port) };
     assert!(!turns_as(&wrapped, -3.1) && turns_as(&wrapped, 3.0));
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(500))]
+    /// The law's search for the nearest admissible heading per side gives
+    /// what the nearest of each side of the whole admissible list does, bit
+    /// for bit: with and without pass sides latched, with a turn-back filter,
+    /// with the pass sides leaving nothing (the fallback), across the wrap.
+    #[test]
+    fn the_nearest_admissible_per_side_is_that_of_the_whole_list(
+        psi in -3.2..3.2f64,
+        bearing in -3.2..3.2f64,
+        others in proptest::collection::vec(((-3.0..3.0f64, -3.0..3.0f64), (-5.0..5.0f64, -5.0..5.0f64), 0..3u8), 0..5),
+        cut in -1.6..1.6f64,
+        pass_turns in proptest::bool::ANY,
+    ) {
+        let p = Params { cone_pass_turns: pass_turns, ..Params::default() };
+        let me = kin(0.0, 0.0, psi);
+        let mut cs = Vec::new();
+        let mut conflicts = BTreeMap::new();
+        for (i, &((x, y), (vx, vy), latch)) in others.iter().enumerate() {
+            let id = i as u32;
+            let c = Contact { v: Vec2::new(vx, vy), ..contact(id, &me, &kin(x, y, 0.0), true) };
+            let pass = [Pass::Port, Pass::Starboard, Pass::Either][usize::from(latch)];
+            if latch < 2 || i % 2 == 0 {
+                conflicts.insert(Other::Vehicle(id), Conflict { pass, entry_v: c.v, entry_psi: psi + cut / 2.0 });
+            }
+            cs.push(c);
+        }
+        let fan = candidates(psi, bearing, &p);
+        let keep = |h: f64| wrap_angle(h - psi) < cut;
+        let kept: Vec<f64> = fan.iter().copied().filter(|&h| keep(h)).collect();
+        let all = admissible_candidates(&kept, &cs, &conflicts, 5.0, &p);
+        let side = |want: Side| nearest(all.iter().copied().filter(|&h| side_of(h, bearing) == want), bearing);
+        let expected = (side(Side::Right), side(Side::Left));
+        proptest::prop_assert_eq!(nearest_admissible(&fan, bearing, &keep, &cs, &conflicts, 5.0, &p), expected);
+    }
 }
