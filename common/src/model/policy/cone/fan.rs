@@ -87,8 +87,7 @@ pub(super) fn nearest_admissible(
     speed: f64,
     p: &Params,
 ) -> (Option<f64>, Option<f64>) {
-    let mut order: Vec<usize> = (0..cands.len()).collect();
-    order.sort_by(|&a, &b| cost(cands[a], bearing).total_cmp(&cost(cands[b], bearing)).then(a.cmp(&b)));
+    let order = nearest_first(cands.iter().map(|&h| cost(h, bearing)));
     let strict = first_per_side(&order, cands, bearing, &|h| keep(h) && admissible(h, contacts, conflicts, speed, p));
     if strict != (None, None) {
         return strict;
@@ -97,6 +96,14 @@ pub(super) fn nearest_admissible(
         let own_v = velocity(speed, h);
         keep(h) && contacts.iter().all(|c| clear_at(c, own_v, 0.0, p))
     })
+}
+
+/// Indices sorted by their `costs`, ties in index order. The fan's costs
+/// rise away from the bearing in at most a few runs, which the sort merges.
+pub(super) fn nearest_first(costs: impl Iterator<Item = f64>) -> Vec<usize> {
+    let mut keyed: Vec<(f64, usize)> = costs.enumerate().map(|(i, k)| (k, i)).collect();
+    keyed.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    keyed.into_iter().map(|(_, i)| i).collect()
 }
 
 /// Per side of the bearing, the first candidate in `order` that passes `test`.

@@ -9,7 +9,7 @@ use crate::model::dynamics::Kinematics;
 use crate::model::geometry::{velocity, wrap_angle};
 use crate::model::modes::Other;
 use crate::model::params::Params;
-use crate::model::policy::cone::fan::turns_as;
+use crate::model::policy::cone::fan::{nearest_first, turns_as};
 use crate::model::policy::cone::flown::{best_as_flown, flown_margin, flown_margin_below, RESCUE_MARGIN};
 use crate::model::policy::cone::memory::{Conflict, Pass};
 use crate::model::policy::cone::passing::passes_at;
@@ -139,11 +139,9 @@ impl<'a> FlownFan<'a> {
         if start.1 >= 0.0 {
             return None;
         }
-        let turn = |h: f64| wrap_angle(h - start.0).abs();
-        let mut order: Vec<usize> = (0..self.cands.len()).filter(|&i| keep(self.cands[i])).collect();
-        order.sort_by(|&a, &b| turn(self.cands[a]).total_cmp(&turn(self.cands[b])).then(a.cmp(&b)));
+        let order = nearest_first(self.cands.iter().map(|&h| wrap_angle(h - start.0).abs()));
         let mut nearest: Option<(f64, f64)> = None;
-        for i in order {
+        for i in order.into_iter().filter(|&i| keep(self.cands[i])) {
             match nearest {
                 None => {
                     let m = self.margin(i, 0.0);
