@@ -63,8 +63,7 @@ pub(super) fn clear_for(c: &Contact, heading: f64, speed: f64, p: &Params) -> bo
 }
 
 /// [`clear_for`] of own velocity `own_v` (a heading's, computed once for all
-/// contacts: its sine and cosine were much of the law's time), with the
-/// separation widened by `widen` [m].
+/// contacts), with the separation widened by `widen` [m].
 #[inline]
 pub(super) fn clear_at(c: &Contact, own_v: Vec2, widen: f64, p: &Params) -> bool {
     is_clear(c.p, own_v - c.v, separation(c, p) + widen, p.horizon)
