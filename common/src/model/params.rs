@@ -122,7 +122,8 @@ pub struct Params {
     /// starboard, left), so both vehicles turn the relative velocity instead
     /// of shrinking it into side-by-side flight (docs/MODEL.md §9, step 3);
     /// default false: on the tuning material it halves the losses beyond the
-    /// delay budget but loses two cases within it (docs/MODEL.md §9), an option to study.
+    /// delay budget, but within it trades losses for collisions and loses a
+    /// tuning case the default keeps (docs/MODEL.md §9): an option to study.
     pub cone_pass_turns: bool,
     /// `orca`: ORCA's time horizon `tau` [s] for vehicles and obstacles: only
     /// collisions sooner than this constrain the velocity; default 2.0

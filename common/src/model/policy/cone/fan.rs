@@ -61,14 +61,13 @@ pub(super) fn admissible_candidates(
     if !strict.is_empty() {
         return strict;
     }
-    cands
-        .iter()
-        .copied()
-        .filter(|&h| {
-            let own_v = velocity(speed, h);
-            contacts.iter().all(|c| clear_at(c, own_v, 0.0, p))
-        })
-        .collect()
+    cands.iter().copied().filter(|&h| clear_of_all(h, contacts, speed, p)).collect()
+}
+
+/// Heading `h` is clear of every contact, pass sides aside: step 5's fallback.
+fn clear_of_all(h: f64, contacts: &[Contact], speed: f64, p: &Params) -> bool {
+    let own_v = velocity(speed, h);
+    contacts.iter().all(|c| clear_at(c, own_v, 0.0, p))
 }
 
 /// Per side of the bearing (right, left), the candidate of `cands` that
@@ -92,10 +91,7 @@ pub(super) fn nearest_admissible(
     if strict != (None, None) {
         return strict;
     }
-    first_per_side(&order, cands, bearing, &|h| {
-        let own_v = velocity(speed, h);
-        keep(h) && contacts.iter().all(|c| clear_at(c, own_v, 0.0, p))
-    })
+    first_per_side(&order, cands, bearing, &|h| keep(h) && clear_of_all(h, contacts, speed, p))
 }
 
 /// Indices sorted by their `costs`, ties in index order. The fan's costs
