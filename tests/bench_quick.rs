@@ -38,9 +38,12 @@ fn the_quick_bench_measures_every_figure_and_holds_its_thresholds() {
     // The quick bench flies neither of the goal's sizes: it claims nothing about it.
     assert!(!section.contains("Goal, at least"), "{section}");
     assert_eq!(section.matches("- holds: ").count(), 6, "{section}");
-    // The live view's row: three positive rates and an unchanged trajectory.
-    let live = section.lines().find(|l| l.ends_with("| byte-identical |")).expect("the live view's row");
+    // The live view's row: three positive rates, an unchanged trajectory, and
+    // the stalled viewer's messages counted from its runs' summaries.
+    let live = section.lines().find(|l| l.contains("| byte-identical |")).expect("the live view's row");
     let column = |k: usize| -> f64 { live.split('|').nth(k).unwrap().trim().parse().unwrap() };
     assert!(column(3) > 0.0 && column(4) > 0.0 && column(5) > 0.0, "{live}");
+    let missed: Vec<u64> = live.split('|').nth(9).unwrap().split('/').map(|n| n.trim().parse().unwrap()).collect();
+    assert!(missed[1] > 0 && missed[0] <= missed[1], "dropped / queued for the stalled viewer: {live}");
     assert!(!section.contains("FAILS"), "{section}");
 }

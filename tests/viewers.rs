@@ -480,11 +480,18 @@ fn a_live_view_streams_the_scene_while_the_run_flies() {
     let frames = &seen["tf"][0][1];
     assert_eq!(frames, &serde_json::json!(["vehicle_0", "vehicle_1", "vehicle_2"]));
     assert!(seen["scene"].as_array().is_some_and(|s| !s.is_empty()));
+    // The viewer kept up: every message queued for it was sent.
+    let counts = &summary(&dir)["live_view"];
+    assert_eq!(counts["viewers"], 1, "{counts}");
+    assert!(counts["queued"].as_u64().is_some_and(|q| q > 0), "{counts}");
+    assert_eq!(counts["dropped"], 0, "a viewer that kept up lost messages: {counts}");
     eprintln!(
-        "RESULT live: {} topics advertised, {} scene updates and {} frame messages decoded",
+        "RESULT live: {} topics advertised, {} scene updates and {} frame messages decoded; {} messages queued, {} dropped",
         topics.len(),
         seen["scene"].as_array().unwrap().len(),
-        seen["tf"].as_array().unwrap().len()
+        seen["tf"].as_array().unwrap().len(),
+        counts["queued"],
+        counts["dropped"]
     );
 }
 
@@ -516,5 +523,11 @@ fn a_viewer_that_never_reads_changes_nothing() {
         "a stalled viewer changed the flight"
     );
     let s = summary(&dir.join("run"));
-    eprintln!("RESULT a viewer subscribed to every channel and never reading: run completed in {} s of wall time, trajectory equal to sim", s["wall_seconds"]);
+    // What it missed is counted: queued for it, and dropped oldest first past the backlog.
+    let counts = &s["live_view"];
+    let (queued, dropped) = (counts["queued"].as_u64().unwrap(), counts["dropped"].as_u64().unwrap());
+    assert_eq!(counts["viewers"], 1, "{counts}");
+    assert!(dropped > 0 && dropped < queued, "a viewer that never read: {counts}");
+    assert!(out.contains(&format!("{dropped} dropped for reading too slowly")), "{out}");
+    eprintln!("RESULT a viewer subscribed to every channel and never reading: run completed in {} s of wall time, trajectory equal to sim; {queued} messages queued for it, {dropped} dropped (counted in summary.json)", s["wall_seconds"]);
 }

@@ -66,6 +66,20 @@ pub struct Summary {
     /// Messages dropped by the world, by reason (malformed, wrong version, stale tick, ...).
     pub wire_dropped: DropCounts,
     pub wall_seconds: f64,
+    /// What the live view (`--live`) sent its viewers and dropped for them
+    /// (absent without a live view).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub live_view: Option<LiveViewStats>,
+}
+
+/// The live view's counts over a run: viewers that connected, data messages
+/// queued for them, and of those the ones dropped because a viewer read too
+/// slowly (its oldest first). The run itself never waits for a viewer.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+pub struct LiveViewStats {
+    pub viewers: u64,
+    pub queued: u64,
+    pub dropped: u64,
 }
 
 /// The books a summary is made from: a live world's, or ones rebuilt from a run folder.
@@ -119,11 +133,17 @@ impl Summary {
             commands: books.commands,
             wire_dropped: books.drops,
             wall_seconds,
+            live_view: None,
         }
     }
 
     /// The same summary, marked as a run that stopped early, and why.
     pub fn stopped(self, why: impl Into<String>) -> Self {
         Summary { completed: false, stopped: Some(why.into()), ..self }
+    }
+
+    /// With the live view's counts.
+    pub fn with_live_view(self, live_view: Option<LiveViewStats>) -> Self {
+        Summary { live_view, ..self }
     }
 }

@@ -219,7 +219,8 @@ impl RunFolder {
 
     fn close(mut self, core: &mut WorldCore, summary: Summary) -> Result<RunOutput> {
         self.writer.send(core.take_records())?;
-        let trace = self.writer.finish()?;
+        let (trace, live_view) = self.writer.finish()?;
+        let summary = summary.with_live_view(live_view);
         let stride = trace.stride();
         let (rows, samples) = trace.finish();
         let policy = self.scenario.params.policy.as_str();

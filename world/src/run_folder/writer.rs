@@ -19,6 +19,7 @@ use uavca_common::record::rows::{
     push_event_row, push_metric_row, push_trajectory_row, EVENTS_HEADER, METRICS_HEADER, TRAJECTORY_HEADER,
 };
 use uavca_common::score::plot_trace::PlotTrace;
+use uavca_common::score::summary::LiveViewStats;
 use uavca_common::Scenario;
 
 /// The longest wall time a flown tick waits in memory before it is on disk.
@@ -64,8 +65,16 @@ trait Lane: Send + 'static {
     /// Text waiting to be written [bytes].
     fn buffered(&self) -> usize;
     fn flush(&mut self) -> Result<()>;
-    /// Writes out the rest; the CSV lane hands back the plot trace.
-    fn close(self: Box<Self>) -> Result<Option<PlotTrace>>;
+    /// Writes out the rest; what the lane hands back.
+    fn close(self: Box<Self>) -> Result<Closed>;
+}
+
+/// What a lane hands back when it closes: the CSV lane the plot trace, the
+/// MCAP lane the live view's counts (with `--live`).
+#[derive(Default)]
+struct Closed {
+    trace: Option<PlotTrace>,
+    live_view: Option<LiveViewStats>,
 }
 
 /// The three CSV files, and the plot trace.
@@ -95,9 +104,9 @@ impl Lane for CsvLane {
         self.metrics.flush()
     }
 
-    fn close(mut self: Box<Self>) -> Result<Option<PlotTrace>> {
+    fn close(mut self: Box<Self>) -> Result<Closed> {
         self.flush()?;
-        Ok(Some(self.trace))
+        Ok(Closed { trace: Some(self.trace), live_view: None })
     }
 }
 
@@ -118,18 +127,17 @@ impl Lane for McapLane {
         self.0.flush()
     }
 
-    fn close(self: Box<Self>) -> Result<Option<PlotTrace>> {
+    fn close(self: Box<Self>) -> Result<Closed> {
         let mut log = self.0;
         log.flush()?;
-        log.finish()?;
-        Ok(None)
+        Ok(Closed { trace: None, live_view: log.finish()? })
     }
 }
 
 /// A lane's thread, fed one batch of ticks' records at a time.
 struct LaneThread {
     tx: Option<SyncSender<Arc<Vec<Records>>>>,
-    thread: Option<JoinHandle<Result<Option<PlotTrace>>>>,
+    thread: Option<JoinHandle<Result<Closed>>>,
 }
 
 impl LaneThread {
@@ -137,7 +145,7 @@ impl LaneThread {
         let (tx, rx) = sync_channel::<Arc<Vec<Records>>>(IN_FLIGHT / BATCH_TICKS);
         let thread = std::thread::Builder::new()
             .name(name.into())
-            .spawn(move || -> Result<Option<PlotTrace>> {
+            .spawn(move || -> Result<Closed> {
                 let mut flushed = Instant::now();
                 loop {
                     match rx.recv_timeout(FLUSH_EVERY) {
@@ -163,7 +171,7 @@ impl LaneThread {
         }
     }
 
-    fn join(&mut self) -> Result<Option<PlotTrace>> {
+    fn join(&mut self) -> Result<Closed> {
         self.tx = None;
         let thread = self.thread.take().ok_or_else(|| anyhow!("the run folder's writer already ended"))?;
         thread.join().map_err(|_| anyhow!("a run folder writer thread panicked"))?
@@ -241,20 +249,24 @@ impl FolderWriter {
         self.lanes.iter_mut().try_for_each(|lane| lane.send(batch.clone()))
     }
 
-    /// Ends the threads once they have written everything; the plot trace.
-    pub fn finish(mut self) -> Result<PlotTrace> {
+    /// Ends the threads once they have written everything; the plot trace,
+    /// and the live view's counts if it had one.
+    pub fn finish(mut self) -> Result<(PlotTrace, Option<LiveViewStats>)> {
         self.hand_over()?;
-        let mut trace = None;
+        let mut ends = Closed::default();
         let mut first_error = None;
         for lane in &mut self.lanes {
             match lane.join() {
-                Ok(t) => trace = trace.or(t),
+                Ok(c) => {
+                    ends.trace = ends.trace.or(c.trace);
+                    ends.live_view = ends.live_view.or(c.live_view);
+                }
                 Err(e) => first_error = first_error.or(Some(e)),
             }
         }
-        match (first_error, trace) {
+        match (first_error, ends.trace) {
             (Some(e), _) => Err(e),
-            (None, Some(t)) => Ok(t),
+            (None, Some(t)) => Ok((t, ends.live_view)),
             (None, None) => Err(anyhow!("the run folder's CSV writer left no plot trace")),
         }
     }

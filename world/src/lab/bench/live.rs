@@ -14,26 +14,28 @@ use std::net::{SocketAddr, TcpStream};
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
+use uavca_common::score::summary::LiveViewStats;
 
 /// Measures the live view's row of `plan`.
 pub fn live(plan: &Plan, agent_bin: &Path, scratch: &Path) -> Result<LiveRow> {
     let n = plan.live_agents;
     let scenario = circle_of(n, plan.live_ticks, 0.01, &[])?;
     let (mut plain, mut live, mut stalled, mut same) = (0.0_f64, 0.0_f64, 0.0_f64, true);
+    let mut missed = LiveViewStats::default();
     for k in 0..plan.repeats {
         let fly = |tag: &str, spec: McapSpec| {
             let dir = scratch.join(format!("live{k}{tag}"));
             let s =
                 fly_agents(&scenario, agent_bin, &dir, &format!("l{k}{tag}"), &free_loopback_endpoint("tcp")?, spec)?
                     .summary;
-            Ok::<_, anyhow::Error>((s.ticks as f64 / s.wall_seconds, dir))
+            Ok::<_, anyhow::Error>((s.ticks as f64 / s.wall_seconds, dir, s.live_view.unwrap_or_default()))
         };
-        let (rate, plain_dir) = fly("p", McapSpec::default())?;
+        let (rate, plain_dir, _) = fly("p", McapSpec::default())?;
         plain = plain.max(rate);
         live = live.max(fly("l", McapSpec { live: Some(free_address()?), ..Default::default() })?.0);
         let addr = free_address()?;
         let stop = AtomicBool::new(false);
-        let (rate, dir) = std::thread::scope(|s| {
+        let (rate, dir, counts) = std::thread::scope(|s| {
             let viewer = s.spawn(|| stall(addr, &stop));
             let flown = fly("s", McapSpec { live: Some(addr), ..Default::default() });
             stop.store(true, Ordering::Relaxed);
@@ -42,6 +44,8 @@ pub fn live(plan: &Plan, agent_bin: &Path, scratch: &Path) -> Result<LiveRow> {
             flown
         })?;
         stalled = stalled.max(rate);
+        missed.queued += counts.queued;
+        missed.dropped += counts.dropped;
         let read = |d: &Path| std::fs::read(d.join("trajectory.csv")).context("reading a bench run's trajectory");
         same &= read(&dir)? == read(&plain_dir)?;
     }
@@ -53,6 +57,8 @@ pub fn live(plan: &Plan, agent_bin: &Path, scratch: &Path) -> Result<LiveRow> {
         live_rate: live,
         stalled_rate: stalled,
         same_trajectory: same,
+        stalled_queued: missed.queued,
+        stalled_dropped: missed.dropped,
     })
 }
 
@@ -155,7 +161,7 @@ pub fn live_part(md: &mut String, r: &LiveRow) -> Result<()> {
     writeln!(md, "\n### Live view\n")?;
     writeln!(
         md,
-        "`run` of {} agents on a circle in lockstep, {} ticks, loopback TCP: without `--live`, with it and no viewer, and with a viewer that subscribes to every channel and then never reads (the bench's own WebSocket client). Best of each over the repeats.\n",
+        "`run` of {} agents on a circle in lockstep, {} ticks, loopback TCP: without `--live`, with it and no viewer, and with a viewer that subscribes to every channel and then never reads (the bench's own WebSocket client). Best of each over the repeats; the stalled viewer's messages, summed over the repeats, from each run's `summary.json` (`live_view`).\n",
         r.agents, r.ticks
     )?;
     let mut t = crate::lab::markdown::Table::new([
@@ -167,6 +173,7 @@ pub fn live_part(md: &mut String, r: &LiveRow) -> Result<()> {
         "--live costs per tick [µs]",
         "stalled / plain",
         "trajectory as without",
+        "stalled viewer: dropped / queued",
     ])
     .right_aligned();
     t.row([
@@ -178,6 +185,7 @@ pub fn live_part(md: &mut String, r: &LiveRow) -> Result<()> {
         format!("{:.0}", r.live_cost_us()),
         format!("{:.2}", r.stalled_ratio()),
         if r.same_trajectory { "byte-identical" } else { "DIFFERS" }.into(),
+        format!("{} / {}", r.stalled_dropped, r.stalled_queued),
     ]);
     md.push_str(&t.render());
     let met = r.stalled_ratio() >= 0.9;

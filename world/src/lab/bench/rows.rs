@@ -178,6 +178,10 @@ pub struct LiveRow {
     pub stalled_rate: f64,
     /// The stalled viewer's runs flew every tick as the plain ones did.
     pub same_trajectory: bool,
+    /// Data messages queued for the stalled viewer over the repeats, and of
+    /// those dropped (its queue full).
+    pub stalled_queued: u64,
+    pub stalled_dropped: u64,
 }
 
 impl LiveRow {

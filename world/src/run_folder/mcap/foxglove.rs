@@ -11,12 +11,13 @@
 //! in one message, and the mode) are JSON channels (`plots_json`). Stamped
 //! with sim time.
 
+use crate::run_folder::mcap::live::LiveView;
 use crate::run_folder::mcap::plots_json::{mode_topic, state_json, state_topic, ModeMsg, MODE_SCHEMA, STATE_SCHEMA};
 use crate::run_folder::mcap::scene;
 use crate::run_folder::mcap::{nanos, McapLog};
 use anyhow::{Context as _, Result};
 use foxglove::messages::{FrameTransform, FrameTransforms, Log, Point3, SceneEntity, SceneUpdate, Vector3};
-use foxglove::{Channel, Context, McapWriterHandle, PartialMetadata, RawChannel, Schema, WebSocketServerHandle};
+use foxglove::{Channel, Context, McapWriterHandle, PartialMetadata, RawChannel, Schema};
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
@@ -25,6 +26,7 @@ use uavca_common::model::modes::Mode;
 use uavca_common::record::metrics::Sample;
 use uavca_common::record::ros2::msgs::WORLD_FRAME;
 use uavca_common::record::rows::{EventRow, TrajectoryRow};
+use uavca_common::score::summary::LiveViewStats;
 use uavca_common::Scenario;
 
 /// The fleet size up to which `/tf` and the state plots carry every tick; a
@@ -63,7 +65,7 @@ struct Drawn {
 /// The Foxglove log of one run, written as the run flies.
 pub struct FoxgloveLog {
     /// The live view's server, stopped when the log is finished.
-    live: Option<WebSocketServerHandle>,
+    live: Option<LiveView>,
     path: PathBuf,
     _ctx: Arc<Context>,
     mcap: McapWriterHandle<BufWriter<File>>,
@@ -95,7 +97,7 @@ impl FoxgloveLog {
     pub fn create(path: &Path, scenario: &Scenario, live: Option<std::net::SocketAddr>) -> Result<Self> {
         let file = File::create(path).with_context(|| format!("creating {}", path.display()))?;
         let ctx = Context::new();
-        let live = live.map(|addr| super::live::serve(&ctx, addr, &scenario.name)).transpose()?;
+        let live = live.map(|addr| LiveView::start(&ctx, addr, &scenario.name)).transpose()?;
         let options = foxglove::McapWriteOptions::new()
             .compression(None)
             .profile("")
@@ -276,17 +278,18 @@ impl McapLog for FoxgloveLog {
         self.mcap.flush().with_context(|| format!("writing {}", self.path.display()))
     }
 
-    fn finish(self: Box<Self>) -> Result<()> {
+    fn finish(self: Box<Self>) -> Result<Option<LiveViewStats>> {
         // The whole paths, as flown to the end.
         self.scene.log_with_time(&self.paths(self.last_t, false), nanos(self.last_t));
         let FoxgloveLog { mcap, path, live, .. } = *self;
-        if let Some(server) = live {
-            // Dropping the shutdown handle aborts every client at once: waiting
-            // for a graceful close would let a viewer that stopped reading hold
-            // the world's exit (measured: 45 s).
-            drop(server.stop());
+        let live_view = live.map(LiveView::stop);
+        if let Some(s) = live_view {
+            eprintln!(
+                "live view: {} viewer(s), {} messages queued for them, {} dropped for reading too slowly",
+                s.viewers, s.queued, s.dropped
+            );
         }
         mcap.close().with_context(|| format!("finishing MCAP file {}", path.display()))?;
-        Ok(())
+        Ok(live_view)
     }
 }

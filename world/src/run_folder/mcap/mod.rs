@@ -13,6 +13,7 @@ use anyhow::Result;
 use std::path::{Path, PathBuf};
 use uavca_common::record::metrics::Sample;
 use uavca_common::record::rows::{EventRow, TrajectoryRow};
+use uavca_common::score::summary::LiveViewStats;
 use uavca_common::Scenario;
 
 /// The profile of the MCAP log (`--mcap-profile`).
@@ -41,8 +42,9 @@ pub trait McapLog: Send {
     fn put_records(&mut self, rows: &[TrajectoryRow], samples: &[Sample], events: &[EventRow]) -> Result<()>;
     /// Closes the current chunk and writes it to disk.
     fn flush(&mut self) -> Result<()>;
-    /// Writes the summary and index sections: the file is complete.
-    fn finish(self: Box<Self>) -> Result<()>;
+    /// Writes the summary and index sections: the file is complete. With a
+    /// live view, stops it and hands back its counts.
+    fn finish(self: Box<Self>) -> Result<Option<LiveViewStats>>;
 }
 
 /// Starts the log of `scenario` at `path` as `spec` says (its path aside).

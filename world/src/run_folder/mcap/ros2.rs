@@ -18,6 +18,7 @@ use uavca_common::record::ros2::names::{
 };
 use uavca_common::record::ros2::types::ros2msg;
 use uavca_common::record::rows::{EventRow, TrajectoryRow};
+use uavca_common::score::summary::LiveViewStats;
 use uavca_common::Scenario;
 
 /// The ROS 2 MCAP log of one run, written as it flies (chunks, as the JSON log).
@@ -86,8 +87,8 @@ impl McapLog for Ros2Log {
         self.w.flush().with_context(|| format!("writing {}", self.path.display()))
     }
 
-    fn finish(mut self: Box<Self>) -> Result<()> {
+    fn finish(mut self: Box<Self>) -> Result<Option<LiveViewStats>> {
         self.w.finish().with_context(|| format!("finishing MCAP file {}", self.path.display()))?;
-        Ok(())
+        Ok(None)
     }
 }
