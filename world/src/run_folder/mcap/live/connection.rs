@@ -47,7 +47,7 @@ pub async fn serve_viewer(stream: TcpStream, hub: Arc<Hub>) {
                 _ => break,
             },
             m = control.recv_async() => m,
-            m = data.recv_async() => m,
+            m = data.recv_async() => m.inspect(|m| viewer.took(m)),
         };
         let Ok(message) = next else { break };
         if out.send(message).await.is_err() {

@@ -11,7 +11,7 @@
 use foxglove::websocket::ws_protocol::server::{advertise::advertise_channels, MessageData, Status};
 use foxglove::{ChannelId, FoxgloveError, Metadata, RawChannel, Sink, SinkId};
 use std::collections::HashMap;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use tokio_tungstenite::tungstenite::Message;
 
@@ -22,8 +22,11 @@ pub use uavca_common::score::summary::LiveViewStats;
 pub struct Viewer {
     /// Channel → the viewer's subscription id for it.
     subscriptions: Mutex<HashMap<ChannelId, u32>>,
-    /// Messages of subscribed channels, oldest dropped when full.
+    /// Messages of subscribed channels, oldest dropped when full, or when
+    /// they would hold more than `byte_budget` bytes (`bytes` now).
     data: (flume::Sender<Message>, flume::Receiver<Message>),
+    bytes: AtomicUsize,
+    byte_budget: usize,
     /// The protocol's own messages (server info, advertisements, status):
     /// never dropped; a viewer that lets them fill is cut off instead.
     control: (flume::Sender<Message>, flume::Receiver<Message>),
@@ -34,10 +37,12 @@ pub struct Viewer {
 }
 
 impl Viewer {
-    fn new(backlog: usize) -> Self {
+    fn new(backlog: Backlog) -> Self {
         Viewer {
             subscriptions: Mutex::new(HashMap::new()),
-            data: flume::bounded(backlog),
+            data: flume::bounded(backlog.messages),
+            bytes: AtomicUsize::new(0),
+            byte_budget: backlog.bytes,
             control: flume::bounded(CONTROL_BACKLOG),
             cut_off: AtomicBool::new(false),
             warned: AtomicBool::new(false),
@@ -58,9 +63,20 @@ impl Viewer {
         lock(&self.subscriptions).get(&channel).copied()
     }
 
-    /// The queues the viewer's connection sends from: control, then data.
+    /// The queues the viewer's connection sends from: control, then data
+    /// (tell [`Viewer::took`] of each data message taken).
     pub fn queues(&self) -> (&flume::Receiver<Message>, &flume::Receiver<Message>) {
         (&self.control.1, &self.data.1)
+    }
+
+    /// A data message left the queue.
+    pub fn took(&self, message: &Message) {
+        self.bytes.fetch_sub(message.len(), Ordering::Relaxed);
+    }
+
+    /// Takes the oldest data message out of the queue, if any.
+    fn drop_oldest(&self) -> bool {
+        self.data.1.try_recv().map(|old| self.took(&old)).is_ok()
     }
 
     /// Whether the connection must close.
@@ -76,20 +92,28 @@ impl Viewer {
     }
 
     /// Queues a data message, dropping the oldest ones while the queue is
-    /// full; how many were dropped.
+    /// full or over its byte budget (a message larger than the whole budget
+    /// still goes, alone); how many were dropped.
     fn send_lossy(&self, mut message: Message) -> u64 {
+        let len = message.len();
         let mut dropped = 0;
+        while self.bytes.load(Ordering::Relaxed) + len > self.byte_budget && self.drop_oldest() {
+            dropped += 1;
+        }
+        // Counted before it is visible, so that its taking never comes first.
+        self.bytes.fetch_add(len, Ordering::Relaxed);
         loop {
             match self.data.0.try_send(message) {
                 Ok(()) => return dropped,
                 Err(flume::TrySendError::Full(back)) => {
                     message = back;
-                    if self.data.1.try_recv().is_ok() {
-                        dropped += 1;
-                    }
+                    dropped += u64::from(self.drop_oldest());
                 }
                 // Unreachable while the viewer holds its own receiver; nothing is queued then.
-                Err(flume::TrySendError::Disconnected(_)) => return dropped + 1,
+                Err(flume::TrySendError::Disconnected(_)) => {
+                    self.bytes.fetch_sub(len, Ordering::Relaxed);
+                    return dropped + 1;
+                }
             }
         }
     }
@@ -98,10 +122,17 @@ impl Viewer {
 /// Protocol messages queued per viewer before it is cut off.
 const CONTROL_BACKLOG: usize = 64;
 
+/// How much one viewer's data queue holds at most: messages, and bytes.
+#[derive(Debug, Clone, Copy)]
+pub struct Backlog {
+    pub messages: usize,
+    pub bytes: usize,
+}
+
 /// The sink: every channel of the log, every viewer, and the counts.
 pub struct Hub {
     id: SinkId,
-    backlog: usize,
+    backlog: Backlog,
     channels: Mutex<Vec<Arc<RawChannel>>>,
     viewers: Mutex<Vec<Arc<Viewer>>>,
     server_info: Message,
@@ -111,9 +142,9 @@ pub struct Hub {
 }
 
 impl Hub {
-    /// A hub whose viewers each queue up to `backlog` data messages, greeting
+    /// A hub whose viewers each queue up to `backlog` of data, greeting
     /// each with `server_info`.
-    pub fn new(backlog: usize, server_info: Message) -> Self {
+    pub fn new(backlog: Backlog, server_info: Message) -> Self {
         Hub {
             id: SinkId::next(),
             backlog,
@@ -237,7 +268,8 @@ mod tests {
         let ctx = Context::new();
         let raw = |t: &str| ctx.channel_builder(t).message_encoding("json").build_raw().unwrap();
         let (a, b) = (raw("/a"), raw("/b"));
-        let hub = Arc::new(Hub::new(3, Message::text("{\"op\":\"serverInfo\"}")));
+        let backlog = Backlog { messages: 3, bytes: 1 << 20 };
+        let hub = Arc::new(Hub::new(backlog, Message::text("{\"op\":\"serverInfo\"}")));
         ctx.add_sink(hub.clone());
         let viewer = hub.join();
         Setup { ctx, a, b, hub, viewer }
@@ -306,5 +338,22 @@ mod tests {
             .map(|k| ctx.channel_builder(format!("/more{k}")).message_encoding("json").build_raw().unwrap())
             .collect();
         assert!(viewer.is_cut_off());
+    }
+
+    #[test]
+    fn a_queue_over_its_byte_budget_drops_its_oldest_too_and_takes_its_bytes_back() {
+        let viewer = Viewer::new(Backlog { messages: 100, bytes: 250 });
+        let data = |n: usize| Message::binary(vec![0u8; n]);
+        assert_eq!(viewer.send_lossy(data(100)), 0);
+        assert_eq!(viewer.send_lossy(data(100)), 0);
+        // 300 > 250: the oldest goes.
+        assert_eq!(viewer.send_lossy(data(100)), 1);
+        assert_eq!(viewer.bytes.load(Ordering::Relaxed), 200);
+        // Larger than the whole budget: it empties the queue and goes alone.
+        assert_eq!(viewer.send_lossy(data(400)), 2);
+        assert_eq!(viewer.queues().1.len(), 1);
+        let m = viewer.queues().1.try_recv().unwrap();
+        viewer.took(&m);
+        assert_eq!(viewer.bytes.load(Ordering::Relaxed), 0);
     }
 }

@@ -10,17 +10,22 @@ pub use address::{live_address, DEFAULT_LIVE};
 use anyhow::{Context as _, Result};
 use foxglove::websocket::ws_protocol::server::ServerInfo;
 use foxglove::Context;
-use hub::{Hub, LiveViewStats};
+use hub::{Backlog, Hub, LiveViewStats};
 use std::net::SocketAddr;
 use std::sync::Arc;
 use std::thread::JoinHandle;
-use tokio::sync::oneshot;
+use tokio::sync::{oneshot, Semaphore};
 use tokio_tungstenite::tungstenite::Message;
 
-/// Data messages queued per viewer before its oldest are dropped. A viewer
-/// that keeps up holds a handful; one that stopped reading holds this many
-/// (about 1 MB for a small fleet's plot messages) and drops the rest.
-pub const LIVE_BACKLOG: usize = 4096;
+/// Data queued per viewer before its oldest messages are dropped: 4096
+/// messages, 64 MB. A viewer that keeps up holds a handful; one that stopped
+/// reading holds this much and drops the rest (a small fleet's plot messages
+/// are about 300 bytes, a scene of every path up to 1.5 MB).
+pub const LIVE_BACKLOG: Backlog = Backlog { messages: 4096, bytes: 64 << 20 };
+
+/// Viewers served at once, handshakes included; more are refused at once,
+/// so that connections cannot make the run copy its messages without end.
+pub const MAX_VIEWERS: usize = 16;
 
 /// A running live view: its server thread and the hub it feeds from.
 pub struct LiveView {
@@ -92,11 +97,22 @@ async fn accept(listener: std::net::TcpListener, hub: Arc<Hub>, mut stopped: one
         Ok(l) => l,
         Err(e) => return tracing::warn!("live view: the listener: {e}"),
     };
+    let seats = Arc::new(Semaphore::new(MAX_VIEWERS));
     loop {
         tokio::select! {
             _ = &mut stopped => return,
             accepted = listener.accept() => match accepted {
-                Ok((stream, _)) => drop(tokio::spawn(connection::serve_viewer(stream, hub.clone()))),
+                Ok((stream, peer)) => match seats.clone().try_acquire_owned() {
+                    // The seat is held until the connection's task ends.
+                    Ok(seat) => {
+                        let hub = hub.clone();
+                        drop(tokio::spawn(async move {
+                            connection::serve_viewer(stream, hub).await;
+                            drop(seat);
+                        }))
+                    }
+                    Err(_) => tracing::warn!("live view: {peer} refused: {MAX_VIEWERS} viewers already"),
+                },
                 Err(e) => {
                     // Out of descriptors, say: try again shortly rather than spin.
                     tracing::info!("live view: accept: {e}");
@@ -104,5 +120,40 @@ async fn accept(listener: std::net::TcpListener, hub: Arc<Hub>, mut stopped: one
                 }
             },
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::{ErrorKind, Read};
+    use std::net::TcpStream;
+    use std::time::Duration;
+
+    /// Reads one byte within `within`: `Some(true)` when the server closed
+    /// the connection, `Some(false)` when it still holds it open and silent.
+    fn closed(s: &mut TcpStream, within: Duration) -> Option<bool> {
+        s.set_read_timeout(Some(within)).unwrap();
+        match s.read(&mut [0u8; 1]) {
+            Ok(0) => Some(true),
+            Err(e) if matches!(e.kind(), ErrorKind::WouldBlock | ErrorKind::TimedOut) => Some(false),
+            Err(_) => Some(true),
+            Ok(_) => None,
+        }
+    }
+
+    #[test]
+    fn connections_beyond_the_seats_are_refused_at_once() {
+        let port = std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port();
+        let addr: SocketAddr = format!("127.0.0.1:{port}").parse().unwrap();
+        let ctx = Context::new();
+        let live = LiveView::start(&ctx, addr, "seats").unwrap();
+        let mut seated: Vec<TcpStream> = (0..MAX_VIEWERS).map(|_| TcpStream::connect(addr).unwrap()).collect();
+        // Let the server seat them (each waits for its handshake, up to 5 s).
+        std::thread::sleep(Duration::from_millis(300));
+        let mut extra = TcpStream::connect(addr).unwrap();
+        assert_eq!(closed(&mut extra, Duration::from_secs(2)), Some(true), "the extra connection was kept");
+        assert_eq!(closed(&mut seated[0], Duration::from_millis(200)), Some(false), "a seated one was closed");
+        assert_eq!(live.stop(), LiveViewStats::default(), "no viewer finished a handshake");
     }
 }
