@@ -132,15 +132,15 @@ fn fly(s: &Scenario) -> Flown {
 
 fn report(policy: &str, case: &str, f: &Flown) {
     let m = &f.core.metrics();
-    let arrived = m.vehicles.values().filter(|v| v.arrived).count();
-    let switches: u32 = m.vehicles.values().map(|v| v.mode_switches).sum();
+    let arrived = m.vehicles().iter().filter(|v| v.arrived).count();
+    let switches: u32 = m.vehicles().iter().map(|v| v.mode_switches).sum();
     eprintln!(
         "RESULT policy={policy} case={case} min_separation={:.4} los={} collisions={} arrived={}/{} mode_switches={} max_raw_omega={:.3}",
         m.min_vehicle_separation,
         m.los_events,
         m.collisions,
         arrived,
-        m.vehicles.len(),
+        m.vehicles().len(),
         switches,
         f.max_omega
     );
@@ -154,7 +154,7 @@ fn cone_keeps_separation_at_zero_delay() {
         let m = &f.core.metrics();
         assert!(m.min_vehicle_separation >= s.params.r_safe, "{case}: {}", m.min_vehicle_separation);
         assert_eq!(m.los_events, 0, "{case}");
-        assert!(m.vehicles.values().all(|v| v.arrived), "{case}: not every vehicle arrived");
+        assert!(m.vehicles().iter().all(|v| v.arrived), "{case}: not every vehicle arrived");
         assert!(f.danger_decisions > 0, "{case}: the law never acted, so the case tests nothing");
     }
 }
@@ -193,7 +193,7 @@ fn cone_on_the_papers_own_scenarios() {
         let f = fly(&s);
         // The UAV's own record, to obstacles and intruders (the scripted
         // intruders' distances to the obstacles are not the law's business).
-        let m = &f.core.metrics().vehicles[&0];
+        let m = f.core.metrics().vehicle(0).unwrap();
         eprintln!(
             "RESULT policy={policy} case=paper-5.1 uav_min_d_tsd={:.4} (obstacles and intruders) uav_los={} arrived={}",
             m.min_d_tsd, m.los_events, m.arrived
@@ -237,7 +237,7 @@ fn cone_is_mirror_symmetric_where_no_rule_of_the_air_acts() {
     let a = fly(&obstacle_course(false, 0.0));
     let b = fly(&obstacle_course(true, 0.0));
     // The vehicle's own record (the scripted intruder may graze an obstacle: not the law's business).
-    let m = &a.core.metrics().vehicles[&0];
+    let m = a.core.metrics().vehicle(0).unwrap();
     eprintln!(
         "RESULT policy=cone case=obstacle-course min_d_tsd={:.4} los={} danger_decisions={}",
         m.min_d_tsd, m.los_events, a.danger_decisions
@@ -468,7 +468,7 @@ fn cone_has_no_attributable_loss_through_the_delay_budget() {
                     0,
                     "{name} delay {delay} compensate {compensate}"
                 );
-                assert!(m.vehicles.values().all(|v| v.arrived), "{name} delay {delay}: not every vehicle arrived");
+                assert!(m.vehicles().iter().all(|v| v.arrived), "{name} delay {delay}: not every vehicle arrived");
             }
         }
     }
@@ -515,11 +515,12 @@ fn cone_does_not_chatter_beyond_the_delay_budget() {
             for compensate in [false, true] {
                 let o = [format!("link.delay={delay}"), format!("params.compensate={compensate}")];
                 let f = fly(&s.with(&Override::all(&o).unwrap()).unwrap());
-                for (id, v) in &f.core.metrics().vehicles {
+                for v in f.core.metrics().vehicles() {
                     worst = worst.max(v.mode_switches);
                     assert!(
                         v.mode_switches <= *bound,
-                        "{name} delay {delay} compensate {compensate}: vehicle {id} switched {} times (at most {bound})",
+                        "{name} delay {delay} compensate {compensate}: vehicle {} switched {} times (at most {bound})",
+                        v.id,
                         v.mode_switches
                     );
                 }
@@ -573,7 +574,7 @@ fn cone_pass_turns_keeps_a_converging_pair_from_flying_side_by_side() {
         report("cone", &format!("crossing-107 {extra:?}"), &f);
         let m = f.core.metrics();
         assert!(m.min_vehicle_separation >= 1.0, "{extra:?}: {}", m.min_vehicle_separation);
-        m.vehicles.values().filter(|v| v.arrived).count()
+        m.vehicles().iter().filter(|v| v.arrived).count()
     };
     assert_eq!(arrived(&["params.cone_pass_turns=true"]), 2);
     assert_eq!(arrived(&[]), 1, "the default law no longer flies side by side here: update docs/MODEL.md §9");

@@ -26,9 +26,9 @@ fn paper_5_2_keeps_separation_under_the_paper_law() {
     assert!(m.min_vehicle_separation >= 1.0, "{}", m.min_vehicle_separation);
     // An independent implementation of the spec measures about 1.20 m.
     assert!((m.min_vehicle_separation - 1.20).abs() < 0.03, "{}", m.min_vehicle_separation);
-    assert!(m.vehicles.values().all(|v| v.arrived));
+    assert!(m.vehicles().iter().all(|v| v.arrived));
     // Each maneuvering pair entered and left danger exactly once (the buffer stops chattering).
-    assert!(m.vehicles.values().all(|v| v.mode_switches <= 2));
+    assert!(m.vehicles().iter().all(|v| v.mode_switches <= 2));
 }
 
 #[test]

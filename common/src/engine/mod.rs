@@ -3,7 +3,6 @@
 //! fleet on a virtual clock. Imports the rooms below it: model, proto, record.
 
 pub mod agent_core;
-pub mod by_id;
 pub mod flight;
 pub mod link;
 pub mod pilot;

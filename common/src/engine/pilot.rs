@@ -12,7 +12,7 @@ use crate::model::scenario::{Obstacle, Scenario};
 use crate::proto::drops::{DropCounts, DropReason};
 use crate::proto::to_agent::Truth;
 use crate::proto::to_world::{CommandReply, StateReport};
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeSet;
 
 /// Why a pilot could not be made.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -64,8 +64,10 @@ pub struct Pilot {
     route: Vec<Vec2>,
     policy: Box<dyn Policy>,
     memory: Memory,
-    /// Newest state heard from each neighbour.
-    heard: BTreeMap<u32, StateReport>,
+    /// Newest state heard from each neighbour, by id: a short list kept in
+    /// one piece (a map's nodes, one allocation each, cost a cache miss per
+    /// vehicle and tick in a fleet of thousands).
+    heard: Vec<StateReport>,
     own: Option<Truth>,
     /// Truths, pictures and neighbour states dropped for a tick that makes no sense.
     drops: DropCounts,
@@ -106,7 +108,7 @@ impl Pilot {
             route: spec.route.clone(),
             policy: policy_for(scenario.params.policy),
             memory: Memory::default(),
-            heard: BTreeMap::new(),
+            heard: Vec::new(),
             own: None,
             drops: DropCounts::default(),
             mode: Mode::Safe,
@@ -241,13 +243,11 @@ impl Pilot {
         if !fresh(own.t, s.t, self.airspace.params.stale_after) {
             return;
         }
-        match self.heard.get(&s.id) {
-            Some(old) if old.tick >= s.tick => {}
-            Some(_) => {
-                self.heard.insert(s.id, *s);
-            }
-            None => {
-                self.heard.insert(s.id, *s);
+        match self.heard.binary_search_by_key(&s.id, |h| h.id) {
+            Ok(k) if self.heard[k].tick >= s.tick => {}
+            Ok(k) => self.heard[k] = *s,
+            Err(k) => {
+                self.heard.insert(k, *s);
                 let id = s.id;
                 self.roster.push(if self.known.insert(id) {
                     RosterChange::Heard { id }
@@ -262,10 +262,10 @@ impl Pilot {
     fn forget_stale(&mut self, own: &Truth) {
         let stale_after = self.airspace.params.stale_after;
         let roster = &mut self.roster;
-        self.heard.retain(|&id, s| {
+        self.heard.retain(|s| {
             let keep = fresh(own.t, s.t, stale_after);
             if !keep {
-                roster.push(RosterChange::Forgotten { id, silent: own.t - s.t, at: own.t });
+                roster.push(RosterChange::Forgotten { id: s.id, silent: own.t - s.t, at: own.t });
             }
             keep
         });
@@ -276,7 +276,7 @@ impl Pilot {
     fn neighbours(&self, own: &Truth) -> Vec<Neighbour> {
         let p = &self.airspace.params;
         self.heard
-            .values()
+            .iter()
             .map(|s| Neighbour {
                 id: s.id,
                 kin: if p.compensate { extrapolate(s, own.t) } else { s.kin },

@@ -43,7 +43,7 @@ impl VirtualFleet {
     }
 
     fn agent(&self, id: u32) -> Option<usize> {
-        crate::engine::by_id::position_by_id(&self.ids, id, |&i| i)
+        crate::model::by_id::position_by_id(&self.ids, id, |&i| i)
     }
 }
 

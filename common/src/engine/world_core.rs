@@ -290,7 +290,7 @@ impl WorldCore {
 
     /// The body flying as `id` (bodies are kept by id).
     fn body(&self, id: u32) -> Option<usize> {
-        crate::engine::by_id::position_by_id(&self.bodies, id, |b| b.id)
+        crate::model::by_id::position_by_id(&self.bodies, id, |b| b.id)
     }
 
     /// `(id, cooperative)` of every vehicle flying this tick, by id.
@@ -368,16 +368,13 @@ impl WorldCore {
     /// Takes the commands (aligned with the truths of this tick), records the
     /// tick, scores it, and integrates every flying vehicle to the next tick.
     pub fn apply_commands(&mut self, truths: &[Truth], replies: Vec<Answer<CommandReply>>) {
-        // By id (the truths come by id; sorted anyway, the last of a repeated id kept), taken by binary search.
-        let mut by_id: Vec<(u32, Answer<CommandReply>)> = truths.iter().map(|tr| tr.id).zip(replies).collect();
-        by_id.sort_by_key(|(id, _)| *id);
+        let mut by_id = answers_by_id(truths, replies);
         let ids: Vec<u32> = self.bodies.iter().filter(|b| b.present && b.cooperative).map(|b| b.id).collect();
         self.missed_last_tick.clear();
         for id in ids {
-            let at = by_id.partition_point(|(i, _)| *i <= id);
-            let answer = match at.checked_sub(1) {
-                Some(k) if by_id[k].0 == id => std::mem::replace(&mut by_id[k].1, Answer::Absent),
-                _ => Answer::Absent,
+            let answer = match crate::model::by_id::position_by_id(&by_id, id, |(i, _)| *i) {
+                Some(k) => std::mem::replace(&mut by_id[k].1, Answer::Absent),
+                None => Answer::Absent,
             };
             if matches!(answer, Answer::Missing) {
                 self.missed_last_tick.insert(id);
@@ -465,4 +462,20 @@ impl WorldCore {
     pub fn finish(&mut self) {
         self.metrics.finish(self.scenario.params.goal_radius);
     }
+}
+
+/// Each vehicle's answer by id, sorted, the last of a repeated id kept (the
+/// truths come by id; sorted anyway): where ids are 0, 1, 2, ... an answer
+/// is found at its id's place, with no search.
+fn answers_by_id(truths: &[Truth], replies: Vec<Answer<CommandReply>>) -> Vec<(u32, Answer<CommandReply>)> {
+    let mut sorted: Vec<(u32, Answer<CommandReply>)> = truths.iter().map(|tr| tr.id).zip(replies).collect();
+    sorted.sort_by_key(|(id, _)| *id);
+    let mut by_id: Vec<(u32, Answer<CommandReply>)> = Vec::with_capacity(sorted.len());
+    for entry in sorted {
+        match by_id.last_mut() {
+            Some(last) if last.0 == entry.0 => *last = entry,
+            _ => by_id.push(entry),
+        }
+    }
+    by_id
 }

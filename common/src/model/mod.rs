@@ -1,6 +1,7 @@
 //! The mathematics: what a vehicle is, how it flies, how it decides, what a
 //! scenario holds. Imports no other room.
 
+pub mod by_id;
 pub mod dynamics;
 pub mod feasibility;
 pub mod geometry;

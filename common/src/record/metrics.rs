@@ -1,12 +1,13 @@
 //! The paper's metrics, shortest distance (32) and safety value (33), and the
 //! per-run and per-vehicle statistics of docs/MODEL.md §6, accumulated tick by tick.
 
+use crate::model::by_id::position_by_id;
 use crate::model::geometry::Vec2;
 use crate::model::modes::{Mode, Other};
 use crate::model::scenario::Obstacle;
 use crate::model::spatial::{Grid, PairSearch};
 use serde::Serialize;
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeSet;
 
 /// One vehicle present at a tick, as the metrics see it.
 #[derive(Debug, Clone, Copy)]
@@ -139,7 +140,8 @@ pub struct Metrics {
     r_safe: f64,
     wingspan: f64,
     dt: f64,
-    pub vehicles: BTreeMap<u32, VehicleStats>,
+    /// Every vehicle's statistics, sorted by id (see [`Metrics::vehicle`]).
+    vehicles: Vec<VehicleStats>,
     in_los: BTreeSet<Pair>,
     in_collision: BTreeSet<Pair>,
     /// Entries into `d < R_s`, each pair counted once.
@@ -159,31 +161,30 @@ pub struct Metrics {
 impl Metrics {
     /// `vehicles`: `(id, cooperative, route length)` of every vehicle and intruder.
     pub fn new(r_safe: f64, wingspan: f64, dt: f64, vehicles: &[(u32, bool, f64)]) -> Self {
-        let vehicles = vehicles
+        let mut vehicles: Vec<VehicleStats> = vehicles
             .iter()
-            .map(|&(id, cooperative, route_length)| {
-                (
-                    id,
-                    VehicleStats {
-                        id,
-                        cooperative,
-                        min_d_tsd: f64::INFINITY,
-                        min_eta_sf: f64::INFINITY,
-                        los_events: 0,
-                        los_time: 0.0,
-                        collisions: 0,
-                        mode_switches: 0,
-                        arrived: false,
-                        time_to_goal: None,
-                        path_ratio: 0.0,
-                        control_effort: 0.0,
-                        path_length: 0.0,
-                        route_length,
-                        last_mode: None,
-                    },
-                )
+            .map(|&(id, cooperative, route_length)| VehicleStats {
+                id,
+                cooperative,
+                min_d_tsd: f64::INFINITY,
+                min_eta_sf: f64::INFINITY,
+                los_events: 0,
+                los_time: 0.0,
+                collisions: 0,
+                mode_switches: 0,
+                arrived: false,
+                time_to_goal: None,
+                path_ratio: 0.0,
+                control_effort: 0.0,
+                path_length: 0.0,
+                route_length,
+                last_mode: None,
             })
             .collect();
+        // By id, each id once (the last given, as a map would keep it).
+        vehicles.reverse();
+        vehicles.sort_by_key(|v| v.id);
+        vehicles.dedup_by_key(|v| v.id);
         Metrics {
             r_safe,
             wingspan,
@@ -237,7 +238,7 @@ impl Metrics {
     /// Each vehicle's minima of (32) and (33) and its mode switches, from this tick's samples.
     fn score_samples(&mut self, samples: &[Sample], modes: &[Mode]) {
         for (s, mode) in samples.iter().zip(modes) {
-            let v = self.vehicles.get_mut(&s.id).expect("every present vehicle is registered");
+            let v = vehicle_mut(&mut self.vehicles, s.id).expect("every present vehicle is registered");
             v.min_d_tsd = v.min_d_tsd.min(s.d_tsd);
             v.min_eta_sf = v.min_eta_sf.min(s.eta_sf);
             if v.last_mode.is_some_and(|m| m != *mode) {
@@ -284,7 +285,7 @@ impl Metrics {
 
     /// Does the pair include a cooperative vehicle (one flying an avoidance law)?
     fn has_cooperative(&self, pair: Pair) -> bool {
-        let coop = |id: u32| self.vehicles.get(&id).is_some_and(|v| v.cooperative);
+        let coop = |id: u32| self.vehicle(id).is_some_and(|v| v.cooperative);
         coop(pair.0) || matches!(pair.1, Other::Vehicle(b) if coop(b))
     }
 
@@ -343,26 +344,36 @@ impl Metrics {
     }
 
     fn each_vehicle(&mut self, pair: Pair, mut f: impl FnMut(&mut VehicleStats)) {
-        if let Some(v) = self.vehicles.get_mut(&pair.0) {
+        if let Some(v) = vehicle_mut(&mut self.vehicles, pair.0) {
             f(v);
         }
         if let Other::Vehicle(b) = pair.1 {
-            if let Some(v) = self.vehicles.get_mut(&b) {
+            if let Some(v) = vehicle_mut(&mut self.vehicles, b) {
                 f(v);
             }
         }
     }
 
+    /// Every vehicle's statistics, by id.
+    pub fn vehicles(&self) -> &[VehicleStats] {
+        &self.vehicles
+    }
+
+    /// The statistics of vehicle `id`.
+    pub fn vehicle(&self, id: u32) -> Option<&VehicleStats> {
+        position_by_id(&self.vehicles, id, |v| v.id).map(|k| &self.vehicles[k])
+    }
+
     /// Adds one tick of flight: the distance flown and `|omega| dt`.
     pub fn flown(&mut self, id: u32, distance: f64, omega: f64) {
-        if let Some(v) = self.vehicles.get_mut(&id) {
+        if let Some(v) = vehicle_mut(&mut self.vehicles, id) {
             v.path_length += distance;
             v.control_effort += omega.abs() * self.dt;
         }
     }
 
     pub fn arrived(&mut self, id: u32, t: f64) {
-        if let Some(v) = self.vehicles.get_mut(&id) {
+        if let Some(v) = vehicle_mut(&mut self.vehicles, id) {
             v.arrived = true;
             v.time_to_goal = Some(t);
         }
@@ -372,7 +383,7 @@ impl Metrics {
     /// vehicle's straight-line reference stops at the goal circle
     /// (`route length - goal_radius`), where its flight ended.
     pub fn finish(&mut self, goal_radius: f64) {
-        for v in self.vehicles.values_mut() {
+        for v in &mut self.vehicles {
             let reference = if v.arrived { v.route_length - goal_radius } else { v.route_length };
             v.path_ratio = if reference > 0.0 { v.path_length / reference } else { 0.0 };
         }
@@ -383,6 +394,11 @@ fn push_obstacles(distances: &mut Vec<(Pair, f64)>, a: &Present, obstacles: &[Ob
     for (k, o) in obstacles.iter().enumerate() {
         distances.push((Pair(a.id, Other::Obstacle(k as u32)), (a.p - o.center()).norm() - o.radius));
     }
+}
+
+/// The statistics of vehicle `id` in `vehicles` (sorted by id), to update.
+fn vehicle_mut(vehicles: &mut [VehicleStats], id: u32) -> Option<&mut VehicleStats> {
+    position_by_id(vehicles, id, |v| v.id).map(move |k| &mut vehicles[k])
 }
 
 #[cfg(test)]
@@ -437,8 +453,8 @@ mod tests {
         }
         assert_eq!(m.los_events, 2);
         assert_eq!(m.collisions, 1);
-        assert_eq!(m.vehicles[&0].los_events, 2);
-        assert!((m.vehicles[&1].los_time - 0.4).abs() < 1e-12);
+        assert_eq!(m.vehicle(0).unwrap().los_events, 2);
+        assert!((m.vehicle(1).unwrap().los_time - 0.4).abs() < 1e-12);
         assert_eq!(m.min_vehicle_separation, 0.3);
         assert_eq!(all.iter().filter(|c| matches!(c, Crossing::LosEnd { .. })).count(), 2);
         assert_eq!(m.cooperative_los_events, 2);

@@ -39,7 +39,7 @@ pub fn rescore(
     let p = &scenario.params;
     let dt = scenario.sim.dt;
     let mut metrics = Metrics::new(p.r_safe, p.wingspan, dt, &registry(scenario));
-    if let Some(r) = rows.iter().find(|r| !metrics.vehicles.contains_key(&r.id)) {
+    if let Some(r) = rows.iter().find(|r| metrics.vehicle(r.id).is_none()) {
         return Err(RescoreError::UnknownVehicle { tick: r.tick, id: r.id });
     }
     let mut commands = CommandStats::default();
@@ -99,15 +99,16 @@ mod tests {
             assert_eq!(m.los_events, want.los_events, "{name}");
             assert_eq!(m.collisions, want.collisions, "{name}");
             assert_eq!(&r.commands, core.commands(), "{name}");
-            for (id, v) in &want.vehicles {
-                let got = &m.vehicles[id];
+            for v in want.vehicles() {
+                let got = m.vehicle(v.id).expect("a rescored vehicle");
                 assert_eq!(
                     (got.arrived, got.time_to_goal, got.mode_switches),
                     (v.arrived, v.time_to_goal, v.mode_switches)
                 );
                 assert!(
                     (got.path_ratio - v.path_ratio).abs() < 1e-9,
-                    "{name} {id}: {} vs {}",
+                    "{name} {}: {} vs {}",
+                    v.id,
                     got.path_ratio,
                     v.path_ratio
                 );
@@ -123,7 +124,7 @@ mod tests {
         let r = rescore(&s, &half, &[]).unwrap();
         assert_eq!(r.ticks, 100);
         assert!(r.metrics.min_separation >= core.metrics().min_separation);
-        assert!(r.metrics.vehicles.values().all(|v| !v.arrived));
+        assert!(r.metrics.vehicles().iter().all(|v| !v.arrived));
     }
 
     #[test]

@@ -109,7 +109,7 @@ impl Summary {
 
     pub fn from_books(books: Books<'_>, engine: Engine, wall_seconds: f64) -> Self {
         let (scenario, m) = (books.scenario, books.metrics);
-        let vehicles: Vec<VehicleStats> = m.vehicles.values().cloned().collect();
+        let vehicles: Vec<VehicleStats> = m.vehicles().to_vec();
         let coop: Vec<&VehicleStats> = vehicles.iter().filter(|v| v.cooperative).collect();
         let arrived = coop.iter().filter(|v| v.arrived).count();
         Summary {

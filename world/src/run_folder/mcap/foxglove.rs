@@ -152,7 +152,7 @@ impl FoxgloveLog {
     }
 
     fn index(&self, id: u32) -> Option<usize> {
-        uavca_common::engine::by_id::position_by_id(&self.drawn, id, |d| d.id)
+        uavca_common::model::by_id::position_by_id(&self.drawn, id, |d| d.id)
     }
 
     /// The body of vehicle `id` in `mode`.
