@@ -61,17 +61,14 @@ pub(super) const MIN_CREDIT: f64 = 0.5;
 /// the third.
 pub(super) fn turn_back_allowed(
     h: f64,
+    own_v: Vec2,
     psi: f64,
     bearing: f64,
     credited: Option<&[Contact]>,
     p: &Params,
-    speed: f64,
 ) -> bool {
     match credited {
-        Some(credited) if cost(h, bearing) < cost(psi, bearing) => {
-            let own_v = velocity(speed, h);
-            credited.iter().all(|c| clear_at(c, own_v, 0.0, p))
-        }
+        Some(credited) if cost(h, bearing) < cost(psi, bearing) => credited.iter().all(|c| clear_at(c, own_v, 0.0, p)),
         _ => true,
     }
 }

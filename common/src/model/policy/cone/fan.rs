@@ -1,7 +1,7 @@
 //! Admissible headings (step 3) and the choice among them (step 5).
 
 use crate::model::dynamics::Kinematics;
-use crate::model::geometry::{velocity, wrap_angle};
+use crate::model::geometry::{velocity, wrap_angle, Vec2};
 use crate::model::modes::Other;
 use crate::model::params::Params;
 use crate::model::policy::cone::contacts::clear_at;
@@ -10,17 +10,18 @@ use crate::model::policy::cone::headings::{cost, side_of};
 use crate::model::policy::cone::memory::{Conflict, Pass, Side};
 use crate::model::policy::cone::passing::passes_at;
 use crate::model::policy::situation::Contact;
+use std::cell::OnceCell;
 use std::collections::BTreeMap;
 
-/// Step 3: heading `h` is clear of every contact, and on the latched side of every pair in conflict.
+/// Step 3: heading `h` (velocity `own_v`) is clear of every contact, and on
+/// the latched side of every pair in conflict.
 pub(super) fn admissible(
     h: f64,
+    own_v: Vec2,
     contacts: &[Contact],
     conflicts: &BTreeMap<Other, Conflict>,
-    speed: f64,
     p: &Params,
 ) -> bool {
-    let own_v = velocity(speed, h);
     contacts.iter().all(|c| {
         clear_at(c, own_v, 0.0, p)
             && match conflicts.get(&c.other) {
@@ -57,16 +58,16 @@ pub(super) fn admissible_candidates(
     speed: f64,
     p: &Params,
 ) -> Vec<f64> {
-    let strict: Vec<f64> = cands.iter().copied().filter(|&h| admissible(h, contacts, conflicts, speed, p)).collect();
+    let strict: Vec<f64> =
+        cands.iter().copied().filter(|&h| admissible(h, velocity(speed, h), contacts, conflicts, p)).collect();
     if !strict.is_empty() {
         return strict;
     }
-    cands.iter().copied().filter(|&h| clear_of_all(h, contacts, speed, p)).collect()
+    cands.iter().copied().filter(|&h| clear_of_all(velocity(speed, h), contacts, p)).collect()
 }
 
-/// Heading `h` is clear of every contact, pass sides aside: step 5's fallback.
-fn clear_of_all(h: f64, contacts: &[Contact], speed: f64, p: &Params) -> bool {
-    let own_v = velocity(speed, h);
+/// A heading of velocity `own_v` is clear of every contact, pass sides aside: step 5's fallback.
+fn clear_of_all(own_v: Vec2, contacts: &[Contact], p: &Params) -> bool {
     contacts.iter().all(|c| clear_at(c, own_v, 0.0, p))
 }
 
@@ -77,37 +78,50 @@ fn clear_of_all(h: f64, contacts: &[Contact], speed: f64, p: &Params) -> bool {
 /// nearest first (fan order on a tie), so a side's first success is its
 /// nearest; when no side has one, the pass sides give way as there, to
 /// every candidate clear of every contact.
+/// `keep` is given each heading with its velocity, which is computed once
+/// per heading, when first asked for.
 pub(super) fn nearest_admissible(
     cands: &[f64],
     bearing: f64,
-    keep: &dyn Fn(f64) -> bool,
+    keep: &dyn Fn(f64, Vec2) -> bool,
     contacts: &[Contact],
     conflicts: &BTreeMap<Other, Conflict>,
     speed: f64,
     p: &Params,
 ) -> (Option<f64>, Option<f64>) {
     let order = nearest_first(cands.iter().map(|&h| cost(h, bearing)));
-    let strict = first_per_side(&order, cands, bearing, &|h| keep(h) && admissible(h, contacts, conflicts, speed, p));
+    let velocities: Vec<OnceCell<Vec2>> = cands.iter().map(|_| OnceCell::new()).collect();
+    let at = |i: usize| (cands[i], *velocities[i].get_or_init(|| velocity(speed, cands[i])));
+    let strict = first_per_side(&order, cands, bearing, &|i| {
+        let (h, v) = at(i);
+        keep(h, v) && admissible(h, v, contacts, conflicts, p)
+    });
     if strict != (None, None) {
         return strict;
     }
-    first_per_side(&order, cands, bearing, &|h| keep(h) && clear_of_all(h, contacts, speed, p))
+    first_per_side(&order, cands, bearing, &|i| {
+        let (h, v) = at(i);
+        keep(h, v) && clear_of_all(v, contacts, p)
+    })
 }
 
 /// Indices sorted by their `costs`, ties in index order. The fan's costs
-/// rise away from the bearing in at most a few runs, which the sort merges.
+/// rise away from the bearing in at most a few runs, which the sort merges
+/// (measured: a heap that orders only as far as asked, and an unstable sort,
+/// were both slower).
 pub(super) fn nearest_first(costs: impl Iterator<Item = f64>) -> Vec<usize> {
     let mut keyed: Vec<(f64, usize)> = costs.enumerate().map(|(i, k)| (k, i)).collect();
     keyed.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     keyed.into_iter().map(|(_, i)| i).collect()
 }
 
-/// Per side of the bearing, the first candidate in `order` that passes `test`.
+/// Per side of the bearing, the first candidate in `order` that passes
+/// `test` (given its index).
 fn first_per_side(
     order: &[usize],
     cands: &[f64],
     bearing: f64,
-    test: &dyn Fn(f64) -> bool,
+    test: &dyn Fn(usize) -> bool,
 ) -> (Option<f64>, Option<f64>) {
     let (mut right, mut left) = (None, None);
     for &i in order {
@@ -116,7 +130,7 @@ fn first_per_side(
             Side::Right => &mut right,
             Side::Left => &mut left,
         };
-        if slot.is_none() && test(h) {
+        if slot.is_none() && test(i) {
             *slot = Some(h);
             if right.is_some() && left.is_some() {
                 break;

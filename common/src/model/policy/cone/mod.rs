@@ -90,6 +90,7 @@ mod rescue;
 pub use memory::{ConeMemory, Pass, Side};
 
 use crate::model::dynamics::Command;
+use crate::model::geometry::{velocity, Vec2};
 use crate::model::modes::Mode;
 use crate::model::policy::cone::conflicts::{credited, turn_back_allowed, update_conflicts};
 use crate::model::policy::cone::contacts::cone_contacts;
@@ -138,8 +139,12 @@ fn steer(s: &Situation<'_>, memory: &mut Memory) -> Decision {
     // The turn-back guard (on a lone pair in conflict): the partner as credited.
     let credited_partner: Option<Vec<Contact>> = (conflicts.len() == 1)
         .then(|| contacts.iter().map(|c| conflicts.get(&c.other).map_or(*c, |held| credited(c, held, p))).collect());
-    let turn_back_ok = |h: f64| turn_back_allowed(h, s.own.psi, bearing, credited_partner.as_deref(), p, s.own.v);
-    if admissible(unconstrained, &contacts, conflicts, s.own.v, p) && turn_back_ok(unconstrained) {
+    let turn_back_ok =
+        |h: f64, own_v: Vec2| turn_back_allowed(h, own_v, s.own.psi, bearing, credited_partner.as_deref(), p);
+    let unconstrained_v = velocity(s.own.v, unconstrained);
+    if admissible(unconstrained, unconstrained_v, &contacts, conflicts, p)
+        && turn_back_ok(unconstrained, unconstrained_v)
+    {
         memory.cone.side = None;
         if conflicts.is_empty() {
             return Decision { command: Command { omega: mission_omega(s), v: p.speed }, mode: Mode::Safe, events };

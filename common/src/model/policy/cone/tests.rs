@@ -9,7 +9,7 @@ use super::memory::*;
 use super::passing::*;
 use super::rescue::*;
 use crate::model::dynamics::Kinematics;
-use crate::model::geometry::{wrap_angle, Vec2};
+use crate::model::geometry::{velocity, wrap_angle, Vec2};
 use crate::model::modes::{Mode, Other};
 use crate::model::params::{Params, PolicyName};
 use crate::model::policy::decision::{Decision, PairEvent, PairEventKind};
@@ -111,7 +111,7 @@ fn chosen_heading_is_clear_and_nearest_the_bearing() {
         Situation { id: 0, t: 0.0, own: me, target: Vec2::new(10.0, 0.0), neighbours: &n, obstacles: &[], params: &p };
     let cs = cone_contacts(&s);
     let fan = candidates(0.0, 0.0, &p);
-    let nearest_allowed = nearest_admissible(&fan, 0.0, &|_| true, &cs, &m.cone.conflicts, 5.0, &p);
+    let nearest_allowed = nearest_admissible(&fan, 0.0, &|_, _| true, &cs, &m.cone.conflicts, 5.0, &p);
     let (_, chosen) = pick(nearest_allowed, 0.0, None, &cs, &me, &p).unwrap();
     assert!(admissible(chosen));
     for &h in &fan {
@@ -270,9 +270,9 @@ fn an_old_partner_state_is_credited_half_and_guards_the_turn_back() {
     assert!(!clear_for(&half, 0.0, 5.0, &p));
     // So turning back to 0 from 0.3 is refused against the half-credited partner;
     // deviating further, or turning back against a young state, is not.
-    assert!(!turn_back_allowed(0.0, me.psi, 0.0, Some(&[half]), &p, 5.0));
-    assert!(turn_back_allowed(0.4, me.psi, 0.0, Some(&[half]), &p, 5.0));
-    assert!(turn_back_allowed(0.0, me.psi, 0.0, Some(&[credited(&aged(0.05), &held, &p)]), &p, 5.0));
+    assert!(!turn_back_allowed(0.0, velocity(5.0, 0.0), me.psi, 0.0, Some(&[half]), &p));
+    assert!(turn_back_allowed(0.4, velocity(5.0, 0.4), me.psi, 0.0, Some(&[half]), &p));
+    assert!(turn_back_allowed(0.0, velocity(5.0, 0.0), me.psi, 0.0, Some(&[credited(&aged(0.05), &held, &p)]), &p));
     // An intruder does no half of a pass: whatever it flies is what it flies.
     let intruder = Contact { cooperative: false, ..aged(0.1) };
     assert_eq!(credited(&intruder, &held, &p).v, intruder.v);
@@ -352,6 +352,6 @@ proptest::proptest! {
         let all = admissible_candidates(&kept, &cs, &conflicts, 5.0, &p);
         let side = |want: Side| nearest(all.iter().copied().filter(|&h| side_of(h, bearing) == want), bearing);
         let expected = (side(Side::Right), side(Side::Left));
-        proptest::prop_assert_eq!(nearest_admissible(&fan, bearing, &keep, &cs, &conflicts, 5.0, &p), expected);
+        proptest::prop_assert_eq!(nearest_admissible(&fan, bearing, &|h, _| keep(h), &cs, &conflicts, 5.0, &p), expected);
     }
 }
