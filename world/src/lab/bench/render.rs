@@ -268,7 +268,30 @@ fn simulator_part(md: &mut String, r: &BenchResults) -> Result<()> {
     if let Some(sentence) = law_goal(&r.laws) {
         writeln!(md, "\n{sentence}")?;
     }
+    if let Some(sentence) = flat_goal(&r.laws) {
+        writeln!(md, "\n{sentence}")?;
+    }
     Ok(())
+}
+
+/// Whether every law's cost per vehicle-tick at N = 10^4 is within
+/// [`Checks::FLAT_GOAL`] of its own at N = 100, from the rows (none without both sizes).
+fn flat_goal(rows: &[SpeedRow]) -> Option<String> {
+    let mut ratios = Vec::new();
+    for big in rows.iter().filter(|r| r.n == 10_000) {
+        let small = rows.iter().find(|r| r.policy == big.policy && r.n == 100)?;
+        ratios.push((big.policy, small.rate() / big.rate()));
+    }
+    let worst = ratios.iter().max_by(|a, b| a.1.total_cmp(&b.1))?;
+    let each: Vec<String> = ratios.iter().map(|(law, k)| format!("`{law}` {k:.2}×")).collect();
+    Some(format!(
+        "Goal, every law's cost per vehicle-tick at N = 10000 within {:.1}× of its own at N = 100: {} (largest `{}` {:.2}×; {}).",
+        Checks::FLAT_GOAL,
+        if worst.1 <= Checks::FLAT_GOAL { "met" } else { "not met" },
+        worst.0,
+        worst.1,
+        each.join(", ")
+    ))
 }
 
 /// Whether every law flies at least [`Checks::LAW_RATE_GOAL`] at N = 1000, and
@@ -443,6 +466,28 @@ mod tests {
         let text = floor_goal(&rows);
         assert!(text.contains(": not met (lowest 0.99×, 100 agents merged)"), "{text}");
         assert_eq!(floor_goal(&rows[..1]), "", "no claim without the goal's sizes");
+    }
+
+    #[test]
+    fn the_flat_goal_is_stated_from_each_laws_own_rows() {
+        let speed = |policy, n, seconds| SpeedRow {
+            policy,
+            n,
+            vehicle_ticks: u64::from(n) * 100,
+            seconds,
+            all_pairs_rate: None,
+        };
+        let mut rows = vec![
+            speed(PolicyName::Paper, 100, 1.0),
+            speed(PolicyName::Paper, 10_000, 140.0),
+            speed(PolicyName::Cone, 100, 5.0),
+            speed(PolicyName::Cone, 10_000, 300.0),
+        ];
+        let text = flat_goal(&rows).unwrap();
+        assert!(text.contains(": met (largest `paper` 1.40×; `paper` 1.40×, `cone` 0.60×)"), "{text}");
+        rows[1].seconds = 160.0;
+        assert!(flat_goal(&rows).unwrap().contains(": not met (largest `paper` 1.60×"));
+        assert_eq!(flat_goal(&rows[..1]), None, "no claim without N = 10000");
     }
 
     #[test]
