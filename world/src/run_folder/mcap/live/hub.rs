@@ -7,6 +7,8 @@
 //! `SentLossy` result is dead code in foxglove 0.30.3), and a run must say
 //! what its viewers missed. The protocol's messages are still the SDK's own
 //! (`foxglove::websocket::ws_protocol`), so the wire is what Foxglove reads.
+//! The SDK exports its `Sink` trait but marks it `#[doc(hidden)]`: an upgrade
+//! of the SDK (Cargo.lock holds 0.30.3) must check it again.
 
 use foxglove::websocket::ws_protocol::server::{advertise::advertise_channels, MessageData, Status};
 use foxglove::{ChannelId, FoxgloveError, Metadata, RawChannel, Sink, SinkId};
