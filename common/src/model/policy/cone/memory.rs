@@ -39,6 +39,16 @@ pub struct ConeMemory {
     pub conflicts: BTreeMap<Other, Conflict>,
     /// The guard's agreed escape per pair within `R_d` (step 8).
     pub escapes: BTreeMap<Other, Escape>,
+    /// The plan out of a stalled deviation, while it flies (step 5, `plan.rs`).
+    pub plan: Option<Plan>,
+}
+
+/// A plan out of a stalled deviation: fly `heading` (world frame) until
+/// `until` (the decision clock), when the goal's heading was predicted clear.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Plan {
+    pub heading: f64,
+    pub until: f64,
 }
 
 /// A pair's agreed escape (step 8): its turn senses in the pair's order

@@ -56,7 +56,12 @@
 //!    every contact at once) and takes the other side of the bearing when its
 //!    flown margin is larger by [`FLOWN_SIDE_MARGIN`]: the straight-line test
 //!    of Theorem 1 judges each pair from the present position, and misses the
-//!    ground covered while the heading lags;
+//!    ground covered while the heading lags. A deviation beside intruders
+//!    or obstacles alone that stalls, clear now but never freeing the
+//!    goal's heading before the direct flight would have arrived (parallel
+//!    flight beside an intruder as fast), flies instead the fan heading
+//!    whose two-leg plan reaches the goal soonest, until its second leg is
+//!    due ([`plan`]);
 //! 6. rescue ([`rescue`]): when the heading of step 5 is short as flown
 //!    (flown margin < 0), the fan heading that is better by [`RESCUE_MARGIN`]
 //!    and turns least from it, first among those that keep every cooperative
@@ -85,6 +90,7 @@ mod guard;
 mod headings;
 pub mod memory;
 mod passing;
+mod plan;
 mod rescue;
 
 pub use memory::{ConeMemory, Pass, Side};
@@ -98,6 +104,7 @@ use crate::model::policy::cone::fan::{admissible, nearest_admissible, pick};
 use crate::model::policy::cone::flown::deadlock_heading;
 use crate::model::policy::cone::guard::guard;
 use crate::model::policy::cone::headings::{candidates, nearest, side_of};
+use crate::model::policy::cone::plan::{unstall, Deviation};
 use crate::model::policy::cone::rescue::rescue;
 use crate::model::policy::decision::Decision;
 use crate::model::policy::mission::{mission_omega, steer_to};
@@ -130,6 +137,7 @@ fn steer(s: &Situation<'_>, memory: &mut Memory) -> Decision {
         // Nothing within R_d and no pair to forget: what steps 2–5 come to
         // (every candidate admissible, the mission flies), without the fan.
         memory.cone.side = None;
+        memory.cone.plan = None;
         return Decision { command: Command { omega: mission_omega(s), v: p.speed }, mode: Mode::Safe, events: vec![] };
     }
     let cands = candidates(s.own.psi, bearing, p);
@@ -146,6 +154,7 @@ fn steer(s: &Situation<'_>, memory: &mut Memory) -> Decision {
         && turn_back_ok(unconstrained, unconstrained_v)
     {
         memory.cone.side = None;
+        memory.cone.plan = None;
         if conflicts.is_empty() {
             return Decision { command: Command { omega: mission_omega(s), v: p.speed }, mode: Mode::Safe, events };
         }
@@ -160,13 +169,18 @@ fn steer(s: &Situation<'_>, memory: &mut Memory) -> Decision {
     }
     let nearest_allowed = nearest_admissible(&cands, bearing, &turn_back_ok, &contacts, conflicts, s.own.v, p);
     let omega = match pick(nearest_allowed, bearing, memory.cone.side, &contacts, &s.own, p) {
-        Some((_, heading)) => {
+        Some((_, picked)) => {
+            let ok = |h: f64, v: Vec2| turn_back_ok(h, v) && admissible(h, v, &contacts, conflicts, p);
+            let flown = || rescue(picked, &cands, &contacts, conflicts, &s.own, p);
+            let deviation = Deviation { picked, flown: &flown, cands: &cands, ok: &ok, contacts: &contacts };
+            let heading = unstall(&deviation, s, &mut memory.cone.plan);
             memory.cone.side = Some(side_of(heading, bearing));
             // The side kept in memory is the pick's; the rescue overrides one tick at a time.
             let heading = rescue(heading, &cands, &contacts, conflicts, &s.own, p);
             steer_to(heading, s.own.psi, p)
         }
         None => {
+            memory.cone.plan = None;
             let h = deadlock_heading(&cands, &contacts, &mut memory.cone.side, &s.own, p);
             steer_to(h, s.own.psi, p)
         }
