@@ -28,7 +28,7 @@ use crate::model::policy::situation::{Contact, Situation};
 /// A heading as a two-leg plan: fly `heading` until the goal's heading is
 /// clear of every contact, then straight to the goal at `speed`. Its time to
 /// the goal [s] (infinite when the way never opens), and when the second leg
-/// starts [s]. The goal's heading of the second leg is today's bearing.
+/// starts [s]. The second leg's heading is the present bearing.
 pub(super) fn two_leg_time(
     heading: f64,
     own_p: Vec2,
@@ -133,7 +133,8 @@ pub(super) struct Deviation<'a> {
 }
 
 /// The heading to deviate to: the plan in flight while it stays admissible
-/// and its second leg is not yet due (re-chosen each tick, a plan and the
+/// (against every contact, a partner come into view since included) and its
+/// second leg is not yet due (re-chosen each tick, a plan and the
 /// pick flap at the stall's edge: the plan turns away, the turned heading no
 /// longer stalls, the pick turns back into the stall); else, when flying on
 /// along the present heading stalls ([`stalls`]), the plan that reaches the
