@@ -164,11 +164,11 @@ pub(super) fn unstall(d: &Deviation<'_>, s: &Situation<'_>, plan: &mut Option<Pl
 
 /// May this vehicle plan? Only when every contact holds its course as the
 /// plan assumes: intruders and obstacles. Never against a cooperative
-/// partner, which maneuvers too: measured on the tuning material, plans
-/// against a lone partner turned both vehicles of the 30-degree crossing away
-/// from each other and back (at 0.06 s: 12 mode switches, one vehicle 1.57
-/// times its direct path), and against several partners at once 32 vehicles
-/// on a circle lost separation.
+/// partner, which maneuvers too: measured on the tuning material, a plan
+/// against a lone partner held it to a course it was already leaving, and
+/// the 30-degree crossing turned away and back (at 0.06 s: one vehicle 12
+/// mode switches, the other 1.57 times its direct path); against several
+/// partners at once 32 vehicles on a circle lost separation.
 fn may_plan(contacts: &[Contact]) -> bool {
     contacts.iter().all(|c| !c.cooperative)
 }
