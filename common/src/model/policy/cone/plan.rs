@@ -77,7 +77,6 @@ fn blocked(c: &Contact, own_v: Vec2, goal_v: Vec2, p: &Params) -> Option<(f64, f
         // The goal's velocity is the contact's: blocked while within the separation.
         return within(c.p, w_fly, sep);
     }
-    let cross = |a: Vec2, b: Vec2| a.x * b.y - a.y * b.x;
     let mut span = (0.0_f64, f64::INFINITY);
     // Closing: P(t)·W < 0; beyond the horizon: -P(t)·W > horizon |W|^2 is clear.
     span = below(span, c.p.dot(&w), w_fly.dot(&w), 0.0)?;
@@ -85,7 +84,7 @@ fn blocked(c: &Contact, own_v: Vec2, goal_v: Vec2, p: &Params) -> Option<(f64, f
         span = below(span, -c.p.dot(&w), -w_fly.dot(&w), p.horizon * w2 + f64::MIN_POSITIVE)?;
     }
     // Miss under the separation: |P(t) x W| < sep |W|.
-    let (m0, m1, bound) = (cross(c.p, w), cross(w_fly, w), sep * w2.sqrt());
+    let (m0, m1, bound) = (c.p.perp(&w), w_fly.perp(&w), sep * w2.sqrt());
     span = below(span, m0, m1, bound)?;
     span = below(span, -m0, -m1, bound)?;
     Some(span)
@@ -218,6 +217,7 @@ mod tests {
     use crate::model::geometry::is_clear;
     use crate::model::modes::Other;
     use proptest::prelude::*;
+    use std::f64::consts::PI;
 
     /// A contact at `p = own - contact`, flying `v`, cooperative or not.
     fn contact(p: Vec2, v: Vec2, cooperative: bool) -> Contact {
@@ -234,9 +234,9 @@ mod tests {
         /// The closed form is the first moment the sampled clear test holds.
         #[test]
         fn free_after_is_the_first_clear_moment(
-            raw in proptest::collection::vec((-4.0..4.0f64, -4.0..4.0f64, -PI_..PI_, 0.0..8.0f64), 1..4),
-            own in -PI_..PI_,
-            goal in -PI_..PI_,
+            raw in proptest::collection::vec((-4.0..4.0f64, -4.0..4.0f64, -PI..PI, 0.0..8.0f64), 1..4),
+            own in -PI..PI,
+            goal in -PI..PI,
         ) {
             let p = Params::default();
             let contacts: Vec<Contact> =
@@ -253,8 +253,6 @@ mod tests {
             }
         }
     }
-
-    const PI_: f64 = std::f64::consts::PI;
 
     /// Own vehicle at the origin flying east at 5 m/s; an intruder 1.3 m to
     /// its right on the same course at `speed`; the goal ahead and to the right.
@@ -276,7 +274,7 @@ mod tests {
         assert!(free > 1.0 && free < 2.0, "free {free}");
         assert!(!stalls(0.0, Vec2::zeros(), goal, 5.0, &faster, &p));
         // Turning away 90 degrees frees the way behind it within a second.
-        let (t, free) = two_leg_time(-PI_ / 2.0, Vec2::zeros(), goal, 5.0, &contacts, &p);
+        let (t, free) = two_leg_time(-PI / 2.0, Vec2::zeros(), goal, 5.0, &contacts, &p);
         assert!(free < 1.0 && t.is_finite(), "free {free}, time {t}");
         // A goal within a turn's diameter is never judged.
         assert!(!stalls(0.0, Vec2::zeros(), Vec2::new(1.5, -0.5), 5.0, &contacts, &p));
