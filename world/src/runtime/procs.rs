@@ -4,7 +4,7 @@
 use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
-use std::time::{Duration, Instant};
+use std::time::{Duration, Instant, SystemTime};
 use uavca_net::AgentArgs;
 
 /// Linux: the child gets SIGTERM when this process dies, however it dies
@@ -35,20 +35,66 @@ pub(crate) fn die_with_parent(cmd: &mut Command) {
     let _ = cmd;
 }
 
-/// The `uavca-agent` binary: `--agent-bin`, or next to this executable.
+/// The folder under cargo's target folder of the `agent` profile (Cargo.toml):
+/// fat LTO, one codegen unit, `opt-level = "s"`. Its agent has about half the
+/// code of a release agent, and code is most of what an agent keeps resident,
+/// which matters for fleets of hundreds of agent processes on one host.
+pub const AGENT_PROFILE: &str = "agent";
+
+/// The `uavca-agent` binary: `--agent-bin`; else the `agent` profile's build
+/// ([`AGENT_PROFILE`]) unless it is older than the release agent next to this
+/// executable; else that release agent.
 pub fn agent_binary(explicit: Option<&Path>) -> Result<PathBuf> {
     if let Some(p) = explicit {
         return Ok(p.to_path_buf());
     }
     let me = std::env::current_exe().context("locating uavca-world")?;
-    let candidate = me.with_file_name(format!("uavca-agent{}", std::env::consts::EXE_SUFFIX));
-    if candidate.is_file() {
-        Ok(candidate)
-    } else {
-        bail!(
+    let name = format!("uavca-agent{}", std::env::consts::EXE_SUFFIX);
+    let beside = me.with_file_name(&name);
+    let lean = me.parent().and_then(Path::parent).map(|target| target.join(AGENT_PROFILE).join(&name));
+    let built = |p: &Path| std::fs::metadata(p).and_then(|m| m.modified()).ok().filter(|_| p.is_file());
+    let chosen = match pick_agent(built(&beside), lean.as_deref().and_then(built)) {
+        Some(AgentBuild::Lean) => lean.expect("a lean build was found at this path"),
+        Some(AgentBuild::Beside) => beside,
+        None => bail!(
             "uavca-agent not found next to {} (build it with `cargo build --release`, or pass --agent-bin)",
             me.display()
-        )
+        ),
+    };
+    tracing::info!(agent = %chosen.display(), "agent binary");
+    Ok(chosen)
+}
+
+/// How a bench names the agent binary `bin` it measured: the lean build or the release one, with its path.
+pub fn agent_build_name(bin: &Path) -> String {
+    let profile = bin.parent().and_then(Path::file_name).and_then(|d| d.to_str());
+    let what = match profile {
+        Some(AGENT_PROFILE) => "the `agent` profile's lean build",
+        Some("release") => "the release build",
+        _ => "another build",
+    };
+    let tail: PathBuf = bin.iter().rev().take(2).collect::<Vec<_>>().into_iter().rev().collect();
+    format!("{what} (`…/{}`)", tail.display())
+}
+
+/// Which agent build [`agent_binary`] starts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AgentBuild {
+    /// The release agent next to the world.
+    Beside,
+    /// The `agent` profile's.
+    Lean,
+}
+
+/// The lean build when there is one at least as new as the agent beside the
+/// world (its last modification): a release build made after it holds newer
+/// code, and a stale lean agent must never fly it.
+pub fn pick_agent(beside: Option<SystemTime>, lean: Option<SystemTime>) -> Option<AgentBuild> {
+    match (beside, lean) {
+        (Some(b), Some(l)) if l >= b => Some(AgentBuild::Lean),
+        (None, Some(_)) => Some(AgentBuild::Lean),
+        (Some(_), _) => Some(AgentBuild::Beside),
+        (None, None) => None,
     }
 }
 
@@ -124,5 +170,22 @@ impl Drop for Agents {
             let _ = c.kill();
             let _ = c.wait();
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_lean_agent_older_than_the_release_agent_is_never_started() {
+        let t0 = SystemTime::UNIX_EPOCH + Duration::from_secs(1_000_000);
+        let later = t0 + Duration::from_secs(1);
+        assert_eq!(pick_agent(Some(later), Some(t0)), Some(AgentBuild::Beside));
+        assert_eq!(pick_agent(Some(t0), Some(later)), Some(AgentBuild::Lean));
+        assert_eq!(pick_agent(Some(t0), Some(t0)), Some(AgentBuild::Lean));
+        assert_eq!(pick_agent(Some(t0), None), Some(AgentBuild::Beside));
+        assert_eq!(pick_agent(None, Some(t0)), Some(AgentBuild::Lean));
+        assert_eq!(pick_agent(None, None), None);
     }
 }

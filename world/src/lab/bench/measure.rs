@@ -241,5 +241,6 @@ pub fn measure(plan: &Plan, agent_bin: &Path) -> Result<BenchResults> {
     let write = write_time(plan, scratch.path())?;
     let live = crate::lab::bench::live::live(plan, agent_bin, scratch.path())?;
     let fleets = crate::lab::bench::fleet::fleets(plan, agent_bin, scratch.path())?;
-    Ok(BenchResults { plan: plan.clone(), machine, lockstep, realtime, sim, laws, write, live, fleets })
+    let agents = crate::runtime::procs::agent_build_name(agent_bin);
+    Ok(BenchResults { plan: plan.clone(), machine, agents, lockstep, realtime, sim, laws, write, live, fleets })
 }

@@ -165,8 +165,11 @@ fn opening(md: &mut String, r: &BenchResults) -> Result<()> {
     let command = if r.plan.quick { "uavca-world bench --quick" } else { "uavca-world bench" };
     writeln!(md, "{BEGIN}")?;
     writeln!(md, "## Measured by `{command}`\n")?;
-    writeln!(md, "Reproduce with `cargo build --release && target/release/{command} --out BENCHMARKS.md`.")?;
-    writeln!(md, "Machine: {}. Every figure below comes from this one invocation.\n", r.machine)?;
+    writeln!(
+        md,
+        "Reproduce with `cargo build --release && cargo build --profile agent -p uavca-agent && target/release/{command} --out BENCHMARKS.md`."
+    )?;
+    writeln!(md, "Machine: {}. Agents: {}. Every figure below comes from this one invocation.\n", r.machine, r.agents)?;
     Ok(())
 }
 

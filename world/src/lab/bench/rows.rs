@@ -219,6 +219,8 @@ pub struct FleetRow {
 pub struct BenchResults {
     pub plan: Plan,
     pub machine: String,
+    /// Which agent build every agent process of the bench ran ([`crate::runtime::procs::agent_build_name`]).
+    pub agents: String,
     pub lockstep: Vec<LockstepRow>,
     pub realtime: RealtimeRow,
     pub sim: Vec<SpeedRow>,
