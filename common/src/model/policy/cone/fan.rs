@@ -8,6 +8,7 @@ use crate::model::policy::cone::contacts::clear_at;
 use crate::model::policy::cone::flown::{flown_margin, FLOWN_SIDE_MARGIN};
 use crate::model::policy::cone::headings::{cost, side_of};
 use crate::model::policy::cone::memory::{Conflict, Pass, Side};
+use crate::model::policy::cone::order::NearestFirst;
 use crate::model::policy::cone::passing::passes_at;
 use crate::model::policy::situation::Contact;
 use std::cell::OnceCell;
@@ -89,42 +90,32 @@ pub(super) fn nearest_admissible(
     speed: f64,
     p: &Params,
 ) -> (Option<f64>, Option<f64>) {
-    let order = nearest_first(cands.iter().map(|&h| cost(h, bearing)));
+    let order = || NearestFirst::new(cands.iter().map(|&h| cost(h, bearing)));
     let velocities: Vec<OnceCell<Vec2>> = cands.iter().map(|_| OnceCell::new()).collect();
     let at = |i: usize| (cands[i], *velocities[i].get_or_init(|| velocity(speed, cands[i])));
-    let strict = first_per_side(&order, cands, bearing, &|i| {
+    let strict = first_per_side(order(), cands, bearing, &|i| {
         let (h, v) = at(i);
         keep(h, v) && admissible(h, v, contacts, conflicts, p)
     });
     if strict != (None, None) {
         return strict;
     }
-    first_per_side(&order, cands, bearing, &|i| {
+    first_per_side(order(), cands, bearing, &|i| {
         let (h, v) = at(i);
         keep(h, v) && clear_of_all(v, contacts, p)
     })
 }
 
-/// Indices sorted by their `costs`, ties in index order. The fan's costs
-/// rise away from the bearing in at most a few runs, which the sort merges
-/// (measured: a heap that orders only as far as asked, and an unstable sort,
-/// were both slower).
-pub(super) fn nearest_first(costs: impl Iterator<Item = f64>) -> Vec<usize> {
-    let mut keyed: Vec<(f64, usize)> = costs.enumerate().map(|(i, k)| (k, i)).collect();
-    keyed.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-    keyed.into_iter().map(|(_, i)| i).collect()
-}
-
 /// Per side of the bearing, the first candidate in `order` that passes
 /// `test` (given its index).
 fn first_per_side(
-    order: &[usize],
+    order: impl Iterator<Item = usize>,
     cands: &[f64],
     bearing: f64,
     test: &dyn Fn(usize) -> bool,
 ) -> (Option<f64>, Option<f64>) {
     let (mut right, mut left) = (None, None);
-    for &i in order {
+    for i in order {
         let h = cands[i];
         let slot = match side_of(h, bearing) {
             Side::Right => &mut right,

@@ -89,6 +89,7 @@ mod flown;
 mod guard;
 mod headings;
 pub mod memory;
+mod order;
 mod passing;
 mod plan;
 mod rescue;
@@ -103,7 +104,7 @@ use crate::model::policy::cone::contacts::cone_contacts;
 use crate::model::policy::cone::fan::{admissible, nearest_admissible, pick};
 use crate::model::policy::cone::flown::deadlock_heading;
 use crate::model::policy::cone::guard::guard;
-use crate::model::policy::cone::headings::{candidates, nearest, side_of};
+use crate::model::policy::cone::headings::{candidates, nearest_candidate, side_of};
 use crate::model::policy::cone::plan::{unstall, Deviation};
 use crate::model::policy::cone::rescue::rescue;
 use crate::model::policy::decision::Decision;
@@ -140,8 +141,7 @@ fn steer(s: &Situation<'_>, memory: &mut Memory) -> Decision {
         memory.cone.plan = None;
         return Decision { command: Command { omega: mission_omega(s), v: p.speed }, mode: Mode::Safe, events: vec![] };
     }
-    let cands = candidates(s.own.psi, bearing, p);
-    let unconstrained = nearest(cands.iter().copied(), bearing).expect("the fan is never empty");
+    let unconstrained = nearest_candidate(s.own.psi, bearing, p);
     let events = update_conflicts(&mut memory.cone.conflicts, &contacts, unconstrained, &s.own, p);
     let conflicts = &memory.cone.conflicts;
     // The turn-back guard (on a lone pair in conflict): the partner as credited.
@@ -160,13 +160,14 @@ fn steer(s: &Situation<'_>, memory: &mut Memory) -> Decision {
         }
         // A pair held by the exit margin: the mission's heading, rescued if short as
         // flown; a deviation from here is fresh (no side kept).
-        let h = rescue(unconstrained, &cands, &contacts, conflicts, &s.own, p);
+        let h = rescue(unconstrained, &candidates(s.own.psi, bearing, p), &contacts, conflicts, &s.own, p);
         return Decision {
             command: Command { omega: steer_to(h, s.own.psi, p), v: p.speed },
             mode: Mode::Danger,
             events,
         };
     }
+    let cands = candidates(s.own.psi, bearing, p);
     let nearest_allowed = nearest_admissible(&cands, bearing, &turn_back_ok, &contacts, conflicts, s.own.v, p);
     let omega = match pick(nearest_allowed, bearing, memory.cone.side, &contacts, &s.own, p) {
         Some((_, picked)) => {

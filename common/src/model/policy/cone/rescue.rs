@@ -9,9 +9,10 @@ use crate::model::dynamics::Kinematics;
 use crate::model::geometry::{velocity, wrap_angle};
 use crate::model::modes::Other;
 use crate::model::params::Params;
-use crate::model::policy::cone::fan::{nearest_first, turns_as};
+use crate::model::policy::cone::fan::turns_as;
 use crate::model::policy::cone::flown::{best_as_flown, flown_margin, flown_margin_below, RESCUE_MARGIN};
 use crate::model::policy::cone::memory::{Conflict, Pass};
+use crate::model::policy::cone::order::NearestFirst;
 use crate::model::policy::cone::passing::passes_at;
 use crate::model::policy::situation::Contact;
 use std::collections::BTreeMap;
@@ -139,9 +140,9 @@ impl<'a> FlownFan<'a> {
         if start.1 >= 0.0 {
             return None;
         }
-        let order = nearest_first(self.cands.iter().map(|&h| wrap_angle(h - start.0).abs()));
+        let order = NearestFirst::new(self.cands.iter().map(|&h| wrap_angle(h - start.0).abs()));
         let mut nearest: Option<(f64, f64)> = None;
-        for i in order.into_iter().filter(|&i| keep(self.cands[i])) {
+        for i in order.filter(|&i| keep(self.cands[i])) {
             match nearest {
                 None => {
                     let m = self.margin(i, 0.0);
