@@ -5,22 +5,16 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, SystemTime};
-use uavca_tests::{bin, read, repo, tmp, Proc};
+use uavca_tests::{bin, file_or_skip, read, repo, tmp, Proc};
 
 const T: Duration = Duration::from_secs(120);
 
 /// The lean agent beside the release build, or `None` after saying loudly why the test skips.
 fn lean_agent(test: &str) -> Option<PathBuf> {
-    let release = bin("uavca-world");
-    let lean = release.parent()?.parent()?.join("agent").join("uavca-agent");
-    if lean.is_file() {
-        return Some(lean);
-    }
-    eprintln!(
-        "SKIPPED {test}: no lean agent at {} (build it with `cargo build --profile agent -p uavca-agent`; .ci/run does)",
-        lean.display()
-    );
-    None
+    let world = bin("uavca-world");
+    let target = world.parent().and_then(Path::parent).unwrap_or(Path::new("target"));
+    let lean = target.join("agent").join("uavca-agent");
+    file_or_skip(test, lean, "lean agent", "build it with `cargo build --profile agent -p uavca-agent`")
 }
 
 /// `world` flies `scenario` (`sim`, or `run` with `agent_bin` when given) and returns its trajectory.

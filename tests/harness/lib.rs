@@ -234,12 +234,20 @@ pub fn output_within(cmd: &mut Command, timeout: Duration) -> std::process::Outp
 pub fn python_client(test: &str) -> Option<PathBuf> {
     let python =
         std::env::var_os("UAVCA_TEST_PYTHON").map(PathBuf::from).unwrap_or_else(|| repo(".venv-tests/bin/python"));
-    if python.is_file() {
-        return Some(python);
+    file_or_skip(
+        test,
+        python,
+        "Python clients",
+        "make them: python3 -m venv .venv-tests && .venv-tests/bin/pip install -r tests/python/requirements.txt",
+    )
+}
+
+/// `path` if it is a file; else `None` after saying loudly that test `test`
+/// is skipped for want of `what`, and `how` to make it (`.ci/run` does).
+pub fn file_or_skip(test: &str, path: PathBuf, what: &str, how: &str) -> Option<PathBuf> {
+    if path.is_file() {
+        return Some(path);
     }
-    eprintln!(
-        "SKIPPED {test}: no Python clients at {} (make them: python3 -m venv .venv-tests && .venv-tests/bin/pip install -r tests/python/requirements.txt; .ci/run does)",
-        python.display()
-    );
+    eprintln!("SKIPPED {test}: no {what} at {} ({how}; .ci/run does)", path.display());
     None
 }
