@@ -52,7 +52,7 @@ pub fn agent_binary(explicit: Option<&Path>) -> Result<PathBuf> {
     let name = format!("uavca-agent{}", std::env::consts::EXE_SUFFIX);
     let beside = me.with_file_name(&name);
     let lean = me.parent().and_then(Path::parent).map(|target| target.join(AGENT_PROFILE).join(&name));
-    let built = |p: &Path| std::fs::metadata(p).and_then(|m| m.modified()).ok().filter(|_| p.is_file());
+    let built = |p: &Path| std::fs::metadata(p).ok().filter(|m| m.is_file()).and_then(|m| m.modified().ok());
     let chosen = match pick_agent(built(&beside), lean.as_deref().and_then(built)) {
         Some(AgentBuild::Lean) => lean.expect("a lean build was found at this path"),
         Some(AgentBuild::Beside) => beside,
@@ -67,14 +67,14 @@ pub fn agent_binary(explicit: Option<&Path>) -> Result<PathBuf> {
 
 /// How a bench names the agent binary `bin` it measured: the lean build or the release one, with its path.
 pub fn agent_build_name(bin: &Path) -> String {
-    let profile = bin.parent().and_then(Path::file_name).and_then(|d| d.to_str());
-    let what = match profile {
-        Some(AGENT_PROFILE) => "the `agent` profile's lean build",
-        Some("release") => "the release build",
+    let dir = bin.parent().and_then(Path::file_name).and_then(|d| d.to_str()).unwrap_or("");
+    let what = match dir {
+        AGENT_PROFILE => "the `agent` profile's lean build",
+        "release" => "the release build",
         _ => "another build",
     };
-    let tail: PathBuf = bin.iter().rev().take(2).collect::<Vec<_>>().into_iter().rev().collect();
-    format!("{what} (`…/{}`)", tail.display())
+    let file = bin.file_name().map(|f| f.to_string_lossy()).unwrap_or_default();
+    format!("{what} (`…/{dir}/{file}`)")
 }
 
 /// Which agent build [`agent_binary`] starts.
@@ -187,5 +187,13 @@ mod tests {
         assert_eq!(pick_agent(Some(t0), None), Some(AgentBuild::Beside));
         assert_eq!(pick_agent(None, Some(t0)), Some(AgentBuild::Lean));
         assert_eq!(pick_agent(None, None), None);
+    }
+
+    #[test]
+    fn a_bench_names_the_agent_build_it_ran() {
+        let name = |p: &str| agent_build_name(Path::new(p));
+        assert_eq!(name("/r/target/agent/uavca-agent"), "the `agent` profile's lean build (`…/agent/uavca-agent`)");
+        assert_eq!(name("/r/target/release/uavca-agent"), "the release build (`…/release/uavca-agent`)");
+        assert_eq!(name("/opt/bin/uavca-agent"), "another build (`…/bin/uavca-agent`)");
     }
 }
