@@ -1,5 +1,5 @@
 //! `uavca-world bench --quick` as CI runs it: every figure measured, every
-//! check held (its thresholds are loose: the figures are for BENCHMARKS.md,
+//! check held (its regression thresholds are loose, and it states no goal: the figures are for BENCHMARKS.md,
 //! not for timing assertions here). Its own test binary, so no other process
 //! test loads the machine beside it. Loopback only; the bench's processes are
 //! its children and die with it (the guard kills it on a panic or timeout).
@@ -35,8 +35,8 @@ fn the_quick_bench_measures_every_figure_and_holds_its_thresholds() {
         let column = |k: usize| -> f64 { row.split('|').nth(k).unwrap().trim().parse().unwrap() };
         assert!(column(7) > 0.0 && column(9) > 0.0, "{row}");
     }
-    // The quick bench flies neither of the goal's sizes: it claims nothing about it.
-    assert!(!section.contains("Goal, at least"), "{section}");
+    // The quick bench flies smaller sizes than the goals are set at: it states none.
+    assert!(!section.contains("Goal, "), "{section}");
     assert_eq!(section.matches("- holds: ").count(), 6, "{section}");
     // The live view's row: three positive rates, an unchanged trajectory, and
     // the stalled viewer's messages counted from its runs' summaries.

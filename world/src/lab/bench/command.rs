@@ -1,6 +1,7 @@
 //! The `bench` command's forms: the whole bench, `--lockstep`, `--writing`, `--fleets`.
 
 use crate::lab::bench::fleet::{fleet_part, fleets};
+use crate::lab::bench::goals::{self, Goal};
 use crate::lab::bench::measure::{lockstep, machine, measure, write_time};
 use crate::lab::bench::render::{lockstep_table, render, write_section, write_table};
 use crate::lab::bench::rows::Plan;
@@ -19,11 +20,20 @@ fn partial(flag: &str, sizes: &[u32]) -> Result<TempDir> {
     Ok(scratch)
 }
 
+/// A partial bench's goals at the sizes it flew, each under the table.
+fn print_goals(goals: impl IntoIterator<Item = Goal>) {
+    for goal in goals {
+        println!("\n{}", goal.sentence());
+    }
+}
+
 /// `bench --lockstep N,...`: the lockstep table alone, at these sizes.
 pub fn bench_lockstep(sizes: Vec<u32>, agent_bin: &Path) -> Result<()> {
     let scratch = partial("--lockstep", &sizes)?;
     let plan = Plan { lockstep_sizes: sizes, ..Plan::new(false) };
-    print!("{}", lockstep_table(&lockstep(&plan, agent_bin, scratch.path())?)?);
+    let rows = lockstep(&plan, agent_bin, scratch.path())?;
+    print!("{}", lockstep_table(&rows)?);
+    print_goals([goals::tight_floor(&rows), goals::socket(&rows)].into_iter().flatten());
     Ok(())
 }
 
@@ -32,15 +42,19 @@ pub fn bench_fleets(sizes: Vec<u32>, agent_bin: &Path) -> Result<()> {
     let scratch = partial("--fleets", &sizes)?;
     let plan = Plan { fleet_sizes: sizes, ..Plan::new(false) };
     let mut md = String::new();
-    fleet_part(&mut md, &fleets(&plan, agent_bin, scratch.path())?)?;
+    let rows = fleets(&plan, agent_bin, scratch.path())?;
+    fleet_part(&mut md, &rows)?;
     print!("{md}");
+    print_goals(goals::fleets(&rows));
     Ok(())
 }
 
 /// `bench --writing`: the run folder's table alone.
 pub fn bench_writing() -> Result<()> {
     let scratch = partial("--writing", &[])?;
-    print!("{}", write_table(&write_time(&Plan::new(false), scratch.path())?)?);
+    let row = write_time(&Plan::new(false), scratch.path())?;
+    print!("{}", write_table(&row)?);
+    print_goals(goals::write(&row));
     Ok(())
 }
 

@@ -89,9 +89,6 @@ pub fn fleet_part(md: &mut String, rows: &[FleetRow]) -> Result<()> {
         ]);
     }
     md.push_str(&t.render());
-    for sentence in goals(rows) {
-        writeln!(md, "\n{sentence}")?;
-    }
     Ok(())
 }
 
@@ -101,74 +98,5 @@ fn sampled(samples: usize, figure: String) -> String {
         "—".into()
     } else {
         figure
-    }
-}
-
-/// The goals' sentences for the sizes flown: joined within [`JOIN_GOALS`],
-/// and at 1000 agents at most [`RSS_GOAL_MB`] resident per agent.
-pub fn goals(rows: &[FleetRow]) -> Vec<String> {
-    let verdict = |met: bool| if met { "met" } else { "not met" };
-    let mut out = Vec::new();
-    for r in rows {
-        if let Some(&(_, goal)) = JOIN_GOALS.iter().find(|(n, _)| *n == r.agents) {
-            out.push(format!(
-                "Goal, {} agents joined within {goal:.0} s: {} ({:.2} s).",
-                r.agents,
-                verdict(r.joined_seconds <= goal),
-                r.joined_seconds
-            ));
-        }
-        if r.agents == 1000 && r.samples > 0 {
-            out.push(format!(
-                "Goal, at most {RSS_GOAL_MB:.0} MB resident per agent at 1000 agents: {} ({:.1} MB at most, of which {:.1} MB private).",
-                verdict(r.rss_max_mb <= RSS_GOAL_MB),
-                r.rss_max_mb,
-                r.private_max_mb
-            ));
-        }
-    }
-    out
-}
-
-/// The join goals as checks of the bench: a fleet that joins slower than
-/// its goal fails it (sizes without a goal check nothing).
-pub fn join_checks(rows: &[FleetRow]) -> Vec<(bool, String)> {
-    rows.iter()
-        .filter_map(|r| {
-            let &(_, goal) = JOIN_GOALS.iter().find(|(n, _)| *n == r.agents)?;
-            let text = format!("{} agent processes join within {goal:.0} s ({:.2} s)", r.agents, r.joined_seconds);
-            Some((r.joined_seconds <= goal, text))
-        })
-        .collect()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn row(agents: u32, joined_seconds: f64, rss_max_mb: f64) -> FleetRow {
-        FleetRow {
-            agents,
-            ticks: 200,
-            joined_seconds,
-            tick_rate: 7.0,
-            rss_max_mb,
-            private_max_mb: 1.5,
-            threads_max: 4,
-            samples: 10,
-        }
-    }
-
-    #[test]
-    fn the_goals_and_checks_are_stated_from_the_rows_at_their_sizes_only() {
-        let rows = [row(100, 0.5, 20.0), row(300, 2.5, 13.0), row(1000, 9.9, 12.5)];
-        let goals = goals(&rows);
-        assert_eq!(goals.len(), 3, "{goals:?}");
-        assert!(goals[0].contains("300 agents joined within 2 s: not met (2.50 s)"), "{goals:?}");
-        assert!(goals[1].contains("1000 agents joined within 10 s: met (9.90 s)"), "{goals:?}");
-        assert!(goals[2].contains("at 1000 agents: not met (12.5 MB"), "{goals:?}");
-        let checks = join_checks(&rows);
-        assert_eq!(checks.iter().map(|c| c.0).collect::<Vec<_>>(), [false, true]);
-        assert!(join_checks(&[row(100, 50.0, 1.0)]).is_empty());
     }
 }

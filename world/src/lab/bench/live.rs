@@ -188,12 +188,5 @@ pub fn live_part(md: &mut String, r: &LiveRow) -> Result<()> {
         format!("{} / {}", r.stalled_dropped, r.stalled_queued),
     ]);
     md.push_str(&t.render());
-    let met = r.stalled_ratio() >= 0.9;
-    writeln!(
-        md,
-        "\nGoal, a viewer that never reads keeps the run within 10 % of its ticks/s: {} ({:.2}×).",
-        if met { "met" } else { "not met" },
-        r.stalled_ratio()
-    )?;
     Ok(())
 }

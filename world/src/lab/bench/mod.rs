@@ -5,6 +5,7 @@ pub mod command;
 pub mod fleet;
 pub mod flights;
 pub mod floor;
+pub mod goals;
 pub mod live;
 pub mod measure;
 pub mod proc_sample;

@@ -2,13 +2,13 @@
 //! is computed from the numbers in them (a sentence never states what a
 //! table does not show).
 
+use crate::lab::bench::goals::{self, Goal, FLOOR_GOAL_SIZES};
 use crate::lab::bench::rows::{BenchResults, Checks, LockstepRow, RealtimeRow, WriteRow};
 use crate::lab::bench_sim::SpeedRow;
 use crate::lab::markdown::{Align, Table};
 use anyhow::{Context, Result};
 use std::fmt::Write as _;
 use std::path::Path;
-use uavca_common::model::params::PolicyName;
 
 /// The markers the section lives between in BENCHMARKS.md.
 pub const BEGIN: &str = "<!-- begin: written by `uavca-world bench` -->";
@@ -40,7 +40,7 @@ pub fn lockstep_table(rows: &[LockstepRow]) -> Result<String> {
         let bytes: Vec<String> = row.rounds.iter().map(|x| format!("{} / {}", x.out_bytes, x.back_bytes)).collect();
         table.row([
             row.agents.to_string(),
-            shape_name(row.merged).to_string(),
+            goals::shape_name(row.merged).to_string(),
             row.ticks.to_string(),
             format!("{:.2}", row.states_per_picture),
             bytes.join(", "),
@@ -56,47 +56,33 @@ pub fn lockstep_table(rows: &[LockstepRow]) -> Result<String> {
     Ok(table.render())
 }
 
-/// A tick shape's name: one merged round or two phases.
-fn shape_name(merged: bool) -> &'static str {
-    if merged {
-        "merged"
-    } else {
-        "two-phase"
-    }
-}
-
-/// The agent counts the floor goal is stated for.
-const GOAL_SIZES: [u32; 2] = [30, 100];
-
-/// Whether the run reached its floor at [`GOAL_SIZES`], computed from the
-/// rows (empty when the bench flew neither size).
-fn floor_goal(rows: &[LockstepRow]) -> String {
-    let at: Vec<&LockstepRow> = rows.iter().filter(|r| GOAL_SIZES.contains(&r.agents)).collect();
-    let low = |ratio: fn(&LockstepRow) -> f64| at.iter().copied().min_by(|a, b| ratio(a).total_cmp(&ratio(b)));
-    let (Some(low), Some(tight)) = (low(LockstepRow::ratio), low(LockstepRow::tight_ratio)) else {
+/// How the run compares with the channel floor at the goal's sizes (empty
+/// when the bench flew neither).
+fn channel_floor(rows: &[LockstepRow]) -> String {
+    let ratios: Vec<f64> =
+        rows.iter().filter(|r| FLOOR_GOAL_SIZES.contains(&r.agents)).map(LockstepRow::ratio).collect();
+    let (Some(low), Some(high)) = (ratios.iter().copied().reduce(f64::min), ratios.iter().copied().reduce(f64::max))
+    else {
         return String::new();
     };
-    let shape = |r: &LockstepRow| format!("{} agents {}", r.agents, shape_name(r.merged));
-    let high_tight = at.iter().map(|r| r.tight_ratio()).fold(f64::MIN, f64::max);
     format!(
-        "\nGoal, at least 1.0× the floor at {} and {} agents in both tick shapes: {} (lowest {:.2}×, {}). \
-         Against the tight floor the run reaches {:.2}× to {:.2}× there.\n",
-        GOAL_SIZES[0],
-        GOAL_SIZES[1],
-        if low.ratio() >= 1.0 { "met" } else { "not met" },
-        low.ratio(),
-        shape(low),
-        tight.tight_ratio(),
-        high_tight
+        "\nAgainst the floor whose clients hand each message through a channel, the run reaches {low:.2}× to {high:.2}× at {} and {} agents.\n",
+        FLOOR_GOAL_SIZES[0], FLOOR_GOAL_SIZES[1]
     )
 }
 
-/// The goal of writing the run folder: at most this share of the loop's time,
-/// at this many vehicles.
-const WRITE_GOAL: f64 = 0.5;
-const WRITE_GOAL_VEHICLES: u32 = 1000;
+/// The sentences of `goals` under their table, unless the bench is `--quick`
+/// (whose smaller sizes state no goal: [`goals::all`]).
+fn state(md: &mut String, r: &BenchResults, goals: impl IntoIterator<Item = Goal>) -> Result<()> {
+    if !r.plan.quick {
+        for goal in goals {
+            writeln!(md, "\n{}", goal.sentence())?;
+        }
+    }
+    Ok(())
+}
 
-/// The run folder's table and its goal's sentence, worked out from the row.
+/// The run folder's table.
 pub fn write_table(w: &WriteRow) -> Result<String> {
     let mut md = String::new();
     writeln!(
@@ -122,17 +108,6 @@ pub fn write_table(w: &WriteRow) -> Result<String> {
         format!("{:.3}", w.finish),
     ]);
     md.push_str(&table.render());
-    // The goal is stated only where it was set (not for `--quick`'s smaller run).
-    if w.n == WRITE_GOAL_VEHICLES {
-        writeln!(
-            md,
-            "\nGoal, writing adds at most {:.0} % to the loop at {} vehicles: {} ({:.0} %).",
-            100.0 * WRITE_GOAL,
-            WRITE_GOAL_VEHICLES,
-            if w.share() <= WRITE_GOAL { "met" } else { "not met" },
-            100.0 * w.share()
-        )?;
-    }
     Ok(md)
 }
 
@@ -144,10 +119,13 @@ pub fn render(r: &BenchResults) -> Result<(String, Vec<String>)> {
     writeln!(md, "\n### Realtime\n")?;
     md.push_str(&realtime_table(&r.realtime));
     crate::lab::bench::live::live_part(&mut md, &r.live)?;
+    state(&mut md, r, [goals::live(&r.live)])?;
     crate::lab::bench::fleet::fleet_part(&mut md, &r.fleets)?;
+    state(&mut md, r, goals::fleets(&r.fleets))?;
     simulator_part(&mut md, r)?;
     writeln!(md, "\n### Writing the run folder\n")?;
     md.push_str(&write_table(&r.write)?);
+    state(&mut md, r, goals::write(&r.write))?;
     writeln!(md, "\n### Checks (the bench fails when one does not hold)\n")?;
     let mut failed = Vec::new();
     for (holds, text) in checks(r) {
@@ -192,7 +170,9 @@ fn lockstep_part(md: &mut String, r: &BenchResults) -> Result<()> {
         r.plan.repeats
     )?;
     md.push_str(&lockstep_table(&r.lockstep)?);
-    md.push_str(&floor_goal(&r.lockstep));
+    state(md, r, goals::tight_floor(&r.lockstep))?;
+    md.push_str(&channel_floor(&r.lockstep));
+    state(md, r, goals::socket(&r.lockstep))?;
     md.push_str(&socket_cost(&r.lockstep));
     Ok(())
 }
@@ -268,51 +248,12 @@ fn simulator_part(md: &mut String, r: &BenchResults) -> Result<()> {
         r.plan.repeats
     )?;
     md.push_str(&crate::lab::bench_sim::render(&r.laws)?);
-    if let Some(sentence) = law_goal(&r.laws) {
+    state(md, r, goals::law_rate(&r.laws))?;
+    if let Some(sentence) = goals::against_paper(&r.laws) {
         writeln!(md, "\n{sentence}")?;
     }
-    if let Some(sentence) = flat_goal(&r.laws) {
-        writeln!(md, "\n{sentence}")?;
-    }
+    state(md, r, goals::flat(&r.laws))?;
     Ok(())
-}
-
-/// Whether every law's cost per vehicle-tick at N = 10^4 is within
-/// [`Checks::FLAT_GOAL`] of its own at N = 100, from the rows (none without both sizes).
-fn flat_goal(rows: &[SpeedRow]) -> Option<String> {
-    let mut ratios = Vec::new();
-    for big in rows.iter().filter(|r| r.n == 10_000) {
-        let small = rows.iter().find(|r| r.policy == big.policy && r.n == 100)?;
-        ratios.push((big.policy, small.rate() / big.rate()));
-    }
-    let worst = ratios.iter().max_by(|a, b| a.1.total_cmp(&b.1))?;
-    let each: Vec<String> = ratios.iter().map(|(law, k)| format!("`{law}` {k:.2}×")).collect();
-    Some(format!(
-        "Goal, every law's cost per vehicle-tick at N = 10000 within {:.1}× of its own at N = 100: {} (largest `{}` {:.2}×; {}).",
-        Checks::FLAT_GOAL,
-        if worst.1 <= Checks::FLAT_GOAL { "met" } else { "not met" },
-        worst.0,
-        worst.1,
-        each.join(", ")
-    ))
-}
-
-/// Whether every law flies at least [`Checks::LAW_RATE_GOAL`] at N = 1000, and
-/// each law's rate there against the paper law's, from the rows (none without an N = 1000 row).
-fn law_goal(rows: &[SpeedRow]) -> Option<String> {
-    let at = |n: u32| rows.iter().filter(move |r| r.n == n);
-    let slowest = at(1000).min_by(|a, b| a.rate().total_cmp(&b.rate()))?;
-    let paper = at(1000).find(|r| r.policy == PolicyName::Paper)?;
-    let against: Vec<String> = at(1000).map(|r| format!("`{}` {:.2}×", r.policy, r.rate() / paper.rate())).collect();
-    let met = slowest.rate() >= Checks::LAW_RATE_GOAL;
-    Some(format!(
-        "Goal, every law at least {:.0e} vehicle-ticks/s at N = 1000: {} (slowest `{}` at {:.0}). Against the paper law at N = 1000: {}.",
-        Checks::LAW_RATE_GOAL,
-        if met { "met" } else { "not met" },
-        slowest.policy,
-        slowest.rate(),
-        against.join(", ")
-    ))
 }
 
 /// Every check of the bench, in the section's order: whether it holds, and its text.
@@ -322,7 +263,7 @@ fn checks(r: &BenchResults) -> Vec<(bool, String)> {
     out.extend(simulator_check(&r.sim));
     out.push(write_check(&r.write));
     out.push((r.live.same_trajectory, "live view: a viewer that never reads changes no tick of the run".to_string()));
-    out.extend(crate::lab::bench::fleet::join_checks(&r.fleets));
+    out.extend(goals::all(r).iter().map(Goal::check));
     out
 }
 
@@ -335,7 +276,7 @@ fn lockstep_check(rows: &[LockstepRow]) -> Option<(bool, String)> {
         low.ratio(),
         low.agents,
         if low.agents == 1 { "" } else { "s" },
-        shape_name(low.merged)
+        goals::shape_name(low.merged)
     );
     Some((low.ratio() >= Checks::MIN_FLOOR_RATIO, text))
 }
@@ -456,52 +397,5 @@ mod tests {
             floor_rate,
             tight_floor_rate,
         }
-    }
-
-    #[test]
-    fn the_floor_goal_is_stated_from_the_rows_at_30_and_100_agents() {
-        let mut rows = vec![row(3, true, 10.0, 100.0, 100.0), row(30, true, 120.0, 100.0, 150.0)];
-        rows.push(row(100, false, 110.0, 100.0, 125.0));
-        let text = floor_goal(&rows);
-        assert!(text.contains(": met (lowest 1.10×, 100 agents two-phase)"), "{text}");
-        assert!(text.contains("reaches 0.80× to 0.88×"), "{text}");
-        rows.push(row(100, true, 99.0, 100.0, 100.0));
-        let text = floor_goal(&rows);
-        assert!(text.contains(": not met (lowest 0.99×, 100 agents merged)"), "{text}");
-        assert_eq!(floor_goal(&rows[..1]), "", "no claim without the goal's sizes");
-    }
-
-    #[test]
-    fn the_flat_goal_is_stated_from_each_laws_own_rows() {
-        let speed = |policy, n, seconds| SpeedRow {
-            policy,
-            n,
-            vehicle_ticks: u64::from(n) * 100,
-            seconds,
-            all_pairs_rate: None,
-        };
-        let mut rows = vec![
-            speed(PolicyName::Paper, 100, 1.0),
-            speed(PolicyName::Paper, 10_000, 140.0),
-            speed(PolicyName::Cone, 100, 5.0),
-            speed(PolicyName::Cone, 10_000, 300.0),
-        ];
-        let text = flat_goal(&rows).unwrap();
-        assert!(text.contains(": met (largest `paper` 1.40×; `paper` 1.40×, `cone` 0.60×)"), "{text}");
-        rows[1].seconds = 160.0;
-        assert!(flat_goal(&rows).unwrap().contains(": not met (largest `paper` 1.60×"));
-        assert_eq!(flat_goal(&rows[..1]), None, "no claim without N = 10000");
-    }
-
-    #[test]
-    fn the_write_goal_is_stated_from_the_row() {
-        let row = |n, with_folder| WriteRow { n, ticks: 500, repeats: 2, loop_only: 0.4, with_folder, finish: 1.0 };
-        let text = write_table(&row(1000, 0.56)).unwrap();
-        assert!(text.contains("| 1000 | 500 | 0.400 | 0.560 | 40 % | 1.000 |"), "{text}");
-        assert!(text.contains("at most 50 % to the loop at 1000 vehicles: met (40 %)"), "{text}");
-        let text = write_table(&row(1000, 0.64)).unwrap();
-        assert!(text.contains(": not met (60 %)"), "{text}");
-        let text = write_table(&row(300, 0.56)).unwrap();
-        assert!(!text.contains("Goal"), "no claim where the goal was not set: {text}");
     }
 }

@@ -76,8 +76,9 @@ impl Plan {
     }
 }
 
-/// The thresholds a bench fails below: loose, for a noisy shared machine
-/// (the figures themselves are for BENCHMARKS.md).
+/// The regression thresholds a bench fails below, quick or full: loose, for
+/// a noisy shared machine. The full bench also fails on every goal it
+/// states ([`crate::lab::bench::goals`]).
 pub struct Checks;
 
 impl Checks {
@@ -90,12 +91,6 @@ impl Checks {
     /// Simulator: cost per vehicle-tick at the largest size at most this many
     /// times that at N = 100 (the smallest size if 100 is not flown).
     pub const MAX_COST_RATIO: f64 = 3.0;
-    /// Every law's goal at N = 1000 [vehicle-ticks/s]: stated beside the
-    /// table, met or not (not a check of the bench: it is a goal not yet reached).
-    pub const LAW_RATE_GOAL: f64 = 1e6;
-    /// Every law's cost per vehicle-tick at N = 10^4 at most this many times
-    /// its own at N = 100 (equal density): a goal stated beside the table.
-    pub const FLAT_GOAL: f64 = 1.5;
     /// Writing the run folder adds at most this share of the loop's own time
     /// (the goal is 0.5 at N = 1000 with a core free for the writer thread;
     /// this bound catches a regression on a loaded machine).
