@@ -162,7 +162,7 @@ fn lockstep_part(md: &mut String, r: &BenchResults) -> Result<()> {
          and answering each with one of the size of the run's answer; nothing else. \
          Its clients hand each message to their loop through a channel, as a plain Zenoh client does. \
          The tight floor's clients (`--floor-in-callback`) echo inside Zenoh's callback, as the agents answer their ticks: \
-         that is Zenoh's own cost of one round trip, which a run, doing the same and more, stays below.\n"
+         that is Zenoh's own cost of one round trip, the floor the run's goal is set against.\n"
     )?;
     writeln!(
         md,
@@ -385,17 +385,19 @@ mod tests {
         assert_eq!(splice("", &section), section);
     }
 
+    #[test]
+    fn the_channel_floor_sentence_is_computed_from_the_rows_at_the_goals_sizes() {
+        let rows =
+            [row(3, true, 10.0, 100.0, 100.0), row(30, true, 120.0, 100.0, 150.0), row(100, false, 110.0, 100.0, 1.0)];
+        assert!(
+            channel_floor(&rows).contains("reaches 1.10× to 1.20× at 30 and 100 agents"),
+            "{}",
+            channel_floor(&rows)
+        );
+        assert_eq!(channel_floor(&rows[..1]), "", "no claim without the goal's sizes");
+    }
+
     fn row(agents: u32, merged: bool, run_rate: f64, floor_rate: f64, tight_floor_rate: f64) -> LockstepRow {
-        LockstepRow {
-            unix_rate: run_rate * 1.1,
-            agents,
-            merged,
-            ticks: 1000,
-            states_per_picture: 1.0,
-            rounds: Vec::new(),
-            run_rate,
-            floor_rate,
-            tight_floor_rate,
-        }
+        LockstepRow::of_rates(agents, merged, [run_rate, floor_rate, tight_floor_rate, run_rate * 1.1])
     }
 }

@@ -124,6 +124,22 @@ impl LockstepRow {
         self.run_rate / self.tight_floor_rate
     }
 
+    /// A row of these rates, for the tests of what is said from rows.
+    #[cfg(test)]
+    pub fn of_rates(agents: u32, merged: bool, [run, floor, tight, unix]: [f64; 4]) -> LockstepRow {
+        LockstepRow {
+            agents,
+            merged,
+            ticks: 1000,
+            states_per_picture: 1.0,
+            rounds: Vec::new(),
+            run_rate: run,
+            floor_rate: floor,
+            tight_floor_rate: tight,
+            unix_rate: unix,
+        }
+    }
+
     /// The private unix socket's run against the TCP run.
     pub fn unix_ratio(&self) -> f64 {
         self.unix_rate / self.run_rate

@@ -3,17 +3,7 @@
 use super::*;
 
 fn lockstep(agents: u32, merged: bool, run_rate: f64, tight_floor_rate: f64, unix_rate: f64) -> LockstepRow {
-    LockstepRow {
-        agents,
-        merged,
-        ticks: 1000,
-        states_per_picture: 1.0,
-        rounds: Vec::new(),
-        run_rate,
-        floor_rate: run_rate,
-        tight_floor_rate,
-        unix_rate,
-    }
+    LockstepRow::of_rates(agents, merged, [run_rate, run_rate, tight_floor_rate, unix_rate])
 }
 
 #[test]
