@@ -61,6 +61,7 @@ fn bad_flags_are_refused_naming_the_flag() {
     refused(world().arg("run").arg(&scenario).args(["--join-timeout", "1e300"]), "--join-timeout");
     refused(world().args(["router", "--listen", &ep, "--for=-3"]), "--for");
     refused(world().args(["bench", "--lockstep", "30,0"]), "--lockstep");
+    refused(world().arg("sim").arg(&scenario).args(["--threads", "0"]), "--threads");
     let out = tmp("bad-jitter").join("sweep").display().to_string();
     refused(
         world().arg("sweep").arg(&scenario).args(["--vary", "params.speed=5", "--out", &out, "--start-jitter=-1"]),

@@ -115,6 +115,26 @@ fn ctrl_c_leaves_the_flown_ticks_and_a_summary_that_says_the_run_did_not_complet
 }
 
 #[test]
+fn sim_on_threads_writes_the_same_run_folder_as_on_one() {
+    let dir = tmp("sim-threads");
+    let scenario = dir.join("random.toml");
+    let gen = ["gen", "random", "-n", "100", "--size", "64", "--duration", "3", "--policy", "cone", "--out"];
+    let o = output_within(world().args(gen).arg(&scenario), T);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let fly = |threads: &str| {
+        let out = dir.join(format!("on-{threads}"));
+        let o = output_within(world().arg("sim").arg(&scenario).args(["--threads", threads, "--out"]).arg(&out), T);
+        assert!(o.status.success(), "--threads {threads}: {}", String::from_utf8_lossy(&o.stderr));
+        out
+    };
+    let (one, two) = (fly("1"), fly("2"));
+    for file in ["trajectory.csv", "metrics.csv", "events.csv"] {
+        assert!(read(&one, file) == read(&two, file), "{file} differs on two threads");
+    }
+    assert!(read(&one, "events.csv").lines().count() > 10, "a flight with encounters");
+}
+
+#[test]
 fn an_existing_out_folder_is_refused_unless_forced() {
     let dir = tmp("folder-force");
     let out = dir.join("run");

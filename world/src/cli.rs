@@ -121,7 +121,15 @@ impl SecurityArgs {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Fly a scenario with the in-process reference simulator.
-    Sim(ScenarioArgs),
+    Sim {
+        #[command(flatten)]
+        scenario: ScenarioArgs,
+        /// Threads the agents decide on, side by side (the flight is the same
+        /// bit for bit on any number). Worth it for a law whose decisions
+        /// cost more than handing them out (`cone`); BENCHMARKS.md measures each law.
+        #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..))]
+        threads: u16,
+    },
     /// Fly a scenario with one uavca-agent process per vehicle over Zenoh (the main job).
     Run {
         #[command(flatten)]
@@ -247,6 +255,9 @@ pub enum Command {
         /// Flights per size; the fastest is reported.
         #[arg(long, default_value_t = 1)]
         repeats: u32,
+        /// Fly each size on this many threads too (`sim --threads`), beside one; 1: not.
+        #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..))]
+        threads: u16,
     },
     /// Every performance figure beside its anchor: lockstep against a raw-Zenoh floor, realtime, agents, simulator, output.
     Bench {

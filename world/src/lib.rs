@@ -111,7 +111,7 @@ fn run_router(
 /// Runs one command of the CLI.
 pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        Command::Sim(args) => sim(&args),
+        Command::Sim { scenario, threads } => sim(&scenario, usize::from(threads)),
         Command::Gen { kind } => lab::gen::generate(&kind),
         Command::Certs { out, ids, hosts, days, reuse_ca } => {
             if days == 0 {
@@ -147,11 +147,11 @@ pub fn run(cli: Cli) -> Result<()> {
 }
 
 /// `sim`: the in-process reference, its run folder written as it flies.
-fn sim(args: &ScenarioArgs) -> Result<()> {
+fn sim(args: &ScenarioArgs, threads: usize) -> Result<()> {
     let scenario = fly::scenario_file::load(&args.scenario, &args.overrides)?;
     uavca_common::engine::virtual_fleet::check_flyable(&scenario)?;
     let dir = run_folder_for(args, &scenario, Engine::Sim)?;
-    let out = fly::sim::simulate(&scenario, &dir, &args.mcap_spec())?;
+    let out = fly::sim::simulate(&scenario, &dir, &args.mcap_spec(), threads)?;
     print_run(&out);
     Ok(())
 }
@@ -227,7 +227,7 @@ fn run_lab(command: Command) -> Result<()> {
 /// The lab's measurements: `bench-sim`, `bench`, and `report`, which measures every figure it writes.
 fn run_measure(command: Command) -> Result<()> {
     match command {
-        Command::BenchSim { policy, n, ticks, seed, all_pairs_up_to, repeats } => {
+        Command::BenchSim { policy, n, ticks, seed, all_pairs_up_to, repeats, threads } => {
             if ticks == 0 || n.contains(&0) || repeats == 0 {
                 bail!("bench-sim: --ticks {ticks}, --n {n:?} and --repeats {repeats}: expected positive numbers");
             }
@@ -236,7 +236,9 @@ fn run_measure(command: Command) -> Result<()> {
                 bail!("bench-sim: --n {big} × --ticks {ticks}: expected at most {limit:e} vehicle-ticks a size");
             }
             let policies = if policy.is_empty() { PolicyName::ALL.to_vec() } else { policy };
-            let spec = lab::bench_sim::SimSpeedSpec { policies, sizes: n, ticks, seed, all_pairs_up_to, repeats };
+            let threads = usize::from(threads);
+            let spec =
+                lab::bench_sim::SimSpeedSpec { policies, sizes: n, ticks, seed, all_pairs_up_to, repeats, threads };
             print!("{}", lab::bench_sim::sim_speed(&spec)?);
             Ok(())
         }

@@ -26,12 +26,14 @@ pub struct Flight<'a> {
     scenario: &'a Scenario,
     search: PairSearch,
     phase_timeout: u64,
+    /// Threads the in-process agents decide on (1: the caller's alone).
+    threads: usize,
 }
 
 impl<'a> Flight<'a> {
     /// `scenario` with the spatial index and the in-process phase timeout.
     pub fn new(scenario: &'a Scenario) -> Flight<'a> {
-        Flight { scenario, search: PairSearch::default(), phase_timeout: IN_PROCESS_TIMEOUT_NS }
+        Flight { scenario, search: PairSearch::default(), phase_timeout: IN_PROCESS_TIMEOUT_NS, threads: 1 }
     }
 
     /// Pairs found by `search` (the grid, or every pair: the oracle the grid
@@ -43,6 +45,12 @@ impl<'a> Flight<'a> {
     /// How long a lockstep phase waits for its answers [ns] (`run --tick-timeout`).
     pub fn phase_timeout(self, nanos: u64) -> Flight<'a> {
         Flight { phase_timeout: nanos, ..self }
+    }
+
+    /// In process, the agents decide on `threads` threads (`sim --threads`);
+    /// the flight is the same bit for bit on any number.
+    pub fn threads(self, threads: usize) -> Flight<'a> {
+        Flight { threads, ..self }
     }
 
     /// The pace of this flight: the scenario's clock with this phase timeout.
@@ -88,7 +96,7 @@ impl<'a> Flight<'a> {
         sink: &mut dyn TickSink,
     ) -> Result<(WorldCore, Result<(), FleetAbort>), InProcessError> {
         check_flyable(self.scenario)?;
-        let mut fleet = VirtualFleet::new(self.scenario)?;
+        let mut fleet = VirtualFleet::new(self.scenario)?.on_threads(self.threads)?;
         let mut core = self.world();
         let flown = self.run(&mut core, &mut fleet, sink);
         Ok((core, flown))

@@ -1,20 +1,32 @@
 //! The in-process fleet: one [`AgentCore`] per cooperative vehicle behind the
 //! [`Transport`] of the tick loop, on a virtual clock. It is the reference
-//! simulator under both clocks: deterministic, no threads, no wall time.
+//! simulator under both clocks: deterministic, no wall time, the same bits on
+//! one thread or many.
 //!
 //! Every agent answers a message after `turnaround` nanoseconds of virtual
 //! time (zero by default, `sim.turnaround` in a scenario): the time an agent
 //! process would take to decide, which realtime must fit into its tick.
+//!
+//! Messages are handled when the world next asks for an answer, all those
+//! sent since at once: on a pool of threads ([`VirtualFleet::on_threads`]),
+//! each agent its own, as the agent processes of `run` decide side by side.
+//! An agent's answer depends only on its own state and its messages, and the
+//! answers are queued in send order, so the flight is the same bit for bit.
 
 use crate::engine::agent_core::{AgentAction, AgentCore};
 use crate::engine::link::nanos;
 use crate::engine::pilot::PilotError;
 use crate::engine::tick_loop::{FleetAbort, Transport};
-use crate::model::scenario::{LinkMode, Scenario};
+use crate::model::scenario::{Clock, LinkMode, Scenario};
 use crate::proto::drops::DropCounts;
 use crate::proto::to_world::{FromAgent, StateReport};
 use crate::proto::wire::{from_agent, Message};
 use std::collections::VecDeque;
+
+/// Fewest messages handled on the pool at once: below, handing them out costs
+/// more than the threads save (a cheap answer is a fraction of a microsecond,
+/// a hand-out a few).
+const AT_ONCE_MIN: usize = 64;
 
 pub struct VirtualFleet {
     /// By id.
@@ -27,6 +39,14 @@ pub struct VirtualFleet {
     /// never goes back and every answer takes the same turnaround, so the
     /// arrivals come in send order: a queue.
     inbox: VecDeque<(u64, FromAgent)>,
+    /// Messages sent and not yet handled, in send order, by agent index. The
+    /// clock moves only in [`Transport::next`], which handles them first: all
+    /// were sent at `now`.
+    pending: Vec<(usize, Message)>,
+    /// The threads the agents decide on; none: on the caller's.
+    pool: Option<rayon::ThreadPool>,
+    /// Realtime: an agent decides on its truth (lockstep: on its picture).
+    realtime: bool,
 }
 
 impl VirtualFleet {
@@ -34,17 +54,113 @@ impl VirtualFleet {
         let mut ids = scenario.vehicle_ids();
         ids.sort_unstable();
         let agents = ids.iter().map(|&id| AgentCore::new(scenario, id)).collect::<Result<_, _>>()?;
-        Ok(VirtualFleet { agents, ids, now: 0, turnaround: nanos(scenario.sim.turnaround), inbox: VecDeque::new() })
+        Ok(VirtualFleet {
+            agents,
+            ids,
+            now: 0,
+            turnaround: nanos(scenario.sim.turnaround),
+            inbox: VecDeque::new(),
+            pending: Vec::new(),
+            pool: None,
+            realtime: scenario.sim.clock == Clock::Realtime,
+        })
     }
 
-    /// The agents by id, e.g. to read what they dropped.
-    pub fn agents(&self) -> impl Iterator<Item = &AgentCore> {
-        self.agents.iter()
+    /// The agents decide on `threads` threads (1: on the caller's, no pool).
+    pub fn on_threads(self, threads: usize) -> Result<Self, InProcessError> {
+        if threads <= 1 {
+            return Ok(VirtualFleet { pool: None, ..self });
+        }
+        // The caller's thread takes a share too: the pool is the others.
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads - 1)
+            .thread_name(|i| format!("uavca-agents-{i}"))
+            .build()
+            .map_err(|e| InProcessError::Threads { threads, reason: e.to_string() })?;
+        Ok(VirtualFleet { pool: Some(pool), ..self })
     }
 
     fn agent(&self, id: u32) -> Option<usize> {
         crate::model::by_id::position_by_id(&self.ids, id, |&i| i)
     }
+
+    /// Handles every pending message and queues the answers, in send order.
+    fn handle_pending(&mut self) {
+        if self.pending.is_empty() {
+            return;
+        }
+        let pending = std::mem::take(&mut self.pending);
+        let actions = match &self.pool {
+            Some(pool) if self.worth_handing_out(&pending) => handle_at_once(pool, &mut self.agents, pending),
+            _ => pending.into_iter().map(|(i, m)| self.agents[i].handle(m)).collect(),
+        };
+        let arrival = self.now.saturating_add(self.turnaround);
+        for action in actions {
+            if let AgentAction::Send(replies) = action {
+                self.inbox.extend(replies.into_iter().filter_map(from_agent).map(|r| (arrival, r)));
+            }
+        }
+    }
+}
+
+impl VirtualFleet {
+    /// Are `pending` worth the pool? Enough of them, each agent's at most
+    /// once in agent order (as the tick loop sends), and decisions: the rest
+    /// (a truth answered with a state, a delivery kept for later) costs less
+    /// than its hand-out.
+    fn worth_handing_out(&self, pending: &[(usize, Message)]) -> bool {
+        let decides = |m: &Message| match m {
+            Message::Step { .. } => true,
+            Message::Picture { .. } => !self.realtime,
+            Message::Truth(_) => self.realtime,
+            _ => false,
+        };
+        pending.len() >= AT_ONCE_MIN && pending.iter().any(|(_, m)| decides(m)) && one_each_in_order(pending)
+    }
+}
+
+/// Each agent at most once, in agent order (as the tick loop sends): each
+/// message can go to its agent on its own thread.
+fn one_each_in_order(pending: &[(usize, Message)]) -> bool {
+    pending.windows(2).all(|w| w[0].0 < w[1].0)
+}
+
+/// Each message handled by its agent, in as many shares as the pool has
+/// threads and one more, that one on the caller's thread (it would only wait
+/// otherwise); the actions in send order. `pending` must name each agent at
+/// most once, in agent order.
+fn handle_at_once(
+    pool: &rayon::ThreadPool,
+    agents: &mut [AgentCore],
+    pending: Vec<(usize, Message)>,
+) -> Vec<AgentAction> {
+    let mut jobs: Vec<(&mut AgentCore, Option<Message>)> = Vec::with_capacity(pending.len());
+    let mut rest = agents.iter_mut().enumerate();
+    for (i, message) in pending {
+        // Agent order: the agent is ahead in `rest`.
+        if let Some((_, agent)) = rest.find(|(j, _)| *j == i) {
+            jobs.push((agent, Some(message)));
+        }
+    }
+    let mut actions: Vec<Option<AgentAction>> = Vec::new();
+    actions.resize_with(jobs.len(), || None);
+    let share = jobs.len().div_ceil(pool.current_num_threads() + 1);
+    let handle = |jobs: &mut [(&mut AgentCore, Option<Message>)], out: &mut [Option<AgentAction>]| {
+        for ((agent, message), action) in jobs.iter_mut().zip(out) {
+            *action = message.take().map(|m| agent.handle(m));
+        }
+    };
+    pool.in_place_scope(|scope| {
+        let mut shares = jobs.chunks_mut(share).zip(actions.chunks_mut(share));
+        let mine = shares.next();
+        for (jobs, out) in shares {
+            scope.spawn(move |_| handle(jobs, out));
+        }
+        if let Some((jobs, out)) = mine {
+            handle(jobs, out);
+        }
+    });
+    actions.into_iter().flatten().collect()
 }
 
 impl Transport for VirtualFleet {
@@ -57,12 +173,8 @@ impl Transport for VirtualFleet {
     }
 
     fn send_owned(&mut self, id: u32, message: Message) -> Result<(), FleetAbort> {
-        let Some(i) = self.agent(id) else { return Ok(()) };
-        if let AgentAction::Send(replies) = self.agents[i].handle(message) {
-            let arrival = self.now.saturating_add(self.turnaround);
-            for r in replies.into_iter().filter_map(from_agent) {
-                self.inbox.push_back((arrival, r));
-            }
+        if let Some(i) = self.agent(id) {
+            self.pending.push((i, message));
         }
         Ok(())
     }
@@ -73,6 +185,7 @@ impl Transport for VirtualFleet {
     }
 
     fn next(&mut self, deadline: u64, _drops: &mut DropCounts) -> Result<Option<FromAgent>, FleetAbort> {
+        self.handle_pending();
         match self.inbox.front() {
             Some(&(arrival, _)) if arrival <= deadline => {
                 self.now = self.now.max(arrival);
@@ -104,6 +217,8 @@ pub enum InProcessError {
         "link.mode = \"direct\": the in-process simulator has no direct link (there the real network is the delay); fly it with `uavca-world run`, or use link.mode = \"relay\""
     )]
     DirectLink,
+    #[error("could not start {threads} threads for the agents: {reason}")]
+    Threads { threads: usize, reason: String },
     #[error("the in-process fleet gave up")]
     Abort(#[from] FleetAbort),
 }

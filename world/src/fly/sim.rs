@@ -10,11 +10,13 @@ use uavca_common::engine::tick_loop::KeepInWorld;
 use uavca_common::score::summary::Engine;
 use uavca_common::Scenario;
 
-/// Flies a scenario in process and writes its run folder into `dir` as it flies.
-pub fn simulate(scenario: &Scenario, dir: &Path, mcap: &McapSpec) -> Result<RunOutput> {
+/// Flies a scenario in process, its agents deciding on `threads` threads, and
+/// writes its run folder into `dir` as it flies.
+pub fn simulate(scenario: &Scenario, dir: &Path, mcap: &McapSpec, threads: usize) -> Result<RunOutput> {
     let started = std::time::Instant::now();
     let mut folder = RunFolder::create(dir, scenario, mcap)?;
-    let (mut core, flown) = Flight::new(scenario).in_process_into(&mut folder).context("flying in process")?;
+    let (mut core, flown) =
+        Flight::new(scenario).threads(threads).in_process_into(&mut folder).context("flying in process")?;
     let wall = started.elapsed().as_secs_f64();
     match flown {
         Ok(()) => folder.finish(&mut core, Engine::Sim, wall),

@@ -1,6 +1,7 @@
 //! `uavca-world bench-sim`: the in-process loop's vehicle-ticks per second at
 //! equal density (`gen random -n N --size 8·√N`), per law, with the spatial
-//! index and, up to a size, with the all-pairs oracle beside it: all in one run.
+//! index and, up to a size, with the all-pairs oracle beside it, and on more
+//! threads (`sim --threads`) beside one: all in one run.
 
 use crate::lab::markdown::Table;
 use anyhow::{Context, Result};
@@ -24,6 +25,8 @@ pub struct SimSpeedSpec {
     pub all_pairs_up_to: u32,
     /// Flights per size and search; the fastest is kept (the machine's noise only slows).
     pub repeats: u32,
+    /// Fly each size on this many threads too (`sim --threads`); 1: not.
+    pub threads: usize,
 }
 
 /// One fleet size's figures.
@@ -35,6 +38,8 @@ pub struct SpeedRow {
     pub seconds: f64,
     /// The all-pairs oracle's vehicle-ticks/s on the same flight, where flown.
     pub all_pairs_rate: Option<f64>,
+    /// The threads and vehicle-ticks/s of the same flight on them, where flown.
+    pub threads_rate: Option<(usize, f64)>,
 }
 
 impl SpeedRow {
@@ -73,10 +78,11 @@ impl TickSink for CountRows {
 /// generation, no output): the loop as `sim` flies it, each tick's records
 /// taken away as they close (the run folder streams them), so the figure is
 /// not the cost of keeping every row of the flight in memory.
-fn measure(scenario: &Scenario, search: PairSearch) -> Result<(u64, f64)> {
+fn measure(scenario: &Scenario, search: PairSearch, threads: usize) -> Result<(u64, f64)> {
     let mut rows = CountRows::default();
     let started = Instant::now();
-    let (_, flown) = Flight::new(scenario).searching(search).in_process_into(&mut rows).context("flying in process")?;
+    let flight = Flight::new(scenario).searching(search).threads(threads);
+    let (_, flown) = flight.in_process_into(&mut rows).context("flying in process")?;
     let seconds = started.elapsed().as_secs_f64();
     flown.context("flying in process")?;
     Ok((rows.0, seconds))
@@ -85,14 +91,14 @@ fn measure(scenario: &Scenario, search: PairSearch) -> Result<(u64, f64)> {
 /// The seconds of one flight of [`measure`] with the spatial index: the loop
 /// a run folder's writing is compared with.
 pub fn loop_seconds(scenario: &Scenario) -> Result<f64> {
-    Ok(measure(scenario, PairSearch::Grid)?.1)
+    Ok(measure(scenario, PairSearch::Grid, 1)?.1)
 }
 
 /// The fastest of `repeats` (at least one) flights of [`measure`].
-fn fastest(scenario: &Scenario, search: PairSearch, repeats: u32) -> Result<(u64, f64)> {
-    let mut best = measure(scenario, search)?;
+fn fastest(scenario: &Scenario, search: PairSearch, threads: usize, repeats: u32) -> Result<(u64, f64)> {
+    let mut best = measure(scenario, search, threads)?;
     for _ in 1..repeats {
-        let (vt, s) = measure(scenario, search)?;
+        let (vt, s) = measure(scenario, search, threads)?;
         if s < best.1 {
             best = (vt, s);
         }
@@ -107,14 +113,16 @@ pub fn measure_sizes(spec: &SimSpeedSpec) -> Result<Vec<SpeedRow>> {
         for &n in &spec.sizes {
             let mut scenario = crossings(n, spec.ticks, spec.seed)?;
             scenario.params.policy = policy;
-            let (vehicle_ticks, seconds) = fastest(&scenario, PairSearch::Grid, spec.repeats)?;
-            let all_pairs_rate = if n <= spec.all_pairs_up_to {
-                let (vt, s) = fastest(&scenario, PairSearch::AllPairs, spec.repeats)?;
-                Some(vt as f64 / s)
-            } else {
-                None
+            let (vehicle_ticks, seconds) = fastest(&scenario, PairSearch::Grid, 1, spec.repeats)?;
+            let rate_of = |search, threads| -> Result<f64> {
+                let (vt, s) = fastest(&scenario, search, threads, spec.repeats)?;
+                Ok(vt as f64 / s)
             };
-            let row = SpeedRow { policy, n, vehicle_ticks, seconds, all_pairs_rate };
+            let all_pairs_rate = (n <= spec.all_pairs_up_to).then(|| rate_of(PairSearch::AllPairs, 1)).transpose()?;
+            let threads_rate = (spec.threads > 1)
+                .then(|| Ok::<_, anyhow::Error>((spec.threads, rate_of(PairSearch::Grid, spec.threads)?)))
+                .transpose()?;
+            let row = SpeedRow { policy, n, vehicle_ticks, seconds, all_pairs_rate, threads_rate };
             eprintln!("{policy}, N = {n}: {:.0} vehicle-ticks/s", row.rate());
             rows.push(row);
         }
@@ -131,17 +139,28 @@ pub fn anchor(rows: &[SpeedRow], policy: PolicyName) -> Option<&SpeedRow> {
 /// The rows as a Markdown table; each law's costs relative to its [`anchor`].
 pub fn render(rows: &[SpeedRow]) -> Result<String> {
     let anchor_n = rows.first().and_then(|r| anchor(rows, r.policy)).map_or(0, |r| r.n);
-    let mut table = Table::new([
-        "law".to_string(),
-        "N".to_string(),
-        "vehicle-ticks".into(),
-        "loop [s]".into(),
-        "vehicle-ticks/s".into(),
-        "µs per vehicle-tick".into(),
-        format!("cost vs N = {anchor_n}"),
-        "all pairs, vehicle-ticks/s".into(),
-        "speed-up".into(),
-    ])
+    // The threaded columns when some row was flown on threads (all on the same number).
+    let threads = rows.iter().find_map(|r| r.threads_rate.map(|(t, _)| t));
+    let mut table = Table::new(
+        [
+            "law".to_string(),
+            "N".to_string(),
+            "vehicle-ticks".into(),
+            "loop [s]".into(),
+            "vehicle-ticks/s".into(),
+            "µs per vehicle-tick".into(),
+            format!("cost vs N = {anchor_n}"),
+            "all pairs, vehicle-ticks/s".into(),
+            "speed-up".into(),
+        ]
+        .into_iter()
+        .chain(
+            threads
+                .map(|t| [format!("on {t} threads, vehicle-ticks/s"), "threads speed-up".into()])
+                .into_iter()
+                .flatten(),
+        ),
+    )
     .right_aligned();
     for r in rows {
         let base = anchor(rows, r.policy).map_or(1.0, |a| 1e6 / a.rate());
@@ -150,17 +169,25 @@ pub fn render(rows: &[SpeedRow]) -> Result<String> {
             Some(o) => (format!("{o:.0}"), format!("{:.1}×", r.rate() / o)),
             None => ("—".into(), "—".into()),
         };
-        table.row([
-            format!("`{}`", r.policy),
-            r.n.to_string(),
-            r.vehicle_ticks.to_string(),
-            format!("{:.3}", r.seconds),
-            format!("{:.0}", r.rate()),
-            format!("{cost:.3}"),
-            format!("{:.2}×", cost / base),
-            oracle,
-            speed_up,
-        ]);
+        let threaded = threads.map(|_| match r.threads_rate {
+            Some((_, rate)) => [format!("{rate:.0}"), format!("{:.2}×", rate / r.rate())],
+            None => ["—".into(), "—".into()],
+        });
+        table.row(
+            [
+                format!("`{}`", r.policy),
+                r.n.to_string(),
+                r.vehicle_ticks.to_string(),
+                format!("{:.3}", r.seconds),
+                format!("{:.0}", r.rate()),
+                format!("{cost:.3}"),
+                format!("{:.2}×", cost / base),
+                oracle,
+                speed_up,
+            ]
+            .into_iter()
+            .chain(threaded.into_iter().flatten()),
+        );
     }
     Ok(table.render())
 }

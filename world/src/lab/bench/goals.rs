@@ -122,6 +122,19 @@ pub fn against_paper(rows: &[SpeedRow]) -> Option<String> {
     Some(format!("Against the paper law at N = 1000: {}.", each.join(", ")))
 }
 
+/// Each law's rate on threads against its own on one, at N = 1000 (none
+/// without threaded rows there): what `sim --threads` buys on this machine.
+pub fn on_threads(rows: &[SpeedRow]) -> Option<String> {
+    let threaded: Vec<(PolicyName, usize, f64)> = rows
+        .iter()
+        .filter(|r| r.n == 1000)
+        .filter_map(|r| r.threads_rate.map(|(t, rate)| (r.policy, t, rate / r.rate())))
+        .collect();
+    let threads = threaded.first()?.1;
+    let each: Vec<String> = threaded.iter().map(|(law, _, k)| format!("`{law}` {k:.2}×")).collect();
+    Some(format!("On {threads} threads (`sim --threads {threads}`) against one, at N = 1000: {}.", each.join(", ")))
+}
+
 /// Every law's cost per vehicle-tick at N = 10^4 within [`FLAT_GOAL`] of its
 /// own at N = 100 (none without both sizes of some law).
 pub fn flat(rows: &[SpeedRow]) -> Option<Goal> {

@@ -183,7 +183,7 @@ pub(crate) fn write_time(plan: &Plan, scratch: &Path) -> Result<WriteRow> {
         let dir = scratch.join(format!("write-{k}"));
         std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
         let started = Instant::now();
-        let out = crate::fly::sim::simulate(&scenario, &dir, &Default::default())?;
+        let out = crate::fly::sim::simulate(&scenario, &dir, &Default::default(), 1)?;
         let total = started.elapsed().as_secs_f64();
         if out.summary.wall_seconds < with_folder {
             with_folder = out.summary.wall_seconds;
@@ -229,6 +229,7 @@ pub fn measure(plan: &Plan, agent_bin: &Path) -> Result<BenchResults> {
         seed: 1,
         all_pairs_up_to: plan.all_pairs_up_to,
         repeats: plan.repeats,
+        threads: 1,
     })?;
     let laws = measure_sizes(&SimSpeedSpec {
         policies: PolicyName::ALL.to_vec(),
@@ -237,6 +238,7 @@ pub fn measure(plan: &Plan, agent_bin: &Path) -> Result<BenchResults> {
         seed: 1,
         all_pairs_up_to: 0,
         repeats: plan.repeats,
+        threads: plan.law_threads,
     })?;
     let write = write_time(plan, scratch.path())?;
     let live = crate::lab::bench::live::live(plan, agent_bin, scratch.path())?;

@@ -244,7 +244,9 @@ fn simulator_part(md: &mut String, r: &BenchResults) -> Result<()> {
     writeln!(md, "\n### Every law through the loop\n")?;
     writeln!(
         md,
-        "The same crossings and loop, each law in turn (`bench-sim --policy P`), without the oracle; each law's costs against its own N = 100. Each flown {} times, the fastest kept.\n",
+        "The same crossings and loop, each law in turn (`bench-sim --policy P --threads {}`), without the oracle; each law's costs against its own N = 100; beside, where the machine has more than one core, the same flight with the agents deciding on {} threads (`sim --threads`; the goals are judged on one, `sim`'s default). Each flown {} times, the fastest kept.\n",
+        r.plan.law_threads,
+        r.plan.law_threads,
         r.plan.repeats
     )?;
     md.push_str(&crate::lab::bench_sim::render(&r.laws)?);
@@ -253,6 +255,9 @@ fn simulator_part(md: &mut String, r: &BenchResults) -> Result<()> {
         writeln!(md, "\n{sentence}")?;
     }
     state(md, r, goals::flat(&r.laws))?;
+    if let Some(sentence) = goals::on_threads(&r.laws) {
+        writeln!(md, "\n{sentence}")?;
+    }
     Ok(())
 }
 

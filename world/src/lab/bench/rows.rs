@@ -19,6 +19,9 @@ pub struct Plan {
     pub sim_ticks: u64,
     /// Sizes at which every law is flown (the simulator table is the paper law's).
     pub law_sizes: Vec<u32>,
+    /// Every law is flown on this many threads too (`sim --threads`; the
+    /// machine's cores, 1: not).
+    pub law_threads: usize,
     pub all_pairs_up_to: u32,
     pub write_n: u32,
     pub write_ticks: u64,
@@ -28,6 +31,11 @@ pub struct Plan {
     /// Fleets of agent processes: sizes, and ticks each.
     pub fleet_sizes: Vec<u32>,
     pub fleet_ticks: u64,
+}
+
+/// This machine's cores (1 when unknown).
+fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
 impl Plan {
@@ -43,6 +51,7 @@ impl Plan {
                 sim_sizes: vec![10, 100, 1000],
                 sim_ticks: 100,
                 law_sizes: vec![100, 1000],
+                law_threads: cores(),
                 all_pairs_up_to: 100,
                 write_n: 300,
                 write_ticks: 200,
@@ -64,6 +73,7 @@ impl Plan {
                 sim_sizes: vec![10, 100, 1000, 10000],
                 sim_ticks: 500,
                 law_sizes: vec![100, 1000, 10000],
+                law_threads: cores(),
                 all_pairs_up_to: 1000,
                 write_n: 1000,
                 write_ticks: 500,

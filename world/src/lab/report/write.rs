@@ -74,7 +74,7 @@ fn paper_scenarios(repo: &Path, out: &Path, scratch: &Path, md: &mut String) -> 
     for name in ["paper-5.1", "paper-5.2"] {
         let dir = out.join(name);
         std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-        simulate(&scenario(repo, name, &[])?, &dir, &Default::default())?;
+        simulate(&scenario(repo, name, &[])?, &dir, &Default::default(), 1)?;
         let _ = writeln!(md, "**{name}** (policy `paper`): trajectories (the paper's Fig. {}), shortest distance and safety value (Fig. {}).\n", if name == "paper-5.1" { 5 } else { 7 }, if name == "paper-5.1" { 6 } else { 8 });
         let _ = writeln!(md, "![{name} trajectories](results/{name}/trajectories.png)\n![{name} distance](results/{name}/distance.png)\n![{name} safety](results/{name}/safety.png)\n");
     }

@@ -35,7 +35,7 @@ fn the_socket_goal_is_the_socket_run_over_the_tcp_tight_floor_at_100_agents() {
 }
 
 fn speed(policy: PolicyName, n: u32, seconds: f64) -> SpeedRow {
-    SpeedRow { policy, n, vehicle_ticks: u64::from(n) * 1000, seconds, all_pairs_rate: None }
+    SpeedRow { policy, n, vehicle_ticks: u64::from(n) * 1000, seconds, all_pairs_rate: None, threads_rate: None }
 }
 
 #[test]
@@ -96,4 +96,17 @@ fn the_fleet_goals_are_stated_from_the_rows_at_their_sizes_only() {
     assert!(sentences[2].contains("at 1000 agents: not met (12.5 MB"), "{sentences:?}");
     assert_eq!(goals.iter().map(|g| g.check().0).collect::<Vec<_>>(), [false, true, false]);
     assert!(fleets(&[fleet(100, 50.0, 100.0)]).is_empty());
+}
+
+#[test]
+fn the_threads_sentence_is_each_laws_threaded_rate_over_its_own_at_1000() {
+    let mut rows = vec![speed(PolicyName::Paper, 1000, 1.0), speed(PolicyName::Cone, 1000, 4.0)];
+    assert_eq!(on_threads(&rows), None, "no threaded rows: no sentence");
+    // Paper: 1e6 vehicle-ticks/s on one thread, 0.8e6 on two; cone 0.25e6 and 0.375e6.
+    rows[0].threads_rate = Some((2, 800_000.0));
+    rows[1].threads_rate = Some((2, 375_000.0));
+    assert_eq!(
+        on_threads(&rows).unwrap(),
+        "On 2 threads (`sim --threads 2`) against one, at N = 1000: `paper` 0.80×, `cone` 1.50×."
+    );
 }
