@@ -89,17 +89,23 @@ impl VirtualFleet {
         if self.pending.is_empty() {
             return;
         }
-        let pending = std::mem::take(&mut self.pending);
-        let actions = match &self.pool {
-            Some(pool) if self.worth_handing_out(&pending) => handle_at_once(pool, &mut self.agents, pending),
-            _ => pending.into_iter().map(|(i, m)| self.agents[i].handle(m)).collect(),
-        };
+        // Drained, not taken: the buffer keeps its room for the next batch.
+        let mut pending = std::mem::take(&mut self.pending);
+        let at_once = self.pool.is_some() && self.worth_handing_out(&pending);
         let arrival = self.now.saturating_add(self.turnaround);
-        for action in actions {
+        let inbox = &mut self.inbox;
+        let mut queue = |action: AgentAction| {
             if let AgentAction::Send(replies) = action {
-                self.inbox.extend(replies.into_iter().filter_map(from_agent).map(|r| (arrival, r)));
+                inbox.extend(replies.into_iter().filter_map(from_agent).map(|r| (arrival, r)));
             }
+        };
+        match &self.pool {
+            Some(pool) if at_once => {
+                handle_at_once(pool, &mut self.agents, pending.drain(..)).into_iter().for_each(queue);
+            }
+            _ => pending.drain(..).for_each(|(i, m)| queue(self.agents[i].handle(m))),
         }
+        self.pending = pending;
     }
 }
 
@@ -132,7 +138,7 @@ fn one_each_in_order(pending: &[(usize, Message)]) -> bool {
 fn handle_at_once(
     pool: &rayon::ThreadPool,
     agents: &mut [AgentCore],
-    pending: Vec<(usize, Message)>,
+    pending: impl ExactSizeIterator<Item = (usize, Message)>,
 ) -> Vec<AgentAction> {
     let mut jobs: Vec<(&mut AgentCore, Option<Message>)> = Vec::with_capacity(pending.len());
     let mut rest = agents.iter_mut().enumerate();
