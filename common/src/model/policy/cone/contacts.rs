@@ -68,3 +68,40 @@ pub(super) fn clear_for(c: &Contact, heading: f64, speed: f64, p: &Params) -> bo
 pub(super) fn clear_at(c: &Contact, own_v: Vec2, widen: f64, p: &Params) -> bool {
     is_clear(c.p, own_v - c.v, separation(c, p) + widen, p.horizon)
 }
+
+/// How far [rad] a heading of own velocity `own_v` (at `speed`) may turn
+/// with some contact's clear test ([`clear_at`], unwidened) still surely
+/// failing: 0 when no contact blocks it by a margin, or with a finite
+/// horizon (the bound below does not follow `t* <= T_h`). The fan's search
+/// skips the headings this close to a blocked one: they would fail too.
+///
+/// Why it is sure: with `P` the contact's offset, `W = own_v - V_j` and `s`
+/// the separation, the test fails when `-P·W > 0` (`t* > 0`) and
+/// `|P × W| < s |W|` (the miss distance `|P × W| / |W|` below `s`). Turning
+/// the heading by `d` moves `W` by a chord of at most `speed |d|`, which
+/// changes `-P·W` and `|P × W|` by at most `|P| speed |d|` and `s |W|` by at
+/// most `s speed |d|`; half the turn that would use up the smallest of the
+/// three margins (and keeps `|W|` away from the still-pair branch) leaves each
+/// condition holding by half its margin, far beyond rounding.
+pub(super) fn blocked_reach(own_v: Vec2, speed: f64, contacts: &[Contact], p: &Params) -> f64 {
+    if p.horizon.is_finite() || speed.is_nan() || speed <= 0.0 {
+        return 0.0;
+    }
+    contacts.iter().map(|c| reach_of(c, own_v, p)).fold(0.0, f64::max) / speed
+}
+
+/// [`blocked_reach`] against one contact, times the speed [m/s].
+fn reach_of(c: &Contact, own_v: Vec2, p: &Params) -> f64 {
+    /// Margins below this share of their scale are left to the test itself.
+    const RELATIVE_FLOOR: f64 = 1e-9;
+    let w = own_v - c.v;
+    let (s, pn, wn) = (separation(c, p), c.p.norm(), w.norm());
+    let closing = -c.p.dot(&w);
+    let miss_margin = s * wn - (c.p.x * w.y - c.p.y * w.x).abs();
+    if !(closing > RELATIVE_FLOOR * pn * wn && miss_margin > RELATIVE_FLOOR * (s + pn) * wn) {
+        return 0.0;
+    }
+    let still = crate::model::geometry::STILL_EPS.sqrt();
+    let bound = (closing / pn).min(miss_margin / (s + pn)).min(wn - still);
+    (0.5 * bound).max(0.0)
+}

@@ -4,7 +4,7 @@ use crate::model::dynamics::Kinematics;
 use crate::model::geometry::{velocity, wrap_angle, Vec2};
 use crate::model::modes::Other;
 use crate::model::params::Params;
-use crate::model::policy::cone::contacts::clear_at;
+use crate::model::policy::cone::contacts::{blocked_reach, clear_at};
 use crate::model::policy::cone::flown::{flown_margin, FLOWN_SIDE_MARGIN};
 use crate::model::policy::cone::headings::{cost, side_of};
 use crate::model::policy::cone::memory::{Conflict, Pass, Side};
@@ -93,38 +93,62 @@ pub(super) fn nearest_admissible(
     let order = || NearestFirst::new(cands.iter().map(|&h| cost(h, bearing)));
     let velocities: Vec<OnceCell<Vec2>> = cands.iter().map(|_| OnceCell::new()).collect();
     let at = |i: usize| (cands[i], *velocities[i].get_or_init(|| velocity(speed, cands[i])));
+    // A candidate that fails is tried with how far from it others surely fail
+    // too ([`blocked_reach`]): the search skips them (the answer is the first to pass).
+    let tried =
+        |pass: bool, v: Vec2| if pass { Tried::Pass } else { Tried::Fail(blocked_reach(v, speed, contacts, p)) };
     let strict = first_per_side(order(), cands, bearing, &|i| {
         let (h, v) = at(i);
-        keep(h, v) && admissible(h, v, contacts, conflicts, p)
+        tried(keep(h, v) && admissible(h, v, contacts, conflicts, p), v)
     });
     if strict != (None, None) {
         return strict;
     }
     first_per_side(order(), cands, bearing, &|i| {
         let (h, v) = at(i);
-        keep(h, v) && clear_of_all(v, contacts, p)
+        tried(keep(h, v) && clear_of_all(v, contacts, p), v)
     })
 }
 
+/// A candidate's test: passed, or failed with the reach [rad] around it
+/// within which every candidate fails it too (0: none known).
+enum Tried {
+    Pass,
+    Fail(f64),
+}
+
 /// Per side of the bearing, the first candidate in `order` that passes
-/// `test` (given its index).
+/// `test` (given its index); a candidate within a failed one's reach on its
+/// side is not tried (it would fail).
 fn first_per_side(
     order: impl Iterator<Item = usize>,
     cands: &[f64],
     bearing: f64,
-    test: &dyn Fn(usize) -> bool,
+    test: &dyn Fn(usize) -> Tried,
 ) -> (Option<f64>, Option<f64>) {
     let (mut right, mut left) = (None, None);
+    // Per side, a failed candidate and its reach: the one whose reach ends farthest out.
+    let (mut right_block, mut left_block) = ((bearing, 0.0), (bearing, 0.0));
     for i in order {
         let h = cands[i];
-        let slot = match side_of(h, bearing) {
-            Side::Right => &mut right,
-            Side::Left => &mut left,
+        let (slot, block) = match side_of(h, bearing) {
+            Side::Right => (&mut right, &mut right_block),
+            Side::Left => (&mut left, &mut left_block),
         };
-        if slot.is_none() && test(i) {
-            *slot = Some(h);
-            if right.is_some() && left.is_some() {
-                break;
+        if slot.is_some() || wrap_angle(h - block.0).abs() < block.1 {
+            continue;
+        }
+        match test(i) {
+            Tried::Pass => {
+                *slot = Some(h);
+                if right.is_some() && left.is_some() {
+                    break;
+                }
+            }
+            Tried::Fail(reach) => {
+                if cost(h, bearing) + reach > cost(block.0, bearing) + block.1 {
+                    *block = (h, reach);
+                }
             }
         }
     }

@@ -355,3 +355,65 @@ proptest::proptest! {
         proptest::prop_assert_eq!(nearest_admissible(&fan, bearing, &|h, _| keep(h), &cs, &conflicts, 5.0, &p), expected);
     }
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(3000))]
+    /// The fan's skip is sure: every heading within a blocked heading's
+    /// reach fails the clear test too, also where the contact is near the
+    /// separation, inside it, as fast as the vehicle (`W` near 0), an
+    /// obstacle, or widened by its uncertainty.
+    #[test]
+    fn every_heading_within_a_blocked_headings_reach_is_blocked(
+        h in -3.2..3.2f64,
+        speed in 0.5..8.0f64,
+        (px, py) in (-4.0..4.0f64, -4.0..4.0f64),
+        (vx, vy) in (-6.0..6.0f64, -6.0..6.0f64),
+        along in proptest::bool::ANY,
+        radius in proptest::prop_oneof![proptest::strategy::Just(0.0), 0.0..2.0f64],
+        uncertainty in 0.0..0.5f64,
+        steps in proptest::collection::vec(-1.0..1.0f64, 1..12),
+    ) {
+        let p = Params::default();
+        // Half the cases fly the contact's own velocity, nearly: `W` near 0.
+        let v = if along { velocity(speed, h) + Vec2::new(vx, vy) * 1e-4 } else { Vec2::new(vx, vy) };
+        let at = Vec2::new(px, py);
+        let c = Contact { other: Other::Vehicle(1), p: at, v, d: at.norm(), radius, cooperative: true, uncertainty, age: 0.0 };
+        let reach = blocked_reach(velocity(speed, h), speed, &[c], &p);
+        proptest::prop_assert!(reach >= 0.0);
+        if reach > 0.0 {
+            proptest::prop_assert!(!clear_at(&c, velocity(speed, h), 0.0, &p), "a reach around a clear heading");
+            for k in steps {
+                let turned = h + k * reach;
+                proptest::prop_assert!(!clear_at(&c, velocity(speed, turned), 0.0, &p), "{turned} within {reach} of {h} is clear");
+            }
+            // At the edge of the reach, too.
+            for edge in [h - reach * (1.0 - 1e-12), h + reach * (1.0 - 1e-12)] {
+                proptest::prop_assert!(!clear_at(&c, velocity(speed, edge), 0.0, &p));
+            }
+        }
+    }
+}
+
+#[test]
+fn the_fans_skip_covers_a_head_on_contacts_cone_and_stops_at_a_finite_horizon() {
+    let p = Params::default();
+    // A head-on contact 4 m ahead at the same speed: headed at it, the
+    // relative velocity is 10 m/s straight at it, blocked with a wide margin.
+    let c = Contact {
+        other: Other::Vehicle(1),
+        p: Vec2::new(-4.0, 0.0),
+        v: Vec2::new(-5.0, 0.0),
+        d: 4.0,
+        radius: 0.0,
+        cooperative: true,
+        uncertainty: 0.0,
+        age: 0.0,
+    };
+    let reach = blocked_reach(velocity(5.0, 0.0), 5.0, &[c], &p);
+    assert!(reach > 0.05 && reach < 0.5, "{reach}");
+    // Along the edge of the cone there is no margin, so no reach.
+    let edge = (1..2000).map(|k| f64::from(k) * 1e-3).find(|&h| clear_at(&c, velocity(5.0, h), 0.0, &p)).unwrap();
+    assert!(blocked_reach(velocity(5.0, edge - 1e-9), 5.0, &[c], &p) < 1e-6);
+    let finite = Params { horizon: 10.0, ..p };
+    assert_eq!(blocked_reach(velocity(5.0, 0.0), 5.0, &[c], &finite), 0.0);
+}
