@@ -36,6 +36,20 @@ pub(super) fn flown_margin(h: f64, contacts: &[Contact], own: &Kinematics, p: &P
 /// smaller than the whole path's (a search that needs only headings at or
 /// above `give_up` loses nothing by it).
 pub(super) fn flown_margin_below(h: f64, contacts: &[Contact], own: &Kinematics, p: &Params, give_up: f64) -> f64 {
+    fly(h, contacts, own, p, give_up).margin
+}
+
+/// A flight of [`flown_margin_below`]: its margin, and when it was given up.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Flown {
+    pub margin: f64,
+    /// The time of the step at which the margin so far fell below
+    /// `give_up` [s]; `None`: flown whole.
+    pub given_up_at: Option<f64>,
+}
+
+/// [`flown_margin_below`], with when it gave up.
+pub(super) fn fly(h: f64, contacts: &[Contact], own: &Kinematics, p: &Params, give_up: f64) -> Flown {
     let at = |k: &Kinematics, t: f64| -> f64 {
         contacts
             .iter()
@@ -50,7 +64,7 @@ pub(super) fn flown_margin_below(h: f64, contacts: &[Contact], own: &Kinematics,
         k = arc.step(&k, steer_to(h, k.psi, p), FLOWN_DT);
         worst = worst.min(at(&k, FLOWN_DT * f64::from(i)));
         if worst < give_up {
-            return worst;
+            return Flown { margin: worst, given_up_at: Some(FLOWN_DT * f64::from(i)) };
         }
     }
     let t0 = FLOWN_DT * f64::from(FLOWN_STEPS);
@@ -64,7 +78,32 @@ pub(super) fn flown_margin_below(h: f64, contacts: &[Contact], own: &Kinematics,
             }
         })
         .fold(f64::INFINITY, f64::min);
-    worst.min(tail)
+    Flown { margin: worst.min(tail), given_up_at: None }
+}
+
+/// How far [rad] from heading `h`, given up at time `t` with margin so far
+/// `r` below `level`, every heading of the fan surely falls below `level`
+/// too when flown (0 when nothing is sure).
+///
+/// Why it is sure: two flights of the heading law towards `h` and `h'` from
+/// one state keep their headings within `|h - h'|` of each other (each step
+/// moves the heading difference to a convex combination of itself and
+/// `h - h'` while `K_psi FLOWN_DT <= 1`, with no wrap between the two while
+/// the fan spans less than a quarter turn either side), so by time `t` their
+/// positions are at most `v t |h - h'|` apart, and so are their distances to
+/// each contact, which moves the same in both. The flight to `h'` has then
+/// come within `r + v t |h - h'|` of its separation: below `level` for a turn
+/// of less than `(level - r) / (v t)`. Half of it leaves half the gap, far
+/// beyond rounding.
+pub(super) fn short_reach(r: f64, t: f64, level: f64, own: &Kinematics, p: &Params) -> f64 {
+    let (reach, _) = super::headings::fan_size(p);
+    let contracts = p.k_heading * FLOWN_DT <= 1.0 && p.k_heading >= 0.0;
+    let gap = level - r;
+    if !(contracts && reach < std::f64::consts::FRAC_PI_2 && own.v > 0.0 && t > 0.0 && gap > 1e-9 * (1.0 + level.abs()))
+    {
+        return 0.0;
+    }
+    0.5 * gap / (own.v * t)
 }
 
 /// How much larger the other side's flown margin must be for a fresh

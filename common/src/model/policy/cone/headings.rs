@@ -5,7 +5,7 @@ use crate::model::params::Params;
 use crate::model::policy::cone::memory::Side;
 
 /// The fan's reach either side of `psi` [rad] and its number of steps `k` per side.
-fn fan_size(p: &Params) -> (f64, i64) {
+pub(super) fn fan_size(p: &Params) -> (f64, i64) {
     let reach = p.omega_max * p.cone_lookahead;
     (reach, (reach / p.cone_resolution).ceil().max(1.0) as i64)
 }

@@ -10,7 +10,7 @@ use crate::model::geometry::{velocity, wrap_angle};
 use crate::model::modes::Other;
 use crate::model::params::Params;
 use crate::model::policy::cone::fan::turns_as;
-use crate::model::policy::cone::flown::{best_as_flown, flown_margin, flown_margin_below, RESCUE_MARGIN};
+use crate::model::policy::cone::flown::{best_as_flown, flown_margin, fly, short_reach, RESCUE_MARGIN};
 use crate::model::policy::cone::memory::{Conflict, Pass};
 use crate::model::policy::cone::order::NearestFirst;
 use crate::model::policy::cone::passing::passes_at;
@@ -89,8 +89,9 @@ enum Known {
     Unflown,
     /// The whole margin.
     Whole(f64),
-    /// A flight given up: the margin so far, no smaller than the whole one.
-    Below(f64),
+    /// A flight given up: the margin so far, no smaller than the whole one,
+    /// and the time it was given up at [s].
+    Below(f64, f64),
 }
 
 /// The fan `cands` with the flown margins found so far.
@@ -113,11 +114,14 @@ impl<'a> FlownFan<'a> {
     fn margin(&mut self, i: usize, give_up: f64) -> f64 {
         match self.known[i] {
             Known::Whole(m) => m,
-            Known::Below(r) if r < give_up => r,
+            Known::Below(r, _) if r < give_up => r,
             _ => {
-                let r = flown_margin_below(self.cands[i], self.contacts, self.own, self.p, give_up);
-                self.known[i] = if r >= give_up { Known::Whole(r) } else { Known::Below(r) };
-                r
+                let flown = fly(self.cands[i], self.contacts, self.own, self.p, give_up);
+                self.known[i] = match flown.given_up_at {
+                    Some(t) => Known::Below(flown.margin, t),
+                    None => Known::Whole(flown.margin),
+                };
+                flown.margin
             }
         }
     }
@@ -142,7 +146,18 @@ impl<'a> FlownFan<'a> {
         }
         let order = NearestFirst::new(self.cands.iter().map(|&h| wrap_angle(h - start.0).abs()));
         let mut nearest: Option<(f64, f64)> = None;
+        // Per side of `start`, the last heading given up: (heading, margin so far, time).
+        let mut short: [Option<(f64, f64, f64)>; 2] = [None; 2];
         for i in order.filter(|&i| keep(self.cands[i])) {
+            let h = self.cands[i];
+            let level = if nearest.is_none() { 0.0 } else { RESCUE_MARGIN };
+            let side = usize::from(wrap_angle(h - start.0) > 0.0);
+            // Surely below this query's level, as a heading near one given up: neither
+            // the nearest clear nor clear by the margin, so not flown ([`short_reach`]).
+            if short[side].is_some_and(|(b, r, t)| wrap_angle(h - b).abs() < short_reach(r, t, level, self.own, self.p))
+            {
+                continue;
+            }
             match nearest {
                 None => {
                     let m = self.margin(i, 0.0);
@@ -154,6 +169,9 @@ impl<'a> FlownFan<'a> {
                 Some(_) => {
                     self.margin(i, RESCUE_MARGIN);
                 }
+            }
+            if let Known::Below(r, t) = self.known[i] {
+                short[side] = Some((h, r, t));
             }
             if let Some(found) = nearest {
                 if matches!(self.known[i], Known::Whole(m) if m >= RESCUE_MARGIN) {

@@ -417,3 +417,52 @@ fn the_fans_skip_covers_a_head_on_contacts_cone_and_stops_at_a_finite_horizon() 
     let finite = Params { horizon: 10.0, ..p };
     assert_eq!(blocked_reach(velocity(5.0, 0.0), 5.0, &[c], &finite), 0.0);
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(2000))]
+    /// The rescue's skip is sure: a heading within a given-up flight's short
+    /// reach falls below the level too when flown, whatever the contacts.
+    #[test]
+    fn every_heading_within_a_short_flights_reach_falls_short_too(
+        psi in -3.2..3.2f64,
+        offset in -1.5..1.5f64,
+        others in proptest::collection::vec(((-4.0..4.0f64, -4.0..4.0f64), (-6.0..6.0f64, -6.0..6.0f64)), 1..4),
+        give_up in -0.5..0.2f64,
+        above in 0.0..0.3f64,
+        steps in proptest::collection::vec(-1.0..1.0f64, 1..8),
+    ) {
+        let p = Params::default();
+        let me = kin(0.0, 0.0, psi);
+        let cs: Vec<Contact> = others
+            .iter()
+            .enumerate()
+            .map(|(i, &((x, y), (vx, vy)))| Contact { v: Vec2::new(vx, vy), ..contact(i as u32, &me, &kin(x, y, 0.0), true) })
+            .collect();
+        let h = wrap_angle(psi + offset);
+        let flown = fly(h, &cs, &me, &p, give_up);
+        if let Some(t) = flown.given_up_at {
+            proptest::prop_assert!(flown.margin < give_up);
+            let level = give_up + above;
+            let reach = short_reach(flown.margin, t, level, &me, &p);
+            for k in steps {
+                let turned = wrap_angle(psi + (offset + k * reach).clamp(-1.5, 1.5));
+                if wrap_angle(turned - h).abs() < reach {
+                    let m = flown_margin_below(turned, &cs, &me, &p, level);
+                    proptest::prop_assert!(m < level, "{turned} within {reach} of {h}: {m} >= {level}");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn a_short_reach_is_none_without_the_heading_laws_contraction() {
+    let p = Params::default();
+    let me = kin(0.0, 0.0, 0.0);
+    assert!(short_reach(-0.5, 0.2, 0.0, &me, &p) > 0.1);
+    // K_psi FLOWN_DT above 1: the headings may overshoot, nothing is sure.
+    assert_eq!(short_reach(-0.5, 0.2, 0.0, &me, &Params { k_heading: 60.0, ..p.clone() }), 0.0);
+    // A margin not below the level, or no time flown: nothing.
+    assert_eq!(short_reach(0.1, 0.2, 0.0, &me, &p), 0.0);
+    assert_eq!(short_reach(-0.5, 0.0, 0.0, &me, &p), 0.0);
+}
