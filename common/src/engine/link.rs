@@ -4,6 +4,7 @@
 //! generator, so the fate of a message is the same whichever process asks,
 //! in whatever order.
 
+use crate::model::by_id::position_by_id;
 use crate::model::geometry::Vec2;
 use crate::model::rng::{draw_unit, Stream};
 use crate::model::scenario::Scenario;
@@ -207,7 +208,7 @@ impl LinkModel {
                 near.extend(0..list.len() as u32);
             }
         }
-        let others = list.len() as u64 - list.binary_search_by_key(&s.id, |r| r.0).is_ok() as u64;
+        let others = list.len() as u64 - position_by_id(list, s.id, |r| r.0).is_some() as u64;
         stats.sent += others;
         stats.out_of_range += others;
         out.clear();

@@ -10,6 +10,7 @@ use crate::proto::drops::{DropCounts, DropReason};
 
 use crate::engine::link::LinkClock;
 use crate::engine::world_core::{Answer, WorldCore};
+use crate::model::by_id::position_by_id;
 use crate::model::scenario::{Clock, LinkMode, Scenario};
 use crate::proto::to_agent::Truth;
 use crate::proto::to_world::{CommandReply, FromAgent, StateReport};
@@ -190,7 +191,8 @@ fn gather(
     let mut awaited: Vec<(u32, bool)> = waiting.iter().map(|&id| (id, true)).collect();
     let mut left = awaited.len();
     let mut got: ById<FromAgent> = ById(waiting.iter().map(|&id| (id, None)).collect());
-    let mut look = true;
+    // Each was live when sent to: where agents never leave, they still are.
+    let mut look = transport.agents_can_leave();
     loop {
         // An agent that died is not waited for: its vehicle flies on its last command.
         if look {
@@ -211,7 +213,7 @@ fn gather(
             look = transport.agents_can_leave();
             continue;
         };
-        let slot = awaited.binary_search_by_key(&m.id(), |(id, _)| *id).ok().filter(|&k| awaited[k].1);
+        let slot = position_by_id(&awaited, m.id(), |(id, _)| *id).filter(|&k| awaited[k].1);
         if m.tick() != tick {
             core.dropped(DropReason::StaleTick);
         } else if !wanted(&m) {
@@ -266,7 +268,7 @@ struct ById<T>(Vec<(u32, Option<T>)>);
 impl<T> ById<T> {
     /// The answer of `id`, taken out (`None` when there is none, or it was taken).
     fn take(&mut self, id: u32) -> Option<T> {
-        let k = self.0.binary_search_by_key(&id, |(k, _)| *k).ok()?;
+        let k = position_by_id(&self.0, id, |(k, _)| *k)?;
         self.0[k].1.take()
     }
 

@@ -329,7 +329,7 @@ impl Metrics {
             }
             let partners = self.in_los.range(Pair(a.id, Other::Vehicle(0))..=Pair(a.id, Other::Vehicle(u32::MAX)));
             near.extend(partners.filter_map(|p| match p.1 {
-                Other::Vehicle(b) => present.binary_search_by_key(&b, |x| x.id).ok().map(|j| j as u32),
+                Other::Vehicle(b) => position_by_id(present, b, |x| x.id).map(|j| j as u32),
                 Other::Obstacle(_) => None,
             }));
             near.sort_unstable();
