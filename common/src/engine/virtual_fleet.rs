@@ -107,9 +107,7 @@ impl VirtualFleet {
         }
         self.pending = pending;
     }
-}
 
-impl VirtualFleet {
     /// Are `pending` worth the pool? Enough of them, each agent's at most
     /// once in agent order (as the tick loop sends), and decisions: the rest
     /// (a truth answered with a state, a delivery kept for later) costs less
@@ -144,9 +142,8 @@ fn handle_at_once(
     let mut rest = agents.iter_mut().enumerate();
     for (i, message) in pending {
         // Agent order: the agent is ahead in `rest`.
-        if let Some((_, agent)) = rest.find(|(j, _)| *j == i) {
-            jobs.push((agent, Some(message)));
-        }
+        let (_, agent) = rest.find(|(j, _)| *j == i).expect("pending messages name their agents in agent order");
+        jobs.push((agent, Some(message)));
     }
     let mut actions: Vec<Option<AgentAction>> = Vec::new();
     actions.resize_with(jobs.len(), || None);
