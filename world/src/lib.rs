@@ -168,7 +168,7 @@ fn print_run(out: &run_folder::output::RunOutput) {
 }
 
 /// The worker threads of a command that flies many runs: `--jobs`, else one per core.
-fn jobs_or_cores(jobs: Option<usize>) -> usize {
+pub(crate) fn jobs_or_cores(jobs: Option<usize>) -> usize {
     jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
 }
 

@@ -33,11 +33,6 @@ pub struct Plan {
     pub fleet_ticks: u64,
 }
 
-/// This machine's cores (1 when unknown).
-fn cores() -> usize {
-    std::thread::available_parallelism().map_or(1, |n| n.get())
-}
-
 impl Plan {
     pub fn new(quick: bool) -> Plan {
         if quick {
@@ -51,7 +46,7 @@ impl Plan {
                 sim_sizes: vec![10, 100, 1000],
                 sim_ticks: 100,
                 law_sizes: vec![100, 1000],
-                law_threads: cores(),
+                law_threads: crate::jobs_or_cores(None),
                 all_pairs_up_to: 100,
                 write_n: 300,
                 write_ticks: 200,
@@ -73,7 +68,7 @@ impl Plan {
                 sim_sizes: vec![10, 100, 1000, 10000],
                 sim_ticks: 500,
                 law_sizes: vec![100, 1000, 10000],
-                law_threads: cores(),
+                law_threads: crate::jobs_or_cores(None),
                 all_pairs_up_to: 1000,
                 write_n: 1000,
                 write_ticks: 500,
