@@ -4,7 +4,8 @@ use crate::model::dynamics::Kinematics;
 use crate::model::geometry::{velocity, Vec2};
 use crate::model::modes::Other;
 use crate::model::params::Params;
-use crate::model::policy::cone::contacts::clear_at;
+use crate::model::policy::cone::contacts::{blocked_reach, clear_at};
+use crate::model::policy::cone::fan::Keep;
 use crate::model::policy::cone::headings::cost;
 use crate::model::policy::cone::memory::{Conflict, Pass};
 use crate::model::policy::cone::passing::{latch_pass, passes_at};
@@ -59,17 +60,37 @@ pub(super) const MIN_CREDIT: f64 = 0.5;
 /// never deviates further than without the guard; and only for a lone pair,
 /// since with more parties in conflict turning back may be the way out of
 /// the third.
-pub(super) fn turn_back_allowed(
-    h: f64,
-    own_v: Vec2,
-    psi: f64,
-    bearing: f64,
-    credited: Option<&[Contact]>,
-    p: &Params,
-) -> bool {
-    match credited {
-        Some(credited) if cost(h, bearing) < cost(psi, bearing) => credited.iter().all(|c| clear_at(c, own_v, 0.0, p)),
-        _ => true,
+pub(super) struct TurnBack<'a> {
+    /// The present heading and the goal bearing [rad].
+    pub psi: f64,
+    pub bearing: f64,
+    pub speed: f64,
+    /// Every contact, the lone partner as credited; `None`: no guard.
+    pub credited: Option<&'a [Contact]>,
+    pub p: &'a Params,
+}
+
+impl Keep for TurnBack<'_> {
+    /// Is heading `h` (velocity `own_v`) allowed by the guard?
+    fn keeps(&self, h: f64, own_v: Vec2) -> bool {
+        match self.credited {
+            Some(credited) if cost(h, self.bearing) < cost(self.psi, self.bearing) => {
+                credited.iter().all(|c| clear_at(c, own_v, 0.0, self.p))
+            }
+            _ => true,
+        }
+    }
+
+    /// How far from a refused `h` every heading is surely refused too: a
+    /// credited contact surely blocks them ([`blocked_reach`]) and they stay
+    /// nearer the bearing than `psi` (half the gap: the cost moves no faster
+    /// than the heading). 0 when `h` is allowed, or nothing is sure.
+    fn refused_reach(&self, h: f64, own_v: Vec2) -> f64 {
+        let gap = cost(self.psi, self.bearing) - cost(h, self.bearing);
+        match self.credited {
+            Some(credited) if gap > 0.0 => blocked_reach(own_v, self.speed, credited, self.p).min(0.5 * gap),
+            _ => 0.0,
+        }
     }
 }
 

@@ -6,13 +6,30 @@ use crate::model::modes::Other;
 use crate::model::params::Params;
 use crate::model::policy::cone::contacts::{blocked_reach, clear_at};
 use crate::model::policy::cone::flown::{flown_margin, FLOWN_SIDE_MARGIN};
-use crate::model::policy::cone::headings::{cost, side_of};
+use crate::model::policy::cone::headings::{cost, side_of, side_walks};
 use crate::model::policy::cone::memory::{Conflict, Pass, Side};
 use crate::model::policy::cone::order::NearestFirst;
-use crate::model::policy::cone::passing::passes_at;
+use crate::model::policy::cone::passing::{pass_reach, passes_at};
 use crate::model::policy::situation::Contact;
-use std::cell::OnceCell;
 use std::collections::BTreeMap;
+
+/// A filter on the fan's headings ahead of step 3's test (the turn-back
+/// guard), with how far around a heading it refuses it surely refuses the
+/// others too, for the search to skip them.
+pub(super) trait Keep {
+    fn keeps(&self, h: f64, own_v: Vec2) -> bool;
+    /// 0 unless `h` is refused: then a reach [rad] within which every heading is.
+    fn refused_reach(&self, _h: f64, _own_v: Vec2) -> f64 {
+        0.0
+    }
+}
+
+/// A plain filter, of no known reach.
+impl<F: Fn(f64, Vec2) -> bool> Keep for F {
+    fn keeps(&self, h: f64, own_v: Vec2) -> bool {
+        self(h, own_v)
+    }
+}
 
 /// Step 3: heading `h` (velocity `own_v`) is clear of every contact, and on
 /// the latched side of every pair in conflict.
@@ -78,36 +95,76 @@ fn clear_of_all(own_v: Vec2, contacts: &[Contact], p: &Params) -> bool {
 /// bit for bit, without testing the whole fan. The candidates are tried
 /// nearest first (fan order on a tie), so a side's first success is its
 /// nearest; when no side has one, the pass sides give way as there, to
-/// every candidate clear of every contact.
-/// `keep` is given each heading with its velocity, which is computed once
-/// per heading, when first asked for.
+/// every candidate clear of every contact. `cands` is laid out as
+/// [`candidates`](super::headings::candidates) lays it out: each side is
+/// walked from the bearing outwards ([`side_walks`]), or, where that is not
+/// the order of the costs, sorted by cost.
 pub(super) fn nearest_admissible(
     cands: &[f64],
     bearing: f64,
-    keep: &dyn Fn(f64, Vec2) -> bool,
+    keep: &dyn Keep,
     contacts: &[Contact],
     conflicts: &BTreeMap<Other, Conflict>,
     speed: f64,
     p: &Params,
 ) -> (Option<f64>, Option<f64>) {
-    let order = || NearestFirst::new(cands.iter().map(|&h| cost(h, bearing)));
-    let velocities: Vec<OnceCell<Vec2>> = cands.iter().map(|_| OnceCell::new()).collect();
-    let at = |i: usize| (cands[i], *velocities[i].get_or_init(|| velocity(speed, cands[i])));
+    let walks = side_walks(cands, bearing, p);
+    // Per side, its candidates nearest the bearing first: the fan's walks, else sorted by cost.
+    let side_order = |side: Side| -> Box<dyn Iterator<Item = usize> + '_> {
+        match (&walks, side) {
+            (Some(w), Side::Right) => Box::new(w.right()),
+            (Some(w), Side::Left) => Box::new(w.left()),
+            (None, _) => Box::new(
+                NearestFirst::new(cands.iter().map(|&h| cost(h, bearing)))
+                    .filter(move |&i| side_of(cands[i], bearing) == side),
+            ),
+        }
+    };
+    let per_side = |test: &dyn Fn(usize) -> Tried| {
+        let first = |side| first_on_side(side_order(side), cands, bearing, test);
+        (first(Side::Right), first(Side::Left))
+    };
     // A candidate that fails is tried with how far from it others surely fail
-    // too ([`blocked_reach`]): the search skips them (the answer is the first to pass).
-    let tried =
-        |pass: bool, v: Vec2| if pass { Tried::Pass } else { Tried::Fail(blocked_reach(v, speed, contacts, p)) };
-    let strict = first_per_side(order(), cands, bearing, &|i| {
-        let (h, v) = at(i);
-        tried(keep(h, v) && admissible(h, v, contacts, conflicts, p), v)
+    // too ([`refused_reach`]): the search skips them (the answer is the first to pass).
+    let strict = per_side(&|i| {
+        let (h, v) = (cands[i], velocity(speed, cands[i]));
+        if keep.keeps(h, v) && admissible(h, v, contacts, conflicts, p) {
+            return Tried::Pass;
+        }
+        Tried::Fail(refused_reach(h, v, keep, contacts, Some(conflicts), speed, p))
     });
     if strict != (None, None) {
         return strict;
     }
-    first_per_side(order(), cands, bearing, &|i| {
-        let (h, v) = at(i);
-        tried(keep(h, v) && clear_of_all(v, contacts, p), v)
+    per_side(&|i| {
+        let (h, v) = (cands[i], velocity(speed, cands[i]));
+        if keep.keeps(h, v) && clear_of_all(v, contacts, p) {
+            return Tried::Pass;
+        }
+        Tried::Fail(refused_reach(h, v, keep, contacts, None, speed, p))
     })
+}
+
+/// How far [rad] from a heading that failed the search's test the others
+/// surely fail it too: the largest reach of the failures known sure — a
+/// contact blocking it ([`blocked_reach`]), `keep` refusing it, and in the
+/// strict pass (`conflicts` given) a pair passed on the wrong side ([`pass_reach`]).
+fn refused_reach(
+    h: f64,
+    v: Vec2,
+    keep: &dyn Keep,
+    contacts: &[Contact],
+    conflicts: Option<&BTreeMap<Other, Conflict>>,
+    speed: f64,
+    p: &Params,
+) -> f64 {
+    let sides = conflicts.map_or(0.0, |conflicts| {
+        contacts
+            .iter()
+            .filter_map(|c| conflicts.get(&c.other).map(|held| pass_reach(c, held.pass, v, speed, p)))
+            .fold(0.0, f64::max)
+    });
+    blocked_reach(v, speed, contacts, p).max(keep.refused_reach(h, v)).max(sides)
 }
 
 /// A candidate's test: passed, or failed with the reach [rad] around it
@@ -117,42 +174,32 @@ enum Tried {
     Fail(f64),
 }
 
-/// Per side of the bearing, the first candidate in `order` that passes
-/// `test` (given its index); a candidate within a failed one's reach on its
-/// side is not tried (it would fail).
-fn first_per_side(
+/// The first candidate of one side in `order` (nearest the bearing first)
+/// that passes `test` (given its index); a candidate within a failed one's
+/// reach is not tried (it would fail).
+fn first_on_side(
     order: impl Iterator<Item = usize>,
     cands: &[f64],
     bearing: f64,
     test: &dyn Fn(usize) -> Tried,
-) -> (Option<f64>, Option<f64>) {
-    let (mut right, mut left) = (None, None);
-    // Per side, a failed candidate and its reach: the one whose reach ends farthest out.
-    let (mut right_block, mut left_block) = ((bearing, 0.0), (bearing, 0.0));
+) -> Option<f64> {
+    // A failed candidate and its reach: the one whose reach ends farthest out.
+    let mut block = (bearing, 0.0);
     for i in order {
         let h = cands[i];
-        let (slot, block) = match side_of(h, bearing) {
-            Side::Right => (&mut right, &mut right_block),
-            Side::Left => (&mut left, &mut left_block),
-        };
-        if slot.is_some() || wrap_angle(h - block.0).abs() < block.1 {
+        if wrap_angle(h - block.0).abs() < block.1 {
             continue;
         }
         match test(i) {
-            Tried::Pass => {
-                *slot = Some(h);
-                if right.is_some() && left.is_some() {
-                    break;
-                }
-            }
+            Tried::Pass => return Some(h),
             Tried::Fail(reach) => {
                 if cost(h, bearing) + reach > cost(block.0, bearing) + block.1 {
-                    *block = (h, reach);
+                    block = (h, reach);
                 }
             }
         }
     }
-    (right, left)
+    None
 }
 
 /// Step 5: the heading to deviate to, with its side of the bearing: the

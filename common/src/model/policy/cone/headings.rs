@@ -3,6 +3,7 @@
 use crate::model::geometry::wrap_angle;
 use crate::model::params::Params;
 use crate::model::policy::cone::memory::Side;
+use std::ops::Range;
 
 /// The fan's reach either side of `psi` [rad] and its number of steps `k` per side.
 pub(super) fn fan_size(p: &Params) -> (f64, i64) {
@@ -48,6 +49,60 @@ pub(super) fn nearest_candidate(psi: f64, bearing: f64, p: &Params) -> f64 {
     let fan = ends.map(|i| fan_heading(psi, reach, i, k));
     let reachable = (offset.abs() <= reach).then_some(bearing);
     nearest(fan.chain(reachable), bearing).expect("the fan is never empty")
+}
+
+/// Each side's candidates of [`candidates`]`(psi, bearing, p)`, nearest the
+/// bearing first: the right side's indices, the bearing itself (when in the
+/// list) then its fan range downwards; the left side's fan range upwards.
+pub(super) struct SideWalks {
+    pub right: (Option<usize>, Range<usize>),
+    pub left: Range<usize>,
+}
+
+impl SideWalks {
+    pub(super) fn right(&self) -> impl Iterator<Item = usize> + '_ {
+        self.right.0.into_iter().chain(self.right.1.clone().rev())
+    }
+
+    pub(super) fn left(&self) -> impl Iterator<Item = usize> + '_ {
+        self.left.clone()
+    }
+}
+
+/// [`SideWalks`] of `cands`, laid out as [`candidates`] lays them out, or
+/// `None` where the walks are not the order of the costs (a fan of a
+/// quarter turn or more either side, a heading not finite): there the
+/// caller sorts by cost.
+///
+/// Why the walks are that order, bit for bit: while the fan spans less than
+/// `pi`, it holds at most one of the bearing and its antipode, the two points
+/// where the side changes, so each side's headings are one run of indices;
+/// along a run the cost moves by the fan's step (about `cone_resolution`)
+/// per index, far beyond rounding, and grows away from the bearing: on the
+/// right downwards, on the left upwards, whichever point splits the fan.
+/// The bearing itself (cost 0) leads its side, the right; a fan heading of
+/// cost 0 is the bearing's own value, tested alike.
+pub(super) fn side_walks(cands: &[f64], bearing: f64, p: &Params) -> Option<SideWalks> {
+    let (reach, k) = fan_size(p);
+    let n = usize::try_from(2 * k + 1).ok()?;
+    let ends_finite = cands.first().is_some_and(|h| h.is_finite()) && cands.get(n - 1).is_some_and(|h| h.is_finite());
+    let laid_out = cands.len() == n || cands.len() == n + 1;
+    if !(reach < std::f64::consts::FRAC_PI_2 && laid_out && ends_finite && bearing.is_finite()) {
+        return None;
+    }
+    let first = side_of(cands[0], bearing);
+    // The first index of the other side (`n`: none): the sides are one run each.
+    let split = if side_of(cands[n - 1], bearing) == first {
+        n
+    } else {
+        cands[..n].partition_point(|&h| side_of(h, bearing) == first)
+    };
+    let (low, high) = (0..split, split..n);
+    let bearing_index = (cands.len() == n + 1).then_some(n);
+    Some(match first {
+        Side::Right => SideWalks { right: (bearing_index, low), left: high },
+        Side::Left => SideWalks { right: (bearing_index, high), left: low },
+    })
 }
 
 /// Distance of a heading from the bearing [rad]: what the law minimises.

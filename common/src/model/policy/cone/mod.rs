@@ -39,7 +39,7 @@
 //!    judged against the partner as [`credited`]: under delay only part of its
 //!    deviation is counted on; while one pair alone is in conflict, that
 //!    credited partner also guards any turn back towards the bearing
-//!    ([`turn_back_allowed`]);
+//!    ([`TurnBack`]);
 //! 5. if the candidate nearest the bearing is admissible, the mission law
 //!    flies (mode `safe`), or, while a pair is still held in conflict by the
 //!    exit margin, that candidate (mode `danger`, no side kept, rescued as in
@@ -99,9 +99,9 @@ pub use memory::{ConeMemory, Pass, Side};
 use crate::model::dynamics::Command;
 use crate::model::geometry::{velocity, Vec2};
 use crate::model::modes::Mode;
-use crate::model::policy::cone::conflicts::{credited, turn_back_allowed, update_conflicts};
+use crate::model::policy::cone::conflicts::{credited, update_conflicts, TurnBack};
 use crate::model::policy::cone::contacts::cone_contacts;
-use crate::model::policy::cone::fan::{admissible, nearest_admissible, pick};
+use crate::model::policy::cone::fan::{admissible, nearest_admissible, pick, Keep};
 use crate::model::policy::cone::flown::deadlock_heading;
 use crate::model::policy::cone::guard::guard;
 use crate::model::policy::cone::headings::{candidates, nearest_candidate, side_of};
@@ -147,8 +147,8 @@ fn steer(s: &Situation<'_>, memory: &mut Memory) -> Decision {
     // The turn-back guard (on a lone pair in conflict): the partner as credited.
     let credited_partner: Option<Vec<Contact>> = (conflicts.len() == 1)
         .then(|| contacts.iter().map(|c| conflicts.get(&c.other).map_or(*c, |held| credited(c, held, p))).collect());
-    let turn_back_ok =
-        |h: f64, own_v: Vec2| turn_back_allowed(h, own_v, s.own.psi, bearing, credited_partner.as_deref(), p);
+    let turn_back = TurnBack { psi: s.own.psi, bearing, speed: s.own.v, credited: credited_partner.as_deref(), p };
+    let turn_back_ok = |h: f64, own_v: Vec2| turn_back.keeps(h, own_v);
     let unconstrained_v = velocity(s.own.v, unconstrained);
     if admissible(unconstrained, unconstrained_v, &contacts, conflicts, p)
         && turn_back_ok(unconstrained, unconstrained_v)
@@ -168,7 +168,7 @@ fn steer(s: &Situation<'_>, memory: &mut Memory) -> Decision {
         };
     }
     let cands = candidates(s.own.psi, bearing, p);
-    let nearest_allowed = nearest_admissible(&cands, bearing, &turn_back_ok, &contacts, conflicts, s.own.v, p);
+    let nearest_allowed = nearest_admissible(&cands, bearing, &turn_back, &contacts, conflicts, s.own.v, p);
     let omega = match pick(nearest_allowed, bearing, memory.cone.side, &contacts, &s.own, p) {
         Some((_, picked)) => {
             let ok = |h: f64, v: Vec2| turn_back_ok(h, v) && admissible(h, v, &contacts, conflicts, p);

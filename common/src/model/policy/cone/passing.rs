@@ -35,6 +35,38 @@ pub(super) fn passes_at(c: &Contact, pass: Pass, own_v: Vec2, p: &Params) -> boo
     }
 }
 
+/// How far [rad] a heading of own velocity `own_v` (at `speed`) may turn
+/// with [`passes_at`] on `pass` still surely failing: 0 when the heading
+/// passes, fails by no margin, or with a finite horizon. The fan's search
+/// skips the headings this close to one on the wrong side (they would fail too).
+///
+/// Why it is sure: with `P` the contact's offset and `W = own_v - V_j`, the
+/// test fails when the pair closes (`-P·W > 0`) with `L x W` (`L = -P`) of
+/// the wrong sign. Turning the heading by `d` moves `W` by a chord of at most
+/// `speed |d|`, which changes `P·W` and `L x W` by at most `|P| speed |d|`;
+/// half the turn that would use up the smaller margin leaves both holding by
+/// half of it, far beyond rounding.
+pub(super) fn pass_reach(c: &Contact, pass: Pass, own_v: Vec2, speed: f64, p: &Params) -> f64 {
+    /// Margins below this share of their scale are left to the test itself.
+    const RELATIVE_FLOOR: f64 = 1e-9;
+    if p.horizon.is_finite() || speed.is_nan() || speed <= 0.0 {
+        return 0.0;
+    }
+    let w = own_v - c.v;
+    let wrong = match pass {
+        Pass::Port => pass_cross(c, w),
+        Pass::Starboard => -pass_cross(c, w),
+        Pass::Either => return 0.0,
+    };
+    let (closing, pn) = (-c.p.dot(&w), c.p.norm());
+    let floor = RELATIVE_FLOOR * pn * w.norm();
+    if closing > floor && wrong > floor {
+        0.5 * closing.min(wrong) / (pn * speed)
+    } else {
+        0.0
+    }
+}
+
 /// The pass side latched when a conflict with `c` begins, from the current
 /// velocities `w = V_i - V_j`: port (the rules of the air) unless the pair is
 /// already passing starboard with a straight-line miss of at least half the

@@ -270,9 +270,12 @@ fn an_old_partner_state_is_credited_half_and_guards_the_turn_back() {
     assert!(!clear_for(&half, 0.0, 5.0, &p));
     // So turning back to 0 from 0.3 is refused against the half-credited partner;
     // deviating further, or turning back against a young state, is not.
-    assert!(!turn_back_allowed(0.0, velocity(5.0, 0.0), me.psi, 0.0, Some(&[half]), &p));
-    assert!(turn_back_allowed(0.4, velocity(5.0, 0.4), me.psi, 0.0, Some(&[half]), &p));
-    assert!(turn_back_allowed(0.0, velocity(5.0, 0.0), me.psi, 0.0, Some(&[credited(&aged(0.05), &held, &p)]), &p));
+    let guard = |credited: &[Contact], h: f64| {
+        TurnBack { psi: me.psi, bearing: 0.0, speed: 5.0, credited: Some(credited), p: &p }.keeps(h, velocity(5.0, h))
+    };
+    assert!(!guard(&[half], 0.0));
+    assert!(guard(&[half], 0.4));
+    assert!(guard(&[credited(&aged(0.05), &held, &p)], 0.0));
     // An intruder does no half of a pass: whatever it flies is what it flies.
     let intruder = Contact { cooperative: false, ..aged(0.1) };
     assert_eq!(credited(&intruder, &held, &p).v, intruder.v);
@@ -319,12 +322,30 @@ fn pass_turns_keep_the_pass_sides_world_sense_from_the_entry_heading() {
     assert!(!turns_as(&wrapped, -3.1) && turns_as(&wrapped, 3.0));
 }
 
+/// The headings left of `psi + cut`, and the turn-back guard's where given.
+struct CutAndGuard<'a> {
+    psi: f64,
+    cut: f64,
+    guard: Option<TurnBack<'a>>,
+}
+
+impl Keep for CutAndGuard<'_> {
+    fn keeps(&self, h: f64, v: Vec2) -> bool {
+        wrap_angle(h - self.psi) < self.cut && self.guard.as_ref().is_none_or(|g| g.keeps(h, v))
+    }
+
+    fn refused_reach(&self, h: f64, v: Vec2) -> f64 {
+        self.guard.as_ref().map_or(0.0, |g| g.refused_reach(h, v))
+    }
+}
+
 proptest::proptest! {
-    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(500))]
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(3000))]
     /// The law's search for the nearest admissible heading per side gives
     /// what the nearest of each side of the whole admissible list does, bit
     /// for bit: with and without pass sides latched, with a turn-back filter,
-    /// with the pass sides leaving nothing (the fallback), across the wrap.
+    /// with the pass sides leaving nothing (the fallback), across the wrap,
+    /// with the bearing on a fan heading, behind, and fans walked or sorted.
     #[test]
     fn the_nearest_admissible_per_side_is_that_of_the_whole_list(
         psi in -3.2..3.2f64,
@@ -332,8 +353,17 @@ proptest::proptest! {
         others in proptest::collection::vec(((-3.0..3.0f64, -3.0..3.0f64), (-5.0..5.0f64, -5.0..5.0f64), 0..3u8), 0..5),
         cut in -1.6..1.6f64,
         pass_turns in proptest::bool::ANY,
+        guarded in proptest::bool::ANY,
+        lookahead in proptest::prop_oneof![proptest::strategy::Just(0.3), 0.05..0.5f64],
+        on_fan in proptest::option::of(0..1000usize),
     ) {
-        let p = Params { cone_pass_turns: pass_turns, ..Params::default() };
+        // Fans of a quarter turn and more either side (lookahead above 0.314 s) are sorted, not walked.
+        let p = Params { cone_pass_turns: pass_turns, cone_lookahead: lookahead, ..Params::default() };
+        // Half the cases put the bearing on a fan heading: a tie of costs at 0.
+        let bearing = on_fan.map_or(bearing, |j| {
+            let fan = candidates(psi, psi, &p);
+            fan[j % fan.len()]
+        });
         let me = kin(0.0, 0.0, psi);
         let mut cs = Vec::new();
         let mut conflicts = BTreeMap::new();
@@ -347,12 +377,13 @@ proptest::proptest! {
             cs.push(c);
         }
         let fan = candidates(psi, bearing, &p);
-        let keep = |h: f64| wrap_angle(h - psi) < cut;
-        let kept: Vec<f64> = fan.iter().copied().filter(|&h| keep(h)).collect();
+        // The cut alone, or with the turn-back guard against every contact (whose reach the search uses).
+        let keep = CutAndGuard { psi, cut, guard: guarded.then_some(TurnBack { psi, bearing, speed: 5.0, credited: Some(&cs), p: &p }) };
+        let kept: Vec<f64> = fan.iter().copied().filter(|&h| keep.keeps(h, velocity(5.0, h))).collect();
         let all = admissible_candidates(&kept, &cs, &conflicts, 5.0, &p);
         let side = |want: Side| nearest(all.iter().copied().filter(|&h| side_of(h, bearing) == want), bearing);
         let expected = (side(Side::Right), side(Side::Left));
-        proptest::prop_assert_eq!(nearest_admissible(&fan, bearing, &|h, _| keep(h), &cs, &conflicts, 5.0, &p), expected);
+        proptest::prop_assert_eq!(nearest_admissible(&fan, bearing, &keep, &cs, &conflicts, 5.0, &p), expected);
     }
 }
 
@@ -364,33 +395,12 @@ proptest::proptest! {
     /// obstacle, or widened by its uncertainty.
     #[test]
     fn every_heading_within_a_blocked_headings_reach_is_blocked(
-        h in -3.2..3.2f64,
-        speed in 0.5..8.0f64,
-        (px, py) in (-4.0..4.0f64, -4.0..4.0f64),
-        (vx, vy) in (-6.0..6.0f64, -6.0..6.0f64),
-        along in proptest::bool::ANY,
-        radius in proptest::prop_oneof![proptest::strategy::Just(0.0), 0.0..2.0f64],
-        uncertainty in 0.0..0.5f64,
+        (h, speed, c) in near_contact(),
         steps in proptest::collection::vec(-1.0..1.0f64, 1..12),
     ) {
         let p = Params::default();
-        // Half the cases fly the contact's own velocity, nearly: `W` near 0.
-        let v = if along { velocity(speed, h) + Vec2::new(vx, vy) * 1e-4 } else { Vec2::new(vx, vy) };
-        let at = Vec2::new(px, py);
-        let c = Contact { other: Other::Vehicle(1), p: at, v, d: at.norm(), radius, cooperative: true, uncertainty, age: 0.0 };
         let reach = blocked_reach(velocity(speed, h), speed, &[c], &p);
-        proptest::prop_assert!(reach >= 0.0);
-        if reach > 0.0 {
-            proptest::prop_assert!(!clear_at(&c, velocity(speed, h), 0.0, &p), "a reach around a clear heading");
-            for k in steps {
-                let turned = h + k * reach;
-                proptest::prop_assert!(!clear_at(&c, velocity(speed, turned), 0.0, &p), "{turned} within {reach} of {h} is clear");
-            }
-            // At the edge of the reach, too.
-            for edge in [h - reach * (1.0 - 1e-12), h + reach * (1.0 - 1e-12)] {
-                proptest::prop_assert!(!clear_at(&c, velocity(speed, edge), 0.0, &p));
-            }
-        }
+        assert_sure_reach(h, reach, &steps, |turned| !clear_at(&c, velocity(speed, turned), 0.0, &p))?;
     }
 }
 
@@ -399,16 +409,7 @@ fn the_fans_skip_covers_a_head_on_contacts_cone_and_stops_at_a_finite_horizon() 
     let p = Params::default();
     // A head-on contact 4 m ahead at the same speed: headed at it, the
     // relative velocity is 10 m/s straight at it, blocked with a wide margin.
-    let c = Contact {
-        other: Other::Vehicle(1),
-        p: Vec2::new(-4.0, 0.0),
-        v: Vec2::new(-5.0, 0.0),
-        d: 4.0,
-        radius: 0.0,
-        cooperative: true,
-        uncertainty: 0.0,
-        age: 0.0,
-    };
+    let c = point_contact(Vec2::new(-4.0, 0.0), Vec2::new(-5.0, 0.0));
     let reach = blocked_reach(velocity(5.0, 0.0), 5.0, &[c], &p);
     assert!(reach > 0.05 && reach < 0.5, "{reach}");
     // Along the edge of the cone there is no margin, so no reach.
@@ -416,6 +417,62 @@ fn the_fans_skip_covers_a_head_on_contacts_cone_and_stops_at_a_finite_horizon() 
     assert!(blocked_reach(velocity(5.0, edge - 1e-9), 5.0, &[c], &p) < 1e-6);
     let finite = Params { horizon: 10.0, ..p };
     assert_eq!(blocked_reach(velocity(5.0, 0.0), 5.0, &[c], &finite), 0.0);
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(3000))]
+    /// The fan's skip of the pass sides is sure: every heading within the
+    /// reach of one that passes a pair on the wrong side passes it so too,
+    /// also near a collision course, inside the separation and with `W` near 0.
+    #[test]
+    fn every_heading_within_a_wrong_sides_reach_passes_wrong_too(
+        (h, speed, c) in near_contact(),
+        port in proptest::bool::ANY,
+        steps in proptest::collection::vec(-1.0..1.0f64, 1..12),
+    ) {
+        let p = Params::default();
+        let pass = if port { Pass::Port } else { Pass::Starboard };
+        let reach = pass_reach(&c, pass, velocity(speed, h), speed, &p);
+        assert_sure_reach(h, reach, &steps, |turned| !passes_at(&c, pass, velocity(speed, turned), &p))?;
+    }
+
+    /// The turn-back guard's skip is sure: every heading within the reach of
+    /// one the guard refuses is refused too, across the wrap and near the
+    /// present heading's cost.
+    #[test]
+    fn every_heading_within_a_refused_turn_backs_reach_is_refused(
+        psi in -3.2..3.2f64,
+        bearing in -3.2..3.2f64,
+        offset in -1.5..1.5f64,
+        others in proptest::collection::vec(((-4.0..4.0f64, -4.0..4.0f64), (-6.0..6.0f64, -6.0..6.0f64)), 1..4),
+        steps in proptest::collection::vec(-1.0..1.0f64, 1..12),
+    ) {
+        let p = Params::default();
+        let me = kin(0.0, 0.0, psi);
+        let cs = moving_contacts(&me, &others);
+        let guard = TurnBack { psi, bearing, speed: 5.0, credited: Some(&cs), p: &p };
+        let h = wrap_angle(psi + offset);
+        let reach = guard.refused_reach(h, velocity(5.0, h));
+        let refused = |turned: f64| !guard.keeps(wrap_angle(turned), velocity(5.0, wrap_angle(turned)));
+        assert_sure_reach(h, reach, &steps, refused)?;
+        // No guard, no reach.
+        let none = TurnBack { credited: None, ..guard };
+        proptest::prop_assert_eq!(none.refused_reach(h, velocity(5.0, h)), 0.0);
+    }
+}
+
+#[test]
+fn a_wrong_sides_reach_is_none_on_its_side_at_a_finite_horizon_or_for_either() {
+    let p = Params::default();
+    // Head-on 4 m ahead, 0.5 m to the left: the pair passes port to port now.
+    let c = point_contact(Vec2::new(-4.0, -0.5), Vec2::new(-5.0, 0.0));
+    let own = velocity(5.0, 0.0);
+    assert!(passes_at(&c, Pass::Port, own, &p) && !passes_at(&c, Pass::Starboard, own, &p));
+    let reach = pass_reach(&c, Pass::Starboard, own, 5.0, &p);
+    assert!(reach > 0.005 && reach < 0.5, "{reach}");
+    assert_eq!(pass_reach(&c, Pass::Port, own, 5.0, &p), 0.0);
+    assert_eq!(pass_reach(&c, Pass::Either, own, 5.0, &p), 0.0);
+    assert_eq!(pass_reach(&c, Pass::Starboard, own, 5.0, &Params { horizon: 10.0, ..p }), 0.0);
 }
 
 proptest::proptest! {
@@ -433,11 +490,7 @@ proptest::proptest! {
     ) {
         let p = Params::default();
         let me = kin(0.0, 0.0, psi);
-        let cs: Vec<Contact> = others
-            .iter()
-            .enumerate()
-            .map(|(i, &((x, y), (vx, vy)))| Contact { v: Vec2::new(vx, vy), ..contact(i as u32, &me, &kin(x, y, 0.0), true) })
-            .collect();
+        let cs = moving_contacts(&me, &others);
         let h = wrap_angle(psi + offset);
         let flown = fly(h, &cs, &me, &p, give_up);
         if let Some(t) = flown.given_up_at {
@@ -465,4 +518,68 @@ fn a_short_reach_is_none_without_the_heading_laws_contraction() {
     // A margin not below the level, or no time flown: nothing.
     assert_eq!(short_reach(0.1, 0.2, 0.0, &me, &p), 0.0);
     assert_eq!(short_reach(-0.5, 0.0, 0.0, &me, &p), 0.0);
+}
+
+/// Cooperative contacts at the given offsets with the given velocities, as
+/// seen from `me`.
+fn moving_contacts(me: &Kinematics, others: &[((f64, f64), (f64, f64))]) -> Vec<Contact> {
+    others
+        .iter()
+        .enumerate()
+        .map(|(i, &((x, y), (vx, vy)))| Contact {
+            v: Vec2::new(vx, vy),
+            ..contact(i as u32, me, &kin(x, y, 0.0), true)
+        })
+        .collect()
+}
+
+/// A heading, a speed and a contact near the vehicle, maybe widened by a
+/// radius and an uncertainty; half the cases fly the contact's own velocity,
+/// nearly (`W` near 0).
+fn near_contact() -> impl proptest::strategy::Strategy<Value = (f64, f64, Contact)> {
+    use proptest::prelude::*;
+    let at = (-4.0..4.0f64, -4.0..4.0f64);
+    let v = (-6.0..6.0f64, -6.0..6.0f64);
+    let widened = (prop_oneof![Just(0.0), 0.0..2.0f64], 0.0..0.5f64);
+    (-3.2..3.2f64, 0.5..8.0f64, at, v, any::<bool>(), widened).prop_map(
+        |(h, speed, (px, py), (vx, vy), along, (radius, uncertainty))| {
+            let v = if along { velocity(speed, h) + Vec2::new(vx, vy) * 1e-4 } else { Vec2::new(vx, vy) };
+            let c = Contact { radius, uncertainty, ..point_contact(Vec2::new(px, py), v) };
+            (h, speed, c)
+        },
+    )
+}
+
+/// Asserts that a skip of `reach` around `h` is sure: `fails` holds at `h`,
+/// at each of `steps` (shares of the reach either way) and at both edges.
+fn assert_sure_reach(
+    h: f64,
+    reach: f64,
+    steps: &[f64],
+    fails: impl Fn(f64) -> bool,
+) -> Result<(), proptest::test_runner::TestCaseError> {
+    proptest::prop_assert!(reach >= 0.0, "reach {reach}");
+    if reach > 0.0 {
+        proptest::prop_assert!(fails(h), "a reach of {reach} around {h}, which does not fail");
+        let edges = [h - reach * (1.0 - 1e-12), h + reach * (1.0 - 1e-12)];
+        for turned in steps.iter().map(|k| h + k * reach).chain(edges) {
+            proptest::prop_assert!(fails(turned), "{turned} within {reach} of {h} does not fail");
+        }
+    }
+    Ok(())
+}
+
+/// Vehicle 1, fresh and cooperative, at offset `at` (own position minus its)
+/// flying `v`.
+fn point_contact(at: Vec2, v: Vec2) -> Contact {
+    Contact {
+        other: Other::Vehicle(1),
+        p: at,
+        v,
+        d: at.norm(),
+        radius: 0.0,
+        cooperative: true,
+        uncertainty: 0.0,
+        age: 0.0,
+    }
 }
