@@ -61,9 +61,11 @@ pub(super) const MIN_CREDIT: f64 = 0.5;
 /// since with more parties in conflict turning back may be the way out of
 /// the third.
 pub(super) struct TurnBack<'a> {
-    /// The present heading and the goal bearing [rad].
+    /// The present heading [rad].
     pub psi: f64,
+    /// The goal bearing [rad].
     pub bearing: f64,
+    /// Own speed [m/s], of the velocities the guard is given.
     pub speed: f64,
     /// Every contact, the lone partner as credited; `None`: no guard.
     pub credited: Option<&'a [Contact]>,

@@ -520,9 +520,12 @@ fn a_short_reach_is_none_without_the_heading_laws_contraction() {
     assert_eq!(short_reach(-0.5, 0.0, 0.0, &me, &p), 0.0);
 }
 
-/// Cooperative contacts at the given offsets with the given velocities, as
+/// A contact's position `(x, y)` and velocity `(vx, vy)`, as proptest draws them.
+type PlacedVelocity = ((f64, f64), (f64, f64));
+
+/// Cooperative contacts at the given positions with the given velocities, as
 /// seen from `me`.
-fn moving_contacts(me: &Kinematics, others: &[((f64, f64), (f64, f64))]) -> Vec<Contact> {
+fn moving_contacts(me: &Kinematics, others: &[PlacedVelocity]) -> Vec<Contact> {
     others
         .iter()
         .enumerate()
