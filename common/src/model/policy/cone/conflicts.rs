@@ -4,7 +4,7 @@ use crate::model::dynamics::Kinematics;
 use crate::model::geometry::{velocity, Vec2};
 use crate::model::modes::Other;
 use crate::model::params::Params;
-use crate::model::policy::cone::contacts::{blocked_reach, clear_at};
+use crate::model::policy::cone::contacts::{blocked_reach, clear_at, SURE_SHARE};
 use crate::model::policy::cone::fan::Keep;
 use crate::model::policy::cone::headings::cost;
 use crate::model::policy::cone::memory::{Conflict, Pass};
@@ -85,12 +85,12 @@ impl Keep for TurnBack<'_> {
 
     /// How far from a refused `h` every heading is surely refused too: a
     /// credited contact surely blocks them ([`blocked_reach`]) and they stay
-    /// nearer the bearing than `psi` (half the gap: the cost moves no faster
-    /// than the heading). 0 when `h` is allowed, or nothing is sure.
+    /// nearer the bearing than `psi` ([`SURE_SHARE`] of the gap: the cost
+    /// moves no faster than the heading). 0 when `h` is allowed, or nothing is sure.
     fn refused_reach(&self, h: f64, own_v: Vec2) -> f64 {
         let gap = cost(self.psi, self.bearing) - cost(h, self.bearing);
         match self.credited {
-            Some(credited) if gap > 0.0 => blocked_reach(own_v, self.speed, credited, self.p).min(0.5 * gap),
+            Some(credited) if gap > 0.0 => blocked_reach(own_v, self.speed, credited, self.p).min(SURE_SHARE * gap),
             _ => 0.0,
         }
     }

@@ -69,6 +69,13 @@ pub(super) fn clear_at(c: &Contact, own_v: Vec2, widen: f64, p: &Params) -> bool
     is_clear(c.p, own_v - c.v, separation(c, p) + widen, p.horizon)
 }
 
+/// The share of a proven reach that the fan's and the rescue's searches
+/// skip: each proof bounds how fast a margin can be used up as the heading
+/// turns, so a turn of this share of the reach leaves a tenth of the margin,
+/// which every reach keeps at least `1e-9` of its scale: far beyond
+/// rounding, which is near `1e-16` of it.
+pub(super) const SURE_SHARE: f64 = 0.9;
+
 /// How far [rad] a heading of own velocity `own_v` (at `speed`) may turn
 /// with some contact's clear test ([`clear_at`], unwidened) still surely
 /// failing: 0 when no contact blocks it by a margin, or with a finite
@@ -80,9 +87,9 @@ pub(super) fn clear_at(c: &Contact, own_v: Vec2, widen: f64, p: &Params) -> bool
 /// `|P × W| < s |W|` (the miss distance `|P × W| / |W|` below `s`). Turning
 /// the heading by `d` moves `W` by a chord of at most `speed |d|`, which
 /// changes `-P·W` and `|P × W|` by at most `|P| speed |d|` and `s |W|` by at
-/// most `s speed |d|`; half the turn that would use up the smallest of the
-/// three margins (and keeps `|W|` away from the still-pair branch) leaves each
-/// condition holding by half its margin, far beyond rounding.
+/// most `s speed |d|`; [`SURE_SHARE`] of the turn that would use up the
+/// smallest of the three margins (and keeps `|W|` away from the still-pair
+/// branch) leaves each condition holding by a tenth of its margin.
 pub(super) fn blocked_reach(own_v: Vec2, speed: f64, contacts: &[Contact], p: &Params) -> f64 {
     if p.horizon.is_finite() || speed.is_nan() || speed <= 0.0 {
         return 0.0;
@@ -103,5 +110,5 @@ fn reach_of(c: &Contact, own_v: Vec2, p: &Params) -> f64 {
     }
     let still = crate::model::geometry::STILL_EPS.sqrt();
     let bound = (closing / pn).min(miss_margin / (s + pn)).min(wn - still);
-    (0.5 * bound).max(0.0)
+    (SURE_SHARE * bound).max(0.0)
 }

@@ -4,7 +4,7 @@ use crate::model::dynamics::Kinematics;
 use crate::model::geometry::{closest_approach, wrap_angle};
 use crate::model::params::Params;
 use crate::model::policy::cone::arc::Arc;
-use crate::model::policy::cone::contacts::separation;
+use crate::model::policy::cone::contacts::{separation, SURE_SHARE};
 use crate::model::policy::cone::memory::Side;
 use crate::model::policy::mission::steer_to;
 use crate::model::policy::situation::Contact;
@@ -93,8 +93,8 @@ pub(super) fn fly(h: f64, contacts: &[Contact], own: &Kinematics, p: &Params, gi
 /// positions are at most `v t |h - h'|` apart, and so are their distances to
 /// each contact, which moves the same in both. The flight to `h'` has then
 /// come within `r + v t |h - h'|` of its separation: below `level` for a turn
-/// of less than `(level - r) / (v t)`. Half of it leaves half the gap, far
-/// beyond rounding.
+/// of less than `(level - r) / (v t)`. [`SURE_SHARE`] of it leaves a tenth
+/// of the gap.
 pub(super) fn short_reach(r: f64, t: f64, level: f64, own: &Kinematics, p: &Params) -> f64 {
     let (reach, _) = super::headings::fan_size(p);
     let contracts = p.k_heading * FLOWN_DT <= 1.0 && p.k_heading >= 0.0;
@@ -103,7 +103,7 @@ pub(super) fn short_reach(r: f64, t: f64, level: f64, own: &Kinematics, p: &Para
     {
         return 0.0;
     }
-    0.5 * gap / (own.v * t)
+    SURE_SHARE * gap / (own.v * t)
 }
 
 /// How much larger the other side's flown margin must be for a fresh

@@ -2,7 +2,7 @@
 
 use crate::model::geometry::Vec2;
 use crate::model::params::Params;
-use crate::model::policy::cone::contacts::separation;
+use crate::model::policy::cone::contacts::{separation, SURE_SHARE};
 use crate::model::policy::cone::memory::Pass;
 use crate::model::policy::situation::Contact;
 
@@ -44,8 +44,8 @@ pub(super) fn passes_at(c: &Contact, pass: Pass, own_v: Vec2, p: &Params) -> boo
 /// test fails when the pair closes (`-P·W > 0`) with `L x W` (`L = -P`) of
 /// the wrong sign. Turning the heading by `d` moves `W` by a chord of at most
 /// `speed |d|`, which changes `P·W` and `L x W` by at most `|P| speed |d|`;
-/// half the turn that would use up the smaller margin leaves both holding by
-/// half of it, far beyond rounding.
+/// [`SURE_SHARE`] of the turn that would use up the smaller margin leaves
+/// both holding by a tenth of it.
 pub(super) fn pass_reach(c: &Contact, pass: Pass, own_v: Vec2, speed: f64, p: &Params) -> f64 {
     /// Margins below this share of their scale are left to the test itself.
     const RELATIVE_FLOOR: f64 = 1e-9;
@@ -61,7 +61,7 @@ pub(super) fn pass_reach(c: &Contact, pass: Pass, own_v: Vec2, speed: f64, p: &P
     let (closing, pn) = (-c.p.dot(&w), c.p.norm());
     let floor = RELATIVE_FLOOR * pn * w.norm();
     if closing > floor && wrong > floor {
-        0.5 * closing.min(wrong) / (pn * speed)
+        SURE_SHARE * closing.min(wrong) / (pn * speed)
     } else {
         0.0
     }
