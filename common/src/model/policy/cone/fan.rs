@@ -125,24 +125,26 @@ pub(super) fn nearest_admissible(
         (first(Side::Right), first(Side::Left))
     };
     // A candidate that fails is tried with how far from it others surely fail
-    // too ([`refused_reach`]): the search skips them (the answer is the first to pass).
-    let strict = per_side(&|i| {
+    // too ([`refused_reach`]): the search skips them (the answer is the first to
+    // pass). With `held`, the pass sides are kept (step 3); without, only clear.
+    let tried = |held: Option<&BTreeMap<Other, Conflict>>, i: usize| {
         let (h, v) = (cands[i], velocity(speed, cands[i]));
-        if keep.keeps(h, v) && admissible(h, v, contacts, conflicts, p) {
-            return Tried::Pass;
+        let passes = keep.keeps(h, v)
+            && match held {
+                Some(conflicts) => admissible(h, v, contacts, conflicts, p),
+                None => clear_of_all(v, contacts, p),
+            };
+        if passes {
+            Tried::Pass
+        } else {
+            Tried::Fail(refused_reach(h, v, keep, contacts, held, speed, p))
         }
-        Tried::Fail(refused_reach(h, v, keep, contacts, Some(conflicts), speed, p))
-    });
+    };
+    let strict = per_side(&|i| tried(Some(conflicts), i));
     if strict != (None, None) {
         return strict;
     }
-    per_side(&|i| {
-        let (h, v) = (cands[i], velocity(speed, cands[i]));
-        if keep.keeps(h, v) && clear_of_all(v, contacts, p) {
-            return Tried::Pass;
-        }
-        Tried::Fail(refused_reach(h, v, keep, contacts, None, speed, p))
-    })
+    per_side(&|i| tried(None, i))
 }
 
 /// How far [rad] from a heading that failed the search's test the others
