@@ -28,8 +28,9 @@ fn the_quick_bench_measures_every_figure_and_holds_its_thresholds() {
     ] {
         assert!(section.contains(needle), "{needle} missing");
     }
-    // One lockstep row per size and tick shape, each with a positive floor and tight floor.
-    let rows: Vec<&str> = section.lines().filter(|l| l.contains("| two-phase |") || l.contains("| merged |")).collect();
+    // One lockstep row per size and link delay, each with a positive floor and tight floor.
+    let rows: Vec<&str> =
+        section.lines().filter(|l| l.contains("| zero delay |") || l.contains("| one-tick delay |")).collect();
     assert_eq!(rows.len(), 6, "{section}");
     for row in rows {
         let column = |k: usize| -> f64 { row.split('|').nth(k).unwrap().trim().parse().unwrap() };

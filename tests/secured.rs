@@ -168,8 +168,10 @@ fn attack(
     let keys = Keys::new(run).unwrap();
     let (tx, rx) = net::inflow();
     let _heard = net::forward(&session, &keys.truth(1), &tx).unwrap();
-    // Eavesdropping too: in a relay run no agent may hear the others' raw states.
+    // Eavesdropping too: in a relay run no agent may hear the others' raw
+    // states (alone, or in a lockstep tick's answer).
     let _eaves = net::forward(&session, &keys.state_all(), &tx).unwrap();
+    let _eaves_answers = net::forward(&session, &keys.cmd_all(), &tx).unwrap();
     let _claim = session.liveliness().declare_token(keys.alive(2, "x")).wait().unwrap();
     // The world's token answers once the declarations above have reached the router (one link, in order).
     let replies = session.liveliness().get(keys.world()).timeout(T).wait().unwrap();
@@ -184,9 +186,12 @@ fn attack(
     while !stop.load(std::sync::atomic::Ordering::Relaxed) {
         let Some(net::Inbound::Data { payload, .. }) = rx.recv_timeout(Duration::from_millis(200)) else { continue };
         let t = match decode(&payload) {
-            Ok(Message::Truth(t)) => t,
+            // A lockstep tick brings the truth in a step, a realtime one alone.
+            Ok(Message::Step { truth, .. } | Message::Truth(truth)) => truth,
             // Another agent's state, vehicle 2's genuine ones included.
-            Ok(Message::State(s)) if s.id != 1 && !forged_states.contains(&(s.tick, s.kin.x.to_bits())) => {
+            Ok(Message::State(s) | Message::StepReply { state: s, .. })
+                if s.id != 1 && !forged_states.contains(&(s.tick, s.kin.x.to_bits())) =>
+            {
                 overheard += 1;
                 continue;
             }

@@ -8,6 +8,7 @@ use uavca_common::engine::link::nanos;
 use uavca_common::engine::tick_loop::{FleetAbort, Transport};
 use uavca_common::engine::virtual_fleet::VirtualFleet;
 use uavca_common::engine::world_core::WorldCore;
+use uavca_common::model::modes::Mode;
 use uavca_common::model::scenario::Override;
 use uavca_common::proto::drops::DropCounts;
 use uavca_common::proto::to_world::{FromAgent, StateReport};
@@ -27,11 +28,19 @@ fn scenario(file: &str, sets: &[&str]) -> Scenario {
 const BAD: u32 = 1;
 
 /// The in-process fleet with a faulty agent for vehicle [`BAD`]: it announces
-/// a false position every 7th tick and says nothing at all every 11th.
-/// Everything the world hands the other agents is kept, to check it.
+/// a false position every 7th tick, the other mode every 13th, and says
+/// nothing at all every 11th. Everything the world hands the other agents is
+/// kept, to check it.
 struct Faulty {
     inner: VirtualFleet,
     forged: u64,
+    /// States announced in the other mode than the agent's own.
+    mode_forged: u64,
+    /// Honest states whose mode is not that of the last decision the world
+    /// received (its command was swallowed): at zero delay the world relayed that one.
+    mode_drift: u64,
+    /// The mode of the last command of [`BAD`] that reached the world.
+    received_mode: Mode,
     swallowed_commands: Vec<u64>,
     swallowed_states: u64,
     /// Every state of [`BAD`] the other agents were handed.
@@ -43,6 +52,9 @@ impl Faulty {
         Faulty {
             inner: VirtualFleet::new(s).unwrap(),
             forged: 0,
+            mode_forged: 0,
+            mode_drift: 0,
+            received_mode: Mode::Safe,
             swallowed_commands: Vec::new(),
             swallowed_states: 0,
             seen_by_others: Vec::new(),
@@ -53,6 +65,11 @@ impl Faulty {
         if s.tick % 7 == 3 {
             s.kin.x += 100.0;
             self.forged += 1;
+        } else if s.tick % 13 == 6 {
+            s.mode = if s.mode == Mode::Safe { Mode::Danger } else { Mode::Safe };
+            self.mode_forged += 1;
+        } else if s.mode != self.received_mode {
+            self.mode_drift += 1;
         }
         s
     }
@@ -98,7 +115,11 @@ impl Transport for Faulty {
                     self.swallowed_states += 1;
                     continue;
                 }
-                FromAgent::StepReply(s, c) => FromAgent::StepReply(self.forge(s), c),
+                FromAgent::StepReply(s, c) => {
+                    let s = self.forge(s);
+                    self.received_mode = c.decision.mode;
+                    FromAgent::StepReply(s, c)
+                }
                 other => other,
             }));
         }
@@ -127,9 +148,17 @@ fn faults_are_handled_the_same_way_under_both_clocks() {
         let core = Flight::new(&s).over(&mut fleet).unwrap();
         let c = core.commands();
         assert!(fleet.forged > 10 && fleet.swallowed_commands.len() > 5, "{sets:?}: the faults happened");
-        // A state that disagrees with the truth is replaced and counted.
-        assert_eq!(c.states_mismatched, fleet.forged, "{sets:?}");
-        assert_eq!(count(&core, EventKind::StateMismatch) as u64, fleet.forged, "{sets:?}");
+        assert!(fleet.mode_forged > 5, "{sets:?}: modes were forged");
+        // A state that disagrees with the truth is replaced and counted. The
+        // mode is the agent's own to say, but at zero delay in lockstep the
+        // world relays a state before the agent answers, with the mode of the
+        // last decision it received: an announced mode that differs (forged,
+        // or after a swallowed command) is a mismatch there (docs/MODEL.md §7).
+        let relayed_ahead = sets == ["link.delay=0.0"];
+        assert!(!relayed_ahead || fleet.mode_drift > 0, "{sets:?}: a swallowed command changed a mode");
+        let mismatched = fleet.forged + if relayed_ahead { fleet.mode_forged + fleet.mode_drift } else { 0 };
+        assert_eq!(c.states_mismatched, mismatched, "{sets:?}");
+        assert_eq!(count(&core, EventKind::StateMismatch) as u64, mismatched, "{sets:?}");
         assert_eq!(c.states_missing, fleet.swallowed_states, "{sets:?}");
         // A missing command is held and recorded.
         assert_eq!(c.missing, fleet.swallowed_commands.len() as u64, "{sets:?}");

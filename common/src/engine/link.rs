@@ -53,8 +53,8 @@ impl LinkModel {
     }
 
     /// The smallest delay any message can have, in ticks. At 1 or more,
-    /// picture(k) holds only states of earlier ticks, so the two phases of a
-    /// lockstep tick can merge (docs/MODEL.md §7).
+    /// picture(k) holds only states of earlier ticks; at 0 it holds states
+    /// of tick k, which a lockstep tick relays before it asks (docs/MODEL.md §7).
     pub fn min_delay_ticks(&self) -> u64 {
         self.ticks_for(self.delay)
     }

@@ -142,8 +142,7 @@ pub fn run_ticks_into(
     record_presence(core, transport);
     while let Some(truths) = core.begin_tick() {
         match pace {
-            Pace::Lockstep { timeout } if core.can_merge_phases() => merged_tick(core, transport, &truths, timeout)?,
-            Pace::Lockstep { timeout } => two_phase_tick(core, transport, &truths, timeout)?,
+            Pace::Lockstep { timeout } => lockstep_tick(core, transport, &truths, timeout)?,
             Pace::Realtime => realtime_tick(core, transport, &truths)?,
         }
         record_presence(core, transport);
@@ -176,13 +175,12 @@ fn send_each(
     Ok(sent.into_iter().collect())
 }
 
-/// Lockstep: gathers one answer of `tick` that `wanted` accepts from each of
-/// `waiting`, until all are in, their agents are gone, or `deadline` passes.
+/// Lockstep: gathers one `StepReply` of this tick from each of `waiting`,
+/// until all are in, their agents are gone, or `deadline` passes.
 fn gather(
     core: &mut WorldCore,
     transport: &mut dyn Transport,
     waiting: &BTreeSet<u32>,
-    wanted: fn(&FromAgent) -> bool,
     deadline: u64,
 ) -> Result<ById<FromAgent>, FleetAbort> {
     let tick = core.tick();
@@ -216,8 +214,8 @@ fn gather(
         let slot = position_by_id(&awaited, m.id(), |(id, _)| *id).filter(|&k| awaited[k].1);
         if m.tick() != tick {
             core.dropped(DropReason::StaleTick);
-        } else if !wanted(&m) {
-            // E.g. a state that missed phase 1 arriving in phase 2: not this phase's answer.
+        } else if !matches!(m, FromAgent::StepReply(..)) {
+            // A lone state or command (a realtime agent's answer): not this tick's.
             core.dropped(DropReason::LateForItsPhase);
         } else if let Some(k) = slot {
             awaited[k].1 = false;
@@ -239,8 +237,9 @@ fn answer<T>(transport: &dyn Transport, id: u32, got: Option<T>) -> Answer<T> {
 }
 
 /// Lockstep: checks the answers of every flying vehicle (intruders and
-/// vehicles without an agent stand in with their truth) and relays them.
-fn accept_states(core: &mut WorldCore, transport: &dyn Transport, mut states: ById<StateReport>) {
+/// vehicles without an agent stand in with their truth) and, unless this
+/// tick's states went into the link before the agents were asked, relays them.
+fn accept_states(core: &mut WorldCore, transport: &dyn Transport, mut states: ById<StateReport>, relay: bool) {
     let checked: Vec<StateReport> = core
         .flying()
         .into_iter()
@@ -249,8 +248,10 @@ fn accept_states(core: &mut WorldCore, transport: &dyn Transport, mut states: By
             core.check_state(id, a)
         })
         .collect();
-    let tick = core.tick();
-    core.relay(&checked, tick);
+    if relay {
+        let tick = core.tick();
+        core.relay(&checked, tick);
+    }
 }
 
 fn command_answers(
@@ -271,27 +272,29 @@ impl<T> ById<T> {
         let k = position_by_id(&self.0, id, |(k, _)| *k)?;
         self.0[k].1.take()
     }
-
-    /// Each answer mapped by `f`, those it refuses left out.
-    fn filter_map<U>(self, f: impl Fn(T) -> Option<U>) -> ById<U> {
-        ById(self.0.into_iter().filter_map(|(id, x)| Some((id, Some(f(x?)?)))).collect())
-    }
 }
 
-/// Lockstep, delay of at least one tick: picture(k) holds only states of
-/// earlier ticks, so truth and picture go out together and state and
-/// command come back together (docs/MODEL.md §7).
-fn merged_tick(
+/// Lockstep tick k, one round trip (docs/MODEL.md §7): truth(k) and
+/// picture(k) go out together (`Step`), state and command come back together
+/// (`StepReply`). With a delay of at least one tick picture(k) holds only
+/// states of earlier ticks; at zero delay it holds this tick's too, which the
+/// world relays before it asks ([`WorldCore::relay_ahead`]), and the states
+/// that come back are checked against them.
+fn lockstep_tick(
     core: &mut WorldCore,
     transport: &mut dyn Transport,
     truths: &[Truth],
     timeout: u64,
 ) -> Result<(), FleetAbort> {
     let tick = core.tick();
+    let ahead = core.delivers_within_tick();
+    if ahead {
+        core.relay_ahead();
+    }
     let pictures = core.deliver(tick);
     let sent = send_each(transport, truths, |t| Message::Step { truth: *t, picture: pictures.picture_of(t.id) })?;
     let deadline = transport.now().saturating_add(timeout);
-    let got = gather(core, transport, &sent, |m| matches!(m, FromAgent::StepReply(..)), deadline)?;
+    let got = gather(core, transport, &sent, deadline)?;
     let (mut states, mut commands) = (Vec::with_capacity(got.0.len()), Vec::with_capacity(got.0.len()));
     for (id, m) in got.0 {
         if let Some(FromAgent::StepReply(s, c)) = m {
@@ -299,32 +302,8 @@ fn merged_tick(
             commands.push((id, Some(c)));
         }
     }
-    accept_states(core, transport, ById(states));
+    accept_states(core, transport, ById(states), !ahead);
     let mut commands = ById(commands);
-    core.apply_commands(truths, command_answers(transport, truths, |id| commands.take(id)));
-    Ok(())
-}
-
-/// Lockstep, zero delay: phase 1 gathers the states of tick k, which picture(k) may already carry.
-fn two_phase_tick(
-    core: &mut WorldCore,
-    transport: &mut dyn Transport,
-    truths: &[Truth],
-    timeout: u64,
-) -> Result<(), FleetAbort> {
-    let tick = core.tick();
-    let sent = send_each(transport, truths, |t| Message::Truth(*t))?;
-    let deadline = transport.now().saturating_add(timeout);
-    let got = gather(core, transport, &sent, |m| matches!(m, FromAgent::State(_)), deadline)?;
-    let states = got.filter_map(|m| if let FromAgent::State(s) = m { Some(s) } else { None });
-    accept_states(core, transport, states);
-    let pictures = core.deliver(tick);
-    // Only those sent this tick's truth get its picture.
-    let asked: Vec<Truth> = truths.iter().filter(|t| sent.contains(&t.id)).copied().collect();
-    let sent = send_each(transport, &asked, |t| Message::Picture { tick, states: pictures.picture_of(t.id) })?;
-    let deadline = transport.now().saturating_add(timeout);
-    let got = gather(core, transport, &sent, |m| matches!(m, FromAgent::Command(_)), deadline)?;
-    let mut commands = got.filter_map(|m| if let FromAgent::Command(c) = m { Some(c) } else { None });
     core.apply_commands(truths, command_answers(transport, truths, |id| commands.take(id)));
     Ok(())
 }

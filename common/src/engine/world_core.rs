@@ -114,6 +114,9 @@ pub struct WorldCore {
     /// This tick's receivers and their grid, built at the first send: the
     /// bodies do not move within a tick, and realtime sends state by state.
     receivers: Option<Receivers>,
+    /// This tick's states went into the link before the agents answered
+    /// ([`WorldCore::relay_ahead`]): an announced state must then be the one relayed.
+    relayed_ahead: bool,
 }
 
 fn bodies(scenario: &Scenario) -> Vec<Body> {
@@ -163,6 +166,7 @@ impl WorldCore {
             last_tick: scenario.ticks(),
             search,
             receivers: None,
+            relayed_ahead: false,
             bodies,
             scenario: scenario.clone(),
         }
@@ -235,9 +239,26 @@ impl WorldCore {
         &mut self.drops
     }
 
-    /// Can the two phases of a lockstep tick merge into one round trip (docs/MODEL.md §7)?
-    pub fn can_merge_phases(&self) -> bool {
-        self.relay.model.min_delay_ticks() >= 1
+    /// Does picture(k) carry states of tick k itself (a link delay that
+    /// rounds to zero ticks)? Then a lockstep tick relays them before it asks
+    /// ([`WorldCore::relay_ahead`]), else it relays what the agents announce.
+    pub fn delivers_within_tick(&self) -> bool {
+        self.relay.model.min_delay_ticks() == 0
+    }
+
+    /// Lockstep, before the agents are asked: every flying vehicle's state of
+    /// this tick into the link, as its agent will announce it. A state is the
+    /// truth (everything a neighbour uses) and the mode of the agent's last
+    /// decision, which the world already holds from that decision's command:
+    /// so picture(k) can go out with truth(k), one round trip a tick, where
+    /// asking for the states first would add nothing. The answers are still checked
+    /// ([`WorldCore::check_state`]): one that differs, its mode included, is
+    /// counted and recorded as a mismatch (docs/MODEL.md §7).
+    pub fn relay_ahead(&mut self) {
+        let (tick, t) = (self.tick, self.time());
+        let states: Vec<StateReport> = self.bodies.iter().filter(|b| b.present).map(|b| b.report(tick, t)).collect();
+        self.relay(&states, tick);
+        self.relayed_ahead = true;
     }
 
     /// Records an event the transport saw (joins, leaves, refusals) at the current tick.
@@ -311,13 +332,22 @@ impl WorldCore {
             // speed, the time stamp (staleness, compensation) and the turn rate
             // in force (compensation). Only the mode is the agent's own to say.
             Answer::Got(s)
-                if s.tick == tick && s.id == id && s.kin == truth.kin && s.t == truth.t && s.omega == truth.omega =>
+                if s.tick == tick
+                    && s.id == id
+                    && s.kin == truth.kin
+                    && s.t == truth.t
+                    && s.omega == truth.omega
+                    && (!self.relayed_ahead || s.mode == truth.mode) =>
             {
                 Some(s)
             }
             Answer::Got(s) => {
                 self.commands.states_mismatched += 1;
-                let detail = format!("announced tick {} at ({}, {})", s.tick, s.kin.x, s.kin.y);
+                let detail = if s.mode != truth.mode && s.kin == truth.kin {
+                    format!("announced mode {} where its last decision said {}", s.mode.as_str(), truth.mode.as_str())
+                } else {
+                    format!("announced tick {} at ({}, {})", s.tick, s.kin.x, s.kin.y)
+                };
                 self.event(id, EventKind::StateMismatch, None, detail);
                 Some(truth)
             }
@@ -389,6 +419,7 @@ impl WorldCore {
             b.kin = next;
         }
         self.receivers = None;
+        self.relayed_ahead = false;
         self.tick += 1;
     }
 

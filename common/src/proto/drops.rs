@@ -28,7 +28,8 @@ named_enum! {
         InconsistentTime => "inconsistent_time",
         /// A message from a vehicle whose agent the world has not admitted.
         NotAdmitted => "not_admitted",
-        /// Lockstep: an answer of the other phase of this tick.
+        /// Lockstep: an answer of this tick that is not its `StepReply` (a
+        /// lone state or command, as a realtime agent sends).
         LateForItsPhase => "late_for_its_phase",
         /// A second answer from the same vehicle, or one nobody asked for.
         DuplicateOrUnasked => "duplicate_or_unasked",

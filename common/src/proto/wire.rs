@@ -44,18 +44,18 @@ pub enum Message {
     Manifest(Manifest),
     Admission(Admission),
     Control(Control),
-    /// Lockstep phase 1 (and realtime ticks): world -> agent.
+    /// Realtime ticks: world -> agent.
     Truth(Truth),
     /// Agent -> world (relay) or -> agents (direct).
     State(StateReport),
-    /// Lockstep phase 2, and realtime relay deliveries: world -> agent.
+    /// Realtime relay deliveries: world -> agent.
     Picture {
         tick: u64,
         states: Vec<StateReport>,
     },
     /// Agent -> world.
     Command(CommandReply),
-    /// Both lockstep phases in one message when the delay is at least one tick.
+    /// A lockstep tick: the truth and the picture of the tick, world -> agent.
     Step {
         truth: Truth,
         picture: Vec<StateReport>,

@@ -43,7 +43,7 @@ pub enum ScenarioError {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Clock {
-    /// Deterministic two-phase ticks; the default for experiments.
+    /// Deterministic ticks of one round trip each; the default for experiments.
     Lockstep,
     /// The world ticks on the wall clock at `dt`.
     Realtime,

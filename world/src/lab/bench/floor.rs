@@ -28,8 +28,8 @@ pub struct Round {
 pub struct FloorSpec<'a> {
     pub agent_bin: &'a Path,
     pub clients: u32,
-    /// Rounds of each tick, in order (two for a two-phase tick, one merged).
-    pub rounds: Vec<Round>,
+    /// The round trip of each tick.
+    pub round: Round,
     pub warmup_ticks: u64,
     pub ticks: u64,
     pub security: &'a Security,
@@ -109,21 +109,18 @@ fn await_ready(
 }
 
 /// The seconds of the measured ticks (after `warmup_ticks` unmeasured ones):
-/// each round of a tick probes every client and gathers its echoes.
+/// each tick probes every client and gathers its echoes.
 fn measured_seconds(spec: &FloorSpec<'_>, publishers: &[Publisher<'static>], rx: &net::Outflow) -> Result<f64> {
     let mut started = Instant::now();
     for tick in 0..spec.warmup_ticks + spec.ticks {
         if tick == spec.warmup_ticks {
             started = Instant::now();
         }
-        for (r, round) in spec.rounds.iter().enumerate() {
-            let tag = tick * spec.rounds.len() as u64 + r as u64;
-            let payload = probe(tag, round.back_bytes, round.out_bytes);
-            for p in publishers {
-                net::publish(p, payload.clone())?;
-            }
-            gather(rx, tag, publishers.len())?;
+        let payload = probe(tick, spec.round.back_bytes, spec.round.out_bytes);
+        for p in publishers {
+            net::publish(p, payload.clone())?;
         }
+        gather(rx, tick, publishers.len())?;
     }
     Ok(started.elapsed().as_secs_f64())
 }

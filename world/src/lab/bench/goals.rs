@@ -56,18 +56,18 @@ pub const WRITE_GOAL_VEHICLES: u32 = 1000;
 /// A viewer that never reads keeps the run at least this share of its ticks/s.
 pub const LIVE_GOAL: f64 = 0.9;
 
-/// A tick shape's name: one merged round or two phases.
-pub fn shape_name(merged: bool) -> &'static str {
-    if merged {
-        "merged"
+/// A lockstep row's link delay, by name: zero, or one tick.
+pub fn delay_name(delayed: bool) -> &'static str {
+    if delayed {
+        "one-tick delay"
     } else {
-        "two-phase"
+        "zero delay"
     }
 }
 
-/// "N agents shape" of a lockstep row.
+/// "N agents, delay" of a lockstep row.
 fn row_name(r: &LockstepRow) -> String {
-    format!("{} agents {}", r.agents, shape_name(r.merged))
+    format!("{} agents {}", r.agents, delay_name(r.delayed))
 }
 
 /// The row of `rows` with the least `ratio`.
@@ -76,11 +76,11 @@ fn lowest<'a>(rows: impl Iterator<Item = &'a LockstepRow>, ratio: fn(&LockstepRo
 }
 
 /// The run at least [`TIGHT_FLOOR_GOAL`] of its tight floor at [`FLOOR_GOAL_SIZES`]
-/// in both tick shapes; the bench fails below [`TIGHT_FLOOR_FAILS_BELOW`].
+/// at zero delay and at one tick's; the bench fails below [`TIGHT_FLOOR_FAILS_BELOW`].
 pub fn tight_floor(rows: &[LockstepRow]) -> Option<Goal> {
     let low = lowest(rows.iter().filter(|r| FLOOR_GOAL_SIZES.contains(&r.agents)), LockstepRow::tight_ratio)?;
     let what = format!(
-        "at least {TIGHT_FLOOR_GOAL:.1}× the tight floor at {} and {} agents in both tick shapes, the bench failing below {TIGHT_FLOOR_FAILS_BELOW:.2}×",
+        "at least {TIGHT_FLOOR_GOAL:.1}× the tight floor at {} and {} agents at zero delay and at one tick's, the bench failing below {TIGHT_FLOOR_FAILS_BELOW:.2}×",
         FLOOR_GOAL_SIZES[0], FLOOR_GOAL_SIZES[1]
     );
     let mut goal = Goal::new(
@@ -93,12 +93,12 @@ pub fn tight_floor(rows: &[LockstepRow]) -> Option<Goal> {
 }
 
 /// The private unix socket run at least [`SOCKET_GOAL`] of loopback TCP's
-/// tight floor at [`SOCKET_GOAL_AGENTS`] agents, in both tick shapes.
+/// tight floor at [`SOCKET_GOAL_AGENTS`] agents, at zero delay and at one tick's.
 pub fn socket(rows: &[LockstepRow]) -> Option<Goal> {
     let over_tight = |r: &LockstepRow| r.unix_rate / r.tight_floor_rate;
     let low = lowest(rows.iter().filter(|r| r.agents == SOCKET_GOAL_AGENTS), over_tight)?;
     let what = format!(
-        "the private unix socket run at least {SOCKET_GOAL:.1}× the loopback TCP tight floor at {SOCKET_GOAL_AGENTS} agents in both tick shapes"
+        "the private unix socket run at least {SOCKET_GOAL:.1}× the loopback TCP tight floor at {SOCKET_GOAL_AGENTS} agents at zero delay and at one tick's"
     );
     Some(Goal::new(over_tight(low) >= SOCKET_GOAL, what, format!("lowest {:.2}×, {}", over_tight(low), row_name(low))))
 }

@@ -7,6 +7,7 @@
 
 use crate::lab::bench::flights::{circle_of, fly_agents};
 use crate::lab::bench::floor::{floor_rate, FloorSpec, Round};
+use crate::lab::bench::goals;
 use crate::lab::bench::proc_sample::{sample_until, ProcSample};
 use crate::lab::bench::rows::{BenchResults, LockstepRow, Plan, RealtimeRow, WriteRow};
 use crate::lab::bench_sim::{crossings, loop_seconds, measure_sizes, SimSpeedSpec};
@@ -26,9 +27,9 @@ use uavca_common::proto::to_agent::Truth;
 use uavca_common::proto::to_world::{CommandReply, StateReport};
 use uavca_common::proto::wire::{encode, Message};
 
-/// The encoded sizes of a lockstep tick's messages, with `states` neighbour
-/// states in a picture: two rounds, or one merged.
-pub fn tick_rounds(states: usize, merged: bool) -> Vec<Round> {
+/// The encoded sizes of a lockstep tick's message and its answer, with
+/// `states` neighbour states in the picture (one round trip at every delay).
+pub fn tick_round(states: usize) -> Round {
     let kin = Kinematics { x: 12.5, y: -3.25, psi: 0.3, v: 5.0 };
     let truth = Truth { tick: 150, t: 1.5, id: 7, kin, waypoint: 0, omega: 0.5 };
     let state = truth.report(Mode::Safe);
@@ -36,25 +37,20 @@ pub fn tick_rounds(states: usize, merged: bool) -> Vec<Round> {
     let decision = Decision { command: Command { omega: 0.5, v: 5.0 }, mode: Mode::Safe, events: Vec::new() };
     let command = CommandReply { tick: 150, id: 7, decision };
     let size = |m: Message| encode(&m).len();
-    let round = |out: Message, back: Message| Round { out_bytes: size(out), back_bytes: size(back) as u32 };
-    if merged {
-        vec![round(Message::Step { truth, picture }, Message::StepReply { state, command })]
-    } else {
-        vec![
-            round(Message::Truth(truth), Message::State(state)),
-            round(Message::Picture { tick: 150, states: picture }, Message::Command(command)),
-        ]
+    Round {
+        out_bytes: size(Message::Step { truth, picture }),
+        back_bytes: size(Message::StepReply { state, command }) as u32,
     }
 }
 
 pub(crate) fn lockstep(plan: &Plan, agent_bin: &Path, scratch: &Path) -> Result<Vec<LockstepRow>> {
     let mut rows = Vec::new();
     for &n in &plan.lockstep_sizes {
-        for merged in [false, true] {
-            let Some(row) = lockstep_row(plan, agent_bin, scratch, n, merged)? else { continue };
+        for delayed in [false, true] {
+            let Some(row) = lockstep_row(plan, agent_bin, scratch, n, delayed)? else { continue };
             eprintln!(
                 "bench: lockstep {n} agents, {}: {:.0} ticks/s, floor {:.0} ({:.2}×), tight floor {:.0} ({:.2}×), unix socket {:.0} ({:.2}×)",
-                if merged { "merged" } else { "two-phase" },
+                goals::delay_name(delayed),
                 row.run_rate,
                 row.floor_rate,
                 row.ratio(),
@@ -72,11 +68,11 @@ pub(crate) fn lockstep(plan: &Plan, agent_bin: &Path, scratch: &Path) -> Result<
 /// One size and tick shape: the run over loopback TCP and over the private
 /// unix socket, and the floor and tight floor, each `plan.repeats` times in
 /// turn, the best of each kept (on a shared machine the best is the least disturbed).
-fn lockstep_row(plan: &Plan, agent_bin: &Path, scratch: &Path, n: u32, merged: bool) -> Result<Option<LockstepRow>> {
-    // A delay of one tick merges the phases into one round trip.
-    let sets: Vec<String> = if merged { vec!["link.delay=0.01".into()] } else { vec![] };
+fn lockstep_row(plan: &Plan, agent_bin: &Path, scratch: &Path, n: u32, delayed: bool) -> Result<Option<LockstepRow>> {
+    // At zero delay picture(k) carries states of tick k; at one tick it carries those of k - 1.
+    let sets: Vec<String> = if delayed { vec!["link.delay=0.01".into()] } else { vec![] };
     let scenario = circle_of(n, plan.lockstep_ticks, 0.01, &sets)?;
-    let tag = format!("n{n}{}", if merged { "m" } else { "t" });
+    let tag = format!("n{n}{}", if delayed { "d" } else { "z" });
     let security = Security::default();
     let (mut run_rate, mut unix_rate, mut floor, mut tight, mut flown) = (0.0_f64, 0.0_f64, 0.0_f64, 0.0_f64, None);
     for k in 0..plan.repeats {
@@ -104,12 +100,12 @@ fn lockstep_row(plan: &Plan, agent_bin: &Path, scratch: &Path, n: u32, merged: b
         .summary;
         unix_rate = unix_rate.max(u.ticks as f64 / u.wall_seconds);
         let spp = s.link.counts.delivered as f64 / (s.ticks.max(1) * u64::from(n)) as f64;
-        let rounds = tick_rounds(spp.round() as usize, merged);
+        let round = tick_round(spp.round() as usize);
         let floor_of = |in_callback| {
             floor_rate(&FloorSpec {
                 agent_bin,
                 clients: n,
-                rounds: rounds.clone(),
+                round,
                 warmup_ticks: 20,
                 ticks: s.ticks,
                 security: &security,
@@ -118,14 +114,14 @@ fn lockstep_row(plan: &Plan, agent_bin: &Path, scratch: &Path, n: u32, merged: b
         };
         floor = floor.max(floor_of(false)?);
         tight = tight.max(floor_of(true)?);
-        flown = Some((s.ticks, spp, rounds));
+        flown = Some((s.ticks, spp, round));
     }
-    Ok(flown.map(|(ticks, states_per_picture, rounds)| LockstepRow {
+    Ok(flown.map(|(ticks, states_per_picture, round)| LockstepRow {
         agents: n,
-        merged,
+        delayed,
         ticks,
         states_per_picture,
-        rounds,
+        round,
         run_rate,
         floor_rate: floor,
         tight_floor_rate: tight,

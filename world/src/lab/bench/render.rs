@@ -18,15 +18,15 @@ fn ms(x: Option<f64>) -> String {
     x.map_or("—".into(), |s| format!("{:.1}", 1e3 * s))
 }
 
-/// The lockstep table: each size and tick shape, the run beside its floor.
+/// The lockstep table: each size and link delay, the run beside its floor.
 pub fn lockstep_table(rows: &[LockstepRow]) -> Result<String> {
     use Align::{Default as L, Right as R};
     let mut table = Table::new([
         "agents",
-        "tick",
+        "link delay",
         "ticks",
         "states per picture",
-        "bytes out / back per round",
+        "bytes out / back",
         "run ticks/s",
         "floor ticks/s",
         "run / floor",
@@ -37,13 +37,12 @@ pub fn lockstep_table(rows: &[LockstepRow]) -> Result<String> {
     ])
     .align(&[R, L, R, R, L, R, R, R, R, R, R, R]);
     for row in rows {
-        let bytes: Vec<String> = row.rounds.iter().map(|x| format!("{} / {}", x.out_bytes, x.back_bytes)).collect();
         table.row([
             row.agents.to_string(),
-            goals::shape_name(row.merged).to_string(),
+            goals::delay_name(row.delayed).to_string(),
             row.ticks.to_string(),
             format!("{:.2}", row.states_per_picture),
-            bytes.join(", "),
+            format!("{} / {}", row.round.out_bytes, row.round.back_bytes),
             format!("{:.0}", row.run_rate),
             format!("{:.0}", row.floor_rate),
             format!("{:.2}", row.ratio()),
@@ -156,9 +155,11 @@ fn lockstep_part(md: &mut String, r: &BenchResults) -> Result<()> {
     writeln!(md, "### Lockstep against the raw-Zenoh floor\n")?;
     writeln!(
         md,
-        "Agents on a circle (`gen circle`, wide enough that nobody arrives), one `uavca-agent` process each, loopback TCP. \
+        "Agents on a circle (`gen circle`, wide enough that nobody arrives), one `uavca-agent` process each, loopback TCP, \
+         at a link delay of zero and of one tick: a lockstep tick is one round trip at either (`Step` out, `StepReply` back; \
+         at zero delay the world relays the tick's states before it asks, docs/MODEL.md §7). \
          The floor: the same number of bare Zenoh clients (`uavca-agent --floor-echo`, same session settings, thread layout and publishers), \
-         sent one message per client per round of the byte size the run's messages have (with the run's mean neighbour states per picture) \
+         sent one message per client per tick of the byte size the run's messages have (with the run's mean neighbour states per picture) \
          and answering each with one of the size of the run's answer; nothing else. \
          Its clients hand each message to their loop through a channel, as a plain Zenoh client does. \
          The tight floor's clients (`--floor-in-callback`) echo inside Zenoh's callback, as the agents answer their ticks: \
@@ -281,7 +282,7 @@ fn lockstep_check(rows: &[LockstepRow]) -> Option<(bool, String)> {
         low.ratio(),
         low.agents,
         if low.agents == 1 { "" } else { "s" },
-        goals::shape_name(low.merged)
+        goals::delay_name(low.delayed)
     );
     Some((low.ratio() >= Checks::MIN_FLOOR_RATIO, text))
 }
@@ -402,7 +403,7 @@ mod tests {
         assert_eq!(channel_floor(&rows[..1]), "", "no claim without the goal's sizes");
     }
 
-    fn row(agents: u32, merged: bool, run_rate: f64, floor_rate: f64, tight_floor_rate: f64) -> LockstepRow {
-        LockstepRow::of_rates(agents, merged, [run_rate, floor_rate, tight_floor_rate, run_rate * 1.1])
+    fn row(agents: u32, delayed: bool, run_rate: f64, floor_rate: f64, tight_floor_rate: f64) -> LockstepRow {
+        LockstepRow::of_rates(agents, delayed, [run_rate, floor_rate, tight_floor_rate, run_rate * 1.1])
     }
 }

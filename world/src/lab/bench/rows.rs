@@ -87,7 +87,7 @@ impl Plan {
 pub struct Checks;
 
 impl Checks {
-    /// Lockstep ticks/s at least this share of the floor's, at every size and both tick shapes.
+    /// Lockstep ticks/s at least this share of the floor's, at every size and both link delays.
     pub const MIN_FLOOR_RATIO: f64 = 0.2;
     /// Realtime: at most this share of commands late or missing.
     pub const MAX_LATE_SHARE: f64 = 0.1;
@@ -102,15 +102,17 @@ impl Checks {
     pub const MAX_WRITE_SHARE: f64 = 2.5;
 }
 
-/// One lockstep size and tick shape: the run and its floor.
+/// One lockstep size and link delay: the run and its floor.
 #[derive(Debug, Clone)]
 pub struct LockstepRow {
     pub agents: u32,
-    pub merged: bool,
+    /// A link delay of one tick (else zero): a tick is one round trip either way.
+    pub delayed: bool,
     pub ticks: u64,
     /// Neighbour states in a picture, on average (sets the floor's message size).
     pub states_per_picture: f64,
-    pub rounds: Vec<Round>,
+    /// The bytes of a tick's message out and its answer back.
+    pub round: Round,
     pub run_rate: f64,
     pub floor_rate: f64,
     /// The tight floor: its clients echo inside Zenoh's callback, as agents answer.
@@ -131,13 +133,13 @@ impl LockstepRow {
 
     /// A row of these rates, for the tests of what is said from rows.
     #[cfg(test)]
-    pub fn of_rates(agents: u32, merged: bool, [run, floor, tight, unix]: [f64; 4]) -> LockstepRow {
+    pub fn of_rates(agents: u32, delayed: bool, [run, floor, tight, unix]: [f64; 4]) -> LockstepRow {
         LockstepRow {
             agents,
-            merged,
+            delayed,
             ticks: 1000,
             states_per_picture: 1.0,
-            rounds: Vec::new(),
+            round: Round { out_bytes: 0, back_bytes: 0 },
             run_rate: run,
             floor_rate: floor,
             tight_floor_rate: tight,

@@ -2,8 +2,8 @@
 
 use super::*;
 
-fn lockstep(agents: u32, merged: bool, run_rate: f64, tight_floor_rate: f64, unix_rate: f64) -> LockstepRow {
-    LockstepRow::of_rates(agents, merged, [run_rate, run_rate, tight_floor_rate, unix_rate])
+fn lockstep(agents: u32, delayed: bool, run_rate: f64, tight_floor_rate: f64, unix_rate: f64) -> LockstepRow {
+    LockstepRow::of_rates(agents, delayed, [run_rate, run_rate, tight_floor_rate, unix_rate])
 }
 
 #[test]
@@ -12,14 +12,14 @@ fn the_tight_floor_goal_is_met_at_one_and_fails_the_bench_only_below_its_toleran
     rows.push(lockstep(100, false, 101.0, 100.0, 101.0));
     let goal = tight_floor(&rows).unwrap();
     assert!(goal.met && !goal.fails, "{goal:?}");
-    assert!(goal.sentence().contains(": met (lowest 1.01×, 100 agents two-phase)"), "{}", goal.sentence());
+    assert!(goal.sentence().contains(": met (lowest 1.01×, 100 agents zero delay)"), "{}", goal.sentence());
     rows.push(lockstep(100, true, 96.0, 100.0, 96.0));
     let goal = tight_floor(&rows).unwrap();
     assert!(!goal.met && !goal.fails, "not met, within the tolerance: {goal:?}");
     rows.push(lockstep(30, false, 94.0, 100.0, 94.0));
     let goal = tight_floor(&rows).unwrap();
     assert!(goal.fails && !goal.check().0, "{goal:?}");
-    assert!(goal.check().1.contains("lowest 0.94×, 30 agents two-phase"), "{:?}", goal.check());
+    assert!(goal.check().1.contains("lowest 0.94×, 30 agents zero delay"), "{:?}", goal.check());
     assert_eq!(tight_floor(&rows[..1]), None, "no claim without the goal's sizes");
 }
 
@@ -28,7 +28,7 @@ fn the_socket_goal_is_the_socket_run_over_the_tcp_tight_floor_at_100_agents() {
     let rows = [lockstep(30, false, 100.0, 100.0, 10.0), lockstep(100, true, 100.0, 100.0, 131.0)];
     let goal = socket(&rows).unwrap();
     assert!(goal.met, "{goal:?}");
-    assert!(goal.sentence().contains("met (lowest 1.31×, 100 agents merged)"), "{}", goal.sentence());
+    assert!(goal.sentence().contains("met (lowest 1.31×, 100 agents one-tick delay)"), "{}", goal.sentence());
     let rows = [lockstep(100, true, 100.0, 100.0, 131.0), lockstep(100, false, 100.0, 100.0, 129.0)];
     assert!(socket(&rows).unwrap().fails);
     assert_eq!(socket(&rows[..0]), None);
