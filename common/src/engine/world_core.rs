@@ -330,7 +330,9 @@ impl WorldCore {
         match answer {
             // Everything a neighbour uses must be the truth: position, heading,
             // speed, the time stamp (staleness, compensation) and the turn rate
-            // in force (compensation). Only the mode is the agent's own to say.
+            // in force (compensation). Only the mode is the agent's own to say,
+            // but once the tick's states were relayed ahead the neighbours
+            // hold the mode of its last decision: another one is a mismatch.
             Answer::Got(s)
                 if s.tick == tick
                     && s.id == id
@@ -344,7 +346,11 @@ impl WorldCore {
             Answer::Got(s) => {
                 self.commands.states_mismatched += 1;
                 let detail = if s.mode != truth.mode && s.kin == truth.kin {
-                    format!("announced mode {} where its last decision said {}", s.mode.as_str(), truth.mode.as_str())
+                    format!(
+                        "announced mode {}; the last decision received said {}",
+                        s.mode.as_str(),
+                        truth.mode.as_str()
+                    )
                 } else {
                     format!("announced tick {} at ({}, {})", s.tick, s.kin.x, s.kin.y)
                 };
