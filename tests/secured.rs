@@ -153,7 +153,7 @@ fn a_router_presenting_an_agents_certificate_is_refused_by_the_agents() {
 
 /// The attack: holding agent 1's certificate, on every truth of vehicle 1,
 /// publish valid messages built with the project's own encoder on every key
-/// that is not agent 1's: vehicle 2's command, state, truth, merged step,
+/// that is not agent 1's: vehicle 2's command, state, truth, lockstep step,
 /// picture and admission, the world's control, and a claim of vehicle 2.
 /// Returns how many bursts were sent before the run ended, and how many
 /// states of other agents it overheard.

@@ -1,5 +1,5 @@
 //! `sim --threads`: the in-process agents deciding on several threads fly
-//! the same flight, bit for bit, as on one, under every tick shape and clock.
+//! the same flight, bit for bit, as on one, at every kind of delay and under both clocks.
 
 use uavca_common::engine::flight::Flight;
 use uavca_common::engine::world_core::WorldCore;
@@ -23,9 +23,9 @@ fn outputs(core: &WorldCore) -> [String; 3] {
 }
 
 #[test]
-fn every_tick_shape_and_clock_flies_the_same_on_three_threads_as_on_one() {
+fn every_delay_and_clock_flies_the_same_on_three_threads_as_on_one() {
     let shapes: [&[&str]; 3] = [
-        // Two phases (no delay), merged phases (a whole tick of delay), realtime.
+        // No delay (states relayed ahead), a whole tick of delay, realtime.
         &[],
         &["link.delay=0.01", "link.loss=0.1"],
         &["sim.clock=\"realtime\"", "link.delay=0.013", "link.jitter=0.02", "sim.turnaround=0.002"],

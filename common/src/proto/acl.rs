@@ -45,7 +45,7 @@ fn agent_rules(k: &Keys, id: u32, direct: bool) -> Vec<Rule> {
     }
     let p = format!("agent-{id}");
     vec![
-        // Its own state and command (the merged reply travels on cmd/<id>), and nothing else.
+        // Its own state and command (the lockstep reply travels on cmd/<id>), and nothing else.
         rule(format!("{p}-publish"), true, &["put"], vec![k.state(id), k.cmd(id)]),
         rule(format!("{p}-claim"), true, &["liveliness_token"], vec![k.alive_of(id)]),
         rule(format!("{p}-subscribe"), true, &["declare_subscriber"], hears.clone()),

@@ -41,7 +41,7 @@ pub struct CommandReply {
 pub enum FromAgent {
     State(StateReport),
     Command(CommandReply),
-    /// The merged lockstep answer: the state and the command of one tick.
+    /// The lockstep answer: the state and the command of one tick.
     StepReply(StateReport, CommandReply),
 }
 

@@ -92,9 +92,9 @@ impl WireError {
 }
 
 /// May `m` travel on a key of kind `topic`? The one place that says which
-/// message belongs on which key: a truth or merged step only on its own
+/// message belongs on which key: a truth or lockstep step only on its own
 /// vehicle's `truth/<id>`, a state only on `state/<its id>`, a command or
-/// merged reply only on `cmd/<its id>`, a picture on `picture/<id>`, an
+/// lockstep reply only on `cmd/<its id>`, a picture on `picture/<id>`, an
 /// admission on `admission/<its id>`, control only on `control`. A valid
 /// message on another key (a neighbour's `state/j` carrying an `End`, say) is
 /// a forgery, whoever is allowed to publish there.

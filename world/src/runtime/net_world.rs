@@ -128,7 +128,7 @@ impl WorldNet {
         })
     }
 
-    /// Sends vehicle `id`'s agent a tick message: a truth or merged step on
+    /// Sends vehicle `id`'s agent a tick message: a lockstep step or a realtime truth on
     /// `truth/<id>`, a picture on `picture/<id>`.
     pub fn send_to(&self, id: u32, m: &Message) -> Result<(), FleetAbort> {
         let keys =

@@ -65,7 +65,7 @@ pub(crate) fn lockstep(plan: &Plan, agent_bin: &Path, scratch: &Path) -> Result<
     Ok(rows)
 }
 
-/// One size and tick shape: the run over loopback TCP and over the private
+/// One size and link delay: the run over loopback TCP and over the private
 /// unix socket, and the floor and tight floor, each `plan.repeats` times in
 /// turn, the best of each kept (on a shared machine the best is the least disturbed).
 fn lockstep_row(plan: &Plan, agent_bin: &Path, scratch: &Path, n: u32, delayed: bool) -> Result<Option<LockstepRow>> {
