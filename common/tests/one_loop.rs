@@ -252,3 +252,65 @@ fn virtual_realtime_equals_lockstep_at_whole_tick_delays() {
     let realtime = Flight::new(&scenario("circle-8.toml", &["sim.clock=\"realtime\""])).in_process().unwrap();
     assert!(trajectory_csv(lockstep.rows()) != trajectory_csv(realtime.rows()));
 }
+
+/// The in-process fleet, watched: how old each picture's states are against
+/// the truth they travel with, and whether anything but a `Step` goes out.
+struct Watched {
+    inner: VirtualFleet,
+    steps: u64,
+    states: u64,
+    /// The ticks by which a picture's states are older than its truth.
+    ages: BTreeMap<u64, u64>,
+    others: u64,
+}
+
+impl Transport for Watched {
+    fn now(&self) -> u64 {
+        self.inner.now()
+    }
+
+    fn send(&mut self, id: u32, message: &Message) -> Result<(), FleetAbort> {
+        match message {
+            Message::Step { truth, picture } => {
+                self.steps += 1;
+                for s in picture {
+                    self.states += 1;
+                    *self.ages.entry(truth.tick - s.tick).or_default() += 1;
+                }
+            }
+            _ => self.others += 1,
+        }
+        self.inner.send(id, message)
+    }
+
+    fn announce(&mut self, state: &StateReport) -> Result<(), FleetAbort> {
+        self.inner.announce(state)
+    }
+
+    fn next(&mut self, deadline: u64, drops: &mut DropCounts) -> Result<Option<FromAgent>, FleetAbort> {
+        self.inner.next(deadline, drops)
+    }
+
+    fn is_live(&self, id: u32) -> bool {
+        self.inner.is_live(id)
+    }
+}
+
+/// A lockstep tick is one `Step` to each agent at every delay: at zero delay
+/// its picture holds the neighbours' states of that very tick (relayed before
+/// the agents answer, and confirmed by their answers), at a delay of one tick
+/// those of the tick before.
+#[test]
+fn a_lockstep_tick_is_one_step_whose_picture_is_as_old_as_the_delay() {
+    for (sets, age) in [(vec![], 0u64), (vec!["link.delay=0.01"], 1)] {
+        let s = scenario("circle-8.toml", &sets);
+        let mut fleet =
+            Watched { inner: VirtualFleet::new(&s).unwrap(), steps: 0, states: 0, ages: BTreeMap::new(), others: 0 };
+        let core = Flight::new(&s).over(&mut fleet).unwrap();
+        assert_eq!(fleet.others, 0, "{sets:?}: only steps go out in lockstep");
+        assert_eq!(fleet.steps, core.rows().len() as u64, "{sets:?}: one step per vehicle and tick");
+        assert!(fleet.states > 1000, "{sets:?}: the vehicles met ({} states handed)", fleet.states);
+        assert_eq!(fleet.ages, BTreeMap::from([(age, fleet.states)]), "{sets:?}");
+        assert_eq!(core.commands().states_mismatched, 0, "{sets:?}: every answer was the state relayed");
+    }
+}
