@@ -2,11 +2,12 @@
 //! the `uavca-agent` process and the in-process fleet both drive this type,
 //! so the distributed run and the reference fly the same agent.
 
-use crate::engine::pilot::{Pilot, PilotError, RosterChange};
+use crate::engine::pilot::{Airspace, Pilot, PilotError, RosterChange};
 use crate::model::scenario::{Clock, LinkMode, Scenario};
 use crate::proto::drops::{DropCounts, DropReason};
 use crate::proto::to_world::StateReport;
 use crate::proto::wire::{Control, Message};
+use std::sync::Arc;
 
 /// What the agent does after a message.
 #[derive(Debug, Clone, PartialEq)]
@@ -29,8 +30,13 @@ pub struct AgentCore {
 
 impl AgentCore {
     pub fn new(scenario: &Scenario, id: u32) -> Result<Self, PilotError> {
+        AgentCore::in_airspace(scenario, id, Airspace::of(scenario))
+    }
+
+    /// [`AgentCore::new`] in `airspace`, which must be [`Airspace::of`] `scenario`.
+    pub fn in_airspace(scenario: &Scenario, id: u32, airspace: Arc<Airspace>) -> Result<Self, PilotError> {
         Ok(AgentCore {
-            pilot: Pilot::new(scenario, id)?,
+            pilot: Pilot::in_airspace(scenario, id, airspace)?,
             realtime: scenario.sim.clock == Clock::Realtime,
             direct: scenario.link.mode == LinkMode::Direct,
             pending: Vec::new(),

@@ -13,6 +13,7 @@ use crate::proto::drops::{DropCounts, DropReason};
 use crate::proto::to_agent::Truth;
 use crate::proto::to_world::{CommandReply, StateReport};
 use std::collections::BTreeSet;
+use std::sync::Arc;
 
 /// Why a pilot could not be made.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -41,14 +42,29 @@ pub fn extrapolate(report: &StateReport, now: f64) -> Kinematics {
     }
 }
 
-/// What a pilot needs of its scenario. Not the other vehicles: a fleet of
-/// N pilots holding a copy each would hold N² of them.
-struct Airspace {
+/// What a pilot needs of its scenario, the same for every vehicle of it. Not
+/// the other vehicles: a fleet of N pilots holding a copy each would hold N²
+/// of them. An in-process fleet shares one ([`Airspace::of`]): a pilot per
+/// vehicle holding its own would spread what every decision reads over as
+/// many cache lines as there are vehicles.
+pub struct Airspace {
     params: Params,
     dt: f64,
     ticks: u64,
     obstacles: Vec<Obstacle>,
     intruders: BTreeSet<u32>,
+}
+
+impl Airspace {
+    pub fn of(scenario: &Scenario) -> Arc<Airspace> {
+        Arc::new(Airspace {
+            params: scenario.params.clone(),
+            dt: scenario.sim.dt,
+            ticks: scenario.ticks(),
+            obstacles: scenario.obstacles.clone(),
+            intruders: scenario.intruders.iter().map(|t| t.id).collect(),
+        })
+    }
 }
 
 /// Is a state stamped at `t` still fresh at `now`? Neighbours not heard
@@ -60,7 +76,7 @@ fn fresh(now: f64, t: f64, stale_after: f64) -> bool {
 /// One vehicle's avoidance brain.
 pub struct Pilot {
     id: u32,
-    airspace: Airspace,
+    airspace: Arc<Airspace>,
     route: Vec<Vec2>,
     policy: Box<dyn Policy>,
     memory: Memory,
@@ -98,6 +114,11 @@ const MAX_TRUTH_JUMP_SECONDS: f64 = 10.0;
 
 impl Pilot {
     pub fn new(scenario: &Scenario, id: u32) -> Result<Self, PilotError> {
+        Pilot::in_airspace(scenario, id, Airspace::of(scenario))
+    }
+
+    /// [`Pilot::new`] in `airspace`, which must be [`Airspace::of`] `scenario`.
+    pub fn in_airspace(scenario: &Scenario, id: u32, airspace: Arc<Airspace>) -> Result<Self, PilotError> {
         let spec = scenario.vehicle(id).ok_or_else(|| PilotError::UnknownId {
             id,
             scenario: scenario.name.clone(),
@@ -114,13 +135,7 @@ impl Pilot {
             mode: Mode::Safe,
             known: BTreeSet::new(),
             roster: Vec::new(),
-            airspace: Airspace {
-                params: scenario.params.clone(),
-                dt: scenario.sim.dt,
-                ticks: scenario.ticks(),
-                obstacles: scenario.obstacles.clone(),
-                intruders: scenario.intruders.iter().map(|t| t.id).collect(),
-            },
+            airspace,
         })
     }
 

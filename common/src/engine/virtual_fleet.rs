@@ -15,7 +15,7 @@
 
 use crate::engine::agent_core::{AgentAction, AgentCore};
 use crate::engine::link::nanos;
-use crate::engine::pilot::PilotError;
+use crate::engine::pilot::{Airspace, PilotError};
 use crate::engine::tick_loop::{FleetAbort, Transport};
 use crate::model::scenario::{Clock, LinkMode, Scenario};
 use crate::proto::drops::DropCounts;
@@ -53,7 +53,9 @@ impl VirtualFleet {
     pub fn new(scenario: &Scenario) -> Result<Self, PilotError> {
         let mut ids = scenario.vehicle_ids();
         ids.sort_unstable();
-        let agents = ids.iter().map(|&id| AgentCore::new(scenario, id)).collect::<Result<_, _>>()?;
+        let airspace = Airspace::of(scenario);
+        let agents =
+            ids.iter().map(|&id| AgentCore::in_airspace(scenario, id, airspace.clone())).collect::<Result<_, _>>()?;
         Ok(VirtualFleet {
             agents,
             ids,

@@ -74,32 +74,45 @@ impl TickSink for CountRows {
     }
 }
 
-/// Vehicle-ticks and seconds of one flight, the loop only (no scenario
-/// generation, no output): the loop as `sim` flies it, each tick's records
-/// taken away as they close (the run folder streams them), so the figure is
-/// not the cost of keeping every row of the flight in memory.
-fn measure(scenario: &Scenario, search: PairSearch, threads: usize) -> Result<(u64, f64)> {
-    let mut rows = CountRows::default();
-    let started = Instant::now();
-    let flight = Flight::new(scenario).searching(search).threads(threads);
-    let (_, flown) = flight.in_process_into(&mut rows).context("flying in process")?;
-    let seconds = started.elapsed().as_secs_f64();
-    flown.context("flying in process")?;
-    Ok((rows.0, seconds))
+/// Vehicle-ticks and seconds of flights of `scenario` back to back until they
+/// add up to at least `at_least` vehicle-ticks (one flight at least), the
+/// loop only (no scenario generation, no output): the loop as `sim` flies it,
+/// each tick's records taken away as they close (the run folder streams
+/// them), so the figure is not the cost of keeping every row of the flight
+/// in memory.
+///
+/// Why back to back: a flight of 100 vehicles takes a hundredth of the time
+/// of one of 10 000, and on a shared machine the fastest of a few short
+/// flights is one that found the machine quiet, while a long one always
+/// shares it with its neighbours. Sizes compared on equal work are compared
+/// under the same weather.
+fn measure(scenario: &Scenario, search: PairSearch, threads: usize, at_least: u64) -> Result<(u64, f64)> {
+    let (mut vehicle_ticks, mut seconds) = (0, 0.0);
+    while vehicle_ticks == 0 || vehicle_ticks < at_least {
+        let mut rows = CountRows::default();
+        let started = Instant::now();
+        let flight = Flight::new(scenario).searching(search).threads(threads);
+        let (_, flown) = flight.in_process_into(&mut rows).context("flying in process")?;
+        seconds += started.elapsed().as_secs_f64();
+        flown.context("flying in process")?;
+        anyhow::ensure!(rows.0 > 0, "a flight of `{}` flew no vehicle-tick", scenario.name);
+        vehicle_ticks += rows.0;
+    }
+    Ok((vehicle_ticks, seconds))
 }
 
 /// The seconds of one flight of [`measure`] with the spatial index: the loop
 /// a run folder's writing is compared with.
 pub fn loop_seconds(scenario: &Scenario) -> Result<f64> {
-    Ok(measure(scenario, PairSearch::Grid, 1)?.1)
+    Ok(measure(scenario, PairSearch::Grid, 1, 0)?.1)
 }
 
-/// The fastest of `repeats` (at least one) flights of [`measure`].
-fn fastest(scenario: &Scenario, search: PairSearch, threads: usize, repeats: u32) -> Result<(u64, f64)> {
-    let mut best = measure(scenario, search, threads)?;
+/// The fastest of `repeats` (at least one) measurements of [`measure`].
+fn fastest(scenario: &Scenario, search: PairSearch, threads: usize, at_least: u64, repeats: u32) -> Result<(u64, f64)> {
+    let mut best = measure(scenario, search, threads, at_least)?;
     for _ in 1..repeats {
-        let (vt, s) = measure(scenario, search, threads)?;
-        if s < best.1 {
+        let (vt, s) = measure(scenario, search, threads, at_least)?;
+        if s / (vt as f64) < best.1 / (best.0 as f64) {
             best = (vt, s);
         }
     }
@@ -109,18 +122,23 @@ fn fastest(scenario: &Scenario, search: PairSearch, threads: usize, repeats: u32
 /// Runs the measurements, one row per law and size (law by law).
 pub fn measure_sizes(spec: &SimSpeedSpec) -> Result<Vec<SpeedRow>> {
     let mut rows = Vec::new();
+    // Every size flies at least the vehicle-ticks of one flight of the largest ([`measure`]).
+    let equal_work = spec.sizes.iter().max().map_or(0, |&n| u64::from(n) * spec.ticks);
     for &policy in &spec.policies {
         for &n in &spec.sizes {
             let mut scenario = crossings(n, spec.ticks, spec.seed)?;
             scenario.params.policy = policy;
-            let (vehicle_ticks, seconds) = fastest(&scenario, PairSearch::Grid, 1, spec.repeats)?;
-            let rate_of = |search, threads| -> Result<f64> {
-                let (vt, s) = fastest(&scenario, search, threads, spec.repeats)?;
+            let rate_of = |search, threads, at_least| -> Result<f64> {
+                let (vt, s) = fastest(&scenario, search, threads, at_least, spec.repeats)?;
                 Ok(vt as f64 / s)
             };
-            let all_pairs_rate = (n <= spec.all_pairs_up_to).then(|| rate_of(PairSearch::AllPairs, 1)).transpose()?;
+            let (vehicle_ticks, seconds) = fastest(&scenario, PairSearch::Grid, 1, equal_work, spec.repeats)?;
+            // The oracle is compared with the grid at its own size, one flight each: equal
+            // work would cost it N times the grid's time.
+            let all_pairs_rate =
+                (n <= spec.all_pairs_up_to).then(|| rate_of(PairSearch::AllPairs, 1, 0)).transpose()?;
             let threads_rate = (spec.threads > 1)
-                .then(|| Ok::<_, anyhow::Error>((spec.threads, rate_of(PairSearch::Grid, spec.threads)?)))
+                .then(|| Ok::<_, anyhow::Error>((spec.threads, rate_of(PairSearch::Grid, spec.threads, equal_work)?)))
                 .transpose()?;
             let row = SpeedRow { policy, n, vehicle_ticks, seconds, all_pairs_rate, threads_rate };
             eprintln!("{policy}, N = {n}: {:.0} vehicle-ticks/s", row.rate());

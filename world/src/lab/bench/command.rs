@@ -34,6 +34,9 @@ pub fn bench_lockstep(sizes: Vec<u32>, agent_bin: &Path) -> Result<()> {
     let rows = lockstep(&plan, agent_bin, scratch.path())?;
     print!("{}", lockstep_table(&rows)?);
     print_goals([goals::tight_floor(&rows), goals::socket(&rows)].into_iter().flatten());
+    if let Some(floor) = goals::socket_floor(&rows) {
+        println!("{floor}");
+    }
     Ok(())
 }
 

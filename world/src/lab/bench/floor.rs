@@ -5,6 +5,7 @@
 //! the world and agents add to it.
 
 use crate::runtime::net_world::free_loopback_endpoint;
+use crate::runtime::private::PrivateSocket;
 use crate::runtime::procs::Agents;
 use crate::runtime::security::Security;
 use anyhow::{bail, Context, Result};
@@ -24,8 +25,18 @@ pub struct Round {
     pub back_bytes: u32,
 }
 
+/// The link world and clients meet on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FloorLink {
+    /// Loopback TCP on a free port.
+    Tcp,
+    /// Zenoh's unix socket in a private folder, as a default local `run`.
+    UnixSocket,
+}
+
 /// What to measure.
 pub struct FloorSpec<'a> {
+    pub link: FloorLink,
     pub agent_bin: &'a Path,
     pub clients: u32,
     /// The round trip of each tick.
@@ -46,7 +57,12 @@ const PING: u64 = u64::MAX;
 
 /// Ticks per second of the floor (after `warmup_ticks` unmeasured ones).
 pub fn floor_rate(spec: &FloorSpec<'_>) -> Result<f64> {
-    let endpoint = free_loopback_endpoint("tcp")?;
+    // Kept until the clients are gone: dropping it removes the socket's folder.
+    let socket = (spec.link == FloorLink::UnixSocket).then(PrivateSocket::new).transpose()?;
+    let endpoint = match &socket {
+        Some(socket) => socket.endpoint(),
+        None => free_loopback_endpoint("tcp")?,
+    };
     let options = spec.security.options(Who::World, None)?;
     let keys = Keys::new(&format!("floor{}", std::process::id()))?;
     let session = net::open_within(net::router_config(&endpoint, &options)?, Duration::from_secs(30), &endpoint)?;

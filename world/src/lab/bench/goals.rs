@@ -103,6 +103,19 @@ pub fn socket(rows: &[LockstepRow]) -> Option<Goal> {
     Some(Goal::new(over_tight(low) >= SOCKET_GOAL, what, format!("lowest {:.2}×, {}", over_tight(low), row_name(low))))
 }
 
+/// Zenoh's own round trip over the private unix socket against over loopback
+/// TCP at [`SOCKET_GOAL_AGENTS`] agents (the two tight floors), and whether
+/// it is below [`SOCKET_GOAL`] itself (none without such rows).
+pub fn socket_floor(rows: &[LockstepRow]) -> Option<String> {
+    let at = || rows.iter().filter(|r| r.agents == SOCKET_GOAL_AGENTS).map(LockstepRow::unix_floor_ratio);
+    let low = at().reduce(f64::min)?;
+    let high = at().reduce(f64::max)?;
+    let verdict = if high < SOCKET_GOAL { "below" } else { "at or above" };
+    Some(format!(
+        "Zenoh's own round trip over the private unix socket (its tight floor) is {low:.2}× to {high:.2}× the loopback TCP tight floor at {SOCKET_GOAL_AGENTS} agents: {verdict} the goal's {SOCKET_GOAL:.1}× itself."
+    ))
+}
+
 /// Every law at least [`LAW_RATE_GOAL`] at N = 1000 (none without an N = 1000 row).
 pub fn law_rate(rows: &[SpeedRow]) -> Option<Goal> {
     let slowest = rows.iter().filter(|r| r.n == 1000).min_by(|a, b| a.rate().total_cmp(&b.rate()))?;

@@ -6,7 +6,7 @@
 //! fails when a figure falls below the documented thresholds ([`Checks`]).
 
 use crate::lab::bench::flights::{circle_of, fly_agents};
-use crate::lab::bench::floor::{floor_rate, FloorSpec, Round};
+use crate::lab::bench::floor::{floor_rate, FloorLink, FloorSpec, Round};
 use crate::lab::bench::goals;
 use crate::lab::bench::proc_sample::{sample_until, ProcSample};
 use crate::lab::bench::rows::{BenchResults, LockstepRow, Plan, RealtimeRow, WriteRow};
@@ -74,7 +74,8 @@ fn lockstep_row(plan: &Plan, agent_bin: &Path, scratch: &Path, n: u32, delayed: 
     let scenario = circle_of(n, plan.lockstep_ticks, 0.01, &sets)?;
     let tag = format!("n{n}{}", if delayed { "d" } else { "z" });
     let security = Security::default();
-    let (mut run_rate, mut unix_rate, mut floor, mut tight, mut flown) = (0.0_f64, 0.0_f64, 0.0_f64, 0.0_f64, None);
+    let (mut run_rate, mut unix_rate, mut flown) = (0.0_f64, 0.0_f64, None);
+    let (mut floor, mut tight, mut unix_tight) = (0.0_f64, 0.0_f64, 0.0_f64);
     for k in 0..plan.repeats {
         let tag = format!("{tag}r{k}");
         let s = fly_agents(
@@ -101,8 +102,9 @@ fn lockstep_row(plan: &Plan, agent_bin: &Path, scratch: &Path, n: u32, delayed: 
         unix_rate = unix_rate.max(u.ticks as f64 / u.wall_seconds);
         let spp = s.link.counts.delivered as f64 / (s.ticks.max(1) * u64::from(n)) as f64;
         let round = tick_round(spp.round() as usize);
-        let floor_of = |in_callback| {
+        let floor_of = |link, in_callback| {
             floor_rate(&FloorSpec {
+                link,
                 agent_bin,
                 clients: n,
                 round,
@@ -112,8 +114,9 @@ fn lockstep_row(plan: &Plan, agent_bin: &Path, scratch: &Path, n: u32, delayed: 
                 in_callback,
             })
         };
-        floor = floor.max(floor_of(false)?);
-        tight = tight.max(floor_of(true)?);
+        floor = floor.max(floor_of(FloorLink::Tcp, false)?);
+        tight = tight.max(floor_of(FloorLink::Tcp, true)?);
+        unix_tight = unix_tight.max(floor_of(FloorLink::UnixSocket, true)?);
         flown = Some((s.ticks, spp, round));
     }
     Ok(flown.map(|(ticks, states_per_picture, round)| LockstepRow {
@@ -126,6 +129,7 @@ fn lockstep_row(plan: &Plan, agent_bin: &Path, scratch: &Path, n: u32, delayed: 
         floor_rate: floor,
         tight_floor_rate: tight,
         unix_rate,
+        unix_tight_floor_rate: unix_tight,
     }))
 }
 

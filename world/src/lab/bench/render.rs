@@ -34,8 +34,10 @@ pub fn lockstep_table(rows: &[LockstepRow]) -> Result<String> {
         "run / tight floor",
         "private unix socket ticks/s",
         "socket / TCP run",
+        "unix socket tight floor ticks/s",
+        "socket / TCP tight floors",
     ])
-    .align(&[R, L, R, R, L, R, R, R, R, R, R, R]);
+    .align(&[R, L, R, R, L, R, R, R, R, R, R, R, R, R]);
     for row in rows {
         table.row([
             row.agents.to_string(),
@@ -50,6 +52,8 @@ pub fn lockstep_table(rows: &[LockstepRow]) -> Result<String> {
             format!("{:.2}", row.tight_ratio()),
             format!("{:.0}", row.unix_rate),
             format!("{:.2}", row.unix_ratio()),
+            format!("{:.0}", row.unix_tight_floor_rate),
+            format!("{:.2}", row.unix_floor_ratio()),
         ]);
     }
     Ok(table.render())
@@ -163,7 +167,8 @@ fn lockstep_part(md: &mut String, r: &BenchResults) -> Result<()> {
          and answering each with one of the size of the run's answer; nothing else. \
          Its clients hand each message to their loop through a channel, as a plain Zenoh client does. \
          The tight floor's clients (`--floor-in-callback`) echo inside Zenoh's callback, as the agents answer their ticks: \
-         that is Zenoh's own cost of one round trip, the floor the run's goal is set against.\n"
+         that is Zenoh's own cost of one round trip, the floor the run's goal is set against. \
+         The run and the tight floor are measured again over Zenoh's unix socket in a private folder, the transport of a default local `run`.\n"
     )?;
     writeln!(
         md,
@@ -174,6 +179,9 @@ fn lockstep_part(md: &mut String, r: &BenchResults) -> Result<()> {
     state(md, r, goals::tight_floor(&r.lockstep))?;
     md.push_str(&channel_floor(&r.lockstep));
     state(md, r, goals::socket(&r.lockstep))?;
+    if let Some(floor) = goals::socket_floor(&r.lockstep) {
+        writeln!(md, "\n{floor}")?;
+    }
     md.push_str(&socket_cost(&r.lockstep));
     Ok(())
 }
@@ -237,7 +245,7 @@ fn simulator_part(md: &mut String, r: &BenchResults) -> Result<()> {
     writeln!(md, "\n### Simulator: vehicle-ticks per second at equal density\n")?;
     writeln!(
         md,
-        "Seeded random crossings (`gen random -n N --size 8·√N`, `dt` 0.01, {} ticks), the in-process loop only, each tick's records taken away as the tick closes (as `sim` streams them), not kept; the all-pairs oracle beside the spatial index where flown. Each flown {} times, the fastest kept.\n",
+        "Seeded random crossings (`gen random -n N --size 8·√N`, `dt` 0.01, {} ticks), the in-process loop only, each tick's records taken away as the tick closes (as `sim` streams them), not kept; the all-pairs oracle beside the spatial index where flown. Every size flies the same work, flights back to back until they add up to the vehicle-ticks of one flight of the largest (`vehicle-ticks` below), so that a small fleet is not timed in a moment the shared machine happens to be quiet while a large one, whose one flight lasts seconds, always shares it; the oracle flies once. Each measured {} times, the fastest kept.\n",
         r.plan.sim_ticks,
         r.plan.repeats
     )?;
@@ -245,7 +253,7 @@ fn simulator_part(md: &mut String, r: &BenchResults) -> Result<()> {
     writeln!(md, "\n### Every law through the loop\n")?;
     writeln!(
         md,
-        "The same crossings and loop, each law in turn (`bench-sim --policy P --threads {}`), without the oracle; each law's costs against its own N = 100; beside, where the machine has more than one core, the same flight with the agents deciding on {} threads (`sim --threads`; the goals are judged on one, `sim`'s default). Each flown {} times, the fastest kept.\n",
+        "The same crossings and loop, each law in turn (`bench-sim --policy P --threads {}`), without the oracle; each law's costs against its own N = 100; beside, where the machine has more than one core, the same flight with the agents deciding on {} threads (`sim --threads`; the goals are judged on one, `sim`'s default). The same equal work per size; each measured {} times, the fastest kept.\n",
         r.plan.law_threads,
         r.plan.law_threads,
         r.plan.repeats
@@ -404,6 +412,10 @@ mod tests {
     }
 
     fn row(agents: u32, delayed: bool, run_rate: f64, floor_rate: f64, tight_floor_rate: f64) -> LockstepRow {
-        LockstepRow::of_rates(agents, delayed, [run_rate, floor_rate, tight_floor_rate, run_rate * 1.1])
+        LockstepRow::of_rates(
+            agents,
+            delayed,
+            [run_rate, floor_rate, tight_floor_rate, run_rate * 1.1, tight_floor_rate],
+        )
     }
 }

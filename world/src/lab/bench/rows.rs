@@ -120,6 +120,8 @@ pub struct LockstepRow {
     /// The same run over a default local run's transport: Zenoh's unix socket
     /// in a private folder (the run above is over loopback TCP).
     pub unix_rate: f64,
+    /// The tight floor over that unix socket: Zenoh's own round trip there.
+    pub unix_tight_floor_rate: f64,
 }
 
 impl LockstepRow {
@@ -133,7 +135,7 @@ impl LockstepRow {
 
     /// A row of these rates, for the tests of what is said from rows.
     #[cfg(test)]
-    pub fn of_rates(agents: u32, delayed: bool, [run, floor, tight, unix]: [f64; 4]) -> LockstepRow {
+    pub fn of_rates(agents: u32, delayed: bool, [run, floor, tight, unix, unix_tight]: [f64; 5]) -> LockstepRow {
         LockstepRow {
             agents,
             delayed,
@@ -144,12 +146,18 @@ impl LockstepRow {
             floor_rate: floor,
             tight_floor_rate: tight,
             unix_rate: unix,
+            unix_tight_floor_rate: unix_tight,
         }
     }
 
     /// The private unix socket's run against the TCP run.
     pub fn unix_ratio(&self) -> f64 {
         self.unix_rate / self.run_rate
+    }
+
+    /// Zenoh's own round trip over the private unix socket against over loopback TCP.
+    pub fn unix_floor_ratio(&self) -> f64 {
+        self.unix_tight_floor_rate / self.tight_floor_rate
     }
 }
 

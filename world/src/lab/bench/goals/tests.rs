@@ -3,7 +3,7 @@
 use super::*;
 
 fn lockstep(agents: u32, delayed: bool, run_rate: f64, tight_floor_rate: f64, unix_rate: f64) -> LockstepRow {
-    LockstepRow::of_rates(agents, delayed, [run_rate, run_rate, tight_floor_rate, unix_rate])
+    LockstepRow::of_rates(agents, delayed, [run_rate, run_rate, tight_floor_rate, unix_rate, tight_floor_rate])
 }
 
 #[test]
@@ -32,6 +32,25 @@ fn the_socket_goal_is_the_socket_run_over_the_tcp_tight_floor_at_100_agents() {
     let rows = [lockstep(100, true, 100.0, 100.0, 131.0), lockstep(100, false, 100.0, 100.0, 129.0)];
     assert!(socket(&rows).unwrap().fails);
     assert_eq!(socket(&rows[..0]), None);
+}
+
+#[test]
+fn the_socket_floor_sentence_says_when_the_socket_itself_is_below_the_goal() {
+    let with_floor = |unix_tight: f64| {
+        let mut r = lockstep(100, false, 100.0, 200.0, 150.0);
+        r.unix_tight_floor_rate = unix_tight;
+        r
+    };
+    let rows = [lockstep(30, false, 1.0, 1.0, 1.0), with_floor(210.0), with_floor(250.0)];
+    let low = socket_floor(&rows).unwrap();
+    assert!(
+        low.contains("is 1.05× to 1.25× the loopback TCP tight floor at 100 agents: below the goal's 1.3× itself"),
+        "{low}"
+    );
+    let rows = [with_floor(210.0), with_floor(270.0)];
+    let room = socket_floor(&rows).unwrap();
+    assert!(room.contains("1.05× to 1.35×") && room.contains("at or above the goal's 1.3× itself"), "{room}");
+    assert_eq!(socket_floor(&rows[..0]), None);
 }
 
 fn speed(policy: PolicyName, n: u32, seconds: f64) -> SpeedRow {
