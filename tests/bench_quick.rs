@@ -28,13 +28,16 @@ fn the_quick_bench_measures_every_figure_and_holds_its_thresholds() {
     ] {
         assert!(section.contains(needle), "{needle} missing");
     }
-    // One lockstep row per size and link delay, each with a positive floor and tight floor.
+    // One lockstep row per size and link delay, each with a positive floor and
+    // tight floor, over TCP and (the last two columns) over the private unix socket.
     let rows: Vec<&str> =
         section.lines().filter(|l| l.contains("| zero delay |") || l.contains("| one-tick delay |")).collect();
     assert_eq!(rows.len(), 6, "{section}");
     for row in rows {
         let column = |k: usize| -> f64 { row.split('|').nth(k).unwrap().trim().parse().unwrap() };
-        assert!(column(7) > 0.0 && column(9) > 0.0, "{row}");
+        assert!(column(7) > 0.0 && column(9) > 0.0 && column(13) > 0.0, "{row}");
+        let ratio = column(13) / column(9);
+        assert!((ratio - column(14)).abs() <= 0.006 * ratio.max(1.0), "socket / TCP tight floors: {row}");
     }
     // The quick bench flies smaller sizes than the goals are set at: it states none.
     assert!(!section.contains("Goal, "), "{section}");
