@@ -23,7 +23,7 @@ pub struct SimSpeedSpec {
     pub seed: u64,
     /// Fly the all-pairs oracle too, for N up to this.
     pub all_pairs_up_to: u32,
-    /// Flights per size and search; the fastest is kept (the machine's noise only slows).
+    /// Rounds of measurements, every size in each; the fastest is kept (the machine's noise only slows).
     pub repeats: u32,
     /// Fly each size on this many threads too (`sim --threads`); 1: not.
     pub threads: usize,
@@ -107,40 +107,56 @@ pub fn loop_seconds(scenario: &Scenario) -> Result<f64> {
     Ok(measure(scenario, PairSearch::Grid, 1, 0)?.1)
 }
 
-/// The fastest of `repeats` (at least one) measurements of [`measure`].
-fn fastest(scenario: &Scenario, search: PairSearch, threads: usize, at_least: u64, repeats: u32) -> Result<(u64, f64)> {
-    let mut best = measure(scenario, search, threads, at_least)?;
-    for _ in 1..repeats {
-        let (vt, s) = measure(scenario, search, threads, at_least)?;
-        if s / (vt as f64) < best.1 / (best.0 as f64) {
-            best = (vt, s);
+/// The fastest of the measurements kept: (vehicle-ticks, seconds).
+#[derive(Debug, Clone, Copy, Default)]
+struct Fastest(Option<(u64, f64)>);
+
+impl Fastest {
+    fn keep(&mut self, (vt, s): (u64, f64)) {
+        if self.0.is_none_or(|(best_vt, best_s)| s / (vt as f64) < best_s / (best_vt as f64)) {
+            self.0 = Some((vt, s));
         }
     }
-    Ok(best)
+
+    fn rate(&self) -> Option<f64> {
+        self.0.map(|(vt, s)| vt as f64 / s)
+    }
 }
 
-/// Runs the measurements, one row per law and size (law by law).
+/// Runs the measurements, one row per law and size (law by law). Each of
+/// `repeats` rounds measures every size in turn, and each size keeps its
+/// fastest round: a stretch of heavy load on the shared machine slows one
+/// round of every size, not every round of one.
 pub fn measure_sizes(spec: &SimSpeedSpec) -> Result<Vec<SpeedRow>> {
     let mut rows = Vec::new();
     // Every size flies at least the vehicle-ticks of one flight of the largest ([`measure`]).
     let equal_work = spec.sizes.iter().max().map_or(0, |&n| u64::from(n) * spec.ticks);
     for &policy in &spec.policies {
+        let mut scenarios = Vec::with_capacity(spec.sizes.len());
         for &n in &spec.sizes {
             let mut scenario = crossings(n, spec.ticks, spec.seed)?;
             scenario.params.policy = policy;
-            let rate_of = |search, threads, at_least| -> Result<f64> {
-                let (vt, s) = fastest(&scenario, search, threads, at_least, spec.repeats)?;
-                Ok(vt as f64 / s)
-            };
-            let (vehicle_ticks, seconds) = fastest(&scenario, PairSearch::Grid, 1, equal_work, spec.repeats)?;
-            // The oracle is compared with the grid at its own size, one flight each: equal
-            // work would cost it N times the grid's time.
-            let all_pairs_rate =
-                (n <= spec.all_pairs_up_to).then(|| rate_of(PairSearch::AllPairs, 1, 0)).transpose()?;
-            let threads_rate = (spec.threads > 1)
-                .then(|| Ok::<_, anyhow::Error>((spec.threads, rate_of(PairSearch::Grid, spec.threads, equal_work)?)))
-                .transpose()?;
-            let row = SpeedRow { policy, n, vehicle_ticks, seconds, all_pairs_rate, threads_rate };
+            scenarios.push(scenario);
+        }
+        // Per size: the grid on one thread, the oracle, the grid on threads.
+        let mut best = vec![[Fastest::default(); 3]; spec.sizes.len()];
+        for _ in 0..spec.repeats.max(1) {
+            for ((&n, scenario), best) in spec.sizes.iter().zip(&scenarios).zip(&mut best) {
+                best[0].keep(measure(scenario, PairSearch::Grid, 1, equal_work)?);
+                // The oracle is compared with the grid at its own size, one flight each:
+                // equal work would cost it N times the grid's time.
+                if n <= spec.all_pairs_up_to {
+                    best[1].keep(measure(scenario, PairSearch::AllPairs, 1, 0)?);
+                }
+                if spec.threads > 1 {
+                    best[2].keep(measure(scenario, PairSearch::Grid, spec.threads, equal_work)?);
+                }
+            }
+        }
+        for (&n, [grid, oracle, threaded]) in spec.sizes.iter().zip(best) {
+            let (vehicle_ticks, seconds) = grid.0.context("every size is measured at least once")?;
+            let threads_rate = threaded.rate().map(|rate| (spec.threads, rate));
+            let row = SpeedRow { policy, n, vehicle_ticks, seconds, all_pairs_rate: oracle.rate(), threads_rate };
             eprintln!("{policy}, N = {n}: {:.0} vehicle-ticks/s", row.rate());
             rows.push(row);
         }
@@ -213,4 +229,30 @@ pub fn render(rows: &[SpeedRow]) -> Result<String> {
 /// `bench-sim`: measures and renders.
 pub fn sim_speed(spec: &SimSpeedSpec) -> Result<String> {
     render(&measure_sizes(spec)?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_small_fleet_flies_back_to_back_up_to_the_work_asked() {
+        let scenario = crossings(10, 20, 1).unwrap();
+        let (one, _) = measure(&scenario, PairSearch::Grid, 1, 0).unwrap();
+        assert!(one > 0 && one <= 200, "one flight of 10 vehicles and 20 ticks: {one}");
+        let (vt, seconds) = measure(&scenario, PairSearch::Grid, 1, 5 * one + 1).unwrap();
+        assert_eq!(vt, 6 * one, "whole flights, until the work asked is reached");
+        assert!(seconds > 0.0);
+    }
+
+    #[test]
+    fn the_fastest_is_the_least_time_per_vehicle_tick() {
+        let mut best = Fastest::default();
+        assert_eq!(best.rate(), None);
+        best.keep((100, 2.0));
+        best.keep((1000, 10.0));
+        best.keep((10, 1.0));
+        assert_eq!(best.0, Some((1000, 10.0)));
+        assert_eq!(best.rate(), Some(100.0));
+    }
 }

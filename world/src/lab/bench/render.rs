@@ -245,7 +245,7 @@ fn simulator_part(md: &mut String, r: &BenchResults) -> Result<()> {
     writeln!(md, "\n### Simulator: vehicle-ticks per second at equal density\n")?;
     writeln!(
         md,
-        "Seeded random crossings (`gen random -n N --size 8·√N`, `dt` 0.01, {} ticks), the in-process loop only, each tick's records taken away as the tick closes (as `sim` streams them), not kept; the all-pairs oracle beside the spatial index where flown. Every size flies the same work, flights back to back until they add up to the vehicle-ticks of one flight of the largest (`vehicle-ticks` below), so that a small fleet is not timed in a moment the shared machine happens to be quiet while a large one, whose one flight lasts seconds, always shares it; the oracle flies once. Each measured {} times, the fastest kept.\n",
+        "Seeded random crossings (`gen random -n N --size 8·√N`, `dt` 0.01, {} ticks), the in-process loop only, each tick's records taken away as the tick closes (as `sim` streams them), not kept; the all-pairs oracle beside the spatial index where flown. Every size flies the same work, flights back to back until they add up to the vehicle-ticks of one flight of the largest (`vehicle-ticks` below), so that a small fleet is not timed in a moment the shared machine happens to be quiet while a large one, whose one flight lasts seconds, always shares it; the oracle flies once. Measured in {} rounds, each size in turn in each round, the fastest round of each size kept.\n",
         r.plan.sim_ticks,
         r.plan.repeats
     )?;
@@ -253,10 +253,9 @@ fn simulator_part(md: &mut String, r: &BenchResults) -> Result<()> {
     writeln!(md, "\n### Every law through the loop\n")?;
     writeln!(
         md,
-        "The same crossings and loop, each law in turn (`bench-sim --policy P --threads {}`), without the oracle; each law's costs against its own N = 100; beside, where the machine has more than one core, the same flight with the agents deciding on {} threads (`sim --threads`; the goals are judged on one, `sim`'s default). The same equal work per size; each measured {} times, the fastest kept.\n",
+        "The same crossings and loop, each law in turn (`bench-sim --policy P --threads {}`), without the oracle; each law's costs against its own N = 100; beside, where the machine has more than one core, the same flight with the agents deciding on {} threads (`sim --threads`; the goals are judged on one, `sim`'s default). The same equal work per size and rounds.\n",
         r.plan.law_threads,
-        r.plan.law_threads,
-        r.plan.repeats
+        r.plan.law_threads
     )?;
     md.push_str(&crate::lab::bench_sim::render(&r.laws)?);
     state(md, r, goals::law_rate(&r.laws))?;
