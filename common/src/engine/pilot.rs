@@ -44,9 +44,8 @@ pub fn extrapolate(report: &StateReport, now: f64) -> Kinematics {
 
 /// What a pilot needs of its scenario, the same for every vehicle of it. Not
 /// the other vehicles: a fleet of N pilots holding a copy each would hold N²
-/// of them. An in-process fleet shares one ([`Airspace::of`]): a pilot per
-/// vehicle holding its own would spread what every decision reads over as
-/// many cache lines as there are vehicles.
+/// of them. An in-process fleet's pilots share one ([`Airspace::of`]), not a
+/// copy each of the parameters, obstacles and intruders.
 pub struct Airspace {
     params: Params,
     dt: f64,
@@ -56,6 +55,7 @@ pub struct Airspace {
 }
 
 impl Airspace {
+    /// The airspace of `scenario`, to share among its pilots.
     pub fn of(scenario: &Scenario) -> Arc<Airspace> {
         Arc::new(Airspace {
             params: scenario.params.clone(),
