@@ -73,52 +73,26 @@ fn lockstep_row(plan: &Plan, agent_bin: &Path, scratch: &Path, n: u32, delayed: 
     let sets: Vec<String> = if delayed { vec!["link.delay=0.01".into()] } else { vec![] };
     let scenario = circle_of(n, plan.lockstep_ticks, 0.01, &sets)?;
     let tag = format!("n{n}{}", if delayed { "d" } else { "z" });
-    let security = Security::default();
     let (mut run_rate, mut unix_rate, mut flown) = (0.0_f64, 0.0_f64, None);
-    let (mut floor, mut tight, mut unix_tight) = (0.0_f64, 0.0_f64, 0.0_f64);
+    let mut floors = [0.0_f64; 3];
+    let fly = |tag: &str, endpoint: &str| {
+        fly_agents(&scenario, agent_bin, &scratch.join(tag), tag, endpoint, McapSpec::default()).map(|o| o.summary)
+    };
     for k in 0..plan.repeats {
         let tag = format!("{tag}r{k}");
-        let s = fly_agents(
-            &scenario,
-            agent_bin,
-            &scratch.join(&tag),
-            &tag,
-            &free_loopback_endpoint("tcp")?,
-            McapSpec::default(),
-        )?
-        .summary;
+        let s = fly(&tag, &free_loopback_endpoint("tcp")?)?;
         run_rate = run_rate.max(s.ticks as f64 / s.wall_seconds);
         let socket = PrivateSocket::new()?;
-        let unix_tag = format!("{tag}u");
-        let u = fly_agents(
-            &scenario,
-            agent_bin,
-            &scratch.join(&unix_tag),
-            &unix_tag,
-            &socket.endpoint(),
-            McapSpec::default(),
-        )?
-        .summary;
+        let u = fly(&format!("{tag}u"), &socket.endpoint())?;
         unix_rate = unix_rate.max(u.ticks as f64 / u.wall_seconds);
         let spp = s.link.counts.delivered as f64 / (s.ticks.max(1) * u64::from(n)) as f64;
         let round = tick_round(spp.round() as usize);
-        let floor_of = |link, in_callback| {
-            floor_rate(&FloorSpec {
-                link,
-                agent_bin,
-                clients: n,
-                round,
-                warmup_ticks: 20,
-                ticks: s.ticks,
-                security: &security,
-                in_callback,
-            })
-        };
-        floor = floor.max(floor_of(FloorLink::Tcp, false)?);
-        tight = tight.max(floor_of(FloorLink::Tcp, true)?);
-        unix_tight = unix_tight.max(floor_of(FloorLink::UnixSocket, true)?);
+        for (best, rate) in floors.iter_mut().zip(floor_rates(agent_bin, n, round, s.ticks)?) {
+            *best = best.max(rate);
+        }
         flown = Some((s.ticks, spp, round));
     }
+    let [floor_rate, tight_floor_rate, unix_tight_floor_rate] = floors;
     Ok(flown.map(|(ticks, states_per_picture, round)| LockstepRow {
         agents: n,
         delayed,
@@ -126,11 +100,31 @@ fn lockstep_row(plan: &Plan, agent_bin: &Path, scratch: &Path, n: u32, delayed: 
         states_per_picture,
         round,
         run_rate,
-        floor_rate: floor,
-        tight_floor_rate: tight,
+        floor_rate,
+        tight_floor_rate,
         unix_rate,
-        unix_tight_floor_rate: unix_tight,
+        unix_tight_floor_rate,
     }))
+}
+
+/// One measurement of each floor of `n` clients for `ticks` rounds of `round`:
+/// over TCP with the clients' loop answering, over TCP answering in Zenoh's
+/// callback (the tight floor), and that tight floor over the private unix socket.
+fn floor_rates(agent_bin: &Path, n: u32, round: Round, ticks: u64) -> Result<[f64; 3]> {
+    let security = Security::default();
+    let floor_of = |link, in_callback| {
+        floor_rate(&FloorSpec {
+            link,
+            agent_bin,
+            clients: n,
+            round,
+            warmup_ticks: 20,
+            ticks,
+            security: &security,
+            in_callback,
+        })
+    };
+    Ok([floor_of(FloorLink::Tcp, false)?, floor_of(FloorLink::Tcp, true)?, floor_of(FloorLink::UnixSocket, true)?])
 }
 
 fn realtime(plan: &Plan, agent_bin: &Path, scratch: &Path) -> Result<RealtimeRow> {
