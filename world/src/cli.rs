@@ -244,7 +244,7 @@ pub enum Command {
         /// Fleet sizes, comma-separated.
         #[arg(long, value_delimiter = ',', default_value = "100,1000,10000")]
         n: Vec<u32>,
-        /// Ticks flown per size.
+        /// Ticks of one flight; every size flies flights back to back up to one flight of the largest.
         #[arg(long, default_value_t = 500)]
         ticks: u64,
         #[arg(long, default_value_t = 1)]
@@ -252,7 +252,7 @@ pub enum Command {
         /// Fly the all-pairs oracle too, for N up to this.
         #[arg(long, default_value_t = 1000)]
         all_pairs_up_to: u32,
-        /// Flights per size; the fastest is reported.
+        /// Rounds, each measuring every size in turn; each size's fastest round is reported.
         #[arg(long, default_value_t = 1)]
         repeats: u32,
         /// Fly each size on this many threads too (`sim --threads`), beside one; 1: not.
