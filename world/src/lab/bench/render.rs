@@ -215,8 +215,8 @@ fn realtime_table(rt: &RealtimeRow) -> String {
         "rate",
         "injected delay",
         "ticks",
-        "late commands",
         "missing commands",
+        "of them late",
         "delivered age p50 [ms]",
         "p99 [ms]",
         "p50 − injected [ms]",
@@ -229,8 +229,8 @@ fn realtime_table(rt: &RealtimeRow) -> String {
         format!("{:.0} Hz", 1.0 / rt.dt),
         format!("{:.0} ms", 1e3 * rt.delay),
         rt.ticks.to_string(),
-        format!("{:.2} %", 100.0 * rt.late_share),
         format!("{:.2} %", 100.0 * rt.missing_share),
+        format!("{:.2} %", 100.0 * rt.late_share),
         ms(rt.age_p50),
         ms(rt.age_p99),
         ms(rt.age_p50.map(|a| a - rt.delay)),
@@ -295,8 +295,11 @@ fn lockstep_check(rows: &[LockstepRow]) -> Option<(bool, String)> {
 }
 
 /// Realtime: few commands late or missing, and the delivered age near the injected delay.
+/// A late command was first missing at its own tick (the world held the last
+/// command and counted it missing), so the missing share already holds the
+/// late ones: adding the two counted each late command twice.
 fn realtime_checks(rt: &RealtimeRow) -> [(bool, String); 2] {
-    let late = rt.late_share + rt.missing_share;
+    let late = rt.missing_share;
     let error = rt.age_p50.map(|a| (a - rt.delay).abs());
     [
         (
@@ -408,6 +411,28 @@ mod tests {
             channel_floor(&rows)
         );
         assert_eq!(channel_floor(&rows[..1]), "", "no claim without the goal's sizes");
+    }
+
+    #[test]
+    fn a_late_command_counts_once_in_the_realtime_check() {
+        let mut rt = RealtimeRow {
+            agents: 1,
+            dt: 0.02,
+            delay: 0.05,
+            ticks: 100,
+            late_share: 0.06,
+            missing_share: 0.08,
+            age_p50: Some(0.05),
+            age_p99: None,
+            rss_mean: 0.0,
+            rss_max: 0.0,
+            threads_max: 1,
+            samples: 0,
+        };
+        let [(ok, sentence), _] = realtime_checks(&rt);
+        assert!(ok && sentence.contains("(8.00 %)"), "{sentence}");
+        rt.missing_share = 0.11;
+        assert!(!realtime_checks(&rt)[0].0, "above the goal's share fails");
     }
 
     fn row(agents: u32, delayed: bool, run_rate: f64, floor_rate: f64, tight_floor_rate: f64) -> LockstepRow {

@@ -168,7 +168,9 @@ pub struct RealtimeRow {
     pub dt: f64,
     pub delay: f64,
     pub ticks: u64,
+    /// Commands that came after their tick had closed; each is also in `missing_share`.
     pub late_share: f64,
+    /// Commands not there when their tick closed (the last one held), late or never.
     pub missing_share: f64,
     pub age_p50: Option<f64>,
     pub age_p99: Option<f64>,
