@@ -509,9 +509,29 @@ fn cone_does_not_chatter_beyond_the_delay_budget() {
             bound,
         ));
     }
-    for (name, s, bound) in &cases {
+    at_most_switches(&cases, &[0.08, 0.1]);
+}
+
+#[test]
+fn cone_does_not_chatter_within_the_delay_budget() {
+    // The goal of at most 4 mode switches in an encounter, on the suite's
+    // crossings at every delay within the budget. A give-way plan tried on
+    // 2026-12-25 (docs/MODEL.md §9) passed the test above yet switched the
+    // 30-degree crossing 11 times at 0.06 s: the exit margin let the mission
+    // turn back after the plan's turn away, and the pair re-entered.
+    let cases: Vec<(String, Scenario, u32)> = [30.0, 60.0, 90.0, 120.0, 150.0]
+        .iter()
+        .map(|&a| (format!("suite-crossing-{a}"), suite_crossing(a), 4))
+        .collect();
+    at_most_switches(&cases, &[0.0, 0.02, 0.04, 0.06]);
+}
+
+/// Every vehicle of each `(name, scenario, bound)` switches mode at most
+/// `bound` times at each delay, with and without compensation.
+fn at_most_switches(cases: &[(String, Scenario, u32)], delays: &[f64]) {
+    for (name, s, bound) in cases {
         let mut worst = 0;
-        for delay in [0.08, 0.1] {
+        for &delay in delays {
             for compensate in [false, true] {
                 let o = [format!("link.delay={delay}"), format!("params.compensate={compensate}")];
                 let f = fly(&s.with(&Override::all(&o).unwrap()).unwrap());
@@ -526,7 +546,7 @@ fn cone_does_not_chatter_beyond_the_delay_budget() {
                 }
             }
         }
-        eprintln!("RESULT cone {name} at 0.08 and 0.1 s: at most {worst} mode switches per vehicle (bound {bound})");
+        eprintln!("RESULT cone {name} at {delays:?} s: at most {worst} mode switches per vehicle (bound {bound})");
     }
 }
 
