@@ -160,8 +160,9 @@ fn realtime(plan: &Plan, agent_bin: &Path, scratch: &Path) -> Result<RealtimeRow
         samples: samples.len(),
     };
     eprintln!(
-        "bench: realtime {n} agents at {:.0} Hz: {:.2} % late, age p50 {:?} s",
+        "bench: realtime {n} agents at {:.0} Hz: {:.2} % missing ({:.2} % late), age p50 {:?} s",
         1.0 / dt,
+        100.0 * row.missing_share,
         100.0 * row.late_share,
         row.age_p50
     );

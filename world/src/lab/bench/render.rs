@@ -299,15 +299,14 @@ fn lockstep_check(rows: &[LockstepRow]) -> Option<(bool, String)> {
 /// command and counted it missing), so the missing share already holds the
 /// late ones: adding the two counted each late command twice.
 fn realtime_checks(rt: &RealtimeRow) -> [(bool, String); 2] {
-    let missing = rt.missing_share;
     let error = rt.age_p50.map(|a| (a - rt.delay).abs());
     [
         (
-            missing <= Checks::MAX_LATE_SHARE,
+            rt.missing_share <= Checks::MAX_MISSING_SHARE,
             format!(
                 "realtime: at most {:.0} % of commands late or missing ({:.2} %)",
-                100.0 * Checks::MAX_LATE_SHARE,
-                100.0 * missing
+                100.0 * Checks::MAX_MISSING_SHARE,
+                100.0 * rt.missing_share
             ),
         ),
         (

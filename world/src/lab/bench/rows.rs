@@ -89,8 +89,8 @@ pub struct Checks;
 impl Checks {
     /// Lockstep ticks/s at least this share of the floor's, at every size and both link delays.
     pub const MIN_FLOOR_RATIO: f64 = 0.2;
-    /// Realtime: at most this share of commands late or missing.
-    pub const MAX_LATE_SHARE: f64 = 0.1;
+    /// Realtime: at most this share of commands missing at their tick (late or never).
+    pub const MAX_MISSING_SHARE: f64 = 0.1;
     /// Realtime: the median delivered age within this of the injected delay [s].
     pub const MAX_AGE_ERROR: f64 = 0.03;
     /// Simulator: cost per vehicle-tick at the largest size at most this many
