@@ -1,12 +1,11 @@
 //! Headings judged as flown: the flown margin, the choice among flown headings, deadlock.
 
 use crate::model::dynamics::Kinematics;
-use crate::model::geometry::{closest_approach, wrap_angle};
+use crate::model::geometry::{closest_approach, wrap_angle, Vec2};
 use crate::model::params::Params;
-use crate::model::policy::cone::arc::Arc;
+use crate::model::policy::cone::arc::HeadingFlight;
 use crate::model::policy::cone::contacts::{separation, SURE_SHARE};
 use crate::model::policy::cone::memory::Side;
-use crate::model::policy::mission::steer_to;
 use crate::model::policy::situation::Contact;
 
 /// How much a deadlocked heading must beat the other side's by to switch
@@ -36,7 +35,7 @@ pub(super) fn flown_margin(h: f64, contacts: &[Contact], own: &Kinematics, p: &P
 /// smaller than the whole path's (a search that needs only headings at or
 /// above `give_up` loses nothing by it).
 pub(super) fn flown_margin_below(h: f64, contacts: &[Contact], own: &Kinematics, p: &Params, give_up: f64) -> f64 {
-    fly(h, contacts, own, p, give_up).margin
+    fly(h, &mut Threats::new(contacts, p), own, p, give_up).margin
 }
 
 /// A flight of [`flown_margin_below`]: its margin, and when it was given up.
@@ -48,37 +47,95 @@ pub(super) struct Flown {
     pub given_up_at: Option<f64>,
 }
 
-/// [`flown_margin_below`], with when it gave up.
-pub(super) fn fly(h: f64, contacts: &[Contact], own: &Kinematics, p: &Params, give_up: f64) -> Flown {
-    let at = |k: &Kinematics, t: f64| -> f64 {
-        contacts
-            .iter()
-            // `c.p` is own - contact at t = 0; the contact moves with `c.v`.
-            .map(|c| (k.position() - (own.position() - c.p + c.v * t)).norm() - separation(c, p))
-            .fold(f64::INFINITY, f64::min)
-    };
-    let mut k = *own;
-    let mut worst = at(&k, 0.0);
-    let mut arc = Arc::new(&k);
+/// One contact as a flight meets it.
+#[derive(Debug, Clone, Copy)]
+struct Threat {
+    /// Own position less the contact's at t = 0 (the contact's `p`).
+    p: Vec2,
+    v: Vec2,
+    /// [`separation`] from it.
+    separation: f64,
+    /// The least squared distance of the flight so far [m^2].
+    closest: f64,
+    /// A squared distance below which the margin may be below the flight's
+    /// `give_up` [m^2]: `(give_up + separation + 1e-9)^2`, or below every
+    /// distance where that sum is not positive.
+    alarm: f64,
+}
+
+/// The contacts of one decision as its flights meet them, laid out once for
+/// all of them. A flight keeps each contact's least squared distance: the
+/// square root is monotone, so the least margin is
+/// `min over contacts of sqrt(closest) - separation`, bit for bit, with one
+/// root per contact and flight instead of one per step.
+pub(super) struct Threats(Vec<Threat>);
+
+impl Threats {
+    pub(super) fn new(contacts: &[Contact], p: &Params) -> Self {
+        let threat = |c: &Contact| Threat { p: c.p, v: c.v, separation: separation(c, p), closest: 0.0, alarm: 0.0 };
+        Threats(contacts.iter().map(threat).collect())
+    }
+
+    /// Starts a flight that gives up below `give_up`.
+    fn start(&mut self, give_up: f64) {
+        for c in &mut self.0 {
+            c.closest = f64::INFINITY;
+            let reach = give_up + c.separation + 1e-9;
+            c.alarm = if reach > 0.0 { reach * reach } else { f64::NEG_INFINITY };
+        }
+    }
+
+    /// Meets every contact at time `t` with own displacement `q` (own less a
+    /// contact is then `q + p - v t`): whether some least squared distance so
+    /// far sounds the alarm, which it must for the margin so far to be below
+    /// `give_up`.
+    #[inline]
+    fn meet(&mut self, q: Vec2, t: f64) -> bool {
+        let mut alarm = false;
+        for c in &mut self.0 {
+            let d2 = (q + c.p - c.v * t).norm_squared();
+            c.closest = c.closest.min(d2);
+            alarm |= c.closest < c.alarm;
+        }
+        alarm
+    }
+
+    /// The least margin so far [m].
+    fn worst(&self) -> f64 {
+        self.0.iter().map(|c| c.closest.sqrt() - c.separation).fold(f64::INFINITY, f64::min)
+    }
+}
+
+/// [`flown_margin_below`] over laid-out contacts, with when it gave up.
+pub(super) fn fly(h: f64, threats: &mut Threats, own: &Kinematics, p: &Params, give_up: f64) -> Flown {
+    let mut flight = HeadingFlight::new(h, own, p);
+    threats.start(give_up);
+    // Judged from the first step on, as every flight moves before it gives up.
+    threats.meet(Vec2::zeros(), 0.0);
     for i in 1..=FLOWN_STEPS {
-        k = arc.step(&k, steer_to(h, k.psi, p), FLOWN_DT);
-        worst = worst.min(at(&k, FLOWN_DT * f64::from(i)));
-        if worst < give_up {
-            return Flown { margin: worst, given_up_at: Some(FLOWN_DT * f64::from(i)) };
+        flight.step(FLOWN_DT);
+        let t = FLOWN_DT * f64::from(i);
+        if threats.meet(flight.displacement(), t) {
+            let worst = threats.worst();
+            if worst < give_up {
+                return Flown { margin: worst, given_up_at: Some(t) };
+            }
         }
     }
     let t0 = FLOWN_DT * f64::from(FLOWN_STEPS);
-    let tail = contacts
+    let (q, v) = (flight.displacement(), flight.velocity());
+    let tail = threats
+        .0
         .iter()
         .map(|c| {
-            let a = closest_approach(k.position() - (own.position() - c.p + c.v * t0), k.velocity() - c.v);
+            let a = closest_approach(q + c.p - c.v * t0, v - c.v);
             match a.t_star {
                 Some(t) if t + t0 > p.horizon => f64::INFINITY,
-                _ => a.miss - separation(c, p),
+                _ => a.miss - c.separation,
             }
         })
         .fold(f64::INFINITY, f64::min);
-    Flown { margin: worst.min(tail), given_up_at: None }
+    Flown { margin: threats.worst().min(tail), given_up_at: None }
 }
 
 /// How far [rad] from heading `h`, given up at time `t` with margin so far

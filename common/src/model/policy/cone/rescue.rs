@@ -10,7 +10,7 @@ use crate::model::geometry::{velocity, wrap_angle};
 use crate::model::modes::Other;
 use crate::model::params::Params;
 use crate::model::policy::cone::fan::turns_as;
-use crate::model::policy::cone::flown::{best_as_flown, flown_margin, fly, short_reach, RESCUE_MARGIN};
+use crate::model::policy::cone::flown::{best_as_flown, flown_margin, fly, short_reach, Threats, RESCUE_MARGIN};
 use crate::model::policy::cone::memory::{Conflict, Pass};
 use crate::model::policy::cone::order::NearestFirst;
 use crate::model::policy::cone::passing::passes_at;
@@ -97,7 +97,7 @@ enum Known {
 /// The fan `cands` with the flown margins found so far.
 pub(super) struct FlownFan<'a> {
     cands: &'a [f64],
-    contacts: &'a [Contact],
+    threats: Threats,
     own: &'a Kinematics,
     p: &'a Params,
     known: Vec<Known>,
@@ -105,7 +105,7 @@ pub(super) struct FlownFan<'a> {
 
 impl<'a> FlownFan<'a> {
     pub(super) fn new(cands: &'a [f64], contacts: &'a [Contact], own: &'a Kinematics, p: &'a Params) -> Self {
-        FlownFan { cands, contacts, own, p, known: vec![Known::Unflown; cands.len()] }
+        FlownFan { cands, threats: Threats::new(contacts, p), own, p, known: vec![Known::Unflown; cands.len()] }
     }
 
     /// [`flown_margin_below`] of candidate `i`, flown at most as far as any
@@ -116,7 +116,7 @@ impl<'a> FlownFan<'a> {
             Known::Whole(m) => m,
             Known::Below(r, _) if r < give_up => r,
             _ => {
-                let flown = fly(self.cands[i], self.contacts, self.own, self.p, give_up);
+                let flown = fly(self.cands[i], &mut self.threats, self.own, self.p, give_up);
                 self.known[i] = match flown.given_up_at {
                     Some(t) => Known::Below(flown.margin, t),
                     None => Known::Whole(flown.margin),

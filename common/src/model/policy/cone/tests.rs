@@ -492,7 +492,7 @@ proptest::proptest! {
         let me = kin(0.0, 0.0, psi);
         let cs = moving_contacts(&me, &others);
         let h = wrap_angle(psi + offset);
-        let flown = fly(h, &cs, &me, &p, give_up);
+        let flown = fly(h, &mut Threats::new(&cs, &p), &me, &p, give_up);
         if let Some(t) = flown.given_up_at {
             proptest::prop_assert!(flown.margin < give_up);
             let level = give_up + above;
@@ -584,5 +584,52 @@ fn point_contact(at: Vec2, v: Vec2) -> Contact {
         cooperative: true,
         uncertainty: 0.0,
         age: 0.0,
+    }
+}
+
+/// The flown margin by its definition: every step's distances, a square root
+/// each, the least kept, given up after the first step at which it falls
+/// below `give_up` (the tail's miss distances left out: `fly` takes them as before).
+fn plain_flight(h: f64, cs: &[Contact], me: &Kinematics, p: &Params, give_up: f64) -> (f64, Option<f64>) {
+    let at = |q: Vec2, t: f64| {
+        cs.iter().map(|c| (q + c.p - c.v * t).norm() - separation(c, p)).fold(f64::INFINITY, f64::min)
+    };
+    let mut flight = super::arc::HeadingFlight::new(h, me, p);
+    let mut worst = at(Vec2::zeros(), 0.0);
+    for i in 1..=FLOWN_STEPS {
+        flight.step(FLOWN_DT);
+        let t = FLOWN_DT * f64::from(i);
+        worst = worst.min(at(flight.displacement(), t));
+        if worst < give_up {
+            return (worst, Some(t));
+        }
+    }
+    (worst, None)
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(2000))]
+    /// `fly` keeps each contact's least squared distance and takes one root
+    /// per contact at the end: the margin and the time it gives up are the
+    /// definition's, bit for bit.
+    #[test]
+    fn a_flight_takes_its_roots_at_the_end_and_loses_nothing(
+        psi in -3.2..3.2f64,
+        offset in -1.5..1.5f64,
+        others in proptest::collection::vec(((-4.0..4.0f64, -4.0..4.0f64), (-6.0..6.0f64, -6.0..6.0f64)), 1..5),
+        give_up in proptest::prop_oneof![proptest::strategy::Just(f64::NEG_INFINITY), -1.5..0.5f64],
+    ) {
+        let p = Params::default();
+        let me = kin(0.0, 0.0, psi);
+        let cs = moving_contacts(&me, &others);
+        let h = wrap_angle(psi + offset);
+        let flown = fly(h, &mut Threats::new(&cs, &p), &me, &p, give_up);
+        let (worst, given_up_at) = plain_flight(h, &cs, &me, &p, give_up);
+        proptest::prop_assert_eq!(flown.given_up_at, given_up_at);
+        if given_up_at.is_some() {
+            proptest::prop_assert_eq!(flown.margin.to_bits(), worst.to_bits());
+        } else {
+            proptest::prop_assert!(flown.margin <= worst);
+        }
     }
 }
