@@ -14,8 +14,9 @@ const SERIES_UP_TO: f64 = 0.5;
 /// the arcs that stepping [`crate::model::dynamics::integrate`] flies, without a
 /// sine and cosine of the heading per step. The heading's cosine and sine
 /// are carried and turned by each step's small angle, whose own sine and
-/// cosine come from a short series; the heading error is carried too, so no
-/// step wraps an angle. Rounding apart (within `1e-12` m over a flight, tested),
+/// cosine come from a short series; the heading error is carried too, so a
+/// step wraps no angle (but where a gain above `2 / dt` overshoots by more
+/// than a half turn). Rounding apart (within `1e-12` m over a flight, tested),
 /// the positions are the dynamics' exact ones. This is
 /// the law's hot spot: the rescue flies up to 301 headings of 30 steps.
 #[derive(Debug, Clone, Copy)]
