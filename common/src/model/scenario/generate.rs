@@ -4,6 +4,7 @@ use crate::model::params::Params;
 use crate::model::rng::{draw_unit, Stream};
 use crate::model::scenario::schema::{Clock, ScenarioError};
 use crate::model::scenario::schema::{Link, Scenario, ScenarioFile, Sim, VehicleSpec};
+use crate::model::scenario::spread::{distance, Spread};
 use std::f64::consts::PI;
 
 /// `circle`: N vehicles evenly on a circle, each flying to its antipode.
@@ -77,8 +78,7 @@ pub fn random_crossings(spec: &RandomSpec) -> Result<Scenario, ScenarioError> {
     let duration = spec.duration.unwrap_or(2.0 * spec.size * std::f64::consts::SQRT_2 / spec.params.speed + 2.0);
     let mut s = base(format!("random-{}-seed{}", spec.n, spec.seed), spec.dt, duration, spec.seed, spec.params.clone());
     let min_sep = 2.0 * spec.params.r_conflict_out;
-    let mut starts: Vec<[f64; 2]> = Vec::new();
-    let mut goals: Vec<[f64; 2]> = Vec::new();
+    let (mut starts, mut goals) = (Spread::new(min_sep), Spread::new(min_sep));
     let mut counter = 0u64;
     let mut next = |k: u64| {
         counter += 1;
@@ -90,11 +90,8 @@ pub fn random_crossings(spec: &RandomSpec) -> Result<Scenario, ScenarioError> {
             tries += 1;
             let st = [next(i as u64), next(i as u64)];
             let g = [next(i as u64), next(i as u64)];
-            let far = |a: &[f64; 2], set: &[[f64; 2]]| {
-                set.iter().all(|b| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt() >= min_sep)
-            };
-            let len = ((st[0] - g[0]).powi(2) + (st[1] - g[1]).powi(2)).sqrt();
-            if (far(&st, &starts) && far(&g, &goals) && len >= spec.size / 2.0) || tries > 10_000 {
+            let len = distance(&st, &g);
+            if (starts.far(&st) && goals.far(&g) && len >= spec.size / 2.0) || tries > 10_000 {
                 if tries > 10_000 {
                     return Err(ScenarioError::Invalid {
                         key: "random.size".into(),
@@ -102,18 +99,12 @@ pub fn random_crossings(spec: &RandomSpec) -> Result<Scenario, ScenarioError> {
                         expected: format!("a box large enough for {} vehicles {min_sep} m apart", spec.n),
                     });
                 }
-                starts.push(st);
-                goals.push(g);
+                starts.insert(st);
+                goals.insert(g);
+                s.vehicles.push(VehicleSpec { id: i, start: st, goal: Some(g), waypoints: None, heading: None });
                 break;
             }
         }
-        s.vehicles.push(VehicleSpec {
-            id: i,
-            start: starts[i as usize],
-            goal: Some(goals[i as usize]),
-            waypoints: None,
-            heading: None,
-        });
     }
     checked(s)
 }

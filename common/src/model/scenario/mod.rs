@@ -8,6 +8,7 @@ mod generate;
 mod load;
 pub mod overrides;
 mod schema;
+mod spread;
 mod validate;
 
 pub use eval::{eval_case, train_case, EVAL_FAMILIES, EVAL_SEEDS, TRAIN_SEEDS};
