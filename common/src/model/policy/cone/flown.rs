@@ -210,7 +210,9 @@ pub(super) fn deadlock_heading(
     own: &Kinematics,
     p: &Params,
 ) -> f64 {
-    let best = |want: Side| -> Option<(f64, f64)> {
+    // The contacts laid out once for every heading flown.
+    let mut threats = Threats::new(contacts, p);
+    let mut best = |want: Side| -> Option<(f64, f64)> {
         let mut best: Option<(f64, f64)> = None;
         for &h in cands {
             let s = if wrap_angle(h - own.psi) > 0.0 { Side::Left } else { Side::Right };
@@ -218,7 +220,7 @@ pub(super) fn deadlock_heading(
                 continue;
             }
             // A heading below the side's best so far cannot win: cut its flight short.
-            let m = flown_margin_below(h, contacts, own, p, best.map_or(f64::NEG_INFINITY, |b| b.1));
+            let m = fly(h, &mut threats, own, p, best.map_or(f64::NEG_INFINITY, |b| b.1)).margin;
             // Strictly greater: the outermost heading of the side (first in fan order on the right) wins a tie.
             let outer_first =
                 if want == Side::Right { best.is_none_or(|b| m > b.1) } else { best.is_none_or(|b| m >= b.1) };

@@ -21,7 +21,7 @@ use crate::model::dynamics::Kinematics;
 use crate::model::geometry::{velocity, Vec2, STILL_EPS};
 use crate::model::params::Params;
 use crate::model::policy::cone::contacts::{clear_at, separation};
-use crate::model::policy::cone::flown::flown_margin_below;
+use crate::model::policy::cone::flown::{fly, Threats};
 use crate::model::policy::cone::memory::Plan;
 use crate::model::policy::situation::{Contact, Situation};
 
@@ -189,7 +189,7 @@ fn stalls(heading: f64, own_p: Vec2, target: Vec2, speed: f64, contacts: &[Conta
 }
 
 /// Of the headings `ok` admits that are not short as flown (the turn to them
-/// included: [`flown_margin_below`] at least 0; the plan's straight legs
+/// included: [`super::flown::flown_margin_below`] at least 0; the plan's straight legs
 /// ignore that turn, and a heading the rescue would refuse is no plan), the
 /// one whose plan reaches the goal soonest (the first of the fan on a tie),
 /// with when its second leg starts [s]; `None` when no plan frees the way.
@@ -205,9 +205,10 @@ fn soonest(d: &Deviation<'_>, own: &Kinematics, target: Vec2, p: &Params) -> Opt
         .filter(|(t, _, _)| t.is_finite())
         .collect();
     plans.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut threats = Threats::new(d.contacts, p);
     plans
         .into_iter()
-        .find(|&(_, h, _)| (d.ok)(h, velocity(own.v, h)) && flown_margin_below(h, d.contacts, own, p, 0.0) >= 0.0)
+        .find(|&(_, h, _)| (d.ok)(h, velocity(own.v, h)) && fly(h, &mut threats, own, p, 0.0).margin >= 0.0)
         .map(|(t, h, free)| (h, free, t))
 }
 
