@@ -169,7 +169,7 @@ fn attack(
     let (tx, rx) = net::inflow();
     let _heard = net::forward(&session, &keys.truth(1), &tx).unwrap();
     // Eavesdropping too: in a relay run no agent may hear the others' raw
-    // states (alone, or in a lockstep tick's answer).
+    // states (alone, or in a tick's answer).
     let _eaves = net::forward(&session, &keys.state_all(), &tx).unwrap();
     let _eaves_answers = net::forward(&session, &keys.cmd_all(), &tx).unwrap();
     let _claim = session.liveliness().declare_token(keys.alive(2, "x")).wait().unwrap();
@@ -186,7 +186,7 @@ fn attack(
     while !stop.load(std::sync::atomic::Ordering::Relaxed) {
         let Some(net::Inbound::Data { payload, .. }) = rx.recv_timeout(Duration::from_millis(200)) else { continue };
         let t = match decode(&payload) {
-            // A lockstep tick brings the truth in a step, a realtime one alone.
+            // A relay tick brings the truth in a step (a direct realtime one alone).
             Ok(Message::Step { truth, .. } | Message::Truth(truth)) => truth,
             // Another agent's state, vehicle 2's genuine ones included.
             Ok(Message::State(s) | Message::StepReply { state: s, .. })

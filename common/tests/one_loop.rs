@@ -199,9 +199,13 @@ fn virtual_realtime_holds_and_counts_a_command_that_misses_its_deadline() {
     assert_eq!((c.missing, c.late, c.states_missing), (0, 0, 0));
 }
 
+/// A state is due `delay` after the world heard it (`turnaround` after its
+/// truth went out) and is handed to its receiver with the first truth at or
+/// after that: the age counted is its age when the receiver can first use it.
 #[test]
-fn virtual_realtime_delivers_after_exactly_the_injected_delay_plus_turnaround() {
-    for (delay, turnaround) in [(0.0237, 0.0), (0.0237, 0.003), (0.05, 0.0071)] {
+fn virtual_realtime_delivers_with_the_first_truth_after_the_injected_delay_plus_turnaround() {
+    let dt = nanos(0.01); // circle-8's tick
+    for (delay, turnaround, ticks) in [(0.0237, 0.0, 3), (0.0237, 0.003, 3), (0.0237, 0.0071, 4), (0.05, 0.0071, 6)] {
         let sets = [
             "sim.clock=\"realtime\"".to_string(),
             format!("link.delay={delay}"),
@@ -210,7 +214,9 @@ fn virtual_realtime_delivers_after_exactly_the_injected_delay_plus_turnaround() 
         let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
         let core = Flight::new(&scenario("circle-8.toml", &sets)).in_process().unwrap();
         let ages = &core.link().stats.ages;
-        let expected = (nanos(delay) + nanos(turnaround)) as f64 / 1e9;
+        let due = nanos(delay) + nanos(turnaround);
+        assert_eq!(due.div_ceil(dt), ticks, "{delay} {turnaround}: the case's own arithmetic");
+        let expected = (ticks * dt) as f64 / 1e9;
         assert!(ages.len() > 1000, "{delay} {turnaround}: {} deliveries", ages.len());
         let bins: Vec<(f64, u64)> = ages.bins().collect();
         assert_eq!(bins, vec![(expected, ages.len())], "{delay} {turnaround}: ages other than {expected}");
@@ -254,7 +260,8 @@ fn virtual_realtime_equals_lockstep_at_whole_tick_delays() {
 }
 
 /// The in-process fleet, watched: how old each picture's states are against
-/// the truth they travel with, and whether anything but a `Step` goes out.
+/// the truth they travel with, whether anything but a `Step` goes out, and
+/// whether anything but a `StepReply` comes back.
 struct Watched {
     inner: VirtualFleet,
     steps: u64,
@@ -262,6 +269,15 @@ struct Watched {
     /// The ticks by which a picture's states are older than its truth.
     ages: BTreeMap<u64, u64>,
     others: u64,
+    step_replies: u64,
+    other_replies: u64,
+}
+
+impl Watched {
+    fn new(s: &Scenario) -> Self {
+        let inner = VirtualFleet::new(s).unwrap();
+        Watched { inner, steps: 0, states: 0, ages: BTreeMap::new(), others: 0, step_replies: 0, other_replies: 0 }
+    }
 }
 
 impl Transport for Watched {
@@ -288,7 +304,13 @@ impl Transport for Watched {
     }
 
     fn next(&mut self, deadline: u64, drops: &mut DropCounts) -> Result<Option<FromAgent>, FleetAbort> {
-        self.inner.next(deadline, drops)
+        let m = self.inner.next(deadline, drops)?;
+        match m {
+            Some(FromAgent::StepReply(..)) => self.step_replies += 1,
+            Some(_) => self.other_replies += 1,
+            None => {}
+        }
+        Ok(m)
     }
 
     fn is_live(&self, id: u32) -> bool {
@@ -304,8 +326,7 @@ impl Transport for Watched {
 fn a_lockstep_tick_is_one_step_whose_picture_is_as_old_as_the_delay() {
     for (sets, age) in [(vec![], 0u64), (vec!["link.delay=0.01"], 1)] {
         let s = scenario("circle-8.toml", &sets);
-        let mut fleet =
-            Watched { inner: VirtualFleet::new(&s).unwrap(), steps: 0, states: 0, ages: BTreeMap::new(), others: 0 };
+        let mut fleet = Watched::new(&s);
         let core = Flight::new(&s).over(&mut fleet).unwrap();
         assert_eq!(fleet.others, 0, "{sets:?}: only steps go out in lockstep");
         assert_eq!(fleet.steps, core.rows().len() as u64, "{sets:?}: one step per vehicle and tick");
@@ -313,4 +334,71 @@ fn a_lockstep_tick_is_one_step_whose_picture_is_as_old_as_the_delay() {
         assert_eq!(fleet.ages, BTreeMap::from([(age, fleet.states)]), "{sets:?}");
         assert_eq!(core.commands().states_mismatched, 0, "{sets:?}: every answer was the state relayed");
     }
+}
+
+/// A realtime relay tick is one `Step` to each agent, its truth with what the
+/// link delivered to it since the last one, and one `StepReply` back: a
+/// delivery never goes out alone, as the agent would only hold it until its
+/// next truth. The states travel a whole number of ticks: the injected delay
+/// (2.37 to 3.37 ticks here) rounded up to the truth that follows it.
+#[test]
+fn a_realtime_relay_tick_is_one_step_each_way() {
+    let s = scenario("circle-8.toml", &["sim.clock=\"realtime\"", "link.delay=0.0237", "link.jitter=0.01"]);
+    let mut fleet = Watched::new(&s);
+    let core = Flight::new(&s).over(&mut fleet).unwrap();
+    let vehicle_ticks = core.rows().len() as u64;
+    assert_eq!((fleet.others, fleet.other_replies), (0, 0), "only steps out, only step replies back");
+    assert_eq!((fleet.steps, fleet.step_replies), (vehicle_ticks, vehicle_ticks), "one each way per vehicle and tick");
+    assert!(fleet.states > 1000, "the vehicles met ({} states handed)", fleet.states);
+    assert_eq!(fleet.ages.keys().copied().collect::<Vec<_>>(), vec![3, 4], "{:?}", fleet.ages);
+    let c = core.commands();
+    assert_eq!((c.missing, c.states_missing, c.states_mismatched), (0, 0, 0));
+}
+
+/// The in-process fleet handed each realtime `Step` as a picture, then its
+/// truth, in two messages (as a world that hands deliveries out alone does):
+/// the agents answer with a state and a command, two messages.
+struct Split(VirtualFleet);
+
+impl Transport for Split {
+    fn now(&self) -> u64 {
+        self.0.now()
+    }
+
+    fn send(&mut self, id: u32, message: &Message) -> Result<(), FleetAbort> {
+        match message {
+            Message::Step { truth, picture } => {
+                self.0.send(id, &Message::Picture { tick: truth.tick, states: picture.clone() })?;
+                self.0.send(id, &Message::Truth(*truth))
+            }
+            m => self.0.send(id, m),
+        }
+    }
+
+    fn announce(&mut self, state: &StateReport) -> Result<(), FleetAbort> {
+        self.0.announce(state)
+    }
+
+    fn next(&mut self, deadline: u64, drops: &mut DropCounts) -> Result<Option<FromAgent>, FleetAbort> {
+        self.0.next(deadline, drops)
+    }
+
+    fn is_live(&self, id: u32) -> bool {
+        self.0.is_live(id)
+    }
+}
+
+/// An agent that is handed a realtime tick as one step flies as one handed a
+/// picture and then its truth, bit for bit, and the world takes either answer.
+#[test]
+fn a_realtime_step_flies_as_a_picture_then_its_truth() {
+    let sets =
+        ["sim.clock=\"realtime\"", "link.delay=0.013", "link.jitter=0.02", "link.loss=0.2", "sim.turnaround=0.002"];
+    let s = scenario("circle-8.toml", &sets);
+    let whole = Flight::new(&s).in_process().unwrap();
+    let mut split = Split(VirtualFleet::new(&s).unwrap());
+    let parts = Flight::new(&s).over(&mut split).unwrap();
+    assert!(outputs(&whole) == outputs(&parts));
+    assert_eq!(whole.commands(), parts.commands());
+    assert_eq!(whole.commands().states_missing, 0);
 }

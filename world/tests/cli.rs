@@ -423,8 +423,9 @@ fn sim_on_the_realtime_clock_says_what_ran() {
     let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["clock"], "realtime");
     assert_eq!(summary["engine"], "sim");
-    // Sub-tick delay, delivered exactly: lockstep would have rounded it to 2 ticks.
-    assert_eq!(summary["link"]["age"]["p50"].as_f64(), Some(0.0237));
+    // A sub-tick delay: each state goes with the first truth at or after it
+    // falls due (3 ticks), where lockstep rounds it to the nearest tick (2).
+    assert_eq!(summary["link"]["age"]["p50"].as_f64(), Some(0.03));
     // The written scenario reruns to the same flight on the same clock.
     let again = tmp("virtual-realtime-again");
     assert!(sim(&out.join("scenario.toml"), &again, &[]).status.success());

@@ -96,6 +96,19 @@ impl AgentCore {
             Message::State(s) if self.direct && s.id != id => self.pending.push(s),
             // Our own state, echoed back, or a relay run's broadcast: nothing to do.
             Message::State(_) => {}
+            // Realtime: what the link delivered since the last truth comes with
+            // this one; kept with anything delivered alone, decided on at once,
+            // answered in one message (a refused truth takes its picture with it).
+            Message::Step { truth, picture } if truth.id == id && self.realtime => {
+                if let Some(state) = self.pilot.on_truth(&truth) {
+                    self.pending.extend(picture);
+                    let pending = std::mem::take(&mut self.pending);
+                    out.push(match self.pilot.on_picture(&pending) {
+                        Some(command) => Message::StepReply { state, command },
+                        None => Message::State(state),
+                    });
+                }
+            }
             Message::Step { truth, picture } if truth.id == id => {
                 if let Some(state) = self.pilot.on_truth(&truth) {
                     out.extend(self.pilot.on_picture(&picture).map(|command| Message::StepReply { state, command }));
@@ -154,6 +167,36 @@ mod tests {
             answers(agent.handle(Message::Picture { tick: 199, states: vec![] }))[..],
             [Message::Command(_)]
         ));
+    }
+
+    fn realtime_scenario() -> Scenario {
+        let realtime = crate::model::scenario::Override::all(&["sim.clock=\"realtime\"".to_string()]).unwrap();
+        scenario().with(&realtime).unwrap()
+    }
+
+    #[test]
+    fn a_realtime_step_is_answered_in_one_message_and_its_picture_used() {
+        let mut agent = AgentCore::new(&realtime_scenario(), 0).unwrap();
+        let mut neighbour = truth(4).report(crate::model::modes::Mode::Safe);
+        neighbour.id = 1;
+        // A state delivered alone waits for the next truth, and is used with the step's.
+        assert!(answers(agent.handle(Message::Picture { tick: 4, states: vec![neighbour] })).is_empty());
+        let out = answers(agent.handle(Message::Step { truth: truth(4), picture: vec![] }));
+        assert!(matches!(&out[..], [Message::StepReply { state, command }] if state.tick == 4 && command.tick == 4));
+        assert_eq!(agent.take_roster_changes(), [RosterChange::Heard { id: 1 }]);
+        // A lone truth (a world that sends them) is answered as before: a state, then a command.
+        assert!(matches!(
+            answers(agent.handle(Message::Truth(truth(5))))[..],
+            [Message::State(_), Message::Command(_)]
+        ));
+        // A refused truth takes its picture with it: no answer, and the picture is not kept.
+        let mut other = neighbour;
+        other.id = 2;
+        other.tick = 5;
+        assert!(answers(agent.handle(Message::Step { truth: truth(3), picture: vec![other] })).is_empty());
+        assert_eq!(agent.drops().get(DropReason::StaleTick), 1);
+        answers(agent.handle(Message::Step { truth: truth(6), picture: vec![] }));
+        assert!(agent.take_roster_changes().is_empty(), "vehicle 2 was never heard");
     }
 
     #[test]

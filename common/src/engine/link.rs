@@ -336,18 +336,6 @@ impl Pictures {
     pub fn picture_of(&self, dst: u32) -> Vec<StateReport> {
         self.get(dst).copied().collect()
     }
-
-    /// Each receiver with its picture, by receiver.
-    pub fn into_pictures(self) -> Vec<(u32, Vec<StateReport>)> {
-        let mut out: Vec<(u32, Vec<StateReport>)> = Vec::new();
-        for (dst, s) in self.0 {
-            match out.last_mut() {
-                Some((d, v)) if *d == dst => v.push(s),
-                _ => out.push((dst, vec![s])),
-            }
-        }
-        out
-    }
 }
 
 /// Seconds as whole nanoseconds, the unit of every realtime clock here

@@ -308,17 +308,6 @@ fn lockstep_tick(
     Ok(())
 }
 
-/// Realtime: the relay hands out everything due by now, one picture per live receiver.
-fn hand_out_due(core: &mut WorldCore, transport: &mut dyn Transport) -> Result<(), FleetAbort> {
-    let tick = core.tick();
-    for (dst, states) in core.deliver(transport.now()).into_pictures() {
-        if transport.is_live(dst) {
-            transport.send(dst, &Message::Picture { tick, states })?;
-        }
-    }
-    Ok(())
-}
-
 /// Realtime: puts a checked state into the link now, or, direct link,
 /// announces it when `announce` says the world speaks for the vehicle
 /// (agents announce their own states there).
@@ -338,14 +327,23 @@ fn pass_on(
 
 /// Realtime: tick k is the window `[k dt, (k + 1) dt)` on the transport's
 /// clock, on an absolute schedule (a slow tick does not shift the next ones).
-/// States are checked as they arrive; what is still missing at the window's
-/// end is stood in for with the truth; a command for an earlier tick is late.
+/// Each truth goes out with what the relay delivered to its vehicle since the
+/// last one (`Step`): a realtime agent uses what it holds only when its next
+/// truth comes, so a delivery handed out as it fell due would change no
+/// decision and cost the agent a message and a wake-up. States are checked as
+/// they arrive (alone, or with their command in a `StepReply`); what is still
+/// missing at the window's end is stood in for with the truth; a command for
+/// an earlier tick is late.
 fn realtime_tick(core: &mut WorldCore, transport: &mut dyn Transport, truths: &[Truth]) -> Result<(), FleetAbort> {
     let tick = core.tick();
     let end = tick.saturating_add(1).saturating_mul(core.dt_nanos());
-    // Deliveries due at the tick's start reach the agents before their truth.
-    hand_out_due(core, transport)?;
-    let sent = send_each(transport, truths, |t| Message::Truth(*t))?;
+    let sent = if core.scenario().link.mode == LinkMode::Direct {
+        // The agents hear each other: the world relays nothing.
+        send_each(transport, truths, |t| Message::Truth(*t))?
+    } else {
+        let pictures = core.deliver(transport.now());
+        send_each(transport, truths, |t| Message::Step { truth: *t, picture: pictures.picture_of(t.id) })?
+    };
     for (id, cooperative) in core.flying() {
         if !cooperative || !sent.contains(&id) {
             // Intruders, and vehicles whose agent is gone: the others keep
@@ -354,43 +352,73 @@ fn realtime_tick(core: &mut WorldCore, transport: &mut dyn Transport, truths: &[
             pass_on(core, transport, stand_in, true)?;
         }
     }
-    let mut states: BTreeSet<u32> = BTreeSet::new();
-    let mut commands: BTreeMap<u32, CommandReply> = BTreeMap::new();
-    // What falls due at the window's end belongs to the next tick's start.
+    let mut window = Window { tick, sent: &sent, states: BTreeSet::new(), commands: BTreeMap::new() };
     while transport.now() < end {
-        hand_out_due(core, transport)?;
-        let wake = core.next_due().map_or(end, |due| due.min(end));
-        let Some(m) = transport.next(wake, core.drops_mut())? else { continue };
+        let Some(m) = transport.next(end, core.drops_mut())? else { continue };
         match m {
-            FromAgent::State(s) if s.tick < tick => core.dropped(DropReason::StaleTick),
-            FromAgent::State(s) if s.tick > tick => core.dropped(DropReason::FutureTick),
-            FromAgent::State(s) if sent.contains(&s.id) && states.insert(s.id) => {
-                let checked = core.check_state(s.id, Answer::Got(s)).expect("flying");
-                pass_on(core, transport, checked, false)?;
+            FromAgent::State(s) => window.take_state(core, transport, s)?,
+            FromAgent::Command(c) => window.take_command(core, c),
+            FromAgent::StepReply(s, c) => {
+                window.take_state(core, transport, s)?;
+                window.take_command(core, c);
             }
-            FromAgent::State(_) => core.dropped(DropReason::DuplicateOrUnasked),
-            FromAgent::Command(c) => match c.tick.cmp(&tick) {
-                Ordering::Less => {
-                    if !core.command_late(&c) {
-                        core.dropped(DropReason::StaleTick);
-                    }
-                }
-                Ordering::Greater => core.dropped(DropReason::FutureTick),
-                Ordering::Equal if sent.contains(&c.id) && !commands.contains_key(&c.id) => {
-                    commands.insert(c.id, c);
-                }
-                Ordering::Equal => core.dropped(DropReason::DuplicateOrUnasked),
-            },
-            FromAgent::StepReply(..) => core.dropped(DropReason::UnexpectedMessage),
         }
     }
     // Whoever was asked and said nothing: the truth stands in (counted when
     // the agent is live). Direct link: neighbours may have heard the agent
     // itself, so the world does not speak for it.
-    for &id in sent.difference(&states) {
+    for &id in sent.difference(&window.states) {
         let stand_in = core.check_state(id, answer(transport, id, None)).expect("flying");
         pass_on(core, transport, stand_in, false)?;
     }
+    let mut commands = window.commands;
     core.apply_commands(truths, command_answers(transport, truths, |id| commands.remove(&id)));
     Ok(())
+}
+
+/// What a realtime tick has heard so far from the agents it asked.
+struct Window<'a> {
+    tick: u64,
+    sent: &'a BTreeSet<u32>,
+    states: BTreeSet<u32>,
+    commands: BTreeMap<u32, CommandReply>,
+}
+
+impl Window<'_> {
+    /// An agent's state: the first of this tick from each agent asked is
+    /// checked and passed on at once.
+    fn take_state(
+        &mut self,
+        core: &mut WorldCore,
+        transport: &mut dyn Transport,
+        s: StateReport,
+    ) -> Result<(), FleetAbort> {
+        match s.tick.cmp(&self.tick) {
+            Ordering::Less => core.dropped(DropReason::StaleTick),
+            Ordering::Greater => core.dropped(DropReason::FutureTick),
+            Ordering::Equal if self.sent.contains(&s.id) && self.states.insert(s.id) => {
+                let checked = core.check_state(s.id, Answer::Got(s)).expect("flying");
+                pass_on(core, transport, checked, false)?;
+            }
+            Ordering::Equal => core.dropped(DropReason::DuplicateOrUnasked),
+        }
+        Ok(())
+    }
+
+    /// An agent's command: this tick's first from each agent asked is kept;
+    /// last tick's missing one is counted late.
+    fn take_command(&mut self, core: &mut WorldCore, c: CommandReply) {
+        match c.tick.cmp(&self.tick) {
+            Ordering::Less => {
+                if !core.command_late(&c) {
+                    core.dropped(DropReason::StaleTick);
+                }
+            }
+            Ordering::Greater => core.dropped(DropReason::FutureTick),
+            Ordering::Equal if self.sent.contains(&c.id) && !self.commands.contains_key(&c.id) => {
+                self.commands.insert(c.id, c);
+            }
+            Ordering::Equal => core.dropped(DropReason::DuplicateOrUnasked),
+        }
+    }
 }

@@ -382,11 +382,6 @@ impl WorldCore {
         self.relay.deliver(now)
     }
 
-    /// When the link next delivers something, in its keys.
-    pub fn next_due(&self) -> Option<u64> {
-        self.relay.next_due()
-    }
-
     /// Realtime: a command for an earlier tick arrived after that tick had
     /// closed. Counted late (once) when it is the missing command of the last
     /// tick; anything older, or a replay, is not: returns false, for the caller

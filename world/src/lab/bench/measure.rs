@@ -19,6 +19,7 @@ use anyhow::{Context, Result};
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
+use uavca_common::engine::link::nanos;
 use uavca_common::model::dynamics::{Command, Kinematics};
 use uavca_common::model::modes::Mode;
 use uavca_common::model::params::PolicyName;
@@ -154,6 +155,7 @@ fn realtime(plan: &Plan, agent_bin: &Path, scratch: &Path) -> Result<RealtimeRow
         missing_share: s.commands.missing as f64 / expected,
         age_p50: s.link.age.p50,
         age_p99: s.link.age.p99,
+        first_use: first_use(delay, dt),
         rss_mean: rss.iter().sum::<f64>() / rss.len().max(1) as f64,
         rss_max: rss.iter().copied().fold(0.0, f64::max),
         threads_max: samples.iter().map(|p| p.threads).max().unwrap_or(0),
@@ -167,6 +169,14 @@ fn realtime(plan: &Plan, agent_bin: &Path, scratch: &Path) -> Result<RealtimeRow
         row.age_p50
     );
     Ok(row)
+}
+
+/// The youngest a state delivered at `delay` can be at `dt`: a realtime
+/// agent is handed what the link delivered with its next truth, so the delay
+/// rounded up to a whole tick [s].
+fn first_use(delay: f64, dt: f64) -> f64 {
+    let (delay, dt) = (nanos(delay), nanos(dt).max(1));
+    (delay.div_ceil(dt) * dt) as f64 / 1e9
 }
 
 pub(crate) fn write_time(plan: &Plan, scratch: &Path) -> Result<WriteRow> {
@@ -240,4 +250,17 @@ pub fn measure(plan: &Plan, agent_bin: &Path) -> Result<BenchResults> {
     let fleets = crate::lab::bench::fleet::fleets(plan, agent_bin, scratch.path())?;
     let agents = crate::runtime::procs::agent_build_name(agent_bin);
     Ok(BenchResults { plan: plan.clone(), machine, agents, lockstep, realtime, sim, laws, write, live, fleets })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::first_use;
+
+    #[test]
+    fn a_state_is_first_used_at_the_tick_at_or_after_its_delay() {
+        assert_eq!(first_use(0.05, 0.02), 0.06);
+        assert_eq!(first_use(0.1, 0.02), 0.1, "a whole number of ticks is not rounded up");
+        assert_eq!(first_use(0.0, 0.02), 0.0);
+        assert_eq!(first_use(0.0237, 0.01), 0.03);
+    }
 }

@@ -219,11 +219,12 @@ fn realtime_table(rt: &RealtimeRow) -> String {
         "of them late",
         "delivered age p50 [ms]",
         "p99 [ms]",
-        "p50 − injected [ms]",
+        "earliest use [ms]",
+        "p50 − earliest [ms]",
         "agent RSS mean / max [MB]",
         "agent threads (max)",
     ])
-    .align(&[R, R, R, R, R, R, R, R, R, L, R]);
+    .align(&[R, R, R, R, R, R, R, R, R, R, L, R]);
     table.row([
         rt.agents.to_string(),
         format!("{:.0} Hz", 1.0 / rt.dt),
@@ -233,7 +234,8 @@ fn realtime_table(rt: &RealtimeRow) -> String {
         format!("{:.2} %", 100.0 * rt.late_share),
         ms(rt.age_p50),
         ms(rt.age_p99),
-        ms(rt.age_p50.map(|a| a - rt.delay)),
+        ms(Some(rt.first_use)),
+        ms(rt.age_p50.map(|a| a - rt.first_use)),
         format!("{:.1} / {:.1} ({} samples)", rt.rss_mean, rt.rss_max, rt.samples),
         rt.threads_max.to_string(),
     ]);
@@ -294,12 +296,14 @@ fn lockstep_check(rows: &[LockstepRow]) -> Option<(bool, String)> {
     Some((low.ratio() >= Checks::MIN_FLOOR_RATIO, text))
 }
 
-/// Realtime: few commands late or missing, and the delivered age near the injected delay.
+/// Realtime: few commands late or missing, and the delivered age near the
+/// youngest it can be (the injected delay rounded up to the tick whose truth
+/// the state comes with).
 /// A late command was first missing at its own tick (the world held the last
 /// command and counted it missing), so the missing share already holds the
 /// late ones: adding the two counted each late command twice.
 fn realtime_checks(rt: &RealtimeRow) -> [(bool, String); 2] {
-    let error = rt.age_p50.map(|a| (a - rt.delay).abs());
+    let error = rt.age_p50.map(|a| (a - rt.first_use).abs());
     [
         (
             rt.missing_share <= Checks::MAX_MISSING_SHARE,
@@ -312,7 +316,7 @@ fn realtime_checks(rt: &RealtimeRow) -> [(bool, String); 2] {
         (
             error.is_some_and(|e| e <= Checks::MAX_AGE_ERROR),
             format!(
-                "realtime: median delivered age within {:.0} ms of the injected delay ({} ms off)",
+                "realtime: median delivered age within {:.0} ms of the injected delay rounded up to a tick ({} ms off)",
                 1e3 * Checks::MAX_AGE_ERROR,
                 ms(error)
             ),
@@ -421,8 +425,9 @@ mod tests {
             ticks: 100,
             late_share: 0.06,
             missing_share: 0.08,
-            age_p50: Some(0.05),
+            age_p50: Some(0.06),
             age_p99: None,
+            first_use: 0.06,
             rss_mean: 0.0,
             rss_max: 0.0,
             threads_max: 1,
@@ -432,6 +437,11 @@ mod tests {
         assert!(ok && sentence.contains("(8.00 %)"), "{sentence}");
         rt.missing_share = 0.11;
         assert!(!realtime_checks(&rt)[0].0, "above the goal's share fails");
+        // The age is judged against the earliest use, not the bare delay.
+        rt.age_p50 = Some(0.085);
+        assert!(realtime_checks(&rt)[1].0, "25 ms after the earliest use (35 ms after the delay)");
+        rt.age_p50 = Some(0.095);
+        assert!(!realtime_checks(&rt)[1].0, "35 ms after the earliest use");
     }
 
     fn row(agents: u32, delayed: bool, run_rate: f64, floor_rate: f64, tight_floor_rate: f64) -> LockstepRow {

@@ -91,7 +91,8 @@ impl Checks {
     pub const MIN_FLOOR_RATIO: f64 = 0.2;
     /// Realtime: at most this share of commands missing at their tick (late or never).
     pub const MAX_MISSING_SHARE: f64 = 0.1;
-    /// Realtime: the median delivered age within this of the injected delay [s].
+    /// Realtime: the median delivered age within this of the earliest an
+    /// agent can use a state, the injected delay rounded up to a tick [s].
     pub const MAX_AGE_ERROR: f64 = 0.03;
     /// Simulator: cost per vehicle-tick at the largest size at most this many
     /// times that at N = 100 (the smallest size if 100 is not flown).
@@ -174,6 +175,9 @@ pub struct RealtimeRow {
     pub missing_share: f64,
     pub age_p50: Option<f64>,
     pub age_p99: Option<f64>,
+    /// The youngest a delivered state can be: the injected delay rounded up
+    /// to the tick whose truth it comes with [s].
+    pub first_use: f64,
     pub rss_mean: f64,
     pub rss_max: f64,
     pub threads_max: u32,
