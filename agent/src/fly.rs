@@ -121,7 +121,6 @@ fn wire_up(session: &Session, keys: &Keys, scenario: &Scenario, core: AgentCore)
     let tick = |key: &str| if realtime { net::forward(session, key, &tx) } else { in_callback(key) };
     let mut subs = vec![
         tick(&keys.truth(id))?,
-        tick(&keys.picture(id))?,
         // Always in the callback: it must be read before the first tick behind it.
         in_callback(&keys.admission(id))?,
         net::forward(session, &keys.control(), &tx)?,

@@ -39,7 +39,7 @@ fn rule(id: impl Into<String>, ingress: bool, messages: &'static [&'static str],
 
 /// What agent `id` may do, and what may reach it.
 fn agent_rules(k: &Keys, id: u32, direct: bool) -> Vec<Rule> {
-    let mut hears = vec![k.truth(id), k.picture(id), k.admission(id), k.control()];
+    let mut hears = vec![k.truth(id), k.admission(id), k.control()];
     if direct {
         hears.push(k.state_all());
     }
@@ -67,7 +67,7 @@ fn agents_rules(k: &Keys) -> Vec<Rule> {
 
 /// What the world may do as a client of someone else's router.
 fn world_rules(k: &Keys) -> Vec<Rule> {
-    let speaks = vec![k.truth_all(), k.picture_all(), k.admission_all(), k.control(), k.state_all()];
+    let speaks = vec![k.truth_all(), k.admission_all(), k.control(), k.state_all()];
     let gathers = vec![k.state_all(), k.cmd_all()];
     vec![
         rule("world-publish", true, &["put"], speaks.clone()),
@@ -138,10 +138,12 @@ mod tests {
         assert!(acl.contains(r#"{ "id": "agent-0", "cert_common_names": ["uavca-agent-0"] }"#));
         assert!(acl.contains(r#""default_permission": "deny""#));
         // Relay link: no agent may listen to the raw states of the others.
-        assert!(!acl.contains(r#""messages": ["declare_subscriber"], "key_exprs": ["uavca/r/truth/0", "uavca/r/picture/0", "uavca/r/admission/0", "uavca/r/control", "uavca/r/state/*"]"#));
+        assert!(!acl.contains(r#""messages": ["declare_subscriber"], "key_exprs": ["uavca/r/truth/0", "uavca/r/admission/0", "uavca/r/control", "uavca/r/state/*"]"#));
         assert!(!acl.contains("world-publish"), "the embedded world's own session needs no rules");
         let direct = access_control(&k, &[0, 1], true, WorldSeat::Remote);
-        assert!(direct.contains(r#""key_exprs": ["uavca/r/truth/0", "uavca/r/picture/0", "uavca/r/admission/0", "uavca/r/control", "uavca/r/state/*"]"#));
+        assert!(direct.contains(
+            r#""key_exprs": ["uavca/r/truth/0", "uavca/r/admission/0", "uavca/r/control", "uavca/r/state/*"]"#
+        ));
         assert!(direct.contains(r#"{ "id": "world", "cert_common_names": ["uavca-world"] }"#));
     }
 

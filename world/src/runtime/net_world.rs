@@ -43,12 +43,6 @@ pub fn free_loopback_endpoint(scheme: &str) -> Result<String> {
     Ok(format!("{scheme}/127.0.0.1:{}", l.local_addr().context("reading the bound port")?.port()))
 }
 
-/// A vehicle's keys the world publishes on each tick.
-struct TickKeys {
-    truth: Publisher<'static>,
-    picture: Publisher<'static>,
-}
-
 pub struct WorldNet {
     pub session: Session,
     pub keys: Keys,
@@ -57,8 +51,8 @@ pub struct WorldNet {
     _subs: Vec<Subscriber<()>>,
     _queryable: zenoh::query::Queryable<()>,
     _token: zenoh::liveliness::LivelinessToken,
-    /// Each cooperative vehicle's two tick keys, by id: the roster.
-    vehicles: BTreeMap<u32, TickKeys>,
+    /// Each cooperative vehicle's `truth/<id>`, the key of its every tick, by id: the roster.
+    vehicles: BTreeMap<u32, Publisher<'static>>,
     /// Intruders' `state/<id>` (the world announces them), by id.
     intruders: BTreeMap<u32, Publisher<'static>>,
     pub presence: Presence,
@@ -103,9 +97,7 @@ impl WorldNet {
             .map_err(|e| anyhow!("declaring liveliness {}: {e}", keys.world()))?;
         let mut vehicles = BTreeMap::new();
         for id in scenario.vehicle_ids() {
-            let truth = net::tick_publisher(&session, keys.truth(id), true)?;
-            let picture = net::tick_publisher(&session, keys.picture(id), true)?;
-            vehicles.insert(id, TickKeys { truth, picture });
+            vehicles.insert(id, net::tick_publisher(&session, keys.truth(id), true)?);
         }
         let mut intruders = BTreeMap::new();
         for t in &scenario.intruders {
@@ -128,13 +120,12 @@ impl WorldNet {
         })
     }
 
-    /// Sends vehicle `id`'s agent a tick message: a lockstep step or a realtime truth on
-    /// `truth/<id>`, a picture on `picture/<id>`.
+    /// Sends vehicle `id`'s agent a tick message on `truth/<id>`: a step (a
+    /// lockstep or a realtime relay tick) or a truth (a realtime direct tick).
     pub fn send_to(&self, id: u32, m: &Message) -> Result<(), FleetAbort> {
-        let keys =
+        let truth =
             self.vehicles.get(&id).ok_or(FleetAbort::Unsupported("a message for a vehicle outside the roster"))?;
-        let publisher = if matches!(m, Message::Picture { .. }) { &keys.picture } else { &keys.truth };
-        net::publish(publisher, encode(m)).map_err(abort)
+        net::publish(truth, encode(m)).map_err(abort)
     }
 
     /// Direct link: the world announces the states of intruders and of
