@@ -5,7 +5,7 @@
 use crate::engine::pilot::{Airspace, Pilot, PilotError, RosterChange};
 use crate::model::scenario::{Clock, LinkMode, Scenario};
 use crate::proto::drops::{DropCounts, DropReason};
-use crate::proto::to_world::StateReport;
+use crate::proto::to_world::{CommandReply, StateReport};
 use crate::proto::wire::{Control, Message};
 use std::sync::Arc;
 
@@ -81,9 +81,7 @@ impl AgentCore {
                 if let Some(state) = self.pilot.on_truth(&truth) {
                     out.push(Message::State(state));
                     if self.realtime {
-                        // Realtime: act at once on the newest information there is.
-                        let pending = std::mem::take(&mut self.pending);
-                        out.extend(self.pilot.on_picture(&pending).map(Message::Command));
+                        out.extend(self.decide_on_pending().map(Message::Command));
                     }
                 }
             }
@@ -102,8 +100,7 @@ impl AgentCore {
             Message::Step { truth, picture } if truth.id == id && self.realtime => {
                 if let Some(state) = self.pilot.on_truth(&truth) {
                     self.pending.extend(picture);
-                    let pending = std::mem::take(&mut self.pending);
-                    out.push(match self.pilot.on_picture(&pending) {
+                    out.push(match self.decide_on_pending() {
                         Some(command) => Message::StepReply { state, command },
                         None => Message::State(state),
                     });
@@ -119,6 +116,13 @@ impl AgentCore {
             _ => self.drops.count(DropReason::UnexpectedMessage),
         }
         AgentAction::Send(out)
+    }
+
+    /// Realtime: decides at once, on the newest information there is (every
+    /// state delivered since the last decision).
+    fn decide_on_pending(&mut self) -> Option<CommandReply> {
+        let pending = std::mem::take(&mut self.pending);
+        self.pilot.on_picture(&pending)
     }
 }
 
