@@ -339,6 +339,22 @@ impl Keep for CutAndGuard<'_> {
     }
 }
 
+/// The draw the property test once failed on, with its bearing wrapped as the
+/// law's is: a heading beyond -pi, the bearing on it (the fan's middle), no contact.
+#[test]
+fn a_bearing_on_the_fan_beyond_minus_pi_is_found_as_in_the_whole_list() {
+    let (p, psi) = (Params::default(), -3.1720463734228392);
+    let bearing = wrap_angle(psi);
+    let fan = candidates(psi, bearing, &p);
+    let keep = CutAndGuard { psi, cut: 0.5875718359081987, guard: None };
+    let kept: Vec<f64> = fan.iter().copied().filter(|&h| keep.keeps(h, velocity(5.0, h))).collect();
+    let all = admissible_candidates(&kept, &[], &BTreeMap::new(), 5.0, &p);
+    let side = |want: Side| nearest(all.iter().copied().filter(|&h| side_of(h, bearing) == want), bearing);
+    let found = nearest_admissible(&fan, bearing, &keep, &[], &BTreeMap::new(), 5.0, &p);
+    assert_eq!(found, (side(Side::Right), side(Side::Left)));
+    assert_eq!(found.0, Some(bearing), "the bearing itself, clear");
+}
+
 proptest::proptest! {
     #![proptest_config(proptest::prelude::ProptestConfig::with_cases(3000))]
     /// The law's search for the nearest admissible heading per side gives
@@ -360,10 +376,13 @@ proptest::proptest! {
         // Fans of a quarter turn and more either side (lookahead above 0.314 s) are sorted, not walked.
         let p = Params { cone_pass_turns: pass_turns, cone_lookahead: lookahead, ..Params::default() };
         // Half the cases put the bearing on a fan heading: a tie of costs at 0.
-        let bearing = on_fan.map_or(bearing, |j| {
+        // Wrapped, as the law's bearing (an `atan2`) always is: an unwrapped
+        // one (the appended `psi` beyond pi) ties a fan heading of the same
+        // angle but another value, which the walks do not promise to order.
+        let bearing = wrap_angle(on_fan.map_or(bearing, |j| {
             let fan = candidates(psi, psi, &p);
             fan[j % fan.len()]
-        });
+        }));
         let me = kin(0.0, 0.0, psi);
         let mut cs = Vec::new();
         let mut conflicts = BTreeMap::new();
