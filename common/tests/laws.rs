@@ -576,26 +576,50 @@ fn cone_has_no_attributable_loss_on_the_random_cases_it_used_to_lose() {
 }
 
 #[test]
-fn cone_pass_turns_keeps_a_converging_pair_from_flying_side_by_side() {
-    // A 107-degree crossing, the second vehicle 0.3 m later at the crossing
-    // (the training draws' `train-crossing-82`). The pair latches port, but
-    // at entry it passes starboard; each vehicle keeping only the pass
-    // side's sign, the first turns left and the second right, their relative
-    // velocity shrinks instead of turning, and they fly side by side past
-    // both goals: the second does not arrive in the case's 4.83 s. With
-    // `params.cone_pass_turns` a deviation keeps the pass side's world sense
-    // from the entry heading (docs/MODEL.md §9) and both arrive.
-    let vehicles: &[V] = &[
-        (0, [3.53231246464802, -2.396510317624646], [-3.53231246464802, 2.396510317624646]),
-        (1, [1.3532979126119509, 4.369987809737319], [-1.2627211235082931, -4.077502717918788]),
+fn a_pair_settled_side_by_side_is_left_the_long_way_round() {
+    // Two crossings of the training draws where the pair used to settle side
+    // by side after its deviations, each goal beyond the other's track,
+    // flying away from both goals: `train-crossing-82` (a 107-degree
+    // crossing, the second vehicle 0.3 m later; the pair latches port but
+    // passes starboard at entry, the second vehicle did not arrive in the
+    // case's 4.83 s) and `train-crossing-146` (an 89-degree crossing; 17 m
+    // past both goals, neither arrived at 0.02 s). The give-way now turns
+    // the long way round, away from its partner (docs/MODEL.md §9), and
+    // both arrive keeping R_s, at every delay within the budget, with and
+    // without compensation, and with `params.cone_pass_turns` too.
+    let cases: [(&str, f64, [V; 2]); 2] = [
+        (
+            "crossing-107",
+            4.83,
+            [
+                (0, [3.53231246464802, -2.396510317624646], [-3.53231246464802, 2.396510317624646]),
+                (1, [1.3532979126119509, 4.369987809737319], [-1.2627211235082931, -4.077502717918788]),
+            ],
+        ),
+        (
+            "crossing-89",
+            7.851633324375357,
+            [
+                (0, [-7.745809313113768, -4.557551824718982], [7.745809313113768, 4.557551824718982]),
+                (1, [5.573083949794171, -7.444189568170096], [-5.386065913857743, 7.1943821501014975]),
+            ],
+        ),
     ];
-    let arrived = |extra: &[&str]| {
-        let f = fly(&scenario("crossing-107", "cone", 4.83, vehicles, extra));
-        report("cone", &format!("crossing-107 {extra:?}"), &f);
-        let m = f.core.metrics();
-        assert!(m.min_vehicle_separation >= 1.0, "{extra:?}: {}", m.min_vehicle_separation);
-        m.vehicles().iter().filter(|v| v.arrived).count()
-    };
-    assert_eq!(arrived(&["params.cone_pass_turns=true"]), 2);
-    assert_eq!(arrived(&[]), 1, "the default law no longer flies side by side here: update docs/MODEL.md §9");
+    for (name, duration, vehicles) in &cases {
+        for extra in [&[][..], &["params.cone_pass_turns=true"][..]] {
+            for delay in [0.0, 0.02, 0.04, 0.06] {
+                for compensate in [false, true] {
+                    let mut o = vec![format!("link.delay={delay}"), format!("params.compensate={compensate}")];
+                    o.extend(extra.iter().map(|e| e.to_string()));
+                    let o: Vec<&str> = o.iter().map(String::as_str).collect();
+                    let f = fly(&scenario(name, "cone", *duration, vehicles, &o));
+                    let label = format!("{name} {o:?}");
+                    report("cone", &label, &f);
+                    let m = f.core.metrics();
+                    assert!(m.min_vehicle_separation >= 1.0, "{label}: {}", m.min_vehicle_separation);
+                    assert!(m.vehicles().iter().all(|v| v.arrived), "{label}: not every vehicle arrived");
+                }
+            }
+        }
+    }
 }

@@ -88,6 +88,7 @@ mod fan;
 mod flown;
 mod guard;
 mod headings;
+mod long_way;
 pub mod memory;
 mod order;
 mod passing;
@@ -105,6 +106,7 @@ use crate::model::policy::cone::fan::{admissible, nearest_admissible, pick, Keep
 use crate::model::policy::cone::flown::deadlock_heading;
 use crate::model::policy::cone::guard::guard;
 use crate::model::policy::cone::headings::{candidates, nearest_candidate, side_of};
+use crate::model::policy::cone::long_way::long_way;
 use crate::model::policy::cone::plan::{unstall, Deviation};
 use crate::model::policy::cone::rescue::rescue;
 use crate::model::policy::decision::Decision;
@@ -139,11 +141,41 @@ fn steer(s: &Situation<'_>, memory: &mut Memory) -> Decision {
         // (every candidate admissible, the mission flies), without the fan.
         memory.cone.side = None;
         memory.cone.plan = None;
+        memory.cone.long_way = None;
         return Decision { command: Command { omega: mission_omega(s), v: p.speed }, mode: Mode::Safe, events: vec![] };
     }
     let unconstrained = nearest_candidate(s.own.psi, bearing, p);
     let events = update_conflicts(&mut memory.cone.conflicts, &contacts, unconstrained, &s.own, p);
     let conflicts = &memory.cone.conflicts;
+    // The long way round goes on, through an exit of its conflict too: the
+    // mission's short turn back is the one it avoids.
+    let held = memory.cone.long_way.take();
+    if let Some((h, sense)) =
+        long_way(held, &s.own, s.target, unconstrained, &contacts, conflicts, p).filter(|_| held.is_some())
+    {
+        memory.cone.long_way = Some(sense);
+        return Decision {
+            command: Command { omega: steer_to(h, s.own.psi, p), v: p.speed },
+            mode: Mode::Danger,
+            events,
+        };
+    }
+    // Else the long way round starts where the short way is short as flown.
+    let round = |h: f64, memory: &mut Option<f64>| match long_way(
+        None,
+        &s.own,
+        s.target,
+        unconstrained,
+        &contacts,
+        conflicts,
+        p,
+    ) {
+        Some((heading, sense)) => {
+            *memory = Some(sense);
+            heading
+        }
+        None => h,
+    };
     // The turn-back guard (on a lone pair in conflict): the partner as credited.
     let credited_partner: Option<Vec<Contact>> = (conflicts.len() == 1)
         .then(|| contacts.iter().map(|c| conflicts.get(&c.other).map_or(*c, |held| credited(c, held, p))).collect());
@@ -161,6 +193,7 @@ fn steer(s: &Situation<'_>, memory: &mut Memory) -> Decision {
         // A pair held by the exit margin: the mission's heading, rescued if short as
         // flown; a deviation from here is fresh (no side kept).
         let h = rescue(unconstrained, &candidates(s.own.psi, bearing, p), &contacts, conflicts, &s.own, p);
+        let h = round(h, &mut memory.cone.long_way);
         return Decision {
             command: Command { omega: steer_to(h, s.own.psi, p), v: p.speed },
             mode: Mode::Danger,
@@ -178,7 +211,7 @@ fn steer(s: &Situation<'_>, memory: &mut Memory) -> Decision {
             memory.cone.side = Some(side_of(heading, bearing));
             // The side kept in memory is the pick's; the rescue overrides one tick at a time.
             let heading = rescue(heading, &cands, &contacts, conflicts, &s.own, p);
-            steer_to(heading, s.own.psi, p)
+            steer_to(round(heading, &mut memory.cone.long_way), s.own.psi, p)
         }
         None => {
             memory.cone.plan = None;
