@@ -69,6 +69,12 @@
 //!    the whole fan only when those are short too and more than a lone partner
 //!    is in view: the straight-line test judges each pair alone, and misses a
 //!    third vehicle that boxes the turn in;
+//!    6b. the long way round ([`long_way`]): a vehicle flying away from its
+//!    goal beside a lone partner in conflict that it gives way to, whose
+//!    short turn to the goal is short as flown, turns at full rate the other
+//!    way, away from the partner, until the bearing is within the fan on
+//!    that side (side by side after a crossing, each goal beyond the other's
+//!    track, no heading of the fan leads out);
 //! 7. `omega = sat(K_psi wrap(chosen - psi), omega_max)` (docs/MODEL.md §5's heading law).
 //!
 //! Mirror symmetry: reflecting a scenario about the x axis reflects every
