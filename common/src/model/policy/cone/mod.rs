@@ -155,32 +155,18 @@ fn steer(s: &Situation<'_>, memory: &mut Memory) -> Decision {
     let conflicts = &memory.cone.conflicts;
     // The long way round goes on, through an exit of its conflict too: the
     // mission's short turn back is the one it avoids.
-    let held = memory.cone.long_way.take();
-    if let Some((h, sense)) =
-        long_way(held, &s.own, s.target, unconstrained, &contacts, conflicts, p).filter(|_| held.is_some())
-    {
-        memory.cone.long_way = Some(sense);
-        return Decision {
-            command: Command { omega: steer_to(h, s.own.psi, p), v: p.speed },
-            mode: Mode::Danger,
-            events,
-        };
-    }
-    // Else the long way round starts where the short way is short as flown.
-    let round = |h: f64, memory: &mut Option<f64>| match long_way(
-        None,
-        &s.own,
-        s.target,
-        unconstrained,
-        &contacts,
-        conflicts,
-        p,
-    ) {
-        Some((heading, sense)) => {
-            *memory = Some(sense);
-            heading
+    if let Some(held) = memory.cone.long_way.take() {
+        if let Some((h, sense)) = long_way(Some(held), &s.own, s.target, unconstrained, &contacts, conflicts, p) {
+            memory.cone.long_way = Some(sense);
+            let command = Command { omega: steer_to(h, s.own.psi, p), v: p.speed };
+            return Decision { command, mode: Mode::Danger, events };
         }
-        None => h,
+    }
+    // Else it starts where the short way is short as flown: heading `h` as chosen, or the long way's.
+    let round = |h: f64, held: &mut Option<f64>| {
+        let start = long_way(None, &s.own, s.target, unconstrained, &contacts, conflicts, p);
+        *held = start.map(|(_, sense)| sense);
+        start.map_or(h, |(heading, _)| heading)
     };
     // The turn-back guard (on a lone pair in conflict): the partner as credited.
     let credited_partner: Option<Vec<Contact>> = (conflicts.len() == 1)
