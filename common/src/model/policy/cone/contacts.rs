@@ -56,6 +56,12 @@ pub(super) fn cone_contacts(s: &Situation<'_>) -> Vec<Contact> {
     out
 }
 
+/// A test's contact: vehicle 1 at `p = own - contact`, flying `v`, cooperative or not.
+#[cfg(test)]
+pub(super) fn vehicle_contact(p: Vec2, v: Vec2, cooperative: bool) -> Contact {
+    Contact { other: Other::Vehicle(1), p, v, d: p.norm(), radius: 0.0, cooperative, uncertainty: 0.0, age: 0.0 }
+}
+
 /// Does contact `c` leave heading `heading` clear (step 3)? (The law calls [`clear_at`].)
 #[cfg(test)]
 pub(super) fn clear_for(c: &Contact, heading: f64, speed: f64, p: &Params) -> bool {

@@ -99,6 +99,7 @@ pub(super) fn gives_way(c: &Contact, pass: Pass, own_v: Vec2) -> bool {
 mod tests {
     use super::*;
     use crate::model::geometry::velocity;
+    use crate::model::policy::cone::contacts::vehicle_contact;
     use proptest::prelude::*;
     use std::f64::consts::PI;
 
@@ -108,16 +109,7 @@ mod tests {
     }
 
     fn partner(p: Vec2, v: Vec2) -> Contact {
-        Contact {
-            other: Other::Vehicle(1),
-            p,
-            v,
-            d: p.norm(),
-            radius: 0.0,
-            cooperative: true,
-            uncertainty: 0.0,
-            age: 0.0,
-        }
+        vehicle_contact(p, v, true)
     }
 
     proptest! {

@@ -216,14 +216,10 @@ fn soonest(d: &Deviation<'_>, own: &Kinematics, target: Vec2, p: &Params) -> Opt
 mod tests {
     use super::*;
     use crate::model::geometry::is_clear;
-    use crate::model::modes::Other;
     use proptest::prelude::*;
     use std::f64::consts::PI;
 
-    /// A contact at `p = own - contact`, flying `v`, cooperative or not.
-    fn contact(p: Vec2, v: Vec2, cooperative: bool) -> Contact {
-        Contact { other: Other::Vehicle(1), p, v, d: p.norm(), radius: 0.0, cooperative, uncertainty: 0.0, age: 0.0 }
-    }
+    use crate::model::policy::cone::contacts::vehicle_contact as contact;
 
     /// Is `goal_v` clear of every contact after flying `own_v` for `t`?
     fn clear_after(own_v: Vec2, goal_v: Vec2, contacts: &[Contact], t: f64, p: &Params) -> bool {
