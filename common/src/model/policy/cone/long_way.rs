@@ -19,12 +19,12 @@ use crate::model::modes::Other;
 use crate::model::params::Params;
 use crate::model::policy::cone::flown::flown_margin;
 use crate::model::policy::cone::headings::fan_size;
-use crate::model::policy::cone::memory::{Conflict, Pass};
+use crate::model::policy::cone::memory::{Conflict, Pass, Side};
 use crate::model::policy::situation::Contact;
 use std::collections::BTreeMap;
 
-/// The heading to fly the long way round, and its turn sense (+1 left, -1
-/// right), or `None`. `held` is the sense of a turn already under way: it
+/// The heading to fly the long way round, and its turn's sense, or `None`.
+/// `held` is the sense of a turn already under way: it
 /// goes on while its heading stays clear as flown and the bearing has not
 /// yet come within the fan on its side. A new one starts only when this
 /// vehicle flies away from its goal beside a lone cooperative partner in
@@ -32,22 +32,23 @@ use std::collections::BTreeMap;
 /// than a turn's diameter, the short way's heading (`short`, the fan's
 /// nearest to the bearing) short as flown and the long way's not.
 pub(super) fn long_way(
-    held: Option<f64>,
+    held: Option<Side>,
     own: &Kinematics,
     target: Vec2,
     short: f64,
     contacts: &[Contact],
     conflicts: &BTreeMap<Other, Conflict>,
     p: &Params,
-) -> Option<(f64, f64)> {
+) -> Option<(f64, Side)> {
     let (reach, _) = fan_size(p);
     let to_goal = target - own.position();
     let bearing = to_goal.y.atan2(to_goal.x);
-    let edge = |sense: f64| wrap_angle(own.psi + sense * reach);
+    let sign = |sense: Side| if sense == Side::Left { 1.0 } else { -1.0 };
+    let edge = |sense: Side| wrap_angle(own.psi + sign(sense) * reach);
     let clear_as_flown = |h: f64| flown_margin(h, contacts, own, p) >= 0.0;
     if let Some(sense) = held {
         // Done once the bearing lies within the fan on the turn's side: the short way is now this way.
-        let ahead = wrap_angle(bearing - own.psi) * sense;
+        let ahead = wrap_angle(bearing - own.psi) * sign(sense);
         let heading = edge(sense);
         return (!(0.0..=reach).contains(&ahead) && clear_as_flown(heading)).then_some((heading, sense));
     }
@@ -58,7 +59,7 @@ pub(super) fn long_way(
     }
     let partner = lone_partner_given_way(contacts, conflicts, own_v)?;
     // Away from the partner: left when it is on the right.
-    let sense = if own_v.perp(&(-partner.p)) < 0.0 { 1.0 } else { -1.0 };
+    let sense = if own_v.perp(&(-partner.p)) < 0.0 { Side::Left } else { Side::Right };
     let heading = edge(sense);
     (!clear_as_flown(short) && clear_as_flown(heading)).then_some((heading, sense))
 }
@@ -85,7 +86,7 @@ fn lone_partner_given_way<'a>(
 /// pair's common direction `own_v + V_j` rather than each own heading: `L`
 /// changes sign between the two views and the sum does not, so exactly one
 /// of two side-by-side vehicles gives way, both computing it without talking.
-pub(super) fn gives_way(c: &Contact, pass: Pass, own_v: Vec2) -> bool {
+fn gives_way(c: &Contact, pass: Pass, own_v: Vec2) -> bool {
     let side = (own_v + c.v).perp(&(-c.p));
     match pass {
         // The other on the right (`along x L < 0`) passes behind it.
@@ -147,14 +148,14 @@ mod tests {
         let short = wrap_angle(PI - fan_size(&p).0);
         assert!(flown_margin(short, &contacts, &own, &p) < 0.0);
         let (heading, sense) = long_way(None, &own, goal, short, &contacts, &held, &p).expect("a long way round");
-        assert_eq!(sense, 1.0, "left, away from the partner on the right");
+        assert_eq!(sense, Side::Left, "away from the partner on the right");
         assert!(wrap_angle(heading - own.psi) > 1.0);
         // Held, it goes on while the bearing is behind; it ends once the bearing is within the fan on its side.
-        assert!(long_way(Some(1.0), &own, goal, short, &contacts, &held, &p).is_some());
+        assert!(long_way(Some(Side::Left), &own, goal, short, &contacts, &held, &p).is_some());
         let south = Kinematics { psi: -1.6, ..own };
-        assert!(long_way(Some(1.0), &south, goal, short, &contacts, &held, &p).is_some());
+        assert!(long_way(Some(Side::Left), &south, goal, short, &contacts, &held, &p).is_some());
         let turned = Kinematics { psi: 0.5, ..own };
-        assert!(long_way(Some(1.0), &turned, goal, short, &contacts, &held, &p).is_none());
+        assert!(long_way(Some(Side::Left), &turned, goal, short, &contacts, &held, &p).is_none());
     }
 
     #[test]

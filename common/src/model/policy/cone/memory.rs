@@ -41,9 +41,9 @@ pub struct ConeMemory {
     pub escapes: BTreeMap<Other, Escape>,
     /// The plan out of a stalled deviation, while it flies (step 5, `plan.rs`).
     pub plan: Option<Plan>,
-    /// The turn sense (+1 left, -1 right) of the long way round while it
-    /// flies (step 6b, `long_way.rs`).
-    pub long_way: Option<f64>,
+    /// The sense of the long way round while it turns (left: counter-clockwise;
+    /// step 6b, `long_way.rs`).
+    pub long_way: Option<Side>,
 }
 
 /// A plan out of a stalled deviation: fly `heading` (world frame) until

@@ -163,7 +163,7 @@ fn steer(s: &Situation<'_>, memory: &mut Memory) -> Decision {
         }
     }
     // Else it starts where the short way is short as flown: heading `h` as chosen, or the long way's.
-    let round = |h: f64, held: &mut Option<f64>| {
+    let round = |h: f64, held: &mut Option<Side>| {
         let start = long_way(None, &s.own, s.target, unconstrained, &contacts, conflicts, p);
         *held = start.map(|(_, sense)| sense);
         start.map_or(h, |(heading, _)| heading)
