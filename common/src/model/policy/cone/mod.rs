@@ -105,7 +105,7 @@ pub use memory::{ConeMemory, Pass, Side};
 
 use crate::model::dynamics::Command;
 use crate::model::geometry::{velocity, Vec2};
-use crate::model::modes::Mode;
+use crate::model::modes::{Mode, Other};
 use crate::model::policy::cone::conflicts::{credited, update_conflicts, TurnBack};
 use crate::model::policy::cone::contacts::cone_contacts;
 use crate::model::policy::cone::fan::{admissible, nearest_admissible, pick, Keep};
@@ -113,11 +113,13 @@ use crate::model::policy::cone::flown::deadlock_heading;
 use crate::model::policy::cone::guard::guard;
 use crate::model::policy::cone::headings::{candidates, nearest_candidate, side_of};
 use crate::model::policy::cone::long_way::long_way;
+use crate::model::policy::cone::memory::{Conflict, Plan};
 use crate::model::policy::cone::plan::{unstall, Deviation};
 use crate::model::policy::cone::rescue::rescue;
-use crate::model::policy::decision::Decision;
+use crate::model::policy::decision::{Decision, PairEvent};
 use crate::model::policy::mission::{mission_omega, steer_to};
 use crate::model::policy::situation::{Contact, Memory, Policy, Situation};
+use std::collections::BTreeMap;
 
 /// `cone`: the signed collision-cone law of this module.
 pub struct ConePolicy;
@@ -142,76 +144,123 @@ fn steer(s: &Situation<'_>, memory: &mut Memory) -> Decision {
     let to_goal = s.target - s.own.position();
     let bearing = to_goal.y.atan2(to_goal.x);
     let contacts = cone_contacts(s);
-    if contacts.is_empty() && memory.cone.conflicts.is_empty() {
+    let cone = &mut memory.cone;
+    if contacts.is_empty() && cone.conflicts.is_empty() {
         // Nothing within R_d and no pair to forget: what steps 2–5 come to
         // (every candidate admissible, the mission flies), without the fan.
-        memory.cone.side = None;
-        memory.cone.plan = None;
-        memory.cone.long_way = None;
-        return Decision { command: Command { omega: mission_omega(s), v: p.speed }, mode: Mode::Safe, events: vec![] };
+        cone.side = None;
+        cone.plan = None;
+        cone.long_way = None;
+        return mission(s, vec![]);
     }
     let unconstrained = nearest_candidate(s.own.psi, bearing, p);
-    let events = update_conflicts(&mut memory.cone.conflicts, &contacts, unconstrained, &s.own, p);
-    let conflicts = &memory.cone.conflicts;
+    let events = update_conflicts(&mut cone.conflicts, &contacts, unconstrained, &s.own, p);
+    let scene = Scene { s, contacts: &contacts, conflicts: &cone.conflicts, bearing, unconstrained };
     // The long way round goes on, through an exit of its conflict too: the
     // mission's short turn back is the one it avoids.
-    if let Some(held) = memory.cone.long_way.take() {
-        if let Some((h, sense)) = long_way(Some(held), &s.own, s.target, unconstrained, &contacts, conflicts, p) {
-            memory.cone.long_way = Some(sense);
-            let command = Command { omega: steer_to(h, s.own.psi, p), v: p.speed };
-            return Decision { command, mode: Mode::Danger, events };
+    let heading = match cone.long_way.take().and_then(|held| scene.long_way_round(Some(held))) {
+        Some((h, sense)) => {
+            cone.long_way = Some(sense);
+            Some(h)
+        }
+        None => scene.heading(&mut cone.side, &mut cone.plan, &mut cone.long_way),
+    };
+    match heading {
+        None => mission(s, events),
+        Some(h) => {
+            Decision { command: Command { omega: steer_to(h, s.own.psi, p), v: p.speed }, mode: Mode::Danger, events }
         }
     }
-    // Else it starts where the short way is short as flown: heading `h` as chosen, or the long way's.
-    let round = |h: f64, held: &mut Option<Side>| {
-        let start = long_way(None, &s.own, s.target, unconstrained, &contacts, conflicts, p);
-        *held = start.map(|(_, sense)| sense);
-        start.map_or(h, |(heading, _)| heading)
-    };
-    // The turn-back guard (on a lone pair in conflict): the partner as credited.
-    let credited_partner: Option<Vec<Contact>> = (conflicts.len() == 1)
-        .then(|| contacts.iter().map(|c| conflicts.get(&c.other).map_or(*c, |held| credited(c, held, p))).collect());
-    let turn_back = TurnBack { psi: s.own.psi, bearing, speed: s.own.v, credited: credited_partner.as_deref(), p };
-    let turn_back_ok = |h: f64, own_v: Vec2| turn_back.keeps(h, own_v);
-    let unconstrained_v = velocity(s.own.v, unconstrained);
-    if admissible(unconstrained, unconstrained_v, &contacts, conflicts, p)
-        && turn_back_ok(unconstrained, unconstrained_v)
-    {
-        memory.cone.side = None;
-        memory.cone.plan = None;
-        if conflicts.is_empty() {
-            return Decision { command: Command { omega: mission_omega(s), v: p.speed }, mode: Mode::Safe, events };
+}
+
+/// The mission law's command, in safe mode.
+fn mission(s: &Situation<'_>, events: Vec<PairEvent>) -> Decision {
+    Decision { command: Command { omega: mission_omega(s), v: s.params.speed }, mode: Mode::Safe, events }
+}
+
+/// What steps 2–7 decide on once the contacts and the pairs in conflict are known.
+struct Scene<'a, 'b> {
+    s: &'a Situation<'b>,
+    contacts: &'a [Contact],
+    conflicts: &'a BTreeMap<Other, Conflict>,
+    bearing: f64,
+    /// The fan's heading nearest the bearing (step 2).
+    unconstrained: f64,
+}
+
+impl Scene<'_, '_> {
+    /// The heading to fly (steps 3–6), or `None` where the mission flies.
+    /// `side`, `plan` and `long_way` are the law's memory of them.
+    fn heading(&self, side: &mut Option<Side>, plan: &mut Option<Plan>, long_way: &mut Option<Side>) -> Option<f64> {
+        let (s, p) = (self.s, self.s.params);
+        // The turn-back guard (on a lone pair in conflict): the partner as credited.
+        let credited_partner: Option<Vec<Contact>> = (self.conflicts.len() == 1).then(|| {
+            self.contacts.iter().map(|c| self.conflicts.get(&c.other).map_or(*c, |held| credited(c, held, p))).collect()
+        });
+        let turn_back = TurnBack {
+            psi: s.own.psi,
+            bearing: self.bearing,
+            speed: s.own.v,
+            credited: credited_partner.as_deref(),
+            p,
+        };
+        let unconstrained_v = velocity(s.own.v, self.unconstrained);
+        if !(admissible(self.unconstrained, unconstrained_v, self.contacts, self.conflicts, p)
+            && turn_back.keeps(self.unconstrained, unconstrained_v))
+        {
+            return Some(self.deviate(&turn_back, side, plan, long_way));
+        }
+        *side = None;
+        *plan = None;
+        if self.conflicts.is_empty() {
+            return None;
         }
         // A pair held by the exit margin: the mission's heading, rescued if short as
         // flown; a deviation from here is fresh (no side kept).
-        let h = rescue(unconstrained, &candidates(s.own.psi, bearing, p), &contacts, conflicts, &s.own, p);
-        let h = round(h, &mut memory.cone.long_way);
-        return Decision {
-            command: Command { omega: steer_to(h, s.own.psi, p), v: p.speed },
-            mode: Mode::Danger,
-            events,
-        };
+        let cands = candidates(s.own.psi, self.bearing, p);
+        let h = rescue(self.unconstrained, &cands, self.contacts, self.conflicts, &s.own, p);
+        Some(self.round(h, long_way))
     }
-    let cands = candidates(s.own.psi, bearing, p);
-    let nearest_allowed = nearest_admissible(&cands, bearing, &turn_back, &contacts, conflicts, s.own.v, p);
-    let omega = match pick(nearest_allowed, bearing, memory.cone.side, &contacts, &s.own, p) {
-        Some((_, picked)) => {
-            let ok = |h: f64, v: Vec2| turn_back_ok(h, v) && admissible(h, v, &contacts, conflicts, p);
-            let flown = || rescue(picked, &cands, &contacts, conflicts, &s.own, p);
-            let deviation = Deviation { picked, flown: &flown, cands: &cands, ok: &ok, contacts: &contacts };
-            let heading = unstall(&deviation, s, &mut memory.cone.plan);
-            memory.cone.side = Some(side_of(heading, bearing));
-            // The side kept in memory is the pick's; the rescue overrides one tick at a time.
-            let heading = rescue(heading, &cands, &contacts, conflicts, &s.own, p);
-            steer_to(round(heading, &mut memory.cone.long_way), s.own.psi, p)
-        }
-        None => {
-            memory.cone.plan = None;
-            let h = deadlock_heading(&cands, &contacts, &mut memory.cone.side, &s.own, p);
-            steer_to(h, s.own.psi, p)
-        }
-    };
-    Decision { command: Command { omega, v: p.speed }, mode: Mode::Danger, events }
+
+    /// Steps 3–6 when the mission's heading is not admissible: the nearest
+    /// admissible heading of the side kept, unstalled, rescued, or the long
+    /// way round; the least bad heading in deadlock.
+    fn deviate(
+        &self,
+        turn_back: &TurnBack<'_>,
+        side: &mut Option<Side>,
+        plan: &mut Option<Plan>,
+        long_way: &mut Option<Side>,
+    ) -> f64 {
+        let (s, p, contacts, conflicts) = (self.s, self.s.params, self.contacts, self.conflicts);
+        let cands = candidates(s.own.psi, self.bearing, p);
+        let nearest_allowed = nearest_admissible(&cands, self.bearing, turn_back, contacts, conflicts, s.own.v, p);
+        let Some((_, picked)) = pick(nearest_allowed, self.bearing, *side, contacts, &s.own, p) else {
+            *plan = None;
+            return deadlock_heading(&cands, contacts, side, &s.own, p);
+        };
+        let ok = |h: f64, v: Vec2| turn_back.keeps(h, v) && admissible(h, v, contacts, conflicts, p);
+        let flown = || rescue(picked, &cands, contacts, conflicts, &s.own, p);
+        let deviation = Deviation { picked, flown: &flown, cands: &cands, ok: &ok, contacts };
+        let heading = unstall(&deviation, s, plan);
+        *side = Some(side_of(heading, self.bearing));
+        // The side kept in memory is the pick's; the rescue overrides one tick at a time.
+        let heading = rescue(heading, &cands, contacts, conflicts, &s.own, p);
+        self.round(heading, long_way)
+    }
+
+    /// [`long_way`] from this scene, `held` the sense of one under way.
+    fn long_way_round(&self, held: Option<Side>) -> Option<(f64, Side)> {
+        let s = self.s;
+        long_way(held, &s.own, s.target, self.unconstrained, self.contacts, self.conflicts, s.params)
+    }
+
+    /// Heading `h` as chosen, or the long way round's where one starts (its sense kept in `held`).
+    fn round(&self, h: f64, held: &mut Option<Side>) -> f64 {
+        let start = self.long_way_round(None);
+        *held = start.map(|(_, sense)| sense);
+        start.map_or(h, |(heading, _)| heading)
+    }
 }
 
 #[cfg(test)]
