@@ -223,15 +223,20 @@ fn virtual_realtime_delivers_with_the_first_truth_after_the_injected_delay_plus_
     }
 }
 
+/// `circle-8` in realtime over a link with delay, jitter, loss and a turnaround.
+fn lossy_realtime_circle() -> Scenario {
+    let sets =
+        ["sim.clock=\"realtime\"", "link.delay=0.013", "link.jitter=0.02", "link.loss=0.2", "sim.turnaround=0.002"];
+    scenario("circle-8.toml", &sets)
+}
+
 fn outputs(core: &WorldCore) -> (String, String, String) {
     (trajectory_csv(core.rows()), metrics_csv(core.samples()), events_csv(core.events()))
 }
 
 #[test]
 fn virtual_realtime_is_byte_identical_run_to_run() {
-    let sets =
-        ["sim.clock=\"realtime\"", "link.delay=0.013", "link.jitter=0.02", "link.loss=0.2", "sim.turnaround=0.002"];
-    let s = scenario("circle-8.toml", &sets);
+    let s = lossy_realtime_circle();
     let a = Flight::new(&s).in_process().unwrap();
     let b = Flight::new(&s).in_process().unwrap();
     assert!(a.link().stats.dropped > 0);
@@ -392,9 +397,7 @@ impl Transport for Split {
 /// picture and then its truth, bit for bit, and the world takes either answer.
 #[test]
 fn a_realtime_step_flies_as_a_picture_then_its_truth() {
-    let sets =
-        ["sim.clock=\"realtime\"", "link.delay=0.013", "link.jitter=0.02", "link.loss=0.2", "sim.turnaround=0.002"];
-    let s = scenario("circle-8.toml", &sets);
+    let s = lossy_realtime_circle();
     let whole = Flight::new(&s).in_process().unwrap();
     let mut split = Split(VirtualFleet::new(&s).unwrap());
     let parts = Flight::new(&s).over(&mut split).unwrap();
