@@ -35,7 +35,6 @@ fn forged_states_never_reach_a_neighbour_in_a_realtime_relay_run() {
     let (tx, rx) = net::inflow();
     // A realtime relay tick hands each agent its truth and its picture in one step.
     let _steps = net::forward(&session, &keys.truth_all(), &tx).unwrap();
-    let _pictures = net::forward(&session, &keys.picture_all(), &tx).unwrap();
     let forger = net::tick_publisher(&session, keys.state(1), true).unwrap();
     world.wait_line("roster complete", T);
 
@@ -45,25 +44,20 @@ fn forged_states_never_reach_a_neighbour_in_a_realtime_relay_run() {
     while Instant::now() < deadline {
         let Some(net::Inbound::Data { key, payload }) = rx.recv_timeout(Duration::from_secs(2)) else { break };
         let (truth, states) = match decode(&payload) {
-            Ok(Message::Step { truth, picture }) => (Some(truth), picture),
-            Ok(Message::Truth(t)) => (Some(t), vec![]),
-            Ok(Message::Picture { states, .. }) => (None, states),
+            Ok(Message::Step { truth, picture }) => (truth, picture),
+            Ok(Message::Truth(t)) => (t, vec![]),
             _ => continue,
         };
-        match truth {
-            Some(t) if t.id == 1 => {
-                let mut lie: StateReport = t.report(uavca_common::model::modes::Mode::Safe);
-                lie.kin.x += OFFSET;
-                forger.put(encode(&Message::State(lie))).wait().unwrap();
-                forged += 1;
+        if truth.id == 1 {
+            let mut lie: StateReport = truth.report(uavca_common::model::modes::Mode::Safe);
+            lie.kin.x += OFFSET;
+            forger.put(encode(&Message::State(lie))).wait().unwrap();
+            forged += 1;
+        } else if !key.ends_with("/1") {
+            for s in states.iter().filter(|s| s.id == 1) {
+                heard += 1;
+                lies_heard += (s.kin.x > OFFSET / 2.0) as u64;
             }
-            _ if !key.ends_with("/1") => {
-                for s in states.iter().filter(|s| s.id == 1) {
-                    heard += 1;
-                    lies_heard += (s.kin.x > OFFSET / 2.0) as u64;
-                }
-            }
-            _ => {}
         }
     }
     let (status, out) = world.wait_exit(T);
