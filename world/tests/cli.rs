@@ -324,6 +324,12 @@ fn bench_policies_quick_ranks_every_policy_on_the_same_runs() {
     let n = |r: &Vec<&str>, i: usize| r[i].parse::<u32>().unwrap();
     assert!(rows.iter().all(|r| n(r, 8) + n(r, 9) + n(r, 10) + n(r, 11) == n(r, 7)), "{csv}");
     assert!(rows.iter().all(|r| n(r, 13) <= n(r, 12)), "{csv}");
+    // Of the attributable ones, those with a third party near: never more.
+    assert!(rows.iter().all(|r| n(r, 22) <= n(r, 8) && n(r, 23) <= n(r, 13)), "{csv}");
+    // A pair alone is never crowded; the circles of the quick set are.
+    let crowded = |group: &str| rows.iter().filter(|r| r[1] == group).map(|r| n(r, 22)).sum::<u32>();
+    assert_eq!(crowded("head-on"), 0, "{csv}");
+    assert!(crowded("circle") > 0, "{csv}");
     // The same cases for every policy.
     let cases = |p: &str| rows.iter().filter(|r| r[0] == p).map(|r| (r[2], r[3], r[4])).collect::<Vec<_>>();
     assert_eq!(cases("none"), cases("cone"));

@@ -187,19 +187,30 @@ pub struct Attribution {
     pub raw: u32,
     /// Those the law answers for.
     pub law: u32,
+    /// Of `law`, those with a third party within `R_d` of the pair during
+    /// its approach ([`crate::score::crowding`]): beyond the pairwise guarantee's premise.
+    pub law_crowded: u32,
     pub not_recoverable: u32,
     pub intruder_intruder: u32,
     pub intruder_obstacle: u32,
 }
 
 impl Attribution {
-    /// The pairs `events` (one per entry into LoS, or per collision) judged by `verdict`.
-    pub fn of(events: impl IntoIterator<Item = Pair>, verdict: impl Fn(Pair) -> Verdict) -> Self {
+    /// The pairs of `events` (one per entry into LoS, or per collision, with
+    /// its tick) judged by `verdict`; the law's asked whether `crowded`.
+    pub fn of(
+        events: impl IntoIterator<Item = (Pair, u64)>,
+        verdict: impl Fn(Pair) -> Verdict,
+        crowded: impl Fn(Pair, u64) -> bool,
+    ) -> Self {
         let mut a = Attribution::default();
-        for pair in events {
+        for (pair, tick) in events {
             a.raw += 1;
             *match verdict(pair) {
-                Verdict::Law => &mut a.law,
+                Verdict::Law => {
+                    a.law_crowded += crowded(pair, tick) as u32;
+                    &mut a.law
+                }
                 Verdict::NotRecoverable => &mut a.not_recoverable,
                 Verdict::IntruderIntruder => &mut a.intruder_intruder,
                 Verdict::IntruderObstacle => &mut a.intruder_obstacle,
@@ -212,6 +223,7 @@ impl Attribution {
     pub fn add(&mut self, other: &Attribution) {
         self.raw += other.raw;
         self.law += other.law;
+        self.law_crowded += other.law_crowded;
         self.not_recoverable += other.not_recoverable;
         self.intruder_intruder += other.intruder_intruder;
         self.intruder_obstacle += other.intruder_obstacle;
@@ -248,8 +260,9 @@ mod tests {
         let v = pairs.verdicts(1);
         assert_eq!(v[&Pair(0, Other::Vehicle(1))], Verdict::Law);
         assert_eq!(v[&Pair(2, Other::Vehicle(3))], Verdict::NotRecoverable, "started 2 m apart");
-        let a = Attribution::of([Pair(0, Other::Vehicle(1)), Pair(2, Other::Vehicle(3))], |p| pairs.verdict(p, 1));
-        assert_eq!(a, Attribution { raw: 2, law: 1, not_recoverable: 1, ..Default::default() });
+        let events = [(Pair(0, Other::Vehicle(1)), 0), (Pair(2, Other::Vehicle(3)), 0)];
+        let a = Attribution::of(events, |p| pairs.verdict(p, 1), |_, _| true);
+        assert_eq!(a, Attribution { raw: 2, law: 1, law_crowded: 1, not_recoverable: 1, ..Default::default() });
         // A pair the run without avoidance never brought within R_d: the law brought it together.
         assert_eq!(pairs.verdict(Pair(0, Other::Vehicle(2)), 1), Verdict::Law);
     }

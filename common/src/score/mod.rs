@@ -4,6 +4,7 @@
 
 pub mod attribution;
 pub mod classify;
+pub mod crowding;
 pub mod encounters;
 pub mod plot_trace;
 pub mod rescore;

@@ -13,6 +13,7 @@ use uavca_common::record::events::EventKind;
 use uavca_common::record::metrics::Pair;
 use uavca_common::score::attribution::{lag_ticks, Attribution, NominalPairs, Verdict};
 use uavca_common::score::classify::ClassifyError;
+use uavca_common::score::crowding::Crowding;
 use uavca_common::score::encounters::{encounter_switches, EncounterSwitches};
 use uavca_common::score::summary::Engine;
 use uavca_common::score::summary::Summary;
@@ -93,11 +94,13 @@ pub fn fly(
     let summary = Summary::new(&core, Engine::Sim, started.elapsed().as_secs_f64());
     let lag = lag_ticks(delay, s.sim.dt);
     let of = |kind: EventKind| {
-        core.events().iter().filter(move |e| e.kind == kind).filter_map(|e| e.other.map(|o| Pair(e.id, o)))
+        core.events().iter().filter(move |e| e.kind == kind).filter_map(|e| e.other.map(|o| (Pair(e.id, o), e.tick)))
     };
+    let crowding = Crowding::new(core.rows(), &s.obstacles, s.params.r_detect);
+    let crowded = |pair, tick| crowding.crowded(pair, tick);
     Ok(Flown {
-        los: Attribution::of(of(EventKind::LosStart), |p| pairs.verdict(p, lag)),
-        collisions: Attribution::of(of(EventKind::Collision), |p| pairs.verdict(p, lag)),
+        los: Attribution::of(of(EventKind::LosStart), |p| pairs.verdict(p, lag), crowded),
+        collisions: Attribution::of(of(EventKind::Collision), |p| pairs.verdict(p, lag), crowded),
         switches: encounter_switches(&s, core.rows()),
         summary,
     })

@@ -11,7 +11,7 @@ use uavca_common::model::params::PolicyName;
 
 /// `bench.csv`: every run, a failed one with its error as the status.
 pub(super) fn runs_csv(runs: &[BenchRun]) -> String {
-    let mut csv = String::from("policy,group,case,delay,compensate,status,min_separation,los_events,attributable_los_events,los_not_recoverable,los_intruder_intruder,los_intruder_obstacle,collisions,attributable_collisions,arrived,vehicles,mean_path_ratio_arrived,mean_time_to_goal,mean_control_effort,encounters,mode_switches,max_switches_per_encounter\n");
+    let mut csv = String::from("policy,group,case,delay,compensate,status,min_separation,los_events,attributable_los_events,los_not_recoverable,los_intruder_intruder,los_intruder_obstacle,collisions,attributable_collisions,arrived,vehicles,mean_path_ratio_arrived,mean_time_to_goal,mean_control_effort,encounters,mode_switches,max_switches_per_encounter,attributable_los_crowded,attributable_collisions_crowded\n");
     for r in runs {
         let _ = write!(csv, "{},{},{},{},{},", r.policy, r.group, r.case, r.delay, r.compensate);
         match &r.result {
@@ -21,7 +21,7 @@ pub(super) fn runs_csv(runs: &[BenchRun]) -> String {
                 let (l, c, w) = (&f.los, &f.collisions, &f.switches);
                 let _ = writeln!(
                     csv,
-                    "ok,{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                    "ok,{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
                     f.summary.min_separation,
                     l.raw,
                     l.law,
@@ -37,12 +37,14 @@ pub(super) fn runs_csv(runs: &[BenchRun]) -> String {
                     a.mean_effort(),
                     w.encounters,
                     w.switches,
-                    w.max
+                    w.max,
+                    l.law_crowded,
+                    c.law_crowded
                 );
             }
             Err(e) => {
                 let status = uavca_common::record::rows::csv_field(&format!("error: {e}"));
-                let _ = writeln!(csv, "{status}{}", ",".repeat(16));
+                let _ = writeln!(csv, "{status}{}", ",".repeat(18));
             }
         }
     }
@@ -87,12 +89,13 @@ fn label_table(pairs: &[CasePairs], delays: &[f64]) -> String {
 }
 
 /// The outcome columns both tables share, after their own leading columns.
-const OUTCOME: [&str; 9] = [
+const OUTCOME: [&str; 10] = [
     "runs with LoS (raw)",
     "runs with attributable LoS",
     "LoS raw / attributable",
     "LoS excused: not recoverable / intruder-intruder / intruder-obstacle",
     "collisions raw / attributable",
+    "attributable with a third party within R_d: LoS / collisions",
     "min separation",
     "arrived",
     "path ratio (arrived)",
@@ -100,7 +103,7 @@ const OUTCOME: [&str; 9] = [
 ];
 
 /// The cells of [`OUTCOME`] for `a`.
-fn outcome(a: &Aggregate) -> [String; 9] {
+fn outcome(a: &Aggregate) -> [String; 10] {
     let l = &a.los;
     [
         format!("{:.0}%", 100.0 * a.los_share()),
@@ -108,6 +111,7 @@ fn outcome(a: &Aggregate) -> [String; 9] {
         format!("{} / {}", l.raw, l.law),
         format!("{} / {} / {}", l.not_recoverable, l.intruder_intruder, l.intruder_obstacle),
         format!("{} / {}", a.collisions.raw, a.collisions.law),
+        format!("{} / {}", l.law_crowded, a.collisions.law_crowded),
         format!("{:.3}", a.min_separation),
         format!("{:.1}%", 100.0 * a.arrival_share()),
         format!("{:.3}", a.mean_path_ratio()),

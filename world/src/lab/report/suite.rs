@@ -108,14 +108,13 @@ fn ranking(eval: &BenchOutput, tune: &BenchOutput, quick: bool, md: &mut String)
 
 /// The aggregate of one policy's runs, optionally at one delay and compensation setting.
 fn agg(b: &BenchOutput, policy: PolicyName, delay: Option<f64>, comp: Option<bool>) -> Aggregate {
+    agg_of(b, |r| r.policy == policy && delay.is_none_or(|d| r.delay == d) && comp.is_none_or(|c| r.compensate == c))
+}
+
+/// The aggregate of the runs that `keep` keeps.
+fn agg_of(b: &BenchOutput, keep: impl Fn(&BenchRun) -> bool) -> Aggregate {
     let mut a = Aggregate::default();
-    for r in b
-        .runs
-        .iter()
-        .filter(|r| r.policy == policy && delay.is_none_or(|d| r.delay == d) && comp.is_none_or(|c| r.compensate == c))
-    {
-        a.add(r);
-    }
+    b.runs.iter().filter(|r| keep(r)).for_each(|r| a.add(r));
     a
 }
 
@@ -188,6 +187,41 @@ fn headline(eval: &BenchOutput, tune: &BenchOutput, md: &mut String, claims: &mu
         (false, false) => format!("met: {}; missed: {}", met.join("; "), missed.join("; ")),
     };
     let _ = writeln!(md, "\nThe goals of `cone` on `eval` — {verdict}.\n");
+    crowding_line(eval, &within, md, claims);
+}
+
+/// Of `cone`'s attributable losses and collisions on `eval` within the
+/// budget, how many had a third party near (docs/MODEL.md §14) and in which
+/// families the rest, of pairs alone, fell.
+fn crowding_line(eval: &BenchOutput, within: &[f64], md: &mut String, claims: &mut Claims) {
+    let within_runs = |group: Option<&str>| {
+        agg_of(eval, |r| {
+            r.policy == PolicyName::Cone && within.contains(&r.delay) && group.is_none_or(|g| r.group == g)
+        })
+    };
+    let count = |a: &Aggregate| (a.los.law + a.collisions.law, a.los.law_crowded + a.collisions.law_crowded);
+    let (law, crowded) = count(&within_runs(None));
+    let mut groups: Vec<&str> = eval.runs.iter().map(|r| r.group).collect();
+    groups.sort_unstable();
+    groups.dedup();
+    let alone: Vec<(&str, u32)> = groups
+        .iter()
+        .map(|&g| (g, count(&within_runs(Some(g)))))
+        .filter(|(_, (l, c))| l > c)
+        .map(|(g, (l, c))| (g, l - c))
+        .collect();
+    let alone_sum: u32 = alone.iter().map(|a| a.1).sum();
+    let where_alone = match alone.is_empty() {
+        true => "none of them was of a pair alone".to_string(),
+        false => {
+            let parts: Vec<String> = alone.iter().map(|(g, n)| format!("{g} {n}")).collect();
+            format!("the {} of pairs alone fell in: {}", law - crowded, parts.join(", "))
+        }
+    };
+    let line = format!(
+        "Of those {law} attributable losses and collisions of `cone` within the budget, {crowded} had a third party (a vehicle or an obstacle) within R_d of the pair during its approach, where the pairwise guarantee of docs/MODEL.md §9 does not reach; {where_alone}.\n\n"
+    );
+    claims.say(md, line, crowded <= law && alone_sum == law - crowded);
 }
 
 /// Names every law and setting whose attributable losses fall as the delay grows.
