@@ -65,8 +65,9 @@ pub(super) fn turns_as(held: &Conflict, h: f64) -> bool {
     }
 }
 
-/// The admissible candidates, in fan order (the law asks only for the
-/// nearest per side: [`nearest_admissible`]).
+/// The admissible candidates, in fan order. When the pass sides leave none,
+/// safety comes before convention: every candidate clear of every contact.
+/// (The law asks only for the nearest per side: [`nearest_admissible`].)
 #[cfg(test)]
 pub(super) fn admissible_candidates(
     cands: &[f64],
@@ -75,7 +76,17 @@ pub(super) fn admissible_candidates(
     speed: f64,
     p: &Params,
 ) -> Vec<f64> {
-    cands.iter().copied().filter(|&h| admissible(h, velocity(speed, h), contacts, conflicts, p)).collect()
+    let strict: Vec<f64> =
+        cands.iter().copied().filter(|&h| admissible(h, velocity(speed, h), contacts, conflicts, p)).collect();
+    if !strict.is_empty() {
+        return strict;
+    }
+    cands.iter().copied().filter(|&h| clear_of_all(velocity(speed, h), contacts, p)).collect()
+}
+
+/// A heading of velocity `own_v` is clear of every contact, pass sides aside: step 5's fallback.
+fn clear_of_all(own_v: Vec2, contacts: &[Contact], p: &Params) -> bool {
+    contacts.iter().all(|c| clear_at(c, own_v, 0.0, p))
 }
 
 /// Per side of the bearing (right, left), the candidate of `cands` that
@@ -83,7 +94,8 @@ pub(super) fn admissible_candidates(
 /// of each side of [`admissible_candidates`] over the kept candidates gives,
 /// bit for bit, without testing the whole fan. The candidates are tried
 /// nearest first (fan order on a tie), so a side's first success is its
-/// nearest. `cands` is laid out as
+/// nearest; when no side has one, the pass sides give way as there, to
+/// every candidate clear of every contact. `cands` is laid out as
 /// [`candidates`](super::headings::candidates) lays it out: each side is
 /// walked from the bearing outwards ([`side_walks`]), or, where that is not
 /// the order of the costs, sorted by cost.
@@ -108,37 +120,52 @@ pub(super) fn nearest_admissible(
             ),
         }
     };
+    let per_side = |test: &dyn Fn(usize) -> Tried| {
+        let first = |side| first_on_side(side_order(side), cands, bearing, test);
+        (first(Side::Right), first(Side::Left))
+    };
     // A candidate that fails is tried with how far from it others surely fail
-    // too ([`refused_reach`]): the search skips them (the answer is the first to pass).
-    let tried = |i: usize| {
+    // too ([`refused_reach`]): the search skips them (the answer is the first to
+    // pass). With `held`, the pass sides are kept (step 3); without, only clear.
+    let tried = |held: Option<&BTreeMap<Other, Conflict>>, i: usize| {
         let (h, v) = (cands[i], velocity(speed, cands[i]));
-        if keep.keeps(h, v) && admissible(h, v, contacts, conflicts, p) {
+        let passes = keep.keeps(h, v)
+            && match held {
+                Some(conflicts) => admissible(h, v, contacts, conflicts, p),
+                None => clear_of_all(v, contacts, p),
+            };
+        if passes {
             Tried::Pass
         } else {
-            Tried::Fail(refused_reach(h, v, keep, contacts, conflicts, speed, p))
+            Tried::Fail(refused_reach(h, v, keep, contacts, held, speed, p))
         }
     };
-    let first = |side| first_on_side(side_order(side), cands, bearing, &tried);
-    (first(Side::Right), first(Side::Left))
+    let strict = per_side(&|i| tried(Some(conflicts), i));
+    if strict != (None, None) {
+        return strict;
+    }
+    per_side(&|i| tried(None, i))
 }
 
 /// How far [rad] from a heading that failed the search's test the others
 /// surely fail it too: the largest reach of the failures known sure — a
-/// contact blocking it ([`blocked_reach`]), `keep` refusing it, a pair passed
-/// on the wrong side ([`pass_reach`]).
+/// contact blocking it ([`blocked_reach`]), `keep` refusing it, and in the
+/// strict pass (`conflicts` given) a pair passed on the wrong side ([`pass_reach`]).
 fn refused_reach(
     h: f64,
     v: Vec2,
     keep: &dyn Keep,
     contacts: &[Contact],
-    conflicts: &BTreeMap<Other, Conflict>,
+    conflicts: Option<&BTreeMap<Other, Conflict>>,
     speed: f64,
     p: &Params,
 ) -> f64 {
-    let sides = contacts
-        .iter()
-        .filter_map(|c| conflicts.get(&c.other).map(|held| pass_reach(c, held.pass, v, speed, p)))
-        .fold(0.0, f64::max);
+    let sides = conflicts.map_or(0.0, |conflicts| {
+        contacts
+            .iter()
+            .filter_map(|c| conflicts.get(&c.other).map(|held| pass_reach(c, held.pass, v, speed, p)))
+            .fold(0.0, f64::max)
+    });
     blocked_reach(v, speed, contacts, p).max(keep.refused_reach(h, v)).max(sides)
 }
 
@@ -180,8 +207,7 @@ fn first_on_side(
 /// Step 5: the heading to deviate to, with its side of the bearing: the
 /// nearest-to-bearing heading (`nearest`, per side of the bearing, of the
 /// admissible headings: [`nearest_admissible`]) of the side [`choose_side`]
-/// keeps. `None` when nothing is admissible (deadlock: nothing clear, or no
-/// heading that keeps every pass side).
+/// keeps. `None` when nothing is admissible (deadlock).
 pub(super) fn pick(
     (best_right, best_left): (Option<f64>, Option<f64>),
     bearing: f64,

@@ -198,8 +198,7 @@ pub(super) fn best_as_flown(start: (f64, f64), scored: &[(f64, f64)]) -> (f64, f
     best
 }
 
-/// Deadlock: nothing reachable is admissible (clear, and on every latched
-/// pass side). Fly the least bad heading, the one
+/// Deadlock: nothing reachable is clear. Fly the least bad heading, the one
 /// whose flown margin ([`flown_margin`]) is largest, on the side already taken (right if
 /// none) unless the other side's best is better by [`DEADLOCK_SIDE_MARGIN`];
 /// on a head-on pair that is the full-rate turn to the right both vehicles

@@ -47,13 +47,10 @@
 //!    admissible candidate nearest the bearing, on the side of the bearing kept
 //!    in memory unless the other side is nearer by `cone_switch_margin`
 //!    (hysteresis); on a fresh deviation the right side unless the left is
-//!    nearer by `cone_right_bias`. With no admissible candidate (deadlock:
-//!    none clear, or none that keeps every pass side), the candidate with the
-//!    largest flown margin ([`flown_margin`]) on the remembered side, right
-//!    if none. Where the pass sides leave nothing, the pairs no longer agree
-//!    on how they pass, and the nearest clear heading, judged against each
-//!    partner holding its velocity, runs into a partner turning to its own
-//!    side; the flown margin judges every contact at once.
+//!    nearer by `cone_right_bias`. If the pass sides leave no candidate,
+//!    safety comes before convention: any candidate clear of every contact.
+//!    With none at all (deadlock), the candidate with the largest flown
+//!    margin ([`flown_margin`]) on the remembered side, right if none.
 //!    A fresh deviation flies out the best heading of each side
 //!    ([`flown_margin`]: the turn by the heading law, then straight, against
 //!    every contact at once) and takes the other side of the bearing when its

@@ -163,36 +163,6 @@ fn deadlock_flies_the_largest_flown_margin() {
 }
 
 #[test]
-fn when_no_heading_keeps_every_pass_side_the_largest_flown_margin_flies() {
-    // Two partners ahead, both flying west, latched on opposite sides: the
-    // one ahead-left port (a right turn passes it so), the one ahead-right
-    // starboard (a left turn). No heading of the fan keeps both, yet some are
-    // clear of both: the nearest a hard right turn, the best as flown a left one.
-    let p = Params { policy: PolicyName::Cone, ..Params::default() };
-    let me = kin(0.0, 0.0, 0.0);
-    let (a, b) = (kin(2.5, 1.2, PI), kin(2.9, -0.4, PI));
-    let mut m = Memory::default();
-    for (id, pass) in [(1, Pass::Port), (2, Pass::Starboard)] {
-        let entry = Conflict { pass, entry_v: Vec2::new(-5.0, 0.0), entry_psi: 0.0 };
-        m.cone.conflicts.insert(Other::Vehicle(id), entry);
-    }
-    let cs = [contact(1, &me, &a, true), contact(2, &me, &b, true)];
-    let fan = candidates(0.0, 0.0, &p);
-    let keeps = |h: f64| admissible(h, velocity(5.0, h), &cs, &m.cone.conflicts, &p);
-    assert!(!fan.iter().any(|&h| keeps(h)), "a heading keeps both sides");
-    let clear: Vec<f64> = fan.iter().copied().filter(|&h| cs.iter().all(|c| clear_for(c, h, 5.0, &p))).collect();
-    let nearest_clear = nearest(clear.iter().copied(), 0.0).expect("not a deadlock");
-    // The law flies what a deadlock flies: the largest flown margin, against both at once.
-    let expected = deadlock_heading(&fan, &cs, &mut None, &me, &p);
-    let d = decide(me, Vec2::new(10.0, 0.0), &[(1, a), (2, b)], &mut m);
-    assert_eq!(d.mode, Mode::Danger);
-    assert_eq!(d.command.omega, steer_to(expected, 0.0, &p), "{expected}");
-    // Not the nearest clear heading, which the pass sides no longer agree on with either partner.
-    assert!(flown_margin(expected, &cs, &me, &p) > flown_margin(nearest_clear, &cs, &me, &p));
-    assert_ne!(d.command.omega, steer_to(nearest_clear, 0.0, &p), "{nearest_clear}");
-}
-
-#[test]
 fn a_straight_intruder_is_passed_ahead_when_behind_is_short_as_flown() {
     // The suite's intruder crossing at first detection: the intruder, which
     // will not turn, comes up from the right on a collision course.
@@ -390,7 +360,7 @@ proptest::proptest! {
     /// The law's search for the nearest admissible heading per side gives
     /// what the nearest of each side of the whole admissible list does, bit
     /// for bit: with and without pass sides latched, with a turn-back filter,
-    /// with the pass sides leaving nothing, across the wrap,
+    /// with the pass sides leaving nothing (the fallback), across the wrap,
     /// with the bearing on a fan heading, behind, and fans walked or sorted.
     #[test]
     fn the_nearest_admissible_per_side_is_that_of_the_whole_list(
