@@ -160,6 +160,17 @@ fn cone_keeps_separation_at_zero_delay() {
 }
 
 #[test]
+fn cone_reaches_a_goal_that_the_heading_law_alone_circles_for_ever() {
+    // Started heading east with the goal 0.9 m to its left, inside the circle
+    // of its full-rate left turn: the heading law saturates and orbits.
+    let extra = ["vehicles.0.heading=0.0"];
+    let near = |policy: &str| scenario("near-goal", policy, 6.0, &[(0, [0.0, 0.0], [0.0, 0.9])], &extra);
+    let arrived = |policy: &str| fly(&near(policy)).core.metrics().vehicles()[0].arrived;
+    assert!(!arrived("none"), "the mission law alone reached it");
+    assert!(arrived("cone"));
+}
+
+#[test]
 fn cone_never_exceeds_omega_max() {
     for (case, s) in cases("cone") {
         let f = fly(&s);

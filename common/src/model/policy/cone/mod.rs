@@ -117,7 +117,7 @@ use crate::model::policy::cone::memory::{Conflict, Plan};
 use crate::model::policy::cone::plan::{unstall, Deviation};
 use crate::model::policy::cone::rescue::rescue;
 use crate::model::policy::decision::{Decision, PairEvent};
-use crate::model::policy::mission::{mission_omega, steer_to};
+use crate::model::policy::mission::{circles_goal, mission_omega, steer_to};
 use crate::model::policy::situation::{Contact, Memory, Policy, Situation};
 use std::collections::BTreeMap;
 
@@ -173,9 +173,12 @@ fn steer(s: &Situation<'_>, memory: &mut Memory) -> Decision {
     }
 }
 
-/// The mission law's command, in safe mode.
+/// The mission law's command, in safe mode: straight on while its full-rate
+/// turn would only circle the goal ([`circles_goal`]), until the turn reaches it.
 fn mission(s: &Situation<'_>, events: Vec<PairEvent>) -> Decision {
-    Decision { command: Command { omega: mission_omega(s), v: s.params.speed }, mode: Mode::Safe, events }
+    let omega = mission_omega(s);
+    let omega = if circles_goal(&s.own, s.target, omega, s.params) { 0.0 } else { omega };
+    Decision { command: Command { omega, v: s.params.speed }, mode: Mode::Safe, events }
 }
 
 /// What steps 2–7 decide on once the contacts and the pairs in conflict are known.

@@ -70,6 +70,18 @@ fn no_contacts_flies_the_mission() {
 }
 
 #[test]
+fn the_mission_flies_straight_on_while_its_full_rate_turn_only_circles_the_goal() {
+    let p = Params::default();
+    let me = kin(0.0, 0.0, 0.0);
+    // The goal 0.9 m to the left: inside the left turn's circle (centre (0, 1), radius 1).
+    let d = decide(me, Vec2::new(0.0, 0.9), &[], &mut Memory::default());
+    assert_eq!((d.mode, d.command.omega), (Mode::Safe, 0.0));
+    // 2.5 m to the left a full-rate left turn reaches it.
+    let d = decide(me, Vec2::new(0.0, 2.5), &[], &mut Memory::default());
+    assert_eq!((d.mode, d.command.omega), (Mode::Safe, p.omega_max));
+}
+
+#[test]
 fn head_on_tie_turns_right_and_keeps_the_side() {
     let mut m = Memory::default();
     let d = decide(kin(0.0, 0.0, 0.0), Vec2::new(10.0, 0.0), &[(1, kin(2.9, 0.0, PI))], &mut m);
