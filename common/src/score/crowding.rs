@@ -72,9 +72,8 @@ impl Crowding {
             Party::Vehicle(_, p) => Some(p),
             Party::Obstacle(_) => None,
         };
-        let parties: Vec<Party> =
-            vehicles.map(|&(id, p)| Party::Vehicle(id, p)).chain(obstacles.map(Party::Obstacle)).collect();
-        parties.iter().any(|&third| near(a, third) || b_position.is_some_and(|pb| near(pb, third)))
+        let mut parties = vehicles.map(|&(id, p)| Party::Vehicle(id, p)).chain(obstacles.map(Party::Obstacle));
+        parties.any(|third| near(a, third) || b_position.is_some_and(|pb| near(pb, third)))
     }
 
     /// Distance from a vehicle at `x` to `party`: centre to centre, or to an obstacle's surface.
@@ -177,7 +176,7 @@ mod tests {
         let c = Crowding::new(&rows(&[0, 1], 60, head_on), &near, 3.0);
         assert!(c.crowded(Pair(0, Other::Vehicle(1)), 52));
         // A vehicle's loss against that obstacle with nothing else near: alone.
-        let c = Crowding::new(&rows(&[0], 60, |_, t| (0.0, 3.5 - 3.0 + 0.01 * t as f64)), &near, 3.0);
+        let c = Crowding::new(&rows(&[0], 60, |_, t| (0.0, 0.5 + 0.01 * t as f64)), &near, 3.0);
         assert!(!c.crowded(Pair(0, Other::Obstacle(0)), 59));
         // The second vehicle near that obstacle's approach crowds it.
         let both = |id: u32, t: u64| if id == 0 { (0.0, 0.5 + 0.01 * t as f64) } else { (2.0, 0.5) };

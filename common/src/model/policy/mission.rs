@@ -22,7 +22,7 @@ pub fn mission_omega(s: &Situation<'_>) -> f64 {
 }
 
 /// Does the heading law, turning at full rate `omega` towards `goal`, circle
-/// it for ever? So when the goal lies inside the circle that turn flies
+/// it for ever? It does when the goal lies inside the circle that turn flies
 /// (radius `v / omega_max`, centre abeam on the turn's side) by more than
 /// `goal_radius`: every point of the circle stays too far from it, and the
 /// bearing stays too far off the heading for the law to leave full rate.
