@@ -96,8 +96,11 @@ pub fn fly(
     let of = |kind: EventKind| {
         core.events().iter().filter(move |e| e.kind == kind).filter_map(|e| e.other.map(|o| (Pair(e.id, o), e.tick)))
     };
-    let crowding = Crowding::new(core.rows(), &s.obstacles, s.params.r_detect);
-    let crowded = |pair, tick| crowding.crowded(pair, tick);
+    // Built only for a run with a loss that is the law's: most runs have none.
+    let crowding = std::cell::OnceCell::new();
+    let crowded = |pair, tick| {
+        crowding.get_or_init(|| Crowding::new(core.rows(), &s.obstacles, s.params.r_detect)).crowded(pair, tick)
+    };
     Ok(Flown {
         los: Attribution::of(of(EventKind::LosStart), |p| pairs.verdict(p, lag), crowded),
         collisions: Attribution::of(of(EventKind::Collision), |p| pairs.verdict(p, lag), crowded),
